@@ -267,7 +267,10 @@ def render(command: str, record: dict, rows: list[dict] | None, fmt: str) -> str
 
 def main(argv=None) -> int:
     """Run the CLI; returns the exit status (see the module docstring)."""
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as done:  # usage error (2), or --help / --version (0)
+        return done.code
     try:
         record, rows = args.action(args)
         print(render(args.command, record, rows, args.format))

@@ -85,11 +85,14 @@ def reading_change_first_order(array: AccelerometerArray, motion: Motion, positi
                                lam_errors, mu_errors) -> np.ndarray:
     """The first-order change δA (N, n) of every reading caused by installation errors.
 
+    The errors are those of :meth:`AccelerometerArray.perturbed`: one unit's (n, 3) and (n,),
+    or one unit per motion state, (N, n, 3) and (N, n).
+
     ``(W0 + (ω,p)·ω + [ω̇,p] − ω²·p, δe) + ((ω,e)·ω − [ω̇,e] − ω²·e, δp)`` per accelerometer.
     """
     p, e = array.positions, array.axes
     de = axis_change_first_order(array, lam_errors, mu_errors)
-    dp = np.broadcast_to(np.asarray(position_errors, dtype=float), p.shape)
+    dp = np.asarray(position_errors, dtype=float)
     w = motion.omega[:, None, :]
     wdot = motion.angular_accel[:, None, :]
     w_sq = np.sum(motion.omega**2, axis=1)[:, None, None]

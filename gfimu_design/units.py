@@ -105,15 +105,18 @@ def _unit(text: str) -> tuple[float, tuple[float, float, float]]:
     """Factor to SI and dimension of a unit expression such as ``m/s^2`` or ``ug/rtHz``."""
     for pattern, repl in _ROOTS:
         text = pattern.sub(repl, text)
-    factor, dim, pos, divide = 1.0, [0.0, 0.0, 0.0], 0, False
+    factor, dim, pos, divide, operator = 1.0, [0.0, 0.0, 0.0], 0, False, True
     while pos < len(text.rstrip()):
         match = _TOKEN.match(text, pos)
         if match is None or match.end() == pos:
             raise KeyError(text[pos:].strip())
         pos = match.end()
         if match["op"]:
-            divide = match["op"] == "/"
+            if operator:
+                raise KeyError(text.strip())
+            divide, operator = match["op"] == "/", True
             continue
+        operator = False
         if match["name"] not in _UNITS:
             raise KeyError(match["name"])
         unit_factor, unit_dim = _UNITS[match["name"]]
@@ -121,6 +124,8 @@ def _unit(text: str) -> tuple[float, tuple[float, float, float]]:
         factor *= unit_factor**power
         dim = [d + u * power for d, u in zip(dim, unit_dim)]
         divide = False
+    if operator:
+        raise KeyError(text.strip())
     return factor, (dim[0], dim[1], dim[2])
 
 
