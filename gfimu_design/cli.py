@@ -14,6 +14,7 @@ import argparse
 import csv
 import io
 import json
+import os
 import sys
 
 import numpy as np
@@ -274,6 +275,8 @@ def main(argv=None) -> int:
     try:
         record, rows = args.action(args)
         print(render(args.command, record, rows, args.format))
+    except BrokenPipeError:  # the reader (e.g. `head`) went away: not an error of ours
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet
     except InputError as err:
         print(f"{PROG}: error: {err.describe('--' + err.field.replace('_', '-'))}",
               file=sys.stderr)
