@@ -72,6 +72,15 @@ class AccelerometerArray:
         """Number of accelerometers n."""
         return self.positions.shape[-2]
 
+    @property
+    def lever_arm(self) -> float:
+        """The array's size v: the largest distance of an accelerometer from O (m)."""
+        return float(np.max(np.linalg.norm(self.positions, axis=-1)))
+
+    def layout(self) -> AccelerometerArray:
+        """The same geometry scaled to unit size (lever arm 1): the shape without the size."""
+        return AccelerometerArray(self.positions / self.lever_arm, self.axes)
+
     def angles(self) -> tuple[np.ndarray, np.ndarray]:
         """The axis angles λ, μ (rad) of every accelerometer."""
         return angles_from_axes(self.axes)

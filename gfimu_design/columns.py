@@ -8,7 +8,8 @@ words and plain numbers).
 
 from __future__ import annotations
 
-from .units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH, Kind)
+from .units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH,
+                    NOISE_DENSITY, RATIO, Kind)
 
 MISALIGNMENT_COEFF = Kind("a misalignment coefficient", (1, -2, -1), "m/s^2/rad", "")
 POSITION_COEFF = Kind("a position coefficient", (0, -2, 0), "1/s^2", "")
@@ -37,4 +38,44 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "position_coeff_per_s2": ("coefficient of η in (10)", POSITION_COEFF),
     "misalignment_tol_max_rad": ("largest ε, with η = 0", ANGLE),
     "position_tol_max_m": ("largest η, with ε = 0", LENGTH),
+    # allocation
+    "status": ("status", None),
+    "path": ("solved by", None),
+    "reason": ("reason", None),
+    "combination": ("combination of error terms", None),
+    "sensor_error_m_s2": ("sensor's own error", ACCELERATION),
+    "installation_error_m_s2": ("installation error (ε, η)", ACCELERATION),
+    "total_error_m_s2": ("total accelerometer error", ACCELERATION),
+    "budget_used": ("share of the budget used", RATIO),
+    "bias_m_s2": ("bias", ACCELERATION),
+    "scale_factor": ("scale-factor error", RATIO),
+    "cross_axis": ("cross-axis error", RATIO),
+    "noise_density_m_s2_per_rthz": ("noise density", NOISE_DENSITY),
+    "misalignment_tol_rad": ("residual misalignment ε", ANGLE),
+    "position_tol_m": ("residual position error η", LENGTH),
+    "cost": ("cost", None),
+    "size_cost": ("size cost", None),
+    "budget_marginal_cost_per_m_s2": ("marginal cost of the budget (d cost/d ΔA)", None),
+    "budget_elasticity": ("budget elasticity (d ln cost/d ln ΔA)", None),
+    "binding": ("binding bounds", None),
+    "force_parallel_m_s2": ("largest specific force along the axis F∥", ACCELERATION),
+    "force_orthogonal_m_s2": ("largest specific force across the axis F⊥", ACCELERATION),
+    "noise_gain_rthz": ("noise gain k·√B (√Hz)", None),
+    "lever_arm_min_feasible_m": ("smallest feasible lever arm", LENGTH),
+    "rate_error_min_feasible_rad_s": ("smallest feasible Δω*", ANGULAR_RATE),
+    "pareto": ("on the size–cost Pareto front", None),
 }
+
+ALLOCATION_COLUMNS = (
+    "status", "path", "reason", "convention", "bound", "combination",
+    "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
+    "omega_max_rad_s", "angular_accel_rad_s2", "accel_error_budget_m_s2",
+    "sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2", "budget_used",
+    "bias_m_s2", "scale_factor", "cross_axis", "noise_density_m_s2_per_rthz",
+    "misalignment_tol_rad", "position_tol_m",
+    "cost", "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
+    "force_parallel_m_s2", "force_orthogonal_m_s2", "noise_gain_rthz",
+    "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2",
+    "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s",
+)
+"""Columns of an allocation table (one row per design point), in order."""

@@ -10,9 +10,36 @@ and bounding each term by norms with ``|p| = v`` gives the guaranteed estimate::
 
     (10)  |δA| ≤ ( |W0| + 2·v·ω² + v·|ω̇| ) · √2 · ε  +  ( 2·ω² + |ω̇| ) · η
 
-:func:`installation_coefficients` returns the two coefficients of (10) for a motion envelope
-and lever arm; (10) also bounds the exact, nonlinear change of the reading (the difference of
-(1) for the real and the nominal accelerometer), see tests/test_installation.py.
+(10) also bounds the exact, nonlinear change of the reading (the difference of (1) for the
+real and the nominal accelerometer), see tests/test_simulation.py.
+
+Three grades of bound, each giving the coefficients ``c_ε``, ``c_η`` of ``c_ε·ε + c_η·η``:
+
+``paper``
+    (10) as printed, with ``v = max |p_i|`` for a general array.
+``tight``
+    The exact maximum of each first-order term over the envelope (derived here). The ε-term
+    is ``(a(p), δe)`` with ``δe`` orthogonal to ``e`` and ``|δe| ≤ √2·ε`` (``|δe|² = δλ² +
+    sin²λ·δμ²``), so only the part of ``a(p)`` orthogonal to the axis counts: at most
+    ``F⊥`` of :mod:`gfimu_design.sensor` (for the six-unit ``|W0| + v·|ω̇| + v·ω²/2``,
+    against the ``|W0| + 2·v·ω² + v·|ω̇|`` of (10), which bounds ``|ω(ω,p)|`` and ``|ω²p|``
+    separately). The η-term's gradient is ``g = −[ω̇, e] + [ω, [ω, e]]``. With θ the angle
+    between ω and e, ``[ω, [ω, e]]`` has the part ``−ω²·sin²θ`` along e and ``ω²·sinθ·cosθ``
+    orthogonal to it, and ``[ω̇, e]`` (orthogonal to e, free in direction) adds to the
+    latter: ``|g|² = ω⁴·sin²θ + |ω̇|·ω²·sin 2θ + |ω̇|²``, largest at
+    ``tan 2θ = −2|ω̇|/ω²``. Hence::
+
+        c_ε = √2·F⊥,    c_η = sqrt(ω⁴/2 + |ω̇|² + ω²·sqrt(ω⁴/4 + |ω̇|²))
+
+    (six-unit: ``c_ε = √2·(|W0| + v|ω̇| + vω²/2)``; with ω̇ = 0, ``c_η = ω²``, half of (10)).
+    Never larger than (10) (``c_η ≤ ω² + |ω̇|``); the maxima are attained (the directions
+    of W0, ω and ω̇ are free and independent), so for the six-unit ``search`` approaches
+    ``tight`` from below.
+``search``
+    The largest coefficients found by numerical maximisation of each first-order term over
+    the directions of W0, ω and ω̇ in the envelope (random starts, then local refinement; the
+    terms are convex in |W0|, |ω̇| and ω², so magnitudes at the envelope's ends suffice). A
+    lower bound on the truth: it shows how much margin the guaranteed grades carry.
 """
 
 from __future__ import annotations
@@ -21,16 +48,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .array import AccelerometerArray
+from .array import AccelerometerArray, six_axis
 from .envelope import MotionEnvelope
 from .errors import InputError
 from .readings import Motion
+from .sensor import Affine, force_projections
 from .validation import non_negative, positive
 
-BOUNDS = ("paper",)
-"""Installation-bound grades; ``paper`` is (10) as printed."""
+SQRT2 = float(np.sqrt(2.0))
+SIX_UNIT_LAYOUT = six_axis(1.0)
+
+BOUNDS = ("paper", "tight", "search")
+"""Installation-bound grades (module docstring)."""
 
 DEFAULT_BOUND = "paper"
+SEARCH_SAMPLES = 2048
+SEARCH_ROUNDS = 40
+SEARCH_SEED = 20260101
 
 
 @dataclass(frozen=True)
@@ -48,23 +82,112 @@ class InstallationCoefficients:
                 + self.position_coeff_per_s2 * non_negative(position_tol, "position_tol"))
 
 
-def installation_coefficients(envelope: MotionEnvelope, lever_arm,
-                              bound: str = DEFAULT_BOUND) -> InstallationCoefficients:
-    """The coefficients of ε and η in (10) for ``envelope`` and lever arm ``v`` (m).
-
-    ``c_ε = (|W0| + 2·v·ω² + v·|ω̇|)·√2``,  ``c_η = 2·ω² + |ω̇|``, with the envelope's largest
-    specific force |W0| (m/s²), rate ω (rad/s) and angular acceleration |ω̇| (rad/s²).
-    """
+def check_bound(bound: str) -> str:
+    """``bound`` if it names a grade, else InputError."""
     if bound not in BOUNDS:
         raise InputError("bound", f"one of {', '.join(BOUNDS)}", bound)
+    return bound
+
+
+def installation_terms(layout: AccelerometerArray, envelope: MotionEnvelope, bound: str,
+                       lever_arm=None) -> dict[str, Affine]:
+    """``c_ε`` and ``c_η`` as :class:`~gfimu_design.sensor.Affine` in the lever arm v.
+
+    ``layout`` is the array at unit size; the envelope may hold arrays of design points.
+    ``search`` is numerical and needs the lever arm; it returns its value as a constant.
+    """
+    omega_sq, alpha = envelope.omega_max**2, envelope.angular_accel
+    if check_bound(bound) == "paper":
+        radius = float(np.max(np.linalg.norm(layout.positions, axis=-1)))
+        return {"misalignment": Affine(SQRT2 * envelope.specific_force,
+                                       SQRT2 * radius * (2.0 * omega_sq + alpha)),
+                "position": Affine(2.0 * omega_sq + alpha)}
+    if bound == "tight":
+        _, orthogonal = force_projections(layout, envelope)
+        position = np.sqrt(omega_sq**2 / 2.0 + alpha**2
+                           + omega_sq * np.sqrt(omega_sq**2 / 4.0 + alpha**2))
+        return {"misalignment": Affine(SQRT2 * orthogonal.intercept, SQRT2 * orthogonal.slope),
+                "position": Affine(position)}
+    if lever_arm is None:
+        raise InputError("bound", "paper or tight where the lever arm is a design variable "
+                                  "(search needs a fixed lever arm)", bound)
+    misalignment, position = np.vectorize(
+        lambda f, w, a, v: search_coefficients(layout, MotionEnvelope(f, w, a), v))(
+        envelope.specific_force, envelope.omega_max, envelope.angular_accel, lever_arm)
+    return {"misalignment": Affine(misalignment), "position": Affine(position)}
+
+
+def installation_coefficients(envelope: MotionEnvelope, lever_arm, bound: str = DEFAULT_BOUND,
+                              layout: AccelerometerArray | None = None
+                              ) -> InstallationCoefficients:
+    """The coefficients of ε and η for ``envelope`` and lever arm ``v`` (m), grade ``bound``.
+
+    ``paper`` is (10): ``c_ε = (|W0| + 2·v·ω² + v·|ω̇|)·√2``,  ``c_η = 2·ω² + |ω̇|``, with the
+    envelope's largest specific force |W0| (m/s²), rate ω (rad/s) and angular acceleration
+    |ω̇| (rad/s²). ``layout`` defaults to the six-unit of Fig. 2.
+    """
     v = positive(lever_arm, "lever_arm")
-    omega_sq = envelope.omega_max**2
-    return InstallationCoefficients(
-        misalignment_coeff_m_s2_per_rad=(envelope.specific_force + 2.0 * v * omega_sq
-                                         + v * envelope.angular_accel) * np.sqrt(2.0),
-        position_coeff_per_s2=2.0 * omega_sq + envelope.angular_accel,
-        bound=bound,
-    )
+    layout = SIX_UNIT_LAYOUT if layout is None else layout
+    terms = installation_terms(layout, envelope, bound, v)
+    return InstallationCoefficients(terms["misalignment"].at(v), terms["position"].at(v), bound)
+
+
+def _unit_vectors(rng, shape):
+    x = rng.normal(size=shape + (3,))
+    return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+
+def _first_order_terms(layout, envelope, v, force_dir, rate_dir, accel_dir):
+    """Per accelerometer and sample: the largest ε-term per rad and η-term per m (first order).
+
+    Directions have shape (n, M, 3); the ε-term is ``max over |δλ|,|δμ| ≤ 1`` of
+    ``(a(p), δe) = |a·t_λ| + sin λ·|a·t_μ|``, the η-term ``|−[ω̇, e] + [ω, [ω, e]]|``.
+    """
+    p = v * layout.positions[:, None, :]
+    e = layout.axes[:, None, :]
+    lam, mu = (x[:, None] for x in layout.angles())
+    omega = envelope.omega_max * rate_dir
+    accel = envelope.angular_accel * accel_dir
+    force_at_p = (envelope.specific_force * force_dir + np.cross(accel, p)
+                  + np.cross(omega, np.cross(omega, p)))
+    t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
+    t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
+    eps_term = (np.abs(np.sum(force_at_p * t_lam, -1))
+                + np.sin(lam) * np.abs(np.sum(force_at_p * t_mu, -1)))
+    gradient = -np.cross(accel, e) + np.cross(omega, np.cross(omega, e))
+    return eps_term, np.linalg.norm(gradient, axis=-1)
+
+
+def search_coefficients(layout: AccelerometerArray, envelope: MotionEnvelope, lever_arm: float,
+                        seed: int = SEARCH_SEED) -> tuple[float, float]:
+    """The ``search`` grade: (c_ε, c_η) found by maximising each first-order term numerically.
+
+    For each accelerometer: ``SEARCH_SAMPLES`` random direction triples (W0, ω, ω̇), then
+    ``SEARCH_ROUNDS`` rounds of perturbing the best triple with a shrinking step. Run at |ω| = Ω
+    and at ω = 0 (the terms are convex in ω², so one of the two ends holds the maximum).
+    """
+    rng = np.random.default_rng(seed)
+    n = layout.size
+    best = [0.0, 0.0]
+    for rate in (envelope.omega_max, 0.0):
+        env = MotionEnvelope(envelope.specific_force, rate, envelope.angular_accel)
+        for which in (0, 1):
+            dirs = [_unit_vectors(rng, (n, SEARCH_SAMPLES)) for _ in range(3)]
+            values = _first_order_terms(layout, env, lever_arm, *dirs)[which]
+            top = np.argmax(values, axis=1)
+            current = [d[np.arange(n), top][:, None, :] for d in dirs]
+            score = values[np.arange(n), top]
+            for step in np.geomspace(0.5, 1e-5, SEARCH_ROUNDS):
+                trial = [c + step * rng.normal(size=(n, 64, 3)) for c in current]
+                trial = [t / np.linalg.norm(t, axis=-1, keepdims=True) for t in trial]
+                values = _first_order_terms(layout, env, lever_arm, *trial)[which]
+                top = np.argmax(values, axis=1)
+                better = values[np.arange(n), top] > score
+                score = np.where(better, values[np.arange(n), top], score)
+                current = [np.where(better[:, None, None], t[np.arange(n), top][:, None, :], c)
+                           for t, c in zip(trial, current)]
+            best[which] = max(best[which], float(np.max(score)))
+    return best[0], best[1]
 
 
 def axis_change_first_order(array: AccelerometerArray, lam_errors, mu_errors) -> np.ndarray:

@@ -1,0 +1,303 @@
+"""Tolerance allocation: splitting the accelerometer error budget (7) by convex optimisation.
+
+For each design point the worst-case reading error of an accelerometer is a sum of terms,
+one per tolerance ``t_j`` (see :mod:`gfimu_design.tolerances`), each ``a_j·t_j`` with the
+coefficient ``a_j`` from the sensor model and the installation bound. The allocation solves
+the geometric program::
+
+    minimise    Σ_j c_j · t_j^(−k_j)                       (cost, c_j = w_j·r_j^k_j)
+    subject to  Σ_j (a_j·t_j)^q ≤ B^q                      (q = 1 worst case, q = 2 RSS)
+                lower_j ≤ t_j ≤ upper_j,  t_j = fixed_j where fixed
+
+with ``B = ΔA^maxmax`` of (7). Dividing the budget by ``B`` gives the normalised form
+``Σ (g_j t_j)^q ≤ 1``, ``g_j = a_j / B_rem`` (``B_rem`` what fixed tolerances leave).
+
+Two ways to solve it, which agree to 1e-6 relative (tests/test_allocation.py):
+
+``closed_form``
+    The cost is separable and there is one budget and box bounds, so by the KKT conditions
+    ``t_j(λ) = clip((k_j c_j / (λ q g_j^q))^(1/(k_j+q)), lower_j, upper_j)`` and the
+    multiplier λ makes the budget hold with equality (or λ = 0 when every tolerance at its
+    upper bound fits). λ is found by bisection on log λ for all points at once.
+``cvxpy``
+    The GP built once per structure with cvxpy Parameters (DPP) and re-solved per point with
+    Clarabel (``cvxpy_dpp``), or built anew each time (``cvxpy_rebuild``, for benchmarks).
+
+The lever arm can instead be a design variable in ``[v_min, v_max]`` with a size cost (see
+:func:`allocate_lever_arm`): the budget is ``β·v`` and every coefficient ``a_j0 + a_j1·v``,
+so the constraint stays a posynomial and the problem a GP, solved with cvxpy.
+
+Statuses: ``optimal``; ``optimal_inaccurate`` (kept, flagged); ``infeasible`` (with its
+reason); ``unbounded``; ``solver_error`` or ``failed: <cvxpy status>`` (values not trusted).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pandas as pd
+
+from .columns import ALLOCATION_COLUMNS
+from .designs import Designs
+from .sensor import Affine
+from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
+                         Tolerance, resolve)
+
+BISECTION_STEPS = 80
+FEASIBILITY_RTOL = 1e-12
+BINDING_RTOL = 1e-6
+ACCEPTED = ("optimal", "optimal_inaccurate")
+
+
+# -- the closed-form (KKT) path --------------------------------------------------------------
+
+def _kkt_solve(g, c, k, lower, upper, q):
+    """Vectorised KKT solution of min Σ c t^-k s.t. Σ (g t)^q ≤ 1, lower ≤ t ≤ upper.
+
+    ``g`` is (P, m), the others (m,); rows must be feasible (Σ (g·lower)^q ≤ 1). Returns the
+    tolerances (P, m) and the multiplier λ (P,) of the normalised budget.
+    """
+    def tolerances_at(lam):
+        unclipped = (k * c / (lam[:, None] * q * g**q)) ** (1.0 / (k + q))
+        return np.clip(unclipped, lower, upper)
+
+    def multiplier_where(t):  # λ at which the unclipped t_j equals t
+        return k * c * t ** (-k - q) / (q * g**q)
+
+    all_upper = np.sum((g * upper) ** q, axis=1) <= 1.0
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        log_lo = np.log(np.min(multiplier_where(np.minimum(upper, 1.0 / g)), axis=1))
+        log_hi = np.log(np.max(multiplier_where(lower), axis=1))
+    log_lo = np.where(all_upper, log_hi, log_lo)
+    for _ in range(BISECTION_STEPS):
+        mid = 0.5 * (log_lo + log_hi)
+        over = np.sum((g * tolerances_at(np.exp(mid))) ** q, axis=1) > 1.0
+        log_lo, log_hi = np.where(over, mid, log_lo), np.where(over, log_hi, mid)
+    lam = np.where(all_upper, 0.0, np.exp(log_hi))  # the feasible end of the bracket
+    t = np.where(all_upper[:, None], upper, tolerances_at(np.where(all_upper, 1.0, lam)))
+    return t, lam
+
+
+# -- the cvxpy path ---------------------------------------------------------------------------
+
+def _build_fixed_v(q: int, exponents: tuple, finite_upper: tuple):
+    """The normalised GP for one structure, with Parameters for every number (DPP)."""
+    import cvxpy as cp
+
+    m = len(exponents)
+    t = cp.Variable(m, pos=True)
+    g = cp.Parameter(m, pos=True)  # g_j^q
+    c = cp.Parameter(m, pos=True)
+    lower = cp.Parameter(m, pos=True)
+    upper_index = [j for j in range(m) if finite_upper[j]]
+    upper = cp.Parameter(len(upper_index), pos=True) if upper_index else None
+    cost = cp.sum(cp.hstack([c[j] * t[j] ** (-exponents[j]) for j in range(m)]))
+    budget = cp.sum(cp.multiply(g, t**q if q != 1 else t)) <= 1.0
+    constraints = [budget, t >= lower]
+    if upper is not None:
+        constraints.append(t[upper_index] <= upper)
+    problem = cp.Problem(cp.Minimize(cost), constraints)
+    return problem, {"g": g, "c": c, "lower": lower, "upper": upper}, t, budget
+
+
+_cached_fixed_v = functools.lru_cache(maxsize=128)(_build_fixed_v)
+
+
+def _solve(problem):
+    """Solve a GP with Clarabel; the status, mapped to ours (module docstring)."""
+    import cvxpy as cp
+
+    try:
+        problem.solve(gp=True, solver=cp.CLARABEL, enforce_dpp=True)
+    except cp.error.SolverError:
+        return "solver_error"
+    status = problem.status
+    if status in ACCEPTED or status in ("infeasible", "unbounded"):
+        return status
+    if status in ("infeasible_inaccurate", "unbounded_inaccurate"):
+        return status.split("_")[0]
+    return f"failed: {status}"
+
+
+def _cvxpy_solve(g_row, c, k, lower, upper, q, rebuild: bool):
+    """One point through cvxpy; returns (status, tolerances, λ of the normalised budget)."""
+    finite = tuple(bool(x) for x in np.isfinite(upper))
+    build = _build_fixed_v if rebuild else _cached_fixed_v
+    problem, params, t, budget = build(q, tuple(float(x) for x in k), finite)
+    params["g"].value = g_row**q
+    params["c"].value = c
+    params["lower"].value = lower
+    if params["upper"] is not None:
+        params["upper"].value = upper[np.array(finite)]
+    status = _solve(problem)
+    if status not in ACCEPTED:
+        return status, np.full(len(k), np.nan), np.nan
+    # GP duals are elasticities: d log(cost)/d log(rhs) = −ν, so λ = ν·cost
+    return status, np.asarray(t.value, dtype=float), float(budget.dual_value) * problem.value
+
+
+# -- allocation at fixed lever arm ------------------------------------------------------------
+
+def _tolerance_table(tolerances: dict[str, Tolerance]):
+    """Arrays over the six tolerances: lower, upper, weight·reference^k (c), k, fixed (NaN)."""
+    tols = [tolerances[name] for name in TOLERANCES]
+    k = np.array([tol.exponent for tol in tols])
+    return (np.array([tol.lower for tol in tols]), np.array([tol.upper for tol in tols]),
+            np.array([tol.weight * tol.reference**tol.exponent for tol in tols]), k,
+            np.array([np.nan if tol.fixed is None else tol.fixed for tol in tols]))
+
+
+def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
+             method: str = "auto") -> pd.DataFrame:
+    """Allocate the budget at every design point; one row per point (columns: ALLOCATION_COLUMNS).
+
+    ``method``: ``auto`` or ``closed_form`` (vectorised KKT), ``cvxpy`` (DPP re-solves),
+    ``cvxpy_rebuild`` (a new problem per point). An infeasible point is a row with its status
+    and reason, never an exception.
+    """
+    from .errors import InputError
+
+    if method not in ("auto", "closed_form", "cvxpy", "cvxpy_rebuild"):
+        raise InputError("method", "auto, closed_form, cvxpy or cvxpy_rebuild", method)
+    tolerances = resolve(tolerances)
+    lower, upper, c, k, fixed = _tolerance_table(tolerances)
+    q, budget = designs.power, designs.budget()
+    terms = designs.terms()
+    a = _at(terms, designs.lever_arm, designs.count)
+    is_fixed = ~np.isnan(fixed)
+    free = np.flatnonzero(~is_fixed)
+    remaining_q = budget**q - np.sum((a[:, is_fixed] * fixed[is_fixed]) ** q, axis=1)
+    remaining = np.where(remaining_q > 0.0, remaining_q, np.nan) ** (1.0 / q)
+    g = a[:, free] / remaining[:, None]
+    feasible = (remaining_q > 0.0) & (
+        np.sum((g * lower[free]) ** q, axis=1) <= 1.0 + FEASIBILITY_RTOL)
+
+    t = np.tile(np.where(is_fixed, fixed, np.nan), (designs.count, 1))
+    lam = np.full(designs.count, np.nan)
+    status = np.where(feasible, "optimal", "infeasible").astype(object)
+    path = "closed_form" if method in ("auto", "closed_form") else (
+        "cvxpy_dpp" if method == "cvxpy" else "cvxpy_rebuild")
+    rows = np.flatnonzero(feasible)
+    if path == "closed_form" and rows.size:
+        t_free, lam[rows] = _kkt_solve(g[rows], c[free], k[free], lower[free], upper[free], q)
+        t[np.ix_(rows, free)] = t_free
+    elif rows.size:
+        for row in rows:
+            status[row], t[row, free], lam[row] = _cvxpy_solve(
+                g[row], c[free], k[free], lower[free], upper[free], q, path == "cvxpy_rebuild")
+    return _table(designs, terms, tolerances, t, lam, status, path, remaining_q)
+
+
+def _at(terms: dict[str, Affine], lever_arm, count: int) -> np.ndarray:
+    """(P, 6) coefficients of the tolerances at the lever arm, in the order of TOLERANCES."""
+    return np.column_stack([np.broadcast_to(terms[name].at(lever_arm), (count,))
+                            for name in TOLERANCES])
+
+
+def _combine(terms: np.ndarray, q: int) -> np.ndarray:
+    """Worst-case sum (q = 1) or root-sum-square (q = 2) of error terms along the last axis."""
+    return np.sum(terms**q, axis=-1) ** (1.0 / q)
+
+
+def _binding(t_row, lower, upper, used) -> str:
+    """Which bounds hold with equality, e.g. ``budget; position at lower``."""
+    names = ["budget"] if used >= 1.0 - BINDING_RTOL else []
+    for name, value, lo, hi in zip(TOLERANCES, t_row, lower, upper):
+        if value <= lo * (1.0 + BINDING_RTOL):
+            names.append(f"{name} at lower")
+        elif value >= hi * (1.0 - BINDING_RTOL):
+            names.append(f"{name} at upper")
+    return "; ".join(names)
+
+
+def _reason(status, need_share: np.ndarray, budget, remaining_q, q) -> str:
+    """Why a point failed: what the best achievable (and fixed) tolerances need."""
+    if status == "infeasible":
+        needed = _combine(need_share, q)
+        worst = TOLERANCES[int(np.argmax(need_share))]
+        what = ("the fixed tolerances alone" if remaining_q <= 0 else
+                "the best achievable tolerances")
+        return (f"{what} need {needed:.4g} m/s^2 against a budget of {budget:.4g} m/s^2 "
+                f"(largest share: {worst}, {need_share.max()**q / needed**q:.0%})")
+    return "" if status in ACCEPTED else f"the solver did not find an optimum ({status})"
+
+
+def _feasibility_limits(designs: Designs, terms: dict[str, Affine], lower, fixed):
+    """Smallest lever arm and smallest Δω* that the best achievable tolerances allow.
+
+    With every free tolerance at its lower bound, the need is ``(Σ ((a0 + a1 v) t)^q)^(1/q)``
+    against ``β v``: solved for v (worst case linear, RSS quadratic); Δω* scales the budget.
+    NaN where no lever arm suffices, and for the ``search`` grade (no affine form).
+    """
+    t = np.where(np.isnan(fixed), lower, fixed)
+    need = _combine(_at(terms, designs.lever_arm, designs.count) * t, designs.power)
+    rate_error = designs.rate_error * need / designs.budget()
+    if designs.bound == "search":
+        return np.full(designs.count, np.nan), rate_error
+    a0 = _at(terms, 0.0, designs.count) * t
+    a1 = _at(terms, 1.0, designs.count) * t - a0
+    beta = designs.budget_slope()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if designs.power == 1:
+            room = beta - a1.sum(axis=1)
+            v = np.where(room > 0, a0.sum(axis=1) / room, np.nan)
+        else:
+            s00, s01, s11 = (a0 * a0).sum(1), (a0 * a1).sum(1), (a1 * a1).sum(1)
+            room = beta**2 - s11
+            v = np.where(room > 0, (s01 + np.sqrt(s01**2 + room * s00)) / room, np.nan)
+    return v, rate_error
+
+
+def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_cost=None):
+    """The result rows: inputs, budget, tolerances, errors, cost, explanation."""
+    lower, upper, _, _, fixed = _tolerance_table(tolerances)
+    a = _at(terms, designs.lever_arm, designs.count)
+    q, budget = designs.power, designs.budget()
+    contributions = a * t
+    sensor = _combine(contributions[:, :len(SENSOR_TOLERANCES)], q)
+    installation = _combine(contributions[:, len(SENSOR_TOLERANCES):], q)
+    total = _combine(contributions, q)
+    cost = sum(tol.cost(t[:, j]) for j, tol in enumerate(tolerances[n] for n in TOLERANCES))
+    if size_cost is not None:
+        cost = cost + size_cost
+    with np.errstate(divide="ignore", invalid="ignore"):
+        remaining = np.sqrt(np.maximum(remaining_q, 0.0)) ** (2.0 / q)
+        marginal = -lam * q / remaining * (budget / remaining) ** (q - 1)
+    min_lever_arm, min_rate_error = _feasibility_limits(designs, terms, lower, fixed)
+    need_share = a * np.where(np.isnan(fixed), lower, fixed)
+    parallel, orthogonal = (terms[name].at(designs.lever_arm)
+                            for name in ("scale_factor", "cross_axis"))
+    data = {
+        "status": status, "path": path,
+        "reason": [_reason(s, need_share[i], budget[i], remaining_q[i], q)
+                   for i, s in enumerate(status)],
+        "convention": designs.convention, "bound": designs.bound,
+        "combination": designs.combination,
+        "lever_arm_m": designs.lever_arm, "omega_min_rad_s": designs.omega_min,
+        "rate_error_rad_s": designs.rate_error, "specific_force_m_s2": designs.specific_force,
+        "omega_max_rad_s": designs.omega_max, "angular_accel_rad_s2": designs.angular_accel,
+        "accel_error_budget_m_s2": budget,
+        "sensor_error_m_s2": sensor, "installation_error_m_s2": installation,
+        "total_error_m_s2": total, "budget_used": total / budget,
+        **{TOLERANCE_KEYS[name]: t[:, j] for j, name in enumerate(TOLERANCES)},
+        "cost": cost, "budget_marginal_cost_per_m_s2": marginal,
+        "budget_elasticity": marginal * budget / cost,
+        "binding": [_binding(t[i], lower, upper, total[i] / budget[i])
+                    if status[i] in ACCEPTED else "" for i in range(designs.count)],
+        "force_parallel_m_s2": np.broadcast_to(parallel, (designs.count,)),
+        "force_orthogonal_m_s2": np.broadcast_to(orthogonal, (designs.count,)),
+        "noise_gain_rthz": designs.noise.gain_rthz,
+        "misalignment_coeff_m_s2_per_rad": a[:, TOLERANCES.index("misalignment")],
+        "position_coeff_per_s2": a[:, TOLERANCES.index("position")],
+        "lever_arm_min_feasible_m": min_lever_arm,
+        "rate_error_min_feasible_rad_s": min_rate_error,
+    }
+    failed = ~np.isin(status.astype(str), ACCEPTED)
+    frame = pd.DataFrame({key: np.broadcast_to(np.asarray(value), (designs.count,)).copy()
+                          for key, value in data.items()})
+    numeric_results = ["sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
+                       "budget_used", "cost", "budget_marginal_cost_per_m_s2",
+                       "budget_elasticity", *(TOLERANCE_KEYS[n] for n in TOLERANCES)]
+    frame.loc[failed, numeric_results] = np.nan
+    return frame[list(ALLOCATION_COLUMNS)]

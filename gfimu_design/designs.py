@@ -1,0 +1,93 @@
+"""Design points: what a requirement is derived for, vectorised over many points at once.
+
+A design point is a lever arm v, the smallest rate ω* at which the rate must be known within
+Δω*, a motion envelope (largest |W0|, ω, |ω̇|), and the settings every point of a study shares:
+rate-error convention, installation-bound grade, combination of the error terms, noise model
+and array layout. :class:`Designs` holds P points as arrays of one length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .accuracy import DEFAULT_CONVENTION, accel_error_budget, rate_error_coefficient
+from .array import AccelerometerArray
+from .envelope import MotionEnvelope
+from .errors import InputError
+from .installation import DEFAULT_BOUND, SIX_UNIT_LAYOUT, check_bound, installation_terms
+from .sensor import Affine, NoiseModel, sensor_terms
+from .tolerances import TOLERANCES
+from .validation import non_negative, not_below, positive
+
+COMBINATIONS = {"worst": 1, "rss": 2}
+"""How the error terms add: ``worst`` the sum of worst cases (guaranteed); ``rss`` the root of
+the sum of squares of the k-σ terms (statistical: independent terms, each a k-σ bound)."""
+
+DEFAULT_COMBINATION = "worst"
+
+
+@dataclass(frozen=True)
+class Designs:
+    """P design points (SI floats or arrays, broadcast to length P) and their shared settings."""
+
+    lever_arm: object
+    omega_min: object
+    rate_error: object
+    specific_force: object
+    omega_max: object
+    angular_accel: object = 0.0
+    convention: str = DEFAULT_CONVENTION
+    bound: str = DEFAULT_BOUND
+    combination: str = DEFAULT_COMBINATION
+    noise: NoiseModel = field(default_factory=NoiseModel)
+    layout: AccelerometerArray = SIX_UNIT_LAYOUT
+
+    def __post_init__(self):
+        checks = {"lever_arm": positive, "omega_min": positive, "rate_error": positive,
+                  "specific_force": non_negative, "omega_max": positive,
+                  "angular_accel": non_negative}
+        values = {name: np.atleast_1d(check(getattr(self, name), name))
+                  for name, check in checks.items()}
+        arrays = np.broadcast_arrays(*values.values())
+        for name, array in zip(values, arrays):
+            object.__setattr__(self, name, np.array(array, dtype=float))
+        not_below(self.omega_max, "omega_max", self.omega_min, "omega_min")
+        rate_error_coefficient(self.convention)
+        check_bound(self.bound)
+        if self.combination not in COMBINATIONS:
+            raise InputError("combination", f"one of {', '.join(COMBINATIONS)}",
+                             self.combination)
+
+    @property
+    def count(self) -> int:
+        """Number of design points P."""
+        return self.lever_arm.shape[0]
+
+    @property
+    def envelope(self) -> MotionEnvelope:
+        """The motion envelopes of all points (arrays)."""
+        return MotionEnvelope(self.specific_force, self.omega_max, self.angular_accel)
+
+    @property
+    def power(self) -> int:
+        """1 for the worst-case sum, 2 for root-sum-square."""
+        return COMBINATIONS[self.combination]
+
+    def budget(self, lever_arm=None) -> np.ndarray:
+        """ΔA^maxmax of (7) at every point (m/s²), at ``lever_arm`` if given."""
+        v = self.lever_arm if lever_arm is None else lever_arm
+        return accel_error_budget(self.omega_min, self.rate_error, v, self.convention)
+
+    def budget_slope(self) -> np.ndarray:
+        """β with ΔA^maxmax = β·v: ω*·Δω*/k (m/s² per m of lever arm)."""
+        return self.omega_min * self.rate_error / rate_error_coefficient(self.convention)
+
+    def terms(self, lever_arm_fixed: bool = True) -> dict[str, Affine]:
+        """The coefficient of every tolerance in the reading error, affine in v (arrays)."""
+        envelope = self.envelope
+        terms = sensor_terms(self.layout, envelope, self.noise)
+        terms.update(installation_terms(self.layout, envelope, self.bound,
+                                        self.lever_arm if lever_arm_fixed else None))
+        return {name: terms[name] for name in TOLERANCES}
