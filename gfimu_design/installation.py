@@ -37,9 +37,10 @@ Three grades of bound, each giving the coefficients ``c_ε``, ``c_η`` of ``c_ε
     ``tight`` from below.
 ``search``
     The largest coefficients found by numerical maximisation of each first-order term over
-    the directions of W0, ω and ω̇ in the envelope (random starts, then local refinement; the
-    terms are convex in |W0|, |ω̇| and ω², so magnitudes at the envelope's ends suffice). A
-    lower bound on the truth: it shows how much margin the guaranteed grades carry.
+    the envelope's directions: W0 and ω̇ in closed form, the rate's direction by random starts
+    and local refinement (the terms are convex in |W0|, |ω̇| and ω², so magnitudes at the
+    envelope's ends suffice). A lower bound on the truth: it shows how much margin the
+    guaranteed grades carry.
 """
 
 from __future__ import annotations
@@ -137,57 +138,64 @@ def _unit_vectors(rng, shape):
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
 
 
-def _first_order_terms(layout, envelope, v, force_dir, rate_dir, accel_dir):
-    """Per accelerometer and sample: the largest ε-term per rad and η-term per m (first order).
+def _first_order_terms(layout, envelope, v, rate_dir):
+    """Per accelerometer and rate direction (n, M): the largest ε-term per rad and η-term per m.
 
-    Directions have shape (n, M, 3); the ε-term is ``max over |δλ|,|δμ| ≤ 1`` of
-    ``(a(p), δe) = |a·t_λ| + sin λ·|a·t_μ|``, the η-term ``|−[ω̇, e] + [ω, [ω, e]]|``.
+    Given the rate ω = Ω·``rate_dir``, the directions of W0 and ω̇ are maximised in closed
+    form: the ε-term ``(a(p), δe)`` over the box |δλ|, |δμ| ≤ 1 is largest at a vertex
+    ``d = t_λ ± sin λ·t_μ``, where W0 adds ``|W0|·|d|`` and ω̇ adds ``|ω̇|·|p × d|``; the
+    η-term's ``−[ω̇, e]`` (orthogonal to e, free) adds ``|ω̇|`` to the orthogonal part of
+    ``[ω, [ω, e]]``. Only the rate's direction is left to search.
     """
     p = v * layout.positions[:, None, :]
     e = layout.axes[:, None, :]
-    lam, mu = (x[:, None] for x in layout.angles())
+    lam, mu = (x[:, None, None] for x in layout.angles())
     omega = envelope.omega_max * rate_dir
-    accel = envelope.angular_accel * accel_dir
-    force_at_p = (envelope.specific_force * force_dir + np.cross(accel, p)
-                  + np.cross(omega, np.cross(omega, p)))
-    t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
-    t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
-    eps_term = (np.abs(np.sum(force_at_p * t_lam, -1))
-                + np.sin(lam) * np.abs(np.sum(force_at_p * t_mu, -1)))
-    gradient = -np.cross(accel, e) + np.cross(omega, np.cross(omega, e))
-    return eps_term, np.linalg.norm(gradient, axis=-1)
+    centripetal = np.cross(omega, np.cross(omega, p))
+    t_lam = np.concatenate([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
+    t_mu = np.concatenate([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
+    eps_term = 0.0
+    for sign in (1.0, -1.0):
+        d = t_lam + sign * np.sin(lam) * t_mu
+        eps_term = np.maximum(eps_term, envelope.specific_force * np.linalg.norm(d, axis=-1)
+                              + envelope.angular_accel * np.linalg.norm(np.cross(p, d), axis=-1)
+                              + np.abs(np.sum(centripetal * d, axis=-1)))
+    turn = np.cross(omega, np.cross(omega, e))
+    along = np.sum(turn * e, axis=-1)
+    across = np.linalg.norm(turn - along[..., None] * e, axis=-1)
+    return eps_term, np.hypot(along, across + envelope.angular_accel)
 
 
 def search_coefficients(layout: AccelerometerArray, envelope: MotionEnvelope, lever_arm: float,
                         seed: int = SEARCH_SEED) -> tuple[float, float]:
     """The ``search`` grade: (c_ε, c_η) found by maximising each first-order term numerically.
 
-    For each accelerometer: ``SEARCH_SAMPLES`` random direction triples (W0, ω, ω̇), then
-    ``SEARCH_ROUNDS`` rounds of perturbing the best triple with a shrinking step. Run at |ω| = Ω
-    and at ω = 0 (the terms are convex in ω², so one of the two ends holds the maximum).
+    Per accelerometer, over the rate's direction (W0 and ω̇ in closed form, see
+    :func:`_first_order_terms`): ``SEARCH_SAMPLES`` random directions, then ``SEARCH_ROUNDS``
+    rounds of perturbing the best with a shrinking step. Run at |ω| = Ω and at ω = 0 (the
+    terms are convex in ω², so one of the two ends holds the maximum).
     """
     rng = np.random.default_rng(seed)
     n = layout.size
-    best = [0.0, 0.0]
+    best = np.zeros(2)
     for rate in (envelope.omega_max, 0.0):
         env = MotionEnvelope(envelope.specific_force, rate, envelope.angular_accel)
         for which in (0, 1):
-            dirs = [_unit_vectors(rng, (n, SEARCH_SAMPLES)) for _ in range(3)]
-            values = _first_order_terms(layout, env, lever_arm, *dirs)[which]
+            values = _first_order_terms(layout, env, lever_arm,
+                                        samples := _unit_vectors(rng, (n, SEARCH_SAMPLES)))[which]
             top = np.argmax(values, axis=1)
-            current = [d[np.arange(n), top][:, None, :] for d in dirs]
-            score = values[np.arange(n), top]
-            for step in np.geomspace(0.5, 1e-5, SEARCH_ROUNDS):
-                trial = [c + step * rng.normal(size=(n, 64, 3)) for c in current]
-                trial = [t / np.linalg.norm(t, axis=-1, keepdims=True) for t in trial]
-                values = _first_order_terms(layout, env, lever_arm, *trial)[which]
+            current, score = samples[np.arange(n), top][:, None, :], values[np.arange(n), top]
+            for step in np.geomspace(0.5, 1e-6, SEARCH_ROUNDS):
+                trial = current + step * rng.normal(size=(n, 64, 3))
+                trial /= np.linalg.norm(trial, axis=-1, keepdims=True)
+                values = _first_order_terms(layout, env, lever_arm, trial)[which]
                 top = np.argmax(values, axis=1)
                 better = values[np.arange(n), top] > score
                 score = np.where(better, values[np.arange(n), top], score)
-                current = [np.where(better[:, None, None], t[np.arange(n), top][:, None, :], c)
-                           for t, c in zip(trial, current)]
+                current = np.where(better[:, None, None], trial[np.arange(n), top][:, None, :],
+                                   current)
             best[which] = max(best[which], float(np.max(score)))
-    return best[0], best[1]
+    return float(best[0]), float(best[1])
 
 
 def axis_change_first_order(array: AccelerometerArray, lam_errors, mu_errors) -> np.ndarray:
