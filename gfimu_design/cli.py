@@ -1,11 +1,19 @@
 """The ``gfimu-design`` command line: thin subcommands over the Python API.
 
-Exit statuses: 0 done; 2 bad input (a value, unit or option; one line on stderr naming it);
-1 an internal error (a bug: please report it).
+Exit statuses:
+
+== =====================================================================================
+0  done
+1  an internal error (a bug: please report it)
+2  bad input: a value, unit, option or file (one line on stderr naming it; nothing written)
+3  ``requirements``: the design is infeasible (the result, with its reason, is printed)
+4  ``requirements``: the solver failed (status printed; values not to be trusted)
+== =====================================================================================
 
 Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare number is SI.
 ``--format json`` prints one JSON object of SI values whose keys carry their unit (see
 :mod:`gfimu_design.columns`); ``csv`` the same as rows; ``table`` (default) is for people.
+Heavy modules (pandas, cvxpy) load only in the commands that need them.
 """
 
 from __future__ import annotations
@@ -14,38 +22,28 @@ import argparse
 import csv
 import io
 import json
+import math
 import os
 import sys
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from . import __version__, spec
 from .accuracy import (CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR,
                        accel_error_budget, omega_minmin, optimal_rate_error,
                        region_lower_boundary)
 from .columns import COLUMNS
 from .design import WORKED_EXAMPLE, design_summary
 from .envelope import MotionEnvelope
-from .errors import GfimuError, InputError
+from .errors import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER_FAILED, GfimuError, InputError
 from .installation import BOUNDS, DEFAULT_BOUND, installation_coefficients
-from .units import (ACCELERATION, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH, RATIO, Kind,
-                    datasheet, parse_quantity)
-from .validation import non_negative, positive
+from .tolerances import TOLERANCE_KEYS, TOLERANCES
+from .units import datasheet
 
 PROG = "gfimu-design"
-
-# Quantity options: destination -> (kind, check of the SI value, help).
-QUANTITIES: dict[str, tuple[Kind, object, str]] = {
-    "lever_arm": (LENGTH, positive, "lever arm v: distance of each accelerometer from O"),
-    "accel_error": (ACCELERATION, positive, "total accelerometer error ΔA^max"),
-    "relative_error": (RATIO, positive, "relative-error limit r of (5), default 0.5"),
-    "omega_min": (ANGULAR_RATE, positive, "smallest rate ω* at which the accuracy must hold"),
-    "rate_error": (ANGULAR_RATE, positive, "rate tolerance Δω* (Δω*^max)"),
-    "specific_force": (ACCELERATION, non_negative, "largest specific force |W0| of the motion"),
-    "omega_max": (ANGULAR_RATE, positive, "largest rate ω of the motion"),
-    "angular_accel": (ANGULAR_ACCELERATION, non_negative,
-                      "largest angular acceleration |ω̇| of the motion, default 0"),
-}
+CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -55,55 +53,55 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{PROG}: error: {message}\n")
 
 
-def _option(parser, dest: str, required: bool = False, default=None):
-    kind, _, help_text = QUANTITIES[dest]
-    parser.add_argument("--" + dest.replace("_", "-"), dest=dest, required=required,
-                        default=default, metavar="Q", help=f"{help_text} ({kind.si_unit})")
+@dataclass
+class Output:
+    """What a command prints: one record, optional rows, and the exit status."""
+
+    record: dict
+    rows: list[dict] | None = None
+    rows_name: str = "curve"
+    exit_status: int = EXIT_OK
+    message: str = ""
+    row_keys: list[str] = field(default_factory=list)
 
 
-def _quantity(args, dest: str) -> float | None:
-    """The SI value of option ``dest``, parsed with units and checked, or None if not given."""
-    raw = getattr(args, dest)
-    if raw is None:
-        return None
-    kind, check, _ = QUANTITIES[dest]
+def _option_name(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _field_option(parser, name: str, required: bool = False, default=None, axis=False):
+    item = spec.FIELDS[name]
+    shape = "Q or START:STOP:N[:lin|log]" if axis else "Q"
+    parser.add_argument(_option_name(name), dest=name, required=required, default=default,
+                        metavar=shape, help=f"{item.help} ({item.kind.si_unit})")
+
+
+def _value(args, name: str) -> float:
+    """The SI value of option ``name``, checked."""
     try:
-        return check(parse_quantity(raw, kind, dest), dest)
+        return spec.quantity(getattr(args, name), name)
     except InputError as err:
-        raise InputError(dest, err.expected, raw) from None
-
-
-def _range(text: str, dest: str, kind: Kind) -> np.ndarray:
-    """``START:STOP:N`` (e.g. ``"0.1 deg/s:100 deg/s:50"``) as N log-spaced SI values."""
-    parts = text.split(":")
-    expected = f"START:STOP:N with START < STOP of {kind.name} and N >= 2"
-    if len(parts) != 3 or not parts[2].strip().isdigit() or int(parts[2]) < 2:
-        raise InputError(dest, expected, text)
-    start, stop = (positive(parse_quantity(p, kind, dest), dest) for p in parts[:2])
-    if not start < stop:
-        raise InputError(dest, expected, text)
-    return np.geomspace(start, stop, int(parts[2]))
+        raise err.at(_option_name(name)) from None
 
 
 def _envelope(args) -> MotionEnvelope:
-    return MotionEnvelope(_quantity(args, "specific_force"), _quantity(args, "omega_max"),
-                          _quantity(args, "angular_accel") or 0.0)
+    return MotionEnvelope(_value(args, "specific_force"), _value(args, "omega_max"),
+                          _value(args, "angular_accel"))
 
 
-# -- commands: each returns (record, rows or None) -------------------------------------------
+# -- the paper's relations ---------------------------------------------------------------------
 
 def _cmd_example(args):
-    record = design_summary(
-        lever_arm=_quantity(args, "lever_arm"), omega_min=_quantity(args, "omega_min"),
-        rate_error=_quantity(args, "rate_error"), envelope=_envelope(args),
-        convention=args.convention, relative_error=_quantity(args, "relative_error"),
-        bound=args.bound)
-    return record, None
+    return Output(design_summary(
+        lever_arm=_value(args, "lever_arm"), omega_min=_value(args, "omega_min"),
+        rate_error=_value(args, "rate_error"), envelope=_envelope(args),
+        convention=args.convention, relative_error=_value(args, "relative_error"),
+        bound=args.bound))
 
 
 def _cmd_region(args):
-    v, accel = _quantity(args, "lever_arm"), _quantity(args, "accel_error")
-    r = _quantity(args, "relative_error")
+    v, accel = _value(args, "lever_arm"), _value(args, "accel_error")
+    r = _value(args, "relative_error")
     record = {
         "convention": args.convention, "relative_error": r, "lever_arm_m": v,
         "accel_error_m_s2": accel,
@@ -111,81 +109,267 @@ def _cmd_region(args):
         "rate_error_opt_rad_s": optimal_rate_error(accel, v, r, args.convention),
     }
     if args.curve is None:
-        return record, None
-    rate_errors = _range(args.curve, "curve", ANGULAR_RATE)
+        return Output(record)
+    try:
+        rate_errors = spec.axis(args.curve if args.curve.count(":") == 3 else
+                                args.curve + ":log", "rate_error")
+    except InputError as err:
+        raise err.at("--curve") from None
+    if rate_errors.size < 2:
+        raise InputError("curve", "START:STOP:N", args.curve, "--curve")
     lower = region_lower_boundary(rate_errors, accel, v, r, args.convention)
     rows = [{"rate_error_rad_s": float(x), "omega_lower_rad_s": float(y)}
             for x, y in zip(rate_errors, lower)]
-    return record, rows
+    return Output(record, rows)
 
 
 def _cmd_budget(args):
-    w, dw, v = (_quantity(args, name) for name in ("omega_min", "rate_error", "lever_arm"))
-    return {
+    w, dw, v = (_value(args, name) for name in ("omega_min", "rate_error", "lever_arm"))
+    return Output({
         "convention": args.convention, "omega_min_rad_s": w, "rate_error_rad_s": dw,
         "lever_arm_m": v, "accel_error_budget_m_s2": accel_error_budget(w, dw, v, args.convention),
-    }, None
+    })
 
 
 def _cmd_installation(args):
-    envelope, v = _envelope(args), _quantity(args, "lever_arm")
+    envelope, v = _envelope(args), _value(args, "lever_arm")
     coeffs = installation_coefficients(envelope, v, args.bound)
-    return {
+    return Output({
         "bound": coeffs.bound, "specific_force_m_s2": envelope.specific_force,
         "omega_max_rad_s": envelope.omega_max, "angular_accel_rad_s2": envelope.angular_accel,
         "lever_arm_m": v,
         "misalignment_coeff_m_s2_per_rad": coeffs.misalignment_coeff_m_s2_per_rad,
         "position_coeff_per_s2": coeffs.position_coeff_per_s2,
-    }, None
+    })
 
 
-def _add_convention(parser):
-    parser.add_argument("--convention", choices=sorted(CONVENTIONS), default=DEFAULT_CONVENTION,
+# -- allocation: requirements and sweeps --------------------------------------------------------
+
+def _pairs(items, option: str) -> list[tuple[str, str]]:
+    """``NAME=VALUE`` option values as (name, value)."""
+    pairs = []
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep or not value.strip():
+            raise InputError(option, f"NAME=VALUE with NAME one of {', '.join(TOLERANCES)}",
+                             item, "--" + option)
+        pairs.append((name.strip(), value.strip()))
+    return pairs
+
+
+def _config(path: str) -> tuple[dict, dict]:
+    """A requirements TOML file: its sections, and where each field came from."""
+    config = spec.load_toml(path)
+    for section in config:
+        if section not in CONFIG_SECTIONS:
+            raise InputError(section, f"a section among {', '.join(CONFIG_SECTIONS)}",
+                             where=f"{path}: [{section}]")
+    origins = {}
+
+    def locate(dotted, name):
+        line = spec.key_line(path, dotted)
+        origins[name] = f"{path}:{line}: {dotted}" if line else f"{path}: {dotted}"
+
+    for key in config.get("design", {}):
+        locate(f"design.{key}", key)
+    for tol, fields in config.get("tolerances", {}).items():
+        if not isinstance(fields, dict):
+            raise InputError(f"tolerances.{tol}", "a table of lower, upper, …, fixed",
+                             where=f"{path}: tolerances.{tol}")
+        for key in fields:
+            locate(f"tolerances.{tol}.{key}", f"{tol}.{key}")
+        origins[f"tolerances.{tol}"] = f"{path}: [tolerances.{tol}]"
+    for key in config.get("lever_arm_range", {}):
+        locate(f"lever_arm_range.{key}", f"lever_arm_range.{key}")
+    return config, origins
+
+
+def _request(args, axes_allowed: bool):
+    """Design points, tolerances and the optional lever-arm range from a file and options."""
+    config, origins = _config(args.config) if args.config else ({}, {})
+    design = dict(config.get("design", {}))
+    for name in list(spec.DESIGN_AXES) + ["noise_bandwidth", "noise_sigmas", "convention",
+                                          "bound", "combination"]:
+        if getattr(args, name, None) is not None:
+            design[name], origins[name] = getattr(args, name), _option_name(name)
+    entries = {name: dict(fields) for name, fields in config.get("tolerances", {}).items()}
+    for name, value in _pairs(args.fix, "fix"):
+        entries.setdefault(name, {})["fixed"] = value
+        origins[f"{name}.fixed"] = origins[f"tolerances.{name}"] = f"--fix {name}"
+    for name, value in _pairs(args.limit, "limit"):
+        lower, _, upper = value.partition(":")
+        entries.setdefault(name, {}).update({"lower": lower, "upper": upper or "inf"})
+        for key in ("lower", "upper"):
+            origins[f"{name}.{key}"] = f"--limit {name}"
+        origins[f"tolerances.{name}"] = f"--limit {name}"
+    for name, value in _pairs(args.cost, "cost"):
+        weight, _, exponent = value.partition(":")
+        entries.setdefault(name, {})["weight"] = weight
+        if exponent:
+            entries[name]["exponent"] = exponent
+        for key in ("weight", "exponent"):
+            origins[f"{name}.{key}"] = f"--cost {name}"
+        origins[f"tolerances.{name}"] = f"--cost {name}"
+    lever_range = dict(config.get("lever_arm_range", {}))
+    if args.lever_arm_range:
+        lower, _, upper = args.lever_arm_range.partition(":")
+        lever_range.update({"lower": lower, "upper": upper})
+        for key in ("lower", "upper"):
+            origins[f"lever_arm_range.{key}"] = "--lever-arm-range"
+    if args.size_cost:
+        weight, _, exponent = args.size_cost.partition(":")
+        lever_range.update({"weight": weight, **({"exponent": exponent} if exponent else {})})
+        for key in ("weight", "exponent"):
+            origins[f"lever_arm_range.{key}"] = "--size-cost"
+    try:
+        designs = spec.designs(design, axes_allowed)
+        tolerances = spec.tolerance_overrides(entries)
+        lever_arm = spec.lever_arm_range(lever_range) if lever_range else None
+    except InputError as err:
+        raise err.at(origins.get(err.field, _option_name(err.field))) from None
+    return designs, tolerances, lever_arm
+
+
+def _allocate(args, axes_allowed: bool):
+    from .allocation import allocate, allocate_lever_arm
+
+    designs, tolerances, lever_arm = _request(args, axes_allowed)
+    if lever_arm is not None:
+        try:
+            return allocate_lever_arm(designs, lever_arm, tolerances)
+        except InputError as err:
+            raise err.at(_option_name(err.field)) from None
+    return allocate(designs, tolerances, args.method)
+
+
+def _cmd_requirements(args):
+    row = {key: _plain(value) for key, value in _allocate(args, False).iloc[0].items()}
+    status = row["status"]
+    if status == "infeasible":
+        return Output(row, exit_status=EXIT_INFEASIBLE, message=f"infeasible: {row['reason']}")
+    if status not in ("optimal", "optimal_inaccurate"):
+        return Output(row, exit_status=EXIT_SOLVER_FAILED, message=f"{status}: {row['reason']}")
+    return Output(row)
+
+
+SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega_max_rad_s",
+                    "accel_error_budget_m_s2", *(TOLERANCE_KEYS[n] for n in TOLERANCES),
+                    "cost", "status", "pareto"]
+
+
+def _cmd_sweep(args):
+    table = _allocate(args, True)
+    from .sweep import pareto_front
+
+    table["pareto"] = pareto_front(table)
+    rows = [{key: _plain(value) for key, value in row.items()}
+            for row in table.to_dict(orient="records")]
+    if args.out:
+        _write_atomically(Path(args.out), _csv(rows))
+    summary = {"points": len(rows), "feasible_points": int((table.status == "optimal").sum()),
+               "pareto_points": int(table.pareto.sum()), "convention": rows[0]["convention"],
+               "bound": rows[0]["bound"], "combination": rows[0]["combination"],
+               "path": rows[0]["path"]}
+    return Output(summary, rows, "points", row_keys=SWEEP_TABLE_KEYS)
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file, so no half-written file remains."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp")
+    try:
+        temporary.write_text(text, encoding="utf-8")
+        os.replace(temporary, path)
+    except OSError as err:
+        temporary.unlink(missing_ok=True)
+        raise InputError("out", "a writable file path", str(err), "--out") from None
+
+
+# -- option sets ----------------------------------------------------------------------------------
+
+def _add_convention(parser, default=DEFAULT_CONVENTION):
+    parser.add_argument("--convention", choices=sorted(CONVENTIONS), default=default,
                         help="rate-error coefficient: paper (3/2, as printed) or exact "
-                             "(3/4, derived from estimator (2)); default %(default)s")
-    _option(parser, "relative_error", default=str(DEFAULT_RELATIVE_ERROR))
+                             f"(3/4, derived from estimator (2)); default {DEFAULT_CONVENTION}")
 
 
-def _add_bound(parser):
-    parser.add_argument("--bound", choices=BOUNDS, default=DEFAULT_BOUND,
-                        help="installation bound grade; default %(default)s")
+def _add_relative_error(parser):
+    _field_option(parser, "relative_error", default=str(DEFAULT_RELATIVE_ERROR))
+
+
+def _add_bound(parser, default=DEFAULT_BOUND):
+    parser.add_argument("--bound", choices=BOUNDS, default=default,
+                        help=f"installation bound grade; default {DEFAULT_BOUND}")
 
 
 def _setup_example(p):
-    _option(p, "lever_arm", default=str(WORKED_EXAMPLE["lever_arm"]))
-    _option(p, "omega_min", default=str(WORKED_EXAMPLE["omega_min"]))
-    _option(p, "rate_error", default=str(WORKED_EXAMPLE["rate_error"]))
     envelope = WORKED_EXAMPLE["envelope"]
-    _option(p, "specific_force", default=str(envelope.specific_force))
-    _option(p, "omega_max", default=str(envelope.omega_max))
-    _option(p, "angular_accel", default=str(envelope.angular_accel))
+    defaults = {"lever_arm": WORKED_EXAMPLE["lever_arm"],
+                "omega_min": WORKED_EXAMPLE["omega_min"],
+                "rate_error": WORKED_EXAMPLE["rate_error"],
+                "specific_force": envelope.specific_force, "omega_max": envelope.omega_max,
+                "angular_accel": envelope.angular_accel}
+    for name, default in defaults.items():
+        _field_option(p, name, default=str(default))
     _add_convention(p)
+    _add_relative_error(p)
     _add_bound(p)
 
 
 def _setup_region(p):
-    _option(p, "lever_arm", required=True)
-    _option(p, "accel_error", required=True)
+    _field_option(p, "lever_arm", required=True)
+    _field_option(p, "accel_error", required=True)
     _add_convention(p)
+    _add_relative_error(p)
     p.add_argument("--curve", metavar="START:STOP:N",
                    help="also the boundary Ω'(Δω*) of (5) at N log-spaced rate tolerances")
 
 
 def _setup_budget(p):
     for name in ("omega_min", "rate_error", "lever_arm"):
-        _option(p, name, required=True)
+        _field_option(p, name, required=True)
     _add_convention(p)
 
 
 def _setup_installation(p):
-    _option(p, "specific_force", required=True)
-    _option(p, "omega_max", required=True)
-    _option(p, "angular_accel", default="0")
-    _option(p, "lever_arm", required=True)
+    _field_option(p, "specific_force", required=True)
+    _field_option(p, "omega_max", required=True)
+    _field_option(p, "angular_accel", default="0")
+    _field_option(p, "lever_arm", required=True)
     _add_bound(p)
 
 
+def _setup_allocation(p, axes: bool):
+    p.add_argument("--config", metavar="FILE.toml",
+                   help="design, tolerances and lever-arm range from a TOML file (options "
+                        "override it); schema in gfimu_design/spec.py")
+    for name in spec.DESIGN_AXES + ("noise_bandwidth", "noise_sigmas"):
+        _field_option(p, name, axis=axes and name in spec.DESIGN_AXES)
+    _add_convention(p, default=None)
+    _add_bound(p, default=None)
+    p.add_argument("--combination", choices=spec.CHOICES["combination"], default=None,
+                   help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms")
+    p.add_argument("--fix", action="append", metavar="NAME=Q",
+                   help=f"fix a tolerance (a chosen part), NAME one of {', '.join(TOLERANCES)}")
+    p.add_argument("--limit", action="append", metavar="NAME=LOWER:UPPER",
+                   help="technology limits of a tolerance (UPPER may be inf)")
+    p.add_argument("--cost", action="append", metavar="NAME=WEIGHT[:EXPONENT]",
+                   help="cost weight (and exponent) of a tolerance")
+    p.add_argument("--lever-arm-range", metavar="LOWER:UPPER",
+                   help="make the lever arm a design variable within this range")
+    p.add_argument("--size-cost", metavar="WEIGHT[:EXPONENT]",
+                   help="size cost of the lever arm: weight·(v/upper)^exponent")
+    p.add_argument("--method", choices=("auto", "closed_form", "cvxpy", "cvxpy_rebuild"),
+                   default="auto", help="solution path; auto is the vectorised closed form")
+    if axes:
+        p.add_argument("--out", metavar="FILE.csv", help="also write the table as CSV")
+
+
 COMMANDS = (
+    ("requirements", lambda p: _setup_allocation(p, False), _cmd_requirements,
+     "the full requirement derivation for one design point (budget split by a GP)"),
+    ("sweep", lambda p: _setup_allocation(p, True), _cmd_sweep,
+     "requirements over a grid of lever arm, ω*, Δω*, ω max, with the size-cost Pareto front"),
     ("example", _setup_example, _cmd_example,
      "every relation for one unit, on the paper's worked example by default"),
     ("region", _setup_region, _cmd_region,
@@ -215,55 +399,101 @@ def build_parser() -> argparse.ArgumentParser:
 # -- output -------------------------------------------------------------------------------------
 
 def _plain(value):
-    """JSON/CSV-ready value: numpy scalars as Python numbers."""
-    return value.item() if isinstance(value, np.generic) else value
+    """JSON/CSV-ready value: numpy scalars as Python values, NaN as None."""
+    value = value.item() if isinstance(value, np.generic) else value
+    return None if isinstance(value, float) and math.isnan(value) else value
 
 
 def _csv(rows: list[dict]) -> str:
     out = io.StringIO()
     writer = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()
-    writer.writerows({k: _plain(v) for k, v in row.items()} for row in rows)
+    writer.writerows(rows)
     return out.getvalue()
 
 
+def _line(key: str, value, width: int) -> str:
+    label, kind = COLUMNS[key]
+    if isinstance(value, float) and kind is None:
+        return f"  {label:<{width}}  {value:.6g}"
+    if kind is None or not isinstance(value, float):
+        return f"  {label:<{width}}  {'' if value is None else value}"
+    return f"  {label:<{width}}  {value:<14.6g} {kind.si_unit:<10} {datasheet(value, kind)}"
+
+
 def _table(title: str, record: dict) -> str:
-    lines = [title]
     width = max(len(COLUMNS[key][0]) for key in record)
-    for key, value in record.items():
-        label, kind = COLUMNS[key]
-        if kind is None or isinstance(value, str):
-            lines.append(f"  {label:<{width}}  {value}")
-        else:
-            lines.append(f"  {label:<{width}}  {value:<14.6g} {kind.si_unit:<10} "
-                         f"{datasheet(value, kind)}")
-    return "\n".join(lines)
+    return "\n".join([title] + [_line(key, value, width) for key, value in record.items()])
 
 
-def _columns_table(rows: list[dict]) -> str:
-    """Rows for people: one column per key, in SI and in its datasheet unit."""
+def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
+    """Rows for people: one column per key, in its datasheet unit (or SI and datasheet)."""
+    keys = keys or list(rows[0])
+    compact = len(keys) > 4
     header, cells = [], [[] for _ in rows]
-    for key in rows[0]:
+    for key in keys:
         label, kind = COLUMNS[key]
-        header += [f"{label} ({kind.si_unit})", ""]
+        if kind is None:
+            header.append(label)
+        elif compact:
+            header.append(label)
+        else:
+            header += [f"{label} ({kind.si_unit})", ""]
         for cell, row in zip(cells, rows):
-            cell += [f"{row[key]:.6g}", datasheet(row[key], kind)]
+            value = row[key]
+            if kind is None or not isinstance(value, float):
+                text = f"{value:.4g}" if isinstance(value, float) else str(value)
+                cell.append("" if value is None else text)
+            elif compact:
+                cell.append(datasheet(value, kind) or f"{value:.4g}")
+            else:
+                cell += [f"{value:.6g}", datasheet(value, kind)]
     widths = [max(len(x) for x in col) for col in zip(header, *cells)]
     return "\n".join("  " + "  ".join(f"{x:>{w}}" for x, w in zip(line, widths)).rstrip()
                      for line in [header, *cells])
 
 
-def render(command: str, record: dict, rows: list[dict] | None, fmt: str) -> str:
-    """The text ``command`` prints for ``record`` (and the optional table ``rows``)."""
+REQUIREMENT_SECTIONS = (
+    ("Design point", ("convention", "bound", "combination", "lever_arm_m", "omega_min_rad_s",
+                      "rate_error_rad_s", "specific_force_m_s2", "omega_max_rad_s",
+                      "angular_accel_rad_s2")),
+    ("Budget (7) and the motion at the accelerometers",
+     ("accel_error_budget_m_s2", "force_parallel_m_s2", "force_orthogonal_m_s2",
+      "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
+    ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
+    ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
+                "budget_used")),
+    ("Optimum", ("status", "path", "reason", "cost", "size_cost",
+                 "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
+                 "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
+)
+
+
+def _requirements_table(record: dict) -> str:
+    parts = [f"{PROG} requirements"]
+    for title, keys in REQUIREMENT_SECTIONS:
+        present = {key: record[key] for key in keys if key in record}
+        if any(value not in (None, "") for value in present.values()):
+            parts.append(_table(f"\n{title}", present))
+    return "\n".join(parts)
+
+
+def render(command: str, output: Output, fmt: str) -> str:
+    """The text ``command`` prints for ``output`` in format ``fmt``."""
+    record, rows = output.record, output.rows
     if fmt == "json":
         data = {k: _plain(v) for k, v in record.items()}
         if rows is not None:
-            data["curve"] = [{k: _plain(v) for k, v in row.items()} for row in rows]
+            data[output.rows_name] = [{k: _plain(v) for k, v in row.items()} for row in rows]
         return json.dumps(data, indent=2)
     if fmt == "csv":
+        if rows and output.rows_name == "points":
+            return _csv(rows).rstrip("\n")
         return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
+    if command == "requirements":
+        return _requirements_table(record)
     text = _table(f"{PROG} {command}", record)
-    return text + "\n\n" + _columns_table(rows) if rows else text
+    return text + "\n\n" + _columns_table(rows, output.row_keys or None) if rows else text
 
 
 def main(argv=None) -> int:
@@ -273,18 +503,21 @@ def main(argv=None) -> int:
     except SystemExit as done:  # usage error (2), or --help / --version (0)
         return done.code
     try:
-        record, rows = args.action(args)
-        print(render(args.command, record, rows, args.format))
+        output = args.action(args)
+        print(render(args.command, output, args.format))
     except BrokenPipeError:  # the reader (e.g. `head`) went away: not an error of ours
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet
+        return EXIT_OK
     except InputError as err:
-        print(f"{PROG}: error: {err.describe('--' + err.field.replace('_', '-'))}",
+        print(f"{PROG}: error: {err.describe(err.where or _option_name(err.field))}",
               file=sys.stderr)
         return err.exit_status
     except GfimuError as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return err.exit_status
-    return 0
+    if output.message:
+        print(f"{PROG}: {output.message}", file=sys.stderr)
+    return output.exit_status
 
 
 if __name__ == "__main__":

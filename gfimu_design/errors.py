@@ -1,12 +1,13 @@
-"""The package's exceptions and the exit statuses the CLI maps them to.
+"""The package's exceptions and the exit statuses of the CLI.
 
 ::
 
     GfimuError                      base of everything the package raises on purpose
-    └── InputError (ValueError)     a value, unit or option that is not acceptable   exit 2
+    └── InputError (ValueError)     a value, unit, option or file that is not acceptable
 
 Every message names the field (the Python parameter; the CLI prints the matching option,
-``lever_arm`` -> ``--lever-arm``) and says what was expected.
+``lever_arm`` -> ``--lever-arm``, or the file, line and key it came from) and says what was
+expected. An infeasible design is not an error: it is a result with a status and a reason.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from __future__ import annotations
 EXIT_OK = 0
 EXIT_INTERNAL = 1
 EXIT_BAD_INPUT = 2
+EXIT_INFEASIBLE = 3
+EXIT_SOLVER_FAILED = 4
 
 
 class GfimuError(Exception):
@@ -33,19 +36,27 @@ class InputError(GfimuError, ValueError):
         What would have been acceptable, e.g. ``"a positive finite length"``.
     got
         What was given, as the user wrote it (optional).
+    where
+        Where the value came from, if not the parameter itself (``"--lever-arm"``,
+        ``"study.toml:4: design.lever_arm"``); the message names it instead of ``field``.
     """
 
     exit_status = EXIT_BAD_INPUT
 
-    def __init__(self, field: str, expected: str, got: object = None):
+    def __init__(self, field: str, expected: str, got: object = None, where: str | None = None):
         self.field = field
         self.expected = expected
         self.got = got
-        super().__init__(self.describe(field))
+        self.where = where
+        super().__init__(self.describe(where or field))
 
     def describe(self, name: str) -> str:
-        """The message, with the field called ``name`` (the CLI passes its option name)."""
+        """The message, with the field called ``name``."""
         text = f"{name}: expected {self.expected}"
         if self.got is not None:
             text += f", got {self.got!r}" if isinstance(self.got, str) else f", got {self.got}"
         return text
+
+    def at(self, where: str) -> InputError:
+        """The same error, located at ``where``."""
+        return InputError(self.field, self.expected, self.got, where)

@@ -117,13 +117,15 @@ class LeverArmDesign:
 
     def checked(self) -> LeverArmDesign:
         """This design, or InputError naming the offending field."""
-        _finite_positive(self.lower, "lever_arm_min")
-        _finite_positive(self.upper, "lever_arm_max")
+        _finite_positive(self.lower, "lever_arm_range.lower")
+        _finite_positive(self.upper, "lever_arm_range.upper")
         if self.lower > self.upper:
-            raise InputError("lever_arm_min", f"a value <= lever_arm_max ({self.upper:g})",
-                             self.lower)
-        _finite_positive(self.weight, "size_weight")
-        _finite_positive(self.exponent, "size_exponent")
+            raise InputError("lever_arm_range.lower",
+                             f"a value <= lever_arm_range.upper ({self.upper:g})", self.lower)
+        _finite_positive(self.weight, "lever_arm_range.weight")
+        _finite_positive(self.exponent, "lever_arm_range.exponent")
+        if self.reference is not None:
+            _finite_positive(self.reference, "lever_arm_range.reference")
         return self if self.reference is not None else replace(self, reference=self.upper)
 
     def cost(self, lever_arm):

@@ -211,4 +211,4 @@ def test_bad_tolerances(tolerance, field):
 def test_bad_lever_arm_range():
     with pytest.raises(InputError) as err:
         allocate_lever_arm(Designs(0.1, **SPINNER), LeverArmDesign(0.3, 0.1))
-    assert err.value.field == "lever_arm_min"
+    assert err.value.field == "lever_arm_range.lower"
