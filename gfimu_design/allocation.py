@@ -18,7 +18,8 @@ Two ways to solve it, which agree to 1e-6 relative (tests/test_allocation.py):
     The cost is separable and there is one budget and box bounds, so by the KKT conditions
     ``t_j(λ) = clip((k_j c_j / (λ q g_j^q))^(1/(k_j+q)), lower_j, upper_j)`` and the
     multiplier λ makes the budget hold with equality (or λ = 0 when every tolerance at its
-    upper bound fits). λ is found by bisection on log λ for all points at once.
+    upper bound fits). λ is found for all points at once: Newton's method on log λ, kept
+    inside a bisection bracket.
 ``cvxpy``
     The GP built once per structure with cvxpy Parameters (DPP) and re-solved per point with
     Clarabel (``cvxpy_dpp``), or built anew each time (``cvxpy_rebuild``, for benchmarks).
@@ -45,7 +46,8 @@ from .sensor import Affine
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)
 
-BISECTION_STEPS = 80
+NEWTON_STEPS = 100
+BUDGET_RTOL = 1e-14
 FEASIBILITY_RTOL = 1e-12
 BINDING_RTOL = 1e-6
 ACCEPTED = ("optimal", "optimal_inaccurate")
@@ -60,27 +62,40 @@ def _kkt_solve(g, c, k, lower, upper, q):
     """Vectorised KKT solution of min Σ c t^-k s.t. Σ (g t)^q ≤ 1, lower ≤ t ≤ upper.
 
     ``g`` is (P, m), the others (m,); rows must be feasible (Σ (g·lower)^q ≤ 1). Returns the
-    tolerances (P, m) and the multiplier λ (P,) of the normalised budget.
+    tolerances (P, m) and the multiplier λ (P,) of the normalised budget. In μ = log λ,
+    ``log t_j = A_j − μ/(k_j + q)`` with ``A_j = log(k_j c_j / (q g_j^q))/(k_j + q)``; the
+    budget is monotone in μ, solved by Newton's method kept inside a bisection bracket.
     """
-    def tolerances_at(lam):
-        unclipped = (k * c / (lam[:, None] * q * g**q)) ** (1.0 / (k + q))
-        return np.clip(unclipped, lower, upper)
+    slope = 1.0 / (k + q)
+    offset = np.log(k * c / (q * g**q)) * slope
+    log_lower, log_upper = np.log(lower), np.log(upper)
 
-    def multiplier_where(t):  # λ at which the unclipped t_j equals t
-        return k * c * t ** (-k - q) / (q * g**q)
+    def budget_at(mu):
+        log_t = np.clip(offset - mu[:, None] * slope, log_lower, log_upper)
+        share = (g * np.exp(log_t)) ** q
+        inside = (log_t > log_lower) & (log_t < log_upper)
+        return np.exp(log_t), share.sum(axis=1) - 1.0, -(share * inside * slope).sum(axis=1)
 
     all_upper = np.sum((g * upper) ** q, axis=1) <= 1.0
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        log_lo = np.log(np.min(multiplier_where(np.minimum(upper, 1.0 / g)), axis=1))
-        log_hi = np.log(np.max(multiplier_where(lower), axis=1))
-    log_lo = np.where(all_upper, log_hi, log_lo)
-    for _ in range(BISECTION_STEPS):
-        mid = 0.5 * (log_lo + log_hi)
-        over = np.sum((g * tolerances_at(np.exp(mid))) ** q, axis=1) > 1.0
-        log_lo, log_hi = np.where(over, mid, log_lo), np.where(over, log_hi, mid)
-    lam = np.where(all_upper, 0.0, np.exp(log_hi))  # the feasible end of the bracket
-    t = np.where(all_upper[:, None], upper, tolerances_at(np.where(all_upper, 1.0, lam)))
-    return t, lam
+        # μ where every unclipped t_j is at most min(upper_j, 1/g_j): the budget is exceeded
+        mu_lo = np.min((offset - np.minimum(log_upper, -np.log(g))) / slope, axis=1)
+    mu_hi = np.max((offset - log_lower) / slope, axis=1)  # every t_j at its lower bound
+    mu_lo = np.where(all_upper, mu_hi, mu_lo)
+    mu = 0.5 * (mu_lo + mu_hi)
+    for _ in range(NEWTON_STEPS):
+        _, excess, derivative = budget_at(mu)
+        done = (np.abs(excess) < BUDGET_RTOL) | all_upper | (mu_hi - mu_lo < BUDGET_RTOL)
+        if np.all(done):
+            break
+        mu_lo, mu_hi = np.where(excess > 0, mu, mu_lo), np.where(excess > 0, mu_hi, mu)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = mu - excess / (q * derivative)
+        step = np.where((newton > mu_lo) & (newton < mu_hi), newton, 0.5 * (mu_lo + mu_hi))
+        mu = np.where(done, mu, step)
+    t, _, _ = budget_at(mu)
+    lam = np.where(all_upper, 0.0, np.exp(mu))
+    return np.where(all_upper[:, None], upper, t), lam
 
 
 # -- the cvxpy path ---------------------------------------------------------------------------
@@ -206,27 +221,34 @@ def _combine(terms: np.ndarray, q: int) -> np.ndarray:
     return np.sum(terms**q, axis=-1) ** (1.0 / q)
 
 
-def _binding(t_row, lower, upper, used) -> str:
-    """Which bounds hold with equality, e.g. ``budget; position at lower``."""
-    names = ["budget"] if used >= 1.0 - BINDING_RTOL else []
-    for name, value, lo, hi in zip(TOLERANCES, t_row, lower, upper):
-        if value <= lo * (1.0 + BINDING_RTOL):
-            names.append(f"{name} at lower")
-        elif value >= hi * (1.0 - BINDING_RTOL):
-            names.append(f"{name} at upper")
-    return "; ".join(names)
+def _binding(t, lower, upper, used, accepted) -> np.ndarray:
+    """Per row, which bounds hold with equality, e.g. ``budget; position at lower``."""
+    flags = np.column_stack([used >= 1.0 - BINDING_RTOL, t <= lower * (1.0 + BINDING_RTOL),
+                             t >= upper * (1.0 - BINDING_RTOL)]) & accepted[:, None]
+    labels = np.array(["budget"] + [f"{n} at lower" for n in TOLERANCES]
+                      + [f"{n} at upper" for n in TOLERANCES])
+    bits = 1 << np.arange(labels.size)
+    codes, which = np.unique(flags @ bits, return_inverse=True)
+    texts = np.array(["; ".join(labels[(code & bits) > 0]) for code in codes], dtype=object)
+    return texts[which.ravel()]
 
 
-def _reason(status, need_share: np.ndarray, budget, remaining_q, q) -> str:
-    """Why a point failed: what the best achievable (and fixed) tolerances need."""
-    if status == "infeasible":
-        needed = _combine(need_share, q)
-        worst = TOLERANCES[int(np.argmax(need_share))]
-        what = ("the fixed tolerances alone" if remaining_q <= 0 else
+def _reasons(status, need_share: np.ndarray, budget, remaining_q, q) -> np.ndarray:
+    """Why each failed row failed (empty for solved rows): what the best achievable (and
+    fixed) tolerances need, or the solver's status."""
+    reasons = np.full(status.shape, "", dtype=object)
+    for row in np.flatnonzero(~np.isin(status.astype(str), ACCEPTED)):
+        if status[row] != "infeasible":
+            reasons[row] = f"the solver did not find an optimum ({status[row]})"
+            continue
+        share = need_share[row]
+        needed = _combine(share, q)
+        what = ("the fixed tolerances alone" if remaining_q[row] <= 0 else
                 "the best achievable tolerances")
-        return (f"{what} need {needed:.4g} m/s^2 against a budget of {budget:.4g} m/s^2 "
-                f"(largest share: {worst}, {need_share.max()**q / needed**q:.0%})")
-    return "" if status in ACCEPTED else f"the solver did not find an optimum ({status})"
+        reasons[row] = (f"{what} need {needed:.4g} m/s^2 against a budget of {budget[row]:.4g}"
+                        f" m/s^2 (largest share: {TOLERANCES[int(np.argmax(share))]}, "
+                        f"{share.max()**q / needed**q:.0%})")
+    return reasons
 
 
 def _feasibility_limits(designs: Designs, terms: dict[str, Affine], lower, fixed):
@@ -259,6 +281,7 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
     """The result rows: inputs, budget, tolerances, errors, cost, explanation."""
     lower, upper, _, _, fixed = _tolerance_table(tolerances)
     a = _at(terms, designs.lever_arm, designs.count)
+    failed = ~np.isin(status.astype(str), ACCEPTED)
     q, budget = designs.power, designs.budget()
     contributions = a * t
     sensor = _combine(contributions[:, :len(SENSOR_TOLERANCES)], q)
@@ -276,8 +299,7 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
                             for name in ("scale_factor", "cross_axis"))
     data = {
         "status": status, "path": path,
-        "reason": [_reason(s, need_share[i], budget[i], remaining_q[i], q)
-                   for i, s in enumerate(status)],
+        "reason": _reasons(status, need_share, budget, remaining_q, q),
         "convention": designs.convention, "bound": designs.bound,
         "combination": designs.combination,
         "lever_arm_m": designs.lever_arm, "omega_min_rad_s": designs.omega_min,
@@ -289,8 +311,7 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
         **{TOLERANCE_KEYS[name]: t[:, j] for j, name in enumerate(TOLERANCES)},
         "cost": cost, "budget_marginal_cost_per_m_s2": marginal,
         "budget_elasticity": marginal * budget / cost,
-        "binding": [_binding(t[i], lower, upper, total[i] / budget[i])
-                    if status[i] in ACCEPTED else "" for i in range(designs.count)],
+        "binding": _binding(t, lower, upper, total / budget, ~failed),
         "force_parallel_m_s2": np.broadcast_to(parallel, (designs.count,)),
         "force_orthogonal_m_s2": np.broadcast_to(orthogonal, (designs.count,)),
         "noise_gain_rthz": designs.noise.gain_rthz,
@@ -299,8 +320,7 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
         "lever_arm_min_feasible_m": min_lever_arm,
         "rate_error_min_feasible_rad_s": min_rate_error,
     }
-    failed = ~np.isin(status.astype(str), ACCEPTED)
-    frame = pd.DataFrame({key: np.broadcast_to(np.asarray(value), (designs.count,)).copy()
+    frame = pd.DataFrame({key: np.full(designs.count, value) if np.ndim(value) == 0 else value
                           for key, value in data.items()})
     numeric_results = ["sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
                        "budget_used", "cost", "budget_marginal_cost_per_m_s2",
