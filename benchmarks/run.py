@@ -1,0 +1,140 @@
+"""The benchmark suite: every speed target, measured side by side in one run.
+
+Run: ``.venv/bin/python benchmarks/run.py`` — writes the table to docs/performance.md.
+These machines are shared and noisy: each figure is the best of a few runs, and each
+comparison is made in the same run, so the ratios travel better than the times.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from gfimu_design import accuracy, spec
+from gfimu_design.allocation import allocate
+from gfimu_design.array import six_axis
+from gfimu_design.designs import Designs
+from gfimu_design.envelope import MotionEnvelope
+from gfimu_design.estimator import estimate_six
+from gfimu_design.installation import installation_coefficients
+from gfimu_design.readings import Motion, readings
+from gfimu_design.sweep import sweep
+
+POINTS = 10**6
+LOOP_POINTS = 10**4
+REPEATS = 5
+
+
+def best_of(func, repeats=REPEATS) -> float:
+    """Smallest wall time of ``repeats`` calls (s)."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        func()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+# -- the paper's model ----------------------------------------------------------------------
+
+def relations(accel, v, w, dw, force, wmax, wdot):
+    """Every relation of (5)–(7) and (10) over arrays of design points."""
+    accuracy.omega_minmin(accel, v)
+    accuracy.optimal_rate_error(accel, v)
+    accuracy.region_lower_boundary(dw, accel, v)
+    accuracy.accel_error_budget(w, dw, v)
+    installation_coefficients(MotionEnvelope(force, wmax, wdot), v)
+
+
+def model(lever_arm, motion):
+    """Reading model (1) and estimator (2) over all motion states."""
+    return estimate_six(readings(six_axis(lever_arm), motion), lever_arm).omega_abs
+
+
+def bench_model(rng):
+    columns = (rng.uniform(1e-5, 1e-2, POINTS), rng.uniform(0.01, 0.5, POINTS),
+               rng.uniform(1, 100, POINTS), rng.uniform(1e-3, 1e-1, POINTS),
+               rng.uniform(0, 50, POINTS), rng.uniform(1, 100, POINTS),
+               rng.uniform(0, 100, POINTS))
+    subset = [tuple(float(c[i]) for c in columns) for i in range(LOOP_POINTS)]
+    motion = MotionEnvelope(30.0, 50.0, 100.0).sample(rng, POINTS)
+    states = [Motion(motion.specific_force[k], motion.omega[k], motion.angular_accel[k])
+              for k in range(LOOP_POINTS)]
+    scale = POINTS / LOOP_POINTS
+    rows = []
+    vector = best_of(lambda: relations(*columns))
+    loop = best_of(lambda: [relations(*point) for point in subset], 1) * scale
+    rows.append(("relations (5)–(7), (10), 10^6 design points", vector, "per-point loop",
+                 loop, "< 0.1 s", vector < 0.1))
+    vector = best_of(lambda: model(0.05, motion))
+    loop = best_of(lambda: [model(0.05, state) for state in states], 1) * scale
+    rows.append(("reading model (1) + estimator (2), 10^6 motion states", vector,
+                 "per-state loop", loop, "< 1 s", vector < 1.0))
+    return rows
+
+
+# -- the allocation -------------------------------------------------------------------------
+
+def random_designs(rng, count):
+    return Designs(rng.uniform(0.05, 0.3, count), rng.uniform(5, 20, count),
+                   rng.uniform(0.005, 0.05, count), 9.81, 40.0)
+
+
+def bench_allocation(rng):
+    rows = []
+    designs = random_designs(rng, 40)
+    allocate(designs, method="cvxpy")  # compile the DPP problem once, as a sweep would
+    dpp = best_of(lambda: allocate(designs, method="cvxpy"), 3) / designs.count
+    rebuild = best_of(lambda: allocate(designs, method="cvxpy_rebuild"), 3) / designs.count
+    rows.append(("allocation, DPP re-solve, per point", dpp, "new cvxpy problem per point",
+                 rebuild, ">= 5× faster", rebuild / dpp >= 5))
+    many = random_designs(rng, 10**5)
+    closed = best_of(lambda: allocate(many), 3)
+    rows.append(("allocation, closed form, 10^5 points", closed, "DPP re-solves (scaled)",
+                 dpp * many.count, ">= 10^5 points/s", many.count / closed >= 1e5))
+    grid = spec.designs({"lever_arm": "5 mm:200 mm:100:log",
+                         "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
+    swept = best_of(lambda: sweep(grid), 3)
+    rows.append(("sweep, 100 lever arms × 100 rates (10^4 points)", swept,
+                 "DPP re-solves (scaled)", dpp * grid.count, "< 2 s", swept < 2.0))
+    return rows
+
+
+GROUPS = (bench_model, bench_allocation)
+
+
+def machine() -> str:
+    cpu = next((line.split(":", 1)[1].strip() for line in
+                Path("/proc/cpuinfo").read_text().splitlines() if "model name" in line),
+               platform.processor() or "unknown CPU")
+    return (f"{cpu}, {os.cpu_count()} cores; Python {platform.python_version()}, "
+            f"numpy {np.__version__}; {platform.system()} {platform.release()}")
+
+
+def write(rows, path=Path(__file__).resolve().parents[1] / "docs" / "performance.md"):
+    lines = [
+        "# Performance",
+        "",
+        f"Machine: {machine()}.",
+        f"Written by `benchmarks/run.py` on {time.strftime('%Y-%m-%d')}; best of "
+        f"{REPEATS} runs (3 for the allocation). A per-point loop is timed on "
+        f"{LOOP_POINTS:,} points and scaled.",
+        "",
+        "| what | time, s | compared with | its time, s | ratio | target | met |",
+        "|---|---:|---|---:|---:|---|---|",
+    ]
+    lines += [f"| {what} | {t:.4g} | {other} | {t_other:.4g} | {t_other / t:,.1f}× | "
+              f"{target} | {'yes' if met else 'NO'} |"
+              for what, t, other, t_other, target, met in rows]
+    path.parent.mkdir(exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    generator = np.random.default_rng(0)
+    write([row for group in GROUPS for row in group(generator)])
