@@ -430,3 +430,17 @@ def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
         frame.loc[at_bound, "binding"] = frame.loc[at_bound, "binding"].map(
             lambda text, side=side: "; ".join(filter(None, [text, f"lever_arm at {side}"])))
     return frame
+
+
+CONTRIBUTION_FACTORS = {"bias": None, "scale_factor": "force_parallel_m_s2",
+                        "cross_axis": "force_orthogonal_m_s2", "noise_density": "noise_gain_rthz",
+                        "misalignment": "misalignment_coeff_m_s2_per_rad",
+                        "position": "position_coeff_per_s2"}
+
+
+def contributions(table: pd.DataFrame) -> pd.DataFrame:
+    """Each tolerance's term ``a_j·t_j`` of the reading error (m/s²), per row of an allocation
+    table; columns named after the tolerances."""
+    return pd.DataFrame({
+        name: table[TOLERANCE_KEYS[name]] * (1.0 if factor is None else table[factor])
+        for name, factor in CONTRIBUTION_FACTORS.items()})

@@ -285,6 +285,31 @@ def _write_atomically(path: Path, text: str) -> None:
         raise InputError("out", "a writable file path", str(err), "--out") from None
 
 
+def _cmd_run(args):
+    from tqdm import tqdm
+
+    from .report import write_report
+    from .study import load_study, run_study
+
+    study = load_study(args.study)
+    out_dir = Path(args.out) if args.out else Path("reports") / study.name
+    with tqdm(total=len(study.tables) + 1, desc=study.name, unit="table", delay=1.0,
+              disable=True if args.quiet else None, file=sys.stderr, leave=False) as bar:
+        def progress(name):
+            bar.set_postfix_str(name)
+            bar.update(1)
+        tables = run_study(study, progress)
+        bar.set_postfix_str("report")
+        write_report(study, tables, out_dir)
+        bar.update(1)
+    record = {"study": study.name, "out": str(out_dir), "tables": len(tables),
+              "rows": sum(len(frame) for frame in tables.values())}
+    infeasible = sum(int((frame.status == "infeasible").sum()) for frame in tables.values()
+                     if "status" in frame)
+    record["infeasible_rows"] = infeasible
+    return Output(record)
+
+
 # -- option sets ----------------------------------------------------------------------------------
 
 def _add_convention(parser, default=DEFAULT_CONVENTION):
@@ -365,7 +390,16 @@ def _setup_allocation(p, axes: bool):
         p.add_argument("--out", metavar="FILE.csv", help="also write the table as CSV")
 
 
+def _setup_run(p):
+    p.add_argument("study", metavar="STUDY.toml", help="the study file (schema: "
+                                                       "gfimu_design/study.py)")
+    p.add_argument("--out", metavar="DIR", help="report folder; default reports/NAME")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
 COMMANDS = (
+    ("run", _setup_run, _cmd_run,
+     "run a study file: report.html, one CSV per table and manifest.json in one folder"),
     ("requirements", lambda p: _setup_allocation(p, False), _cmd_requirements,
      "the full requirement derivation for one design point (budget split by a GP)"),
     ("sweep", lambda p: _setup_allocation(p, True), _cmd_sweep,

@@ -65,6 +65,12 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "rate_error_min_feasible_rad_s": ("smallest feasible Δω*", ANGULAR_RATE),
     "pareto": ("on the size–cost Pareto front", None),
     "points": ("design points", None),
+    "study": ("study", None),
+    "out": ("written to", None),
+    "tables": ("tables", None),
+    "rows": ("rows", None),
+    "infeasible_rows": ("infeasible rows", None),
+    "share_of_budget": ("share of the budget", RATIO),
     "feasible_points": ("feasible points", None),
     "pareto_points": ("points on the Pareto front", None),
 }

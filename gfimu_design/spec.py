@@ -207,15 +207,21 @@ def load_toml(path: str | Path) -> dict:
         raise InputError("config", f"valid TOML ({err})", where=str(path)) from None
 
 
+def find_line(path: str | Path, headers: list[str], key: str) -> int | None:
+    """The line of ``key = …`` in a TOML file after the given table headers, in order
+    (``["[[tables]]", "[[tables]]", "[tables.design]"]``: the design of the second table)."""
+    wanted = [re.compile(r"^\s*" + re.escape(h).replace(r"\ ", r"\s*") + r"\s*(#.*)?$")
+              for h in headers]
+    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    for number, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+        if wanted and wanted[0].match(line):
+            wanted.pop(0)
+        elif not wanted and pattern.match(line):
+            return number
+    return None
+
+
 def key_line(path: str | Path, dotted: str) -> int | None:
     """The line of ``dotted`` (``section.key`` or ``tolerances.NAME.key``) in a TOML file."""
     *sections, key = dotted.split(".")
-    section_seen = not sections
-    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
-    header = re.compile(rf"^\s*\[\s*{re.escape('.'.join(sections))}\s*\]")
-    for number, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
-        if sections and header.match(line):
-            section_seen = True
-        elif section_seen and pattern.match(line):
-            return number
-    return None
+    return find_line(path, [f"[{'.'.join(sections)}]"] if sections else [], key)

@@ -25,6 +25,8 @@ def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "co
     front = np.zeros(len(table), dtype=bool)
     for _, group in table.groupby(list(GROUP_COLUMNS), sort=False):
         group = group[np.isfinite(group[cost])].sort_values([size, cost])
+        if group.empty:
+            continue
         best = np.minimum.accumulate(group[cost].to_numpy())
         strictly_better = np.concatenate([[True], group[cost].to_numpy()[1:] < best[:-1]])
         front[table.index.get_indexer(group.index[strictly_better])] = True

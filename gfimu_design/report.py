@@ -1,0 +1,246 @@
+"""Reports: one self-contained HTML file per study (inline SVG and CSS, no scripts, fonts or
+network), one CSV per table, a requirement sheet per single-point allocation, and a
+manifest; written atomically, so a failed run leaves the previous folder as it was.
+
+:func:`render_html` makes the page from DataFrames alone, so a notebook can report tables it
+computed itself; :func:`write_report` writes a study's folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from .columns import COLUMNS
+from .installation import SEARCH_SEED
+from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
+from .units import RATIO, Kind, datasheet
+
+MAX_ROWS_SHOWN = 60
+ALLOCATION_SHOWN = ("status", "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s",
+                    "omega_max_rad_s", "accel_error_budget_m_s2",
+                    *(TOLERANCE_KEYS[n] for n in TOLERANCES), "cost", "pareto")
+SHEET_COLUMNS = ("item", "key", "requirement_si", "si_unit", "requirement", "share_of_budget",
+                 "best_achievable_si", "margin_to_best")
+
+
+def _cell(value, kind: Kind | None) -> dict:
+    if isinstance(value, (bool, np.bool_)):
+        return {"value": "yes" if value else "", "text": True}
+    if isinstance(value, str):
+        return {"value": value, "text": True,
+                "bad": value in ("infeasible", "unbounded", "solver_error")}
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return {"value": "", "text": False}
+    if kind is None:
+        return {"value": f"{value:.6g}", "text": False}
+    return {"value": datasheet(float(value), kind) or f"{value:.6g} {kind.si_unit}",
+            "text": False}
+
+
+def _table_view(name: str, kind: str, table: pd.DataFrame) -> dict:
+    keys = [k for k in (ALLOCATION_SHOWN if kind == "allocation" else table.columns)
+            if k in table.columns]
+    shown = table.head(MAX_ROWS_SHOWN)
+    return {"name": name, "kind": kind, "rows": len(table),
+            "header": [COLUMNS[k][0] for k in keys],
+            "cells": [[_cell(row[k], COLUMNS[k][1]) for k in keys]
+                      for _, row in shown.iterrows()],
+            "truncated": len(table) > MAX_ROWS_SHOWN, "figures": figures(kind, table)}
+
+
+def figures(kind: str, table: pd.DataFrame) -> list[str]:
+    """The SVG plots of a table of ``kind`` (none where a plot would say nothing)."""
+    from . import plots
+
+    if kind == "omega_minmin" and len(table) > 1:
+        return [plots.omega_minmin_plot(table)]
+    if kind == "region":
+        return [plots.region_plot(table)]
+    if kind == "budget":
+        return [plots.budget_plot(table)]
+    if kind == "allocation" and table.lever_arm_m.nunique() > 1:
+        found = [plots.budget_split_plot(table)]
+        if table.pareto.any():
+            found.append(plots.pareto_plot(table))
+        return found
+    return []
+
+
+def requirement_sheet(row: pd.Series, tolerances: dict[str, Tolerance] | None = None
+                      ) -> pd.DataFrame:
+    """The requirement sheet of one solved allocation row, in SI and datasheet units.
+
+    Per tolerance: the requirement, its share of the error budget, the best achievable value
+    (technology limit) and the margin to it (requirement / best achievable).
+    """
+    from .allocation import contributions
+
+    tolerances = resolve(tolerances)
+    terms = contributions(row.to_frame().T).iloc[0]
+    power = 2 if row.combination == "rss" else 1
+    rows = []
+    for name in TOLERANCES:
+        key = TOLERANCE_KEYS[name]
+        label, kind = COLUMNS[key]
+        value, lower = float(row[key]), tolerances[name].lower
+        rows.append({"item": label, "key": key, "requirement_si": value,
+                     "si_unit": kind.si_unit, "requirement": datasheet(value, kind),
+                     "share_of_budget": (terms[name] / row.accel_error_budget_m_s2) ** power,
+                     "best_achievable_si": lower, "margin_to_best": value / lower})
+    return pd.DataFrame(rows, columns=list(SHEET_COLUMNS))
+
+
+def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
+    summary = (f"Budget ΔA^maxmax = {datasheet(row.accel_error_budget_m_s2, COLUMNS['accel_error_budget_m_s2'][1])}"
+               f" at lever arm {row.lever_arm_m * 1e3:.4g} mm, ω* = "
+               f"{datasheet(row.omega_min_rad_s, COLUMNS['omega_min_rad_s'][1])}, Δω* = "
+               f"{datasheet(row.rate_error_rad_s, COLUMNS['rate_error_rad_s'][1])}; "
+               f"{row.convention} convention, {row.bound} installation bound, "
+               f"{row.combination} combination; status {row.status}.")
+    if row.status not in ("optimal", "optimal_inaccurate"):
+        return {"name": name, "summary": summary, "reason": row.reason, "entries": []}
+    sheet = requirement_sheet(row, tolerances)
+    items = [{"item": r.item, "datasheet": r.requirement,
+              "si": f"{r.requirement_si:.4g} {r.si_unit}",
+              "share": datasheet(r.share_of_budget, RATIO),
+              "best": datasheet(r.best_achievable_si, COLUMNS[r.key][1]),
+              "margin": f"×{r.margin_to_best:.3g}"} for r in sheet.itertuples()]
+    total = row.total_error_m_s2
+    summary += (f" Total error {datasheet(total, COLUMNS['total_error_m_s2'][1])}: budget "
+                f"margin ×{row.accel_error_budget_m_s2 / total:.4g}.")
+    return {"name": name, "summary": summary, "reason": "", "entries": items}
+
+
+def _param_text(key: str, value) -> str:
+    """An input as people read it: SI with its unit, and the datasheet unit beside."""
+    from .spec import FIELDS
+
+    kind = FIELDS[key].kind if key in FIELDS else None
+
+    def one(x):
+        if kind is None:
+            return f"{x:.6g}"
+        shown = datasheet(float(x), kind)
+        return f"{x:.6g} {kind.si_unit}" + (f" ({shown})" if shown else "")
+
+    if isinstance(value, (float, int, np.floating)) and not isinstance(value, bool):
+        return one(value)
+    if isinstance(value, np.ndarray):
+        shown = ", ".join(one(x) for x in value[:6])
+        return f"{shown}{', …' if value.size > 6 else ''} ({value.size} values)"
+    if hasattr(value, "__dataclass_fields__"):
+        return ", ".join(f"{k} {getattr(value, k):.6g}" for k in value.__dataclass_fields__)
+    return str(value)
+
+
+def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: str = "",
+                name: str = "report", params: dict[str, dict] | None = None,
+                tolerances: dict[str, dict] | None = None, created: str | None = None) -> str:
+    """The report page for ``tables`` (name -> (kind, DataFrame)); user text is escaped.
+
+    ``params`` (name -> resolved inputs) fills "Inputs and assumptions"; ``tolerances`` (name
+    -> technology limits) the requirement sheets of single-point allocations.
+    """
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design", "templates"),
+                             autoescape=True, keep_trailing_newline=True)
+    views = []
+    for table_name, (kind, frame) in tables.items():
+        view = _table_view(table_name, kind, frame)
+        view["params"] = [(k, _param_text(k, v))
+                          for k, v in (params or {}).get(table_name, {}).items()]
+        views.append(view)
+    sheets = [_sheet_view(table_name, frame.iloc[0], (tolerances or {}).get(table_name))
+              for table_name, (kind, frame) in tables.items()
+              if kind == "allocation" and len(frame) == 1]
+    return env.get_template("report.html").render(
+        title=title, name=name, notes=notes, version=__version__, tables=views, sheets=sheets,
+        created=created or datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
+
+
+def _displayed_params(spec_params: dict) -> dict:
+    """A table's resolved inputs as the report lists them."""
+    shown = {}
+    for key, value in spec_params.items():
+        if key == "designs":
+            for field in ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+                          "angular_accel"):
+                values = np.unique(getattr(value, field))
+                shown[field] = values[0] if values.size == 1 else values
+            for field in ("convention", "bound", "combination"):
+                shown[field] = getattr(value, field)
+            shown["noise"] = (f"{value.noise.sigmas:g}·σ over {value.noise.bandwidth_hz:g} Hz")
+        elif key == "tolerances":
+            for name, tol in value.items():
+                fixed = "" if tol.fixed is None else f", fixed {tol.fixed:.4g}"
+                shown[f"tolerance {name}"] = (f"[{tol.lower:.4g}, {tol.upper:.4g}] SI, cost "
+                                              f"{tol.weight:g}·({tol.reference:.4g}/t)^"
+                                              f"{tol.exponent:g}{fixed}")
+        elif value is not None:
+            shown[key] = value
+    return shown
+
+
+def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path) -> Path:
+    """Write ``out_dir`` for a study: report.html, NAME.csv per table (NAME_sheet.csv per
+    requirement sheet), manifest.json. Atomic: everything is written into a temporary folder
+    beside ``out_dir`` and swapped in; on any failure the old folder stays as it was."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    kinds = {t.name: t.kind for t in study.tables}
+    specs = {t.name: t.params for t in study.tables}
+    temporary = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        manifest_tables = {}
+        for name, frame in tables.items():
+            frame.to_csv(temporary / f"{name}.csv", index=False)
+            manifest_tables[name] = {"kind": kinds[name], "rows": len(frame),
+                                     "csv": f"{name}.csv"}
+            if kinds[name] == "allocation" and len(frame) == 1 and \
+                    frame.status.iloc[0] in ("optimal", "optimal_inaccurate"):
+                requirement_sheet(frame.iloc[0], specs[name]["tolerances"]).to_csv(
+                    temporary / f"{name}_sheet.csv", index=False)
+                manifest_tables[name]["sheet_csv"] = f"{name}_sheet.csv"
+        html = render_html(study.title, {n: (kinds[n], f) for n, f in tables.items()},
+                           study.notes, study.name,
+                           {n: _displayed_params(p) for n, p in specs.items()},
+                           {n: p.get("tolerances") for n, p in specs.items()})
+        (temporary / "report.html").write_text(html, encoding="utf-8")
+        manifest = {"package": "gfimu_design", "version": __version__,
+                    "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                    "study": study.resolved(), "tables": manifest_tables,
+                    "conventions": sorted({str(f.convention.iloc[0]) for f in tables.values()
+                                           if "convention" in f}),
+                    "bounds": sorted({str(b) for f in tables.values() if "bound" in f
+                                      for b in f.bound.unique()}),
+                    "seeds": {"installation_search": SEARCH_SEED}}
+        (temporary / "manifest.json").write_text(json.dumps(manifest, indent=2, default=str),
+                                                 encoding="utf-8")
+        _swap_in(temporary, out_dir)
+    except BaseException:
+        shutil.rmtree(temporary, ignore_errors=True)
+        raise
+    return out_dir
+
+
+def _swap_in(new: Path, target: Path) -> None:
+    """Replace ``target`` by the folder ``new``: rename the old one aside, rename the new one
+    in, then delete the old one."""
+    old = None
+    if target.exists():
+        old = target.with_name(f".{target.name}.old-{os.getpid()}")
+        os.replace(target, old)
+    os.replace(new, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
