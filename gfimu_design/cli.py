@@ -8,6 +8,7 @@ Exit statuses:
 2  bad input: a value, unit, option or file (one line on stderr naming it; nothing written)
 3  ``requirements``: the design is infeasible (the result, with its reason, is printed)
 4  ``requirements``: the solver failed (status printed; values not to be trusted)
+5  ``verify``: a worst-case budget was exceeded by a simulated sample (rows printed)
 == =====================================================================================
 
 Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare number is SI.
@@ -37,7 +38,9 @@ from .accuracy import (CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR,
 from .columns import COLUMNS
 from .design import WORKED_EXAMPLE, design_summary
 from .envelope import MotionEnvelope
-from .errors import EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER_FAILED, GfimuError, InputError
+from .array import AccelerometerArray
+from .errors import (EXIT_INFEASIBLE, EXIT_OK, EXIT_SOLVER_FAILED, EXIT_VERIFY_FAILED, GfimuError,
+                     InputError)
 from .installation import BOUNDS, DEFAULT_BOUND, installation_coefficients
 from .tolerances import TOLERANCE_KEYS, TOLERANCES
 from .units import datasheet
@@ -189,7 +192,7 @@ def _request(args, axes_allowed: bool):
     config, origins = _config(args.config) if args.config else ({}, {})
     design = dict(config.get("design", {}))
     for name in list(spec.DESIGN_AXES) + ["noise_bandwidth", "noise_sigmas", "convention",
-                                          "bound", "combination"]:
+                                          "bound", "combination", "layout", "array"]:
         if getattr(args, name, None) is not None:
             design[name], origins[name] = getattr(args, name), _option_name(name)
     entries = {name: dict(fields) for name, fields in config.get("tolerances", {}).items()}
@@ -310,6 +313,57 @@ def _cmd_run(args):
     return Output(record)
 
 
+VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_rad_s",
+                     "p999_rate_error_rad_s", "fraction_above", "worst_to_prediction", "verdict"]
+
+
+def _cmd_verify(args):
+    from .verification import verify
+
+    designs, tolerances, lever_arm = _request(args, False)
+    if lever_arm is not None:
+        raise InputError("lever_arm_range", "a fixed lever arm to verify (leave out "
+                                            "--lever-arm-range)", where="--lever-arm-range")
+    bounds = [b.strip() for b in args.bounds.split(",")]
+    for bound in bounds:
+        if bound not in BOUNDS:
+            raise InputError("bounds", f"a comma-separated list of {', '.join(BOUNDS)}",
+                             args.bounds, "--bounds")
+    table = verify(designs, tolerances, bounds, args.units, args.states, args.adversarial,
+                   args.seed)
+    rows = [{key: _plain(value) for key, value in row.items()}
+            for row in table.to_dict(orient="records")]
+    guaranteed = table[(table.draws == "all") & (designs.combination == "worst")]
+    failed = bool(guaranteed.verdict.str.startswith("exceeded").any())
+    summary = {"convention": designs.convention, "combination": designs.combination,
+               "lever_arm_m": float(designs.lever_arm[0]),
+               "omega_min_rad_s": float(designs.omega_min[0]),
+               "rate_error_rad_s": float(designs.rate_error[0]), "seed": args.seed}
+    return Output(summary, rows, "rows", row_keys=VERIFY_TABLE_KEYS,
+                  exit_status=EXIT_VERIFY_FAILED if failed else EXIT_OK,
+                  message="verification: samples above Δω* (see verdict)" if failed else "")
+
+
+def _cmd_array(args):
+    from .layouts import describe, layout, load_array
+
+    v = _value(args, "lever_arm") if args.lever_arm is not None else None
+    if args.array:
+        array = load_array(args.array)
+        if v is not None:
+            array = AccelerometerArray(array.layout().positions * v, array.axes)
+    else:
+        array = layout(args.layout or "six", v if v is not None else 0.1)
+    summary, rows = describe(array, _envelope(args), args.bound)
+    return Output({key: _plain(value) for key, value in summary.items()}, rows,
+                  "accelerometers_table", row_keys=ARRAY_TABLE_KEYS)
+
+
+ARRAY_TABLE_KEYS = ["accelerometer", "x_m", "y_m", "z_m", "ex", "ey", "ez",
+                    "force_parallel_m_s2", "force_orthogonal_m_s2",
+                    "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2"]
+
+
 # -- option sets ----------------------------------------------------------------------------------
 
 def _add_convention(parser, default=DEFAULT_CONVENTION):
@@ -364,6 +418,16 @@ def _setup_installation(p):
     _add_bound(p)
 
 
+def _add_array(p):
+    from .layouts import LAYOUTS
+
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--layout", choices=tuple(LAYOUTS), default=None,
+                       help="a built-in accelerometer layout (default six, Fig. 2)")
+    group.add_argument("--array", metavar="FILE", default=None,
+                       help="an array from a TOML or CSV file (gfimu_design/layouts.py)")
+
+
 def _setup_allocation(p, axes: bool):
     p.add_argument("--config", metavar="FILE.toml",
                    help="design, tolerances and lever-arm range from a TOML file (options "
@@ -374,6 +438,7 @@ def _setup_allocation(p, axes: bool):
     _add_bound(p, default=None)
     p.add_argument("--combination", choices=spec.CHOICES["combination"], default=None,
                    help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms")
+    _add_array(p)
     p.add_argument("--fix", action="append", metavar="NAME=Q",
                    help=f"fix a tolerance (a chosen part), NAME one of {', '.join(TOLERANCES)}")
     p.add_argument("--limit", action="append", metavar="NAME=LOWER:UPPER",
@@ -390,6 +455,30 @@ def _setup_allocation(p, axes: bool):
         p.add_argument("--out", metavar="FILE.csv", help="also write the table as CSV")
 
 
+def _setup_verify(p):
+    from .verification import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
+
+    _setup_allocation(p, False)
+    p.add_argument("--bounds", default=",".join(BOUNDS),
+                   help="bound grades to allocate and verify, comma-separated (default all)")
+    p.add_argument("--units", type=int, default=DEFAULT_UNITS, help="random imperfect units")
+    p.add_argument("--states", type=int, default=DEFAULT_STATES,
+                   help="motion states per random unit")
+    p.add_argument("--adversarial", type=int, default=DEFAULT_ADVERSARIAL,
+                   help="adversarial samples (worst-case corners and directions)")
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help="random seed")
+
+
+def _setup_array(p):
+    _add_array(p)
+    _field_option(p, "lever_arm")
+    _field_option(p, "specific_force", default="1 g")
+    _field_option(p, "omega_max", default="5 rev/s")
+    _field_option(p, "angular_accel", default="0")
+    p.add_argument("--bound", choices=("paper", "tight"), default="tight",
+                   help="installation bound of the per-accelerometer coefficients")
+
+
 def _setup_run(p):
     p.add_argument("study", metavar="STUDY.toml", help="the study file (schema: "
                                                        "gfimu_design/study.py)")
@@ -400,6 +489,10 @@ def _setup_run(p):
 COMMANDS = (
     ("run", _setup_run, _cmd_run,
      "run a study file: report.html, one CSV per table and manifest.json in one folder"),
+    ("verify", _setup_verify, _cmd_verify,
+     "prove a requirement by simulation: imperfect units in motion, per bound grade"),
+    ("array", _setup_array, _cmd_array,
+     "what an accelerometer array observes: rank, gains, per-accelerometer coefficients"),
     ("requirements", lambda p: _setup_allocation(p, False), _cmd_requirements,
      "the full requirement derivation for one design point (budget split by a GP)"),
     ("sweep", lambda p: _setup_allocation(p, True), _cmd_sweep,
@@ -521,7 +614,7 @@ def render(command: str, output: Output, fmt: str) -> str:
             data[output.rows_name] = [{k: _plain(v) for k, v in row.items()} for row in rows]
         return json.dumps(data, indent=2)
     if fmt == "csv":
-        if rows and output.rows_name == "points":
+        if rows and output.rows_name != "curve":
             return _csv(rows).rstrip("\n")
         return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
     if command == "requirements":

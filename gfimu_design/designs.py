@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .accuracy import DEFAULT_CONVENTION, accel_error_budget, rate_error_coefficient
+from .accuracy import DEFAULT_CONVENTION, rate_error_coefficient
 from .array import AccelerometerArray
 from .envelope import MotionEnvelope
 from .errors import InputError
@@ -20,6 +20,29 @@ from .installation import DEFAULT_BOUND, SIX_UNIT_LAYOUT, check_bound, installat
 from .sensor import Affine, NoiseModel, sensor_terms
 from .tolerances import TOLERANCES
 from .validation import non_negative, not_below, positive
+
+def is_six_unit(layout: AccelerometerArray) -> bool:
+    """Whether a unit-size layout is the six-unit of Fig. 2 (in the paper's order)."""
+    return layout.positions.shape == SIX_UNIT_LAYOUT.positions.shape and bool(
+        np.allclose(layout.positions, SIX_UNIT_LAYOUT.positions, atol=1e-12)
+        and np.allclose(layout.axes, SIX_UNIT_LAYOUT.axes, atol=1e-12))
+
+
+def _rate_error_coefficient(layout: AccelerometerArray, convention: str) -> float:
+    """k of (3): the convention's for the six-unit; for any other array the largest of its
+    estimator's first-order gains at unit size (the ``exact`` convention, the only one that
+    applies: the printed coefficient is the six-unit's)."""
+    k = rate_error_coefficient(convention)
+    if is_six_unit(layout):
+        return k
+    if convention != "exact":
+        raise InputError("convention", "exact for an array other than the six-unit of Fig. 2 "
+                                       "(the printed coefficient of (3) is that unit's)",
+                         convention)
+    from .layouts import rate_estimator
+
+    return float(np.max(rate_estimator(layout).rate_error_gains()))
+
 
 COMBINATIONS = {"worst": 1, "rss": 2}
 """How the error terms add: ``worst`` the sum of worst cases (guaranteed); ``rss`` the root of
@@ -54,7 +77,9 @@ class Designs:
         for name, array in zip(values, arrays):
             object.__setattr__(self, name, np.array(array, dtype=float))
         not_below(self.omega_max, "omega_max", self.omega_min, "omega_min")
-        rate_error_coefficient(self.convention)
+        object.__setattr__(self, "layout", self.layout.layout())
+        object.__setattr__(self, "_coefficient", _rate_error_coefficient(self.layout,
+                                                                         self.convention))
         check_bound(self.bound)
         if self.combination not in COMBINATIONS:
             raise InputError("combination", f"one of {', '.join(COMBINATIONS)}",
@@ -75,14 +100,19 @@ class Designs:
         """1 for the worst-case sum, 2 for root-sum-square."""
         return COMBINATIONS[self.combination]
 
+    @property
+    def rate_error_coefficient(self) -> float:
+        """k of (3) for the layout and convention: ``Δω = k·ΔA/(ω·v)``."""
+        return self._coefficient
+
     def budget(self, lever_arm=None) -> np.ndarray:
-        """ΔA^maxmax of (7) at every point (m/s²), at ``lever_arm`` if given."""
+        """ΔA^maxmax of (7) at every point (m/s²), at ``lever_arm`` if given: ω*·v·Δω*/k."""
         v = self.lever_arm if lever_arm is None else lever_arm
-        return accel_error_budget(self.omega_min, self.rate_error, v, self.convention)
+        return self.budget_slope() * v
 
     def budget_slope(self) -> np.ndarray:
         """β with ΔA^maxmax = β·v: ω*·Δω*/k (m/s² per m of lever arm)."""
-        return self.omega_min * self.rate_error / rate_error_coefficient(self.convention)
+        return self.omega_min * self.rate_error / self._coefficient
 
     def terms(self, lever_arm_fixed: bool = True) -> dict[str, Affine]:
         """The coefficient of every tolerance in the reading error, affine in v (arrays)."""

@@ -79,18 +79,20 @@ def _geometry(layout: AccelerometerArray):
     return p_norm, np.abs(np.sum(p * e, axis=-1)), p_cross_e, along_axis
 
 
-def _largest(alpha, omega_sq, per_alpha, per_omega_sq):
-    """max over accelerometers of ``α·a_i + Ω²·b_i``, for arrays of design points."""
+def _slopes(alpha, omega_sq, per_alpha, per_omega_sq, each: bool):
+    """``α·a_i + Ω²·b_i`` per accelerometer (``each``) or its largest, for design points."""
     alpha, omega_sq = np.asarray(alpha)[..., None], np.asarray(omega_sq)[..., None]
-    return np.max(alpha * per_alpha + omega_sq * per_omega_sq, axis=-1)
+    slopes = alpha * per_alpha + omega_sq * per_omega_sq
+    return slopes if each else np.max(slopes, axis=-1)
 
 
-def force_projections(layout: AccelerometerArray, envelope: MotionEnvelope):
-    """Largest ``F∥`` and ``F⊥`` over the accelerometers, as :class:`Affine` in v (m/s²)."""
+def force_projections(layout: AccelerometerArray, envelope: MotionEnvelope, each: bool = False):
+    """Largest ``F∥`` and ``F⊥`` as :class:`Affine` in v (m/s²): over the accelerometers, or
+    per accelerometer (``each``; slopes with a last axis of length n)."""
     p_norm, p_dot_e, p_cross_e, along_axis = _geometry(layout)
     alpha, omega_sq = envelope.angular_accel, envelope.omega_max**2
-    parallel = _largest(alpha, omega_sq, p_cross_e, (p_norm + p_dot_e) / 2.0)
-    orthogonal = _largest(alpha, omega_sq, p_norm, p_norm * np.where(along_axis, 0.5, 1.0))
+    parallel = _slopes(alpha, omega_sq, p_cross_e, (p_norm + p_dot_e) / 2.0, each)
+    orthogonal = _slopes(alpha, omega_sq, p_norm, p_norm * np.where(along_axis, 0.5, 1.0), each)
     force = envelope.specific_force
     return Affine(force, parallel), Affine(force, orthogonal)
 

@@ -15,6 +15,8 @@ Every field has one flat name used alike by the Python API, the CLI (``lever_arm
     convention = "paper"           # paper | exact
     bound = "paper"                # paper | tight | search
     combination = "worst"          # worst | rss
+    layout = "six"                 # six | cube | nine | tetrahedron (gfimu_design.layouts),
+    # array = "unit.toml"          # or an array file (TOML or CSV); not both
     noise_bandwidth = "100 Hz"
     noise_sigmas = 3
 
@@ -41,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .accuracy import CONVENTIONS, DEFAULT_CONVENTION
-from .designs import COMBINATIONS, DEFAULT_COMBINATION, Designs
+from .designs import COMBINATIONS, DEFAULT_COMBINATION, Designs, is_six_unit
 from .errors import InputError
 from .installation import BOUNDS, DEFAULT_BOUND
 from .sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS, NoiseModel
@@ -89,6 +91,7 @@ DEFAULT_DESIGN = {
     "combination": DEFAULT_COMBINATION, "noise_bandwidth": f"{DEFAULT_NOISE_BANDWIDTH_HZ} Hz",
     "noise_sigmas": DEFAULT_NOISE_SIGMAS,
 }
+DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array")
 """Built-in design point: a body spinning at 2 to 5 rev/s under 1 g, whose rate must be known
 within 1 °/s, with accelerometers 0.1 m from its centre."""
 
@@ -178,11 +181,19 @@ def lever_arm_range(fields: dict) -> LeverArmDesign:
 def designs(values: dict, axes_allowed: bool = False) -> Designs:
     """Design points from raw design fields over DEFAULT_DESIGN; with ``axes_allowed`` the
     quantities may be sweep axes and the points are their full grid (lever arm fastest)."""
-    merged = {**DEFAULT_DESIGN, **{k: v for k, v in values.items() if v is not None}}
+    given = {k: v for k, v in values.items() if v is not None}
+    layout = _layout(given)
+    if layout is not None and not is_six_unit(layout.layout()):
+        given.setdefault("convention", "exact")  # the only one that applies to it
+    merged = {**DEFAULT_DESIGN, **given}
+    if layout is not None and "lever_arm" not in given and "array" in given:
+        merged["lever_arm"] = layout.lever_arm  # a file's array keeps its own size
+    merged.pop("layout", None)
+    merged.pop("array", None)
     unknown = set(merged) - set(DEFAULT_DESIGN)
     if unknown:
         field = sorted(unknown)[0]
-        raise InputError(field, f"one of {', '.join(DEFAULT_DESIGN)}", field)
+        raise InputError(field, f"one of {', '.join(DESIGN_KEYS)}", field)
     grids = {name: axis(merged[name], name) if axes_allowed else
              np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
     mesh = np.meshgrid(*grids.values(), indexing="ij")
@@ -191,7 +202,30 @@ def designs(values: dict, axes_allowed: bool = False) -> Designs:
                        quantity(merged["noise_sigmas"], "noise_sigmas"))
     return Designs(*order, convention=choice(merged["convention"], "convention"),
                    bound=choice(merged["bound"], "bound"),
-                   combination=choice(merged["combination"], "combination"), noise=noise)
+                   combination=choice(merged["combination"], "combination"), noise=noise,
+                   **({"layout": layout.layout()} if layout is not None else {}))
+
+
+def _layout(given: dict):
+    """The array named by ``layout`` (built-in) or ``array`` (a file), if any, at its size."""
+    from .layouts import LAYOUTS, layout, load_array, rate_estimator
+
+    if "layout" in given and "array" in given:
+        raise InputError("array", "either layout or array, not both", given["array"])
+    if "array" in given:
+        array = load_array(given["array"])
+    elif "layout" in given:
+        if given["layout"] not in LAYOUTS:
+            raise InputError("layout", f"one of {', '.join(LAYOUTS)}", given["layout"])
+        array = layout(given["layout"], 1.0)
+    else:
+        return None
+    try:  # refuse, with what it cannot observe, an array that gives no rate
+        rate_estimator(array)
+    except InputError as err:
+        raise InputError("array" if "array" in given else "layout", err.expected,
+                         err.got) from None
+    return array
 
 
 def load_toml(path: str | Path) -> dict:

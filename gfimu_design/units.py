@@ -178,6 +178,8 @@ def datasheet(value: float, kind: Kind, digits: int = 4) -> str:
     choices = _DATASHEET.get(kind.si_unit)
     if not choices or not math.isfinite(value):
         return ""
+    if value == 0.0:
+        return f"0 {choices[0][0]}"
     for label, unit in choices:
         if abs(value) >= unit:
             break
