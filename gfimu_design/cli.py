@@ -229,6 +229,8 @@ def _request(args, axes_allowed: bool):
         tolerances = spec.tolerance_overrides(entries)
         lever_arm = spec.lever_arm_range(lever_range) if lever_range else None
     except InputError as err:
+        if err.where:  # already located (a file of its own, such as an array file)
+            raise
         raise err.at(origins.get(err.field, _option_name(err.field))) from None
     return designs, tolerances, lever_arm
 

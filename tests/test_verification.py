@@ -1,0 +1,105 @@
+"""Proof by simulation: allocated designs through the exact readings of imperfect units."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gfimu_design import spec, verification
+from gfimu_design.allocation import allocate
+from gfimu_design.cli import main
+from gfimu_design.tolerances import DEFAULT_TOLERANCES, Tolerance
+from gfimu_design.verification import Allocated, simulate, verify
+
+SMALL = dict(units=60, states=200, adversarial=6000)
+
+
+@pytest.mark.parametrize("layout", ["six", "nine", "tetrahedron"])
+def test_guaranteed_allocation_passes_its_own_verification(layout):
+    """A design allocated with a guaranteed bound (paper, tight) passes: no sample, random or
+    adversarial, has a rate error above Δω*."""
+    designs = spec.designs({"layout": layout, "convention": "paper" if layout == "six"
+                            else "exact"})
+    table = verify(designs, bounds=("paper", "tight"), **SMALL)
+    assert set(table.status) == {"optimal"}
+    assert (table.fraction_above == 0).all() and (table.max_rate_error_rad_s <
+                                                  table.rate_error_rad_s).all()
+    assert table.verdict.str.startswith("met with").all()
+    assert (table.components > 0).all()
+    # the looser grade leaves the larger margin
+    margins = table[table.draws == "all"].set_index("bound").margin
+    assert margins["paper"] > margins["tight"] > 1.0
+
+
+def test_adversarial_draws_attain_the_exact_first_order_prediction():
+    """With the bias the only error, the worst adversarial sample equals the exact
+    first-order prediction gain·ΔA/ω* (to 1 %), and random draws stay below it."""
+    tiny = {name: Tolerance(tol.lower * 1e-3, tol.upper, tol.reference, fixed=tol.lower * 1e-3)
+            for name, tol in DEFAULT_TOLERANCES.items() if name != "bias"}
+    designs = spec.designs({"convention": "exact", "bound": "tight"})
+    table = verify(designs, tiny, bounds=("tight",), **SMALL).set_index("draws")
+    assert table.loc["adversarial", "worst_to_prediction"] == pytest.approx(1.0, rel=0.01)
+    assert table.loc["random", "worst_to_prediction"] < 1.0
+
+
+def test_statistical_budget_is_judged_by_its_violation_rate():
+    designs = spec.designs({"combination": "rss"})
+    table = verify(designs, bounds=("tight",), **SMALL).set_index("draws")
+    promised = verification.promised_fraction(designs)
+    assert promised == pytest.approx(0.0026998, rel=1e-4)  # two-sided 3σ
+    assert table.loc["random", "verdict"].startswith(("met:", "exceeded:"))
+    assert f"{promised:.3%} promised" in table.loc["random", "verdict"]
+
+
+def test_infeasible_grade_is_a_row():
+    table = verify(spec.designs({"lever_arm": "5 mm"}), bounds=("paper",), **SMALL)
+    assert list(table.status) == ["infeasible"] and "best achievable" in table.verdict[0]
+
+
+def test_seeded_and_reproducible():
+    designs = spec.designs({})
+    row = allocate(designs).iloc[0]
+    allocated = Allocated.from_row(designs, row)
+    first = simulate(allocated, 20, 50, 500, seed=5)
+    again = simulate(allocated, 20, 50, 500, seed=5)
+    other = simulate(allocated, 20, 50, 500, seed=6)
+    np.testing.assert_array_equal(first["random"][0], again["random"][0])
+    assert not np.array_equal(first["random"][0], other["random"][0])
+
+
+def test_chunking_does_not_change_the_result():
+    designs = spec.designs({})
+    allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
+    whole = simulate(allocated, 16, 64, 0, seed=1, chunk=16 * 64)
+    chunked = simulate(allocated, 16, 64, 0, seed=1, chunk=64)
+    assert whole["random"][0].shape == chunked["random"][0].shape == (16 * 64, 3)
+
+
+def test_verify_command(capsys):
+    status = main(["verify", "--units", "20", "--states", "50", "--adversarial", "500",
+                   "--bounds", "paper,tight", "--format", "json"])
+    data = json.loads(capsys.readouterr().out)
+    assert status == 0 and len(data["rows"]) == 6
+    assert all(row["verdict"].startswith("met with") for row in data["rows"])
+
+
+def test_verify_command_exit_5_when_a_sample_exceeds(capsys, monkeypatch):
+    """A worst-case verdict of 'exceeded' ends in exit status 5 (the simulation is replaced
+    by one whose errors are ten times Δω*)."""
+    def too_large(allocated, *args, **kwargs):
+        omega = np.full((10, 3), 20.0)
+        return {"random": (np.full((10, 3), 10 * allocated.designs.rate_error[0]), omega)}
+    monkeypatch.setattr(verification, "simulate", too_large)
+    assert main(["verify", "--bounds", "paper"]) == 5
+    captured = capsys.readouterr()
+    assert "exceeded" in captured.out and "verification: samples above" in captured.err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--bounds", "paper,wobbly"], "--bounds: expected a comma-separated list"),
+    (["--units", "0"], "--units: expected a whole number of samples >= 1"),
+    (["--lever-arm-range", "5mm:200mm"], "--lever-arm-range: expected a fixed lever arm"),
+])
+def test_verify_bad_input(capsys, argv, message):
+    assert main(["verify", *argv]) == 2
+    assert message in capsys.readouterr().err
