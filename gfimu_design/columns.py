@@ -84,6 +84,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "verdict": ("verdict", None),
     "seed": ("seed", None),
     # arrays
+    "layout": ("layout", None),
     "accelerometers": ("accelerometers", None),
     "accelerometer": ("accelerometer", None),
     "rank": ("rank of (1), of 12 unknowns", None),

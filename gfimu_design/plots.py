@@ -128,3 +128,41 @@ def pareto_plot(table: pd.DataFrame) -> str:
            title="Size against cost")
     ax.legend()
     return _svg(fig)
+
+
+def arrays_plot(names, lever_arm: float) -> str:
+    """Each layout drawn in 3-D projection: accelerometers as dots, sensing axes as arrows."""
+    from .layouts import layout
+
+    fig, _ = _figure()
+    fig.clf()
+    fig.set_size_inches(2.4 * len(names), 2.8)
+    for index, name in enumerate(names, 1):
+        array = layout(name, lever_arm)
+        ax = fig.add_subplot(1, len(names), index, projection="3d")
+        p, e = array.positions * 1e3, array.axes * lever_arm * 1e3 * 0.45
+        ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=12, color="C0", depthshade=False)
+        ax.quiver(p[:, 0], p[:, 1], p[:, 2], e[:, 0], e[:, 1], e[:, 2], color="C3",
+                  linewidth=1.0, arrow_length_ratio=0.3)
+        ax.scatter([0], [0], [0], marker="+", color="k")
+        limit = lever_arm * 1e3 * 1.3
+        ax.set(xlim=(-limit, limit), ylim=(-limit, limit), zlim=(-limit, limit),
+               title=f"{name} ({array.size})", xlabel="x, mm", ylabel="y, mm", zlabel="z, mm")
+        ax.tick_params(labelsize=6)
+        ax.view_init(elev=22, azim=35)
+    fig.subplots_adjust(wspace=0.05)
+    return _svg(fig)
+
+
+def verification_plot(table: pd.DataFrame) -> str:
+    """The largest simulated rate error per bound grade and draw, against Δω*."""
+    fig, ax = _figure()
+    shown = table[table.draws.isin(["random", "adversarial"])]
+    labels = [f"{b}\n{d}" for b, d in zip(shown.bound, shown.draws)]
+    ax.bar(labels, shown.max_rate_error_rad_s / DEG_TO_RAD, color=[
+        "C0" if d == "random" else "C1" for d in shown.draws])
+    ax.axhline(table.rate_error_rad_s.iloc[0] / DEG_TO_RAD, color="k", linestyle="--",
+               label="Δω*")
+    ax.set(ylabel="largest rate error, °/s", title="Simulated worst rate error per bound grade")
+    ax.legend()
+    return _svg(fig)

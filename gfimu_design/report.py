@@ -68,6 +68,10 @@ def figures(kind: str, table: pd.DataFrame) -> list[str]:
         return [plots.region_plot(table)]
     if kind == "budget":
         return [plots.budget_plot(table)]
+    if kind == "layouts":
+        return [plots.arrays_plot(list(table.layout), float(table.lever_arm_m.iloc[0]))]
+    if kind == "verification" and table.max_rate_error_rad_s.notna().any():
+        return [plots.verification_plot(table)]
     if kind == "allocation" and table.lever_arm_m.nunique() > 1:
         found = [plots.budget_split_plot(table)]
         if table.pareto.any():
@@ -131,7 +135,8 @@ def _param_text(key: str, value) -> str:
         if kind is None:
             return f"{x:.6g}"
         shown = datasheet(float(x), kind)
-        return f"{x:.6g} {kind.si_unit}" + (f" ({shown})" if shown else "")
+        unit = "" if kind.si_unit == "1" else f" {kind.si_unit}"
+        return f"{x:.6g}{unit}" + (f" ({shown})" if shown else "")
 
     if isinstance(value, (float, int, np.floating)) and not isinstance(value, bool):
         return one(value)

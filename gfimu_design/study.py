@@ -39,6 +39,13 @@ Kinds and their keys (every key optional unless marked; quantities take units):
 ``allocation`` (requirements, sweeps, trade-offs)
     sub-tables ``design``, ``tolerances``, ``lever_arm_range`` as in gfimu_design.spec;
     ``method``.
+``verification`` (proof by simulation of one design point, in each bound grade)
+    sub-tables ``design``, ``tolerances``; ``bounds``, ``units``, ``states``,
+    ``adversarial``, ``seed`` (whole numbers).
+``layouts`` (built-in layouts compared at equal size)
+    ``layouts`` (a list; default all), ``lever_arm``, ``specific_force``, ``omega_max``,
+    ``accel_error``, ``omega_min``, ``rate_error`` (required), ``angular_accel``,
+    ``relative_error``.
 
 :func:`load_study` reads and checks a file (every error names the file, line and key);
 :func:`run_study` computes its tables; the same functions serve a notebook.
@@ -77,6 +84,15 @@ KINDS: dict[str, dict[str, tuple[str, bool]]] = {
                      "bounds": ("bounds", False)},
     "allocation": {"design": ("table", False), "tolerances": ("table", False),
                    "lever_arm_range": ("table", False), "method": ("method", False)},
+    "verification": {"design": ("table", False), "tolerances": ("table", False),
+                     "bounds": ("bounds", False), "units": ("count", False),
+                     "states": ("count", False), "adversarial": ("count", False),
+                     "seed": ("count", False)},
+    "layouts": {"layouts": ("layouts", False), "lever_arm": ("quantity", True),
+                "specific_force": ("quantity", True), "omega_max": ("quantity", True),
+                "angular_accel": ("quantity", False), "accel_error": ("quantity", True),
+                "omega_min": ("quantity", True), "rate_error": ("quantity", True),
+                "relative_error": ("quantity", False)},
 }
 
 
@@ -141,6 +157,16 @@ def _read(kind: str, key: str, how: str, raw):
         if raw not in METHODS:
             raise InputError(key, f"one of {', '.join(METHODS)}", raw)
         return raw
+    if how == "count":
+        if not isinstance(raw, int) or isinstance(raw, bool) or raw < 0:
+            raise InputError(key, "a whole number >= 0", raw)
+        return raw
+    if how == "layouts":
+        from .layouts import LAYOUTS
+
+        if not isinstance(raw, list) or not raw or any(name not in LAYOUTS for name in raw):
+            raise InputError(key, f"a list of layouts among {', '.join(LAYOUTS)}", raw)
+        return list(raw)
     if how == "bounds":
         if not isinstance(raw, list) or not raw or any(b not in BOUNDS for b in raw):
             raise InputError(key, f"a list of bound grades among {', '.join(BOUNDS)}", raw)
@@ -164,6 +190,13 @@ def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
     params = {key: _read(kind, key, keys[key][0], raw) for key, raw in entries.items()}
     if kind == "allocation":
         params = _allocation_params(params)
+    elif kind == "verification":
+        params = _verification_params(params)
+    elif kind == "layouts":
+        from .layouts import LAYOUTS
+
+        params = {"layouts": list(LAYOUTS), "angular_accel": 0.0,
+                  "relative_error": DEFAULT_RELATIVE_ERROR, **params}
     else:
         params = {**{k: v for k, v in SETTING_DEFAULTS.items() if k in keys}, **params}
         if kind == "installation":
@@ -185,6 +218,21 @@ def _allocation_params(params: dict) -> dict:
         "lever_arm_range": spec.lever_arm_range(lever_range) if lever_range else None,
         "method": params.get("method", "auto"),
     }
+
+
+def _verification_params(params: dict) -> dict:
+    from .verification import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
+
+    allocation = _allocation_params({k: v for k, v in params.items()
+                                     if k in ("design", "tolerances")})
+    if allocation["designs"].count != 1:
+        raise InputError("design", "a single design point to verify (no axes)")
+    return {"designs": allocation["designs"], "tolerances": allocation["tolerances"],
+            "bounds": params.get("bounds", list(BOUNDS)),
+            "units": params.get("units", DEFAULT_UNITS),
+            "states": params.get("states", DEFAULT_STATES),
+            "adversarial": params.get("adversarial", DEFAULT_ADVERSARIAL),
+            "seed": params.get("seed", DEFAULT_SEED)}
 
 
 def run_table(table: TableSpec) -> pd.DataFrame:
@@ -228,6 +276,17 @@ def run_table(table: TableSpec) -> pd.DataFrame:
                              coeffs.misalignment_coeff_m_s2_per_rad,
                          "position_coeff_per_s2": coeffs.position_coeff_per_s2})
         return pd.DataFrame(rows)
+    if table.kind == "verification":
+        from .verification import verify
+
+        return verify(p["designs"], p["tolerances"], p["bounds"], p["units"], p["states"],
+                      p["adversarial"], p["seed"])
+    if table.kind == "layouts":
+        from .layouts import compare
+
+        return compare(p["layouts"], p["lever_arm"],
+                       MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
+                       p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"])
     from .allocation import allocate, allocate_lever_arm
     from .sweep import pareto_front
 
@@ -306,7 +365,8 @@ def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:
     a design field such as ``lever_arm`` from ``[tables.design]``.
     """
     head = field_name.split(".")[0]
-    if kind != "allocation" or field_name in entries or field_name == "kind":
+    if kind not in ("allocation", "verification") or field_name in entries or \
+            field_name == "kind":
         return None, field_name
     if head == "tolerances":
         return field_name, field_name
