@@ -104,7 +104,21 @@ def bench_allocation(rng):
     return rows
 
 
-GROUPS = (bench_model, bench_allocation)
+# -- the verifier ---------------------------------------------------------------------------
+
+def bench_verification(rng):
+    from gfimu_design.verification import Allocated, simulate
+
+    designs = spec.designs({})
+    allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
+    units, states = 2000, 500
+    vector = best_of(lambda: simulate(allocated, units, states, 0), 3)
+    loop = best_of(lambda: simulate(allocated, units, states, 0, chunk=states), 1)
+    return [(f"verifier, six-unit, {units} units × {states} states (10^6 samples)", vector,
+             "numpy loop over units", loop, "< 5 s", vector < 5.0)]
+
+
+GROUPS = (bench_model, bench_allocation, bench_verification)
 
 
 def machine() -> str:

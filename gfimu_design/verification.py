@@ -37,7 +37,7 @@ from .array import AccelerometerArray
 from .designs import Designs
 from .estimator import SQUARES, LeastSquaresEstimator
 from .errors import InputError
-from .readings import Motion, readings
+from .readings import Motion
 from .tolerances import TOLERANCE_KEYS, Tolerance
 
 CHUNK_SAMPLES = 1 << 15
@@ -170,8 +170,8 @@ def _adversarial_errors(allocated: Allocated, motion: Motion, gains_sign: np.nda
 def _rate_errors(allocated: Allocated, estimator, motion: Motion, errors: dict) -> np.ndarray:
     """|ω̂_j| − |ω_j| (N, 3) for real units with ``errors``, through readings (1)."""
     real = allocated.array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
-    true = readings(real, motion)
     force = _force_at(motion, real.positions)
+    true = np.sum(force * real.axes, -1)  # (1): A = (a(p*), e*), as readings() computes it
     sensor = (errors["bias"] + errors["scale"] * true + np.sum(errors["cross"] * force, -1)
               + errors["noise"])
     x = (true + sensor) @ estimator.rows.T

@@ -7,6 +7,7 @@ import pytest
 
 from gfimu_design import spec, verification
 from gfimu_design.allocation import allocate
+from gfimu_design.array import AccelerometerArray
 from gfimu_design.cli import main
 from gfimu_design.tolerances import DEFAULT_TOLERANCES, Tolerance
 from gfimu_design.verification import Allocated, simulate, verify
@@ -103,3 +104,14 @@ def test_verify_command_exit_5_when_a_sample_exceeds(capsys, monkeypatch):
 def test_verify_bad_input(capsys, argv, message):
     assert main(["verify", *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_error_free_units_give_error_free_rates():
+    """With every tolerance zero the simulated real unit is the nominal one, and the estimator
+    recovers the rate exactly: the simulation adds nothing of its own."""
+    designs = spec.designs({"layout": "tetrahedron"})
+    array = AccelerometerArray(designs.layout.positions * 0.1, designs.layout.axes)
+    allocated = Allocated(array, {name: 0.0 for name in DEFAULT_TOLERANCES}, designs)
+    found = simulate(allocated, 10, 100, 300)
+    for errors, _ in found.values():
+        assert np.abs(errors).max() < 1e-9
