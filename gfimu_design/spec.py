@@ -178,9 +178,35 @@ def lever_arm_range(fields: dict) -> LeverArmDesign:
     return LeverArmDesign(**values).checked()
 
 
-def designs(values: dict, axes_allowed: bool = False) -> Designs:
-    """Design points from raw design fields over DEFAULT_DESIGN; with ``axes_allowed`` the
-    quantities may be sweep axes and the points are their full grid (lever arm fastest)."""
+@dataclass(frozen=True)
+class DesignGrid:
+    """The full grid of sweep axes (lever arm fastest), made into Designs a slice at a time
+    so that a grid of any size stays out of memory until its points are needed."""
+
+    axes: dict
+    settings: dict
+
+    @property
+    def count(self) -> int:
+        """Number of design points."""
+        return int(np.prod([axis.size for axis in self.axes.values()]))
+
+    @property
+    def block(self) -> int:
+        """Points per lever-arm series (the length of the lever-arm axis)."""
+        return int(self.axes["lever_arm"].size)
+
+    def designs(self, start: int = 0, stop: int | None = None) -> Designs:
+        """The design points ``start`` to ``stop`` of the grid."""
+        flat = np.arange(start, self.count if stop is None else min(stop, self.count))
+        index = np.unravel_index(flat, [a.size for a in self.axes.values()], order="F")
+        return Designs(*(axis[i] for axis, i in zip(self.axes.values(), index)),
+                       **self.settings)
+
+
+def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
+    """The grid of design points from raw design fields over DEFAULT_DESIGN; with
+    ``axes_allowed`` the quantities may be sweep axes ``START:STOP:N[:lin|log]``."""
     given = {k: v for k, v in values.items() if v is not None}
     layout = _layout(given)
     if layout is not None and not is_six_unit(layout.layout()):
@@ -194,16 +220,22 @@ def designs(values: dict, axes_allowed: bool = False) -> Designs:
     if unknown:
         field = sorted(unknown)[0]
         raise InputError(field, f"one of {', '.join(DESIGN_KEYS)}", field)
-    grids = {name: axis(merged[name], name) if axes_allowed else
-             np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
-    mesh = np.meshgrid(*grids.values(), indexing="ij")
-    order = [np.ravel(m, order="F") for m in mesh]
+    axes = {name: axis(merged[name], name) if axes_allowed else
+            np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
     noise = NoiseModel(quantity(merged["noise_bandwidth"], "noise_bandwidth"),
                        quantity(merged["noise_sigmas"], "noise_sigmas"))
-    return Designs(*order, convention=choice(merged["convention"], "convention"),
-                   bound=choice(merged["bound"], "bound"),
-                   combination=choice(merged["combination"], "combination"), noise=noise,
-                   **({"layout": layout.layout()} if layout is not None else {}))
+    settings = {"convention": choice(merged["convention"], "convention"),
+                "bound": choice(merged["bound"], "bound"),
+                "combination": choice(merged["combination"], "combination"), "noise": noise,
+                **({"layout": layout.layout()} if layout is not None else {})}
+    result = DesignGrid(axes, settings)
+    result.designs(0, 1)  # check the settings once, whatever the size of the grid
+    return result
+
+
+def designs(values: dict, axes_allowed: bool = False) -> Designs:
+    """Every design point of :func:`grid` at once."""
+    return grid(values, axes_allowed).designs()
 
 
 def _layout(given: dict):

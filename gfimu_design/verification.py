@@ -27,6 +27,7 @@ RSS budget the violation rate is set against the promised two-sided k-σ rate.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -178,46 +179,81 @@ def _rate_errors(allocated: Allocated, estimator, motion: Motion, errors: dict) 
     return np.sqrt(np.maximum(x[:, SQUARES], 0.0)) - np.abs(motion.omega)
 
 
-def simulate(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
-             adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
-             chunk: int = CHUNK_SAMPLES) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Rate errors and true rates of random (units × states) and adversarial samples.
+@dataclass(frozen=True)
+class Chunk:
+    """One task of a simulation: ``count`` random units (paired with every state of
+    ``motion``) or ``count`` adversarial samples of ``component``, with its own seed."""
 
-    Returns ``{"random": (errors, omega), "adversarial": (errors, omega)}``, arrays (N, 3).
-    Random units are drawn per chunk of units and paired with every motion state.
-    """
+    allocated: Allocated
+    draws: str
+    count: int
+    seed: np.random.SeedSequence
+    motion: Motion | None = None
+    component: int = 0
+
+
+def _run(chunk: Chunk) -> tuple[np.ndarray, np.ndarray]:
+    """The rate errors (N, 3) and true rates (N, 3) of one chunk."""
+    allocated, rng = chunk.allocated, np.random.default_rng(chunk.seed)
     designs = allocated.designs
     estimator = LeastSquaresEstimator.for_array(allocated.array)
-    envelope = _envelope_of(designs)
-    omega_min = float(designs.omega_min[0])
-    statistical = designs.combination == "rss"
-    rng = np.random.default_rng(seed)
-    motion = _sample_motion(rng, envelope, states, omega_min)
-    units_per_chunk = max(1, chunk // states)
-    found = {"random": ([], []), "adversarial": ([], [])}
-    for start in range(0, units, units_per_chunk):
-        count = min(units_per_chunk, units - start)
-        unit_errors = _random_errors(rng, allocated, count, statistical)
-        noise = rng.normal(size=(count * states, allocated.array.size))
-        paired = Motion(*(np.tile(getattr(motion, f), (count, 1))
-                          for f in ("specific_force", "omega", "angular_accel")))
-        errors = {key: np.repeat(value, states, axis=0) for key, value in unit_errors.items()}
-        sigma = allocated.tolerances["noise_density"] * math.sqrt(designs.noise.bandwidth_hz)
-        errors["noise"] = noise * sigma if statistical else np.clip(
-            noise * sigma, -designs.noise.sigmas * sigma, designs.noise.sigmas * sigma)
-        found["random"][0].append(_rate_errors(allocated, estimator, paired, errors))
-        found["random"][1].append(paired.omega)
-    gains = estimator.rows[SQUARES]
-    for start in range(0, adversarial, chunk):
-        count = min(chunk, adversarial - start)
-        component = (start // chunk) % 3
-        adverse = _sample_motion(rng, envelope, count, omega_min, component)
-        sign = rng.choice([-1.0, 1.0], (count, 1)) * np.sign(gains[component])[None, :]
-        errors = _adversarial_errors(allocated, adverse, sign)
-        found["adversarial"][0].append(_rate_errors(allocated, estimator, adverse, errors))
-        found["adversarial"][1].append(adverse.omega)
-    return {draws: (np.vstack(err), np.vstack(om)) for draws, (err, om) in found.items()
-            if err}
+    if chunk.draws == "adversarial":
+        motion = _sample_motion(rng, _envelope_of(designs), chunk.count,
+                                float(designs.omega_min[0]), chunk.component)
+        sign = rng.choice([-1.0, 1.0], (chunk.count, 1)) * np.sign(
+            estimator.rows[SQUARES][chunk.component])[None, :]
+        errors = _adversarial_errors(allocated, motion, sign)
+        return _rate_errors(allocated, estimator, motion, errors), motion.omega
+    states = chunk.motion.omega.shape[0]
+    unit_errors = _random_errors(rng, allocated, chunk.count, designs.combination == "rss")
+    errors = {key: np.repeat(value, states, axis=0) for key, value in unit_errors.items()}
+    sigma = allocated.tolerances["noise_density"] * math.sqrt(designs.noise.bandwidth_hz)
+    noise = rng.normal(size=(chunk.count * states, allocated.array.size)) * sigma
+    limit = designs.noise.sigmas * sigma
+    errors["noise"] = noise if designs.combination == "rss" else np.clip(noise, -limit, limit)
+    motion = Motion(*(np.tile(getattr(chunk.motion, f), (chunk.count, 1))
+                      for f in ("specific_force", "omega", "angular_accel")))
+    return _rate_errors(allocated, estimator, motion, errors), motion.omega
+
+
+def chunks(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
+           adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
+           chunk: int = CHUNK_SAMPLES) -> list[Chunk]:
+    """The tasks of a simulation, each seeded from ``seed`` by its place (SeedSequence), so
+    the result is the same whichever executor runs them, in whichever order."""
+    motion_seed, random_seed, adversarial_seed = np.random.SeedSequence(seed).spawn(3)
+    designs = allocated.designs
+    motion = _sample_motion(np.random.default_rng(motion_seed), _envelope_of(designs), states,
+                            float(designs.omega_min[0]))
+    per_chunk = max(1, chunk // states)
+    unit_counts = [min(per_chunk, units - start) for start in range(0, units, per_chunk)]
+    adversarial_counts = [min(chunk, adversarial - start)
+                          for start in range(0, adversarial, chunk)]
+    tasks = [Chunk(allocated, "random", count, child, motion)
+             for count, child in zip(unit_counts, random_seed.spawn(len(unit_counts)))]
+    tasks += [Chunk(allocated, "adversarial", count, child, component=index % 3)
+              for index, (count, child) in enumerate(
+                  zip(adversarial_counts, adversarial_seed.spawn(len(adversarial_counts))))]
+    return tasks
+
+
+def simulate(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
+             adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
+             chunk: int = CHUNK_SAMPLES, executor=None
+             ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Rate errors and true rates of random (units × states) and adversarial samples, all
+    kept: ``{"random": (errors, omega), "adversarial": (errors, omega)}``, arrays (N, 3).
+    For big runs, :func:`verify` keeps statistics only."""
+    from .executors import LocalExecutor
+
+    tasks = chunks(allocated, units, states, adversarial, seed, chunk)
+    runner = executor or LocalExecutor(1)
+    found = {}
+    for task, (errors, omega) in zip(tasks, runner.map(_run, tasks)):
+        found.setdefault(task.draws, ([], []))
+        found[task.draws][0].append(errors)
+        found[task.draws][1].append(omega)
+    return {draws: (np.vstack(err), np.vstack(om)) for draws, (err, om) in found.items()}
 
 
 def _envelope_of(designs: Designs):
@@ -228,23 +264,67 @@ def _envelope_of(designs: Designs):
                           float(designs.angular_accel[0]))
 
 
-def _statistics(errors, omega, allocated: Allocated, row) -> dict:
-    """Max, 99.9th percentile and fraction above Δω* of the errors of components ≥ ω*."""
-    designs = allocated.designs
-    omega_min, rate_error = float(designs.omega_min[0]), float(designs.rate_error[0])
-    counted = np.abs(omega) >= omega_min * (1 - 1e-12)
-    err = np.abs(errors[counted])
-    gains = LeastSquaresEstimator.for_array(allocated.array).rate_error_gains()
-    prediction = (np.broadcast_to(gains, omega.shape)[counted] * row.total_error_m_s2
-                  / np.abs(omega[counted]))
-    if err.size == 0:
-        return {"components": 0}
-    worst = float(err.max())
-    return {"components": int(err.size), "max_rate_error_rad_s": worst,
-            "p999_rate_error_rad_s": float(np.percentile(err, PERCENTILE)),
-            "fraction_above": float(np.mean(err > rate_error)),
-            "margin": rate_error / worst if worst > 0 else math.inf,
-            "worst_to_prediction": float(np.max(err / prediction))}
+@dataclass(frozen=True)
+class RateErrorStats:
+    """Mergeable statistics of the rate errors of components ≥ ω*: counts, the largest error,
+    the largest ratio to the exact first-order prediction, and the ``keep`` largest errors
+    (enough for an exact 99.9th percentile), so that memory stays bounded."""
+
+    samples: int
+    components: int
+    above: int
+    worst: float
+    worst_ratio: float
+    top: np.ndarray
+
+    @classmethod
+    def of(cls, errors, omega, allocated: Allocated, total_error: float, keep: int):
+        """The statistics of one chunk's errors and true rates."""
+        designs = allocated.designs
+        counted = np.abs(omega) >= float(designs.omega_min[0]) * (1 - 1e-12)
+        err = np.abs(errors[counted])
+        gains = np.broadcast_to(LeastSquaresEstimator.for_array(
+            allocated.array).rate_error_gains(), omega.shape)[counted]
+        ratio = err * np.abs(omega[counted]) / (gains * total_error)
+        largest = err if err.size <= keep else np.partition(err, err.size - keep)[-keep:]
+        return cls(len(errors), int(err.size), int(np.sum(err > float(designs.rate_error[0]))),
+                   float(err.max(initial=0.0)), float(ratio.max(initial=0.0)),
+                   -np.sort(-largest))
+
+    def merge(self, other: RateErrorStats, keep: int) -> RateErrorStats:
+        """The statistics of both sets of samples together."""
+        return RateErrorStats(self.samples + other.samples, self.components + other.components,
+                              self.above + other.above, max(self.worst, other.worst),
+                              max(self.worst_ratio, other.worst_ratio),
+                              -np.sort(-np.concatenate([self.top, other.top]))[:keep])
+
+    def percentile(self, q: float) -> float:
+        """The q-th percentile of all errors (numpy's linear interpolation), from the top."""
+        position = q / 100.0 * (self.components - 1)
+        low = int(math.floor(position))
+        at_low = self.components - 1 - low  # its place among the largest, descending
+        if at_low >= len(self.top):
+            raise ValueError("too few of the largest errors kept for this percentile")
+        above = self.top[at_low - 1] if at_low >= 1 else self.top[0]
+        return float(self.top[at_low] + (position - low) * (above - self.top[at_low]))
+
+    def summary(self, rate_error: float) -> dict:
+        """The columns of a verification row."""
+        if not self.components:
+            return {"samples": self.samples, "components": 0}
+        return {"samples": self.samples, "components": self.components,
+                "max_rate_error_rad_s": self.worst,
+                "p999_rate_error_rad_s": self.percentile(PERCENTILE),
+                "fraction_above": self.above / self.components,
+                "margin": rate_error / self.worst if self.worst > 0 else math.inf,
+                "worst_to_prediction": self.worst_ratio}
+
+
+def _chunk_statistics(job) -> tuple[str, RateErrorStats]:
+    """A task of :func:`verify`: one chunk simulated and reduced to its statistics."""
+    task, total_error, keep = job
+    errors, omega = _run(task)
+    return task.draws, RateErrorStats.of(errors, omega, task.allocated, total_error, keep)
 
 
 def promised_fraction(designs: Designs) -> float:
@@ -272,12 +352,17 @@ def verdict(stats: dict, designs: Designs) -> str:
 def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
            bounds=("paper", "tight", "search"), units: int = DEFAULT_UNITS,
            states: int = DEFAULT_STATES, adversarial: int = DEFAULT_ADVERSARIAL,
-           seed: int = DEFAULT_SEED) -> pd.DataFrame:
+           seed: int = DEFAULT_SEED, executor=None) -> pd.DataFrame:
     """Allocate one design point in each bound grade and prove each allocation by simulation.
 
     One row per grade and kind of draw (``random``, ``adversarial``, ``all``); columns
-    VERIFY_COLUMNS. An infeasible grade is a row with its status.
+    VERIFY_COLUMNS. An infeasible grade is a row with its status. Chunks of samples run on
+    ``executor`` (default: this process) and are reduced to statistics as they come, so
+    memory stays bounded; the result does not depend on the executor.
     """
+    from .executors import LocalExecutor
+
+    runner = executor or LocalExecutor(1)
     from dataclasses import replace
 
     from .allocation import allocate
@@ -302,10 +387,15 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
             rows.append({**base, "draws": "none", "samples": 0, "verdict": row.reason})
             continue
         allocated = Allocated.from_row(graded, row)
-        found = simulate(allocated, units, states, adversarial, seed)
-        found["all"] = tuple(np.vstack([found[d][i] for d in found]) for i in (0, 1))
-        for draws, (errors, omega) in found.items():
-            stats = _statistics(errors, omega, allocated, row)
-            rows.append({**base, "draws": draws, "samples": len(errors), **stats,
-                         "verdict": verdict(stats, designs)})
+        tasks = chunks(allocated, units, states, adversarial, seed)
+        keep = int(math.ceil((1 - PERCENTILE / 100) * 3 * (units * states + adversarial))) + 2
+        found = {}
+        jobs = [(task, float(row.total_error_m_s2), keep) for task in tasks]
+        for draws, stats in runner.map(_chunk_statistics, jobs):
+            found[draws] = found[draws].merge(stats, keep) if draws in found else stats
+        found["all"] = functools.reduce(lambda a, b: a.merge(b, keep), list(found.values()))
+        for draws, stats in found.items():
+            summary = stats.summary(float(designs.rate_error[0]))
+            rows.append({**base, "draws": draws, **summary,
+                         "verdict": verdict(summary, designs)})
     return pd.DataFrame(rows, columns=list(VERIFY_COLUMNS))

@@ -68,12 +68,21 @@ def test_seeded_and_reproducible():
     assert not np.array_equal(first["random"][0], other["random"][0])
 
 
-def test_chunking_does_not_change_the_result():
+def test_streaming_statistics_equal_those_of_all_samples():
+    """verify keeps only the largest errors, yet its 99.9th percentile, maximum and counts
+    are those of every sample (numpy on the whole arrays)."""
     designs = spec.designs({})
-    allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
-    whole = simulate(allocated, 16, 64, 0, seed=1, chunk=16 * 64)
-    chunked = simulate(allocated, 16, 64, 0, seed=1, chunk=64)
-    assert whole["random"][0].shape == chunked["random"][0].shape == (16 * 64, 3)
+    row = allocate(designs).iloc[0]
+    allocated = Allocated.from_row(designs, row)
+    sizes = dict(units=40, states=300, adversarial=3000)
+    table = verify(designs, bounds=("paper",), seed=3, **sizes).set_index("draws")
+    found = simulate(allocated, **sizes, seed=3)
+    for draws, (errors, omega) in found.items():
+        counted = np.abs(errors[np.abs(omega) >= designs.omega_min[0] * (1 - 1e-12)])
+        assert table.loc[draws, "components"] == counted.size
+        assert table.loc[draws, "max_rate_error_rad_s"] == counted.max()
+        assert table.loc[draws, "p999_rate_error_rad_s"] == pytest.approx(
+            np.percentile(counted, 99.9), rel=1e-12)
 
 
 def test_verify_command(capsys):
@@ -87,10 +96,10 @@ def test_verify_command(capsys):
 def test_verify_command_exit_5_when_a_sample_exceeds(capsys, monkeypatch):
     """A worst-case verdict of 'exceeded' ends in exit status 5 (the simulation is replaced
     by one whose errors are ten times Δω*)."""
-    def too_large(allocated, *args, **kwargs):
-        omega = np.full((10, 3), 20.0)
-        return {"random": (np.full((10, 3), 10 * allocated.designs.rate_error[0]), omega)}
-    monkeypatch.setattr(verification, "simulate", too_large)
+    def too_large(chunk):
+        return np.full((10, 3), 10 * chunk.allocated.designs.rate_error[0]), np.full((10, 3),
+                                                                                     20.0)
+    monkeypatch.setattr(verification, "_run", too_large)
     assert main(["verify", "--bounds", "paper"]) == 5
     captured = capsys.readouterr()
     assert "exceeded" in captured.out and "verification: samples above" in captured.err
