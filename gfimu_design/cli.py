@@ -20,6 +20,7 @@ Heavy modules (pandas, cvxpy) load only in the commands that need them.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import json
@@ -225,30 +226,37 @@ def _request(args, axes_allowed: bool):
         for key in ("weight", "exponent"):
             origins[f"lever_arm_range.{key}"] = "--size-cost"
     try:
-        designs = spec.designs(design, axes_allowed)
+        grid = spec.grid(design, axes_allowed)
         tolerances = spec.tolerance_overrides(entries)
         lever_arm = spec.lever_arm_range(lever_range) if lever_range else None
     except InputError as err:
         if err.where:  # already located (a file of its own, such as an array file)
             raise
         raise err.at(origins.get(err.field, _option_name(err.field))) from None
-    return designs, tolerances, lever_arm
+    return grid, tolerances, lever_arm
 
 
-def _allocate(args, axes_allowed: bool):
+def _allocate_one(args):
+    """The allocation row of the single design point the options describe."""
     from .allocation import allocate, allocate_lever_arm
 
-    designs, tolerances, lever_arm = _request(args, axes_allowed)
+    grid, tolerances, lever_arm = _request(args, False)
     if lever_arm is not None:
         try:
-            return allocate_lever_arm(designs, lever_arm, tolerances)
+            return allocate_lever_arm(grid.designs(), lever_arm, tolerances)
         except InputError as err:
             raise err.at(_option_name(err.field)) from None
-    return allocate(designs, tolerances, args.method)
+    return allocate(grid.designs(), tolerances, args.method)
+
+
+def _executor(args):
+    from .executors import executor
+
+    return executor(args.executor, args.scheduler, args.workers)
 
 
 def _cmd_requirements(args):
-    row = {key: _plain(value) for key, value in _allocate(args, False).iloc[0].items()}
+    row = {key: _plain(value) for key, value in _allocate_one(args).iloc[0].items()}
     status = row["status"]
     if status == "infeasible":
         return Output(row, exit_status=EXIT_INFEASIBLE, message=f"infeasible: {row['reason']}")
@@ -263,31 +271,28 @@ SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega
 
 
 def _cmd_sweep(args):
-    table = _allocate(args, True)
-    from .sweep import pareto_front
+    from .allocation import allocate_lever_arm
+    from .sweep import pareto_front, sweep
 
-    table["pareto"] = pareto_front(table)
+    grid, tolerances, lever_arm = _request(args, True)
+    settings = {"convention": grid.settings["convention"], "bound": grid.settings["bound"],
+                "combination": grid.settings["combination"]}
+    if lever_arm is not None:
+        table = allocate_lever_arm(grid.designs(), lever_arm, tolerances)
+        table["pareto"] = pareto_front(table)
+    else:
+        with _executor(args) as runner:
+            try:
+                table = sweep(grid, tolerances, args.method, runner, csv_path=args.out)
+            except OSError as err:
+                raise InputError("out", "a writable file path", str(err), "--out") from None
+    if isinstance(table, dict):  # streamed to --out: only the counts come back
+        return Output({**table, **settings, "out": args.out})
     rows = [{key: _plain(value) for key, value in row.items()}
             for row in table.to_dict(orient="records")]
-    if args.out:
-        _write_atomically(Path(args.out), _csv(rows))
     summary = {"points": len(rows), "feasible_points": int((table.status == "optimal").sum()),
-               "pareto_points": int(table.pareto.sum()), "convention": rows[0]["convention"],
-               "bound": rows[0]["bound"], "combination": rows[0]["combination"],
-               "path": rows[0]["path"]}
+               "pareto_points": int(table.pareto.sum()), **settings, "path": rows[0]["path"]}
     return Output(summary, rows, "points", row_keys=SWEEP_TABLE_KEYS)
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file, so no half-written file remains."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.tmp")
-    try:
-        temporary.write_text(text, encoding="utf-8")
-        os.replace(temporary, path)
-    except OSError as err:
-        temporary.unlink(missing_ok=True)
-        raise InputError("out", "a writable file path", str(err), "--out") from None
 
 
 def _cmd_run(args):
@@ -298,12 +303,14 @@ def _cmd_run(args):
 
     study = load_study(args.study)
     out_dir = Path(args.out) if args.out else Path("reports") / study.name
-    with tqdm(total=len(study.tables) + 1, desc=study.name, unit="table", delay=1.0,
-              disable=True if args.quiet else None, file=sys.stderr, leave=False) as bar:
+    runner = _executor(args) if args.executor else contextlib.nullcontext()
+    with runner as executor, tqdm(total=len(study.tables) + 1, desc=study.name, unit="table",
+                                  delay=1.0, disable=True if args.quiet else None,
+                                  file=sys.stderr, leave=False) as bar:
         def progress(name):
             bar.set_postfix_str(name)
             bar.update(1)
-        tables = run_study(study, progress)
+        tables = run_study(study, progress, executor)
         bar.set_postfix_str("report")
         write_report(study, tables, out_dir)
         bar.update(1)
@@ -322,7 +329,8 @@ VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_
 def _cmd_verify(args):
     from .verification import verify
 
-    designs, tolerances, lever_arm = _request(args, False)
+    grid, tolerances, lever_arm = _request(args, False)
+    designs = grid.designs()
     if lever_arm is not None:
         raise InputError("lever_arm_range", "a fixed lever arm to verify (leave out "
                                             "--lever-arm-range)", where="--lever-arm-range")
@@ -331,8 +339,9 @@ def _cmd_verify(args):
         if bound not in BOUNDS:
             raise InputError("bounds", f"a comma-separated list of {', '.join(BOUNDS)}",
                              args.bounds, "--bounds")
-    table = verify(designs, tolerances, bounds, args.units, args.states, args.adversarial,
-                   args.seed)
+    with _executor(args) as runner:
+        table = verify(designs, tolerances, bounds, args.units, args.states, args.adversarial,
+                       args.seed, runner)
     rows = [{key: _plain(value) for key, value in row.items()}
             for row in table.to_dict(orient="records")]
     guaranteed = table[(table.draws == "all") & (designs.combination == "worst")]
@@ -454,7 +463,23 @@ def _setup_allocation(p, axes: bool):
     p.add_argument("--method", choices=("auto", "closed_form", "cvxpy", "cvxpy_rebuild"),
                    default="auto", help="solution path; auto is the vectorised closed form")
     if axes:
-        p.add_argument("--out", metavar="FILE.csv", help="also write the table as CSV")
+        p.add_argument("--out", metavar="FILE.csv",
+                       help="write the table to this CSV, row chunks as they come (for big "
+                            "grids: memory stays bounded), and print only the counts")
+        _add_executor(p)
+
+
+def _add_executor(p, default="local"):
+    from .executors import EXECUTORS
+
+    p.add_argument("--executor", choices=EXECUTORS, default=default,
+                   help="where chunks run: local processes (default: every core) or a Dask "
+                        "cluster" + ("; default: the study's" if default is None else ""))
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="dask: the scheduler of a running cluster (tcp://host:8786); "
+                        "without it a LocalCluster is started")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local processes or LocalCluster workers (default: every core)")
 
 
 def _setup_verify(p):
@@ -469,6 +494,7 @@ def _setup_verify(p):
     p.add_argument("--adversarial", type=int, default=DEFAULT_ADVERSARIAL,
                    help="adversarial samples (worst-case corners and directions)")
     p.add_argument("--seed", type=int, default=DEFAULT_SEED, help="random seed")
+    _add_executor(p)
 
 
 def _setup_array(p):
@@ -486,6 +512,7 @@ def _setup_run(p):
                                                        "gfimu_design/study.py)")
     p.add_argument("--out", metavar="DIR", help="report folder; default reports/NAME")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    _add_executor(p, default=None)
 
 
 COMMANDS = (

@@ -178,14 +178,15 @@ def _displayed_params(spec_params: dict) -> dict:
     """A table's resolved inputs as the report lists them."""
     shown = {}
     for key, value in spec_params.items():
-        if key == "designs":
-            for field in ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
-                          "angular_accel"):
-                values = np.unique(getattr(value, field))
+        if key == "grid":
+            for field, values in value.axes.items():
                 shown[field] = values[0] if values.size == 1 else values
             for field in ("convention", "bound", "combination"):
-                shown[field] = getattr(value, field)
-            shown["noise"] = (f"{value.noise.sigmas:g}·σ over {value.noise.bandwidth_hz:g} Hz")
+                shown[field] = value.settings[field]
+            noise = value.settings["noise"]
+            shown["noise"] = f"{noise.sigmas:g}·σ over {noise.bandwidth_hz:g} Hz"
+            if "layout" in value.settings:
+                shown["layout"] = f"{value.settings['layout'].size} accelerometers"
         elif key == "tolerances":
             for name, tol in value.items():
                 fixed = "" if tol.fixed is None else f", fixed {tol.fixed:.4g}"

@@ -6,6 +6,9 @@ A study file, kept under version control, looks like::
     title = "Table 1 and Fig. 4: the lowest measurable rate"   # required
     notes = "Free text, shown in the report (escaped)."         # optional
     name = "table1_fig4"                                        # optional: the file's stem
+    executor = "local"           # or "dask": where sweep and Monte Carlo chunks run
+    scheduler = "tcp://scheduler.example:8786"  # dask only: a running cluster (else LocalCluster)
+    workers = 2                  # local processes, or LocalCluster workers (default: cores)
 
     [[tables]]                   # one or more; each becomes NAME.csv and a report section
     name = "table1"
@@ -64,6 +67,7 @@ from .accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_b
                        omega_minmin, optimal_rate_error, region_lower_boundary)
 from .envelope import MotionEnvelope
 from .errors import InputError
+from .executors import EXECUTORS
 from .installation import BOUNDS, installation_coefficients
 from .tolerances import TOLERANCES
 
@@ -114,11 +118,15 @@ class Study:
     tables: tuple[TableSpec, ...]
     notes: str = ""
     source: str | None = None
+    executor: str = "local"
+    scheduler: str | None = None
+    workers: int | None = None
 
     def resolved(self) -> dict:
         """The study with every default filled in, JSON-ready (for the manifest)."""
         return {"name": self.name, "title": self.title, "notes": self.notes,
-                "source": self.source,
+                "source": self.source, "executor": self.executor, "scheduler": self.scheduler,
+                "workers": self.workers,
                 "tables": [{"name": t.name, "kind": t.kind, **_json_ready(t.params)}
                            for t in self.tables]}
 
@@ -213,7 +221,7 @@ def _allocation_params(params: dict) -> dict:
             raise InputError(f"tolerances.{tolerance}", "a table of lower, upper, …, fixed")
     lever_range = params.get("lever_arm_range")
     return {
-        "designs": spec.designs(design, axes_allowed=True),
+        "grid": spec.grid(design, axes_allowed=True),
         "tolerances": spec.tolerance_overrides(entries),
         "lever_arm_range": spec.lever_arm_range(lever_range) if lever_range else None,
         "method": params.get("method", "auto"),
@@ -225,9 +233,9 @@ def _verification_params(params: dict) -> dict:
 
     allocation = _allocation_params({k: v for k, v in params.items()
                                      if k in ("design", "tolerances")})
-    if allocation["designs"].count != 1:
+    if allocation["grid"].count != 1:
         raise InputError("design", "a single design point to verify (no axes)")
-    return {"designs": allocation["designs"], "tolerances": allocation["tolerances"],
+    return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
             "bounds": params.get("bounds", list(BOUNDS)),
             "units": params.get("units", DEFAULT_UNITS),
             "states": params.get("states", DEFAULT_STATES),
@@ -235,8 +243,9 @@ def _verification_params(params: dict) -> dict:
             "seed": params.get("seed", DEFAULT_SEED)}
 
 
-def run_table(table: TableSpec) -> pd.DataFrame:
-    """The DataFrame of one table (columns named in gfimu_design.columns)."""
+def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
+    """The DataFrame of one table (columns named in gfimu_design.columns); sweeps and
+    verifications run their chunks on ``executor`` (default: this process)."""
     p = table.params
     if table.kind == "omega_minmin":
         accel = p["accel_error"]
@@ -279,36 +288,45 @@ def run_table(table: TableSpec) -> pd.DataFrame:
     if table.kind == "verification":
         from .verification import verify
 
-        return verify(p["designs"], p["tolerances"], p["bounds"], p["units"], p["states"],
-                      p["adversarial"], p["seed"])
+        return verify(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
+                      p["states"], p["adversarial"], p["seed"], executor)
     if table.kind == "layouts":
         from .layouts import compare
 
         return compare(p["layouts"], p["lever_arm"],
                        MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
                        p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"])
-    from .allocation import allocate, allocate_lever_arm
-    from .sweep import pareto_front
+    from .allocation import allocate_lever_arm
+    from .sweep import pareto_front, sweep
 
-    if p["lever_arm_range"] is not None:
-        frame = allocate_lever_arm(p["designs"], p["lever_arm_range"], p["tolerances"])
-    else:
-        frame = allocate(p["designs"], p["tolerances"], p["method"])
+    if p["lever_arm_range"] is None:
+        return sweep(p["grid"], p["tolerances"], p["method"], executor)
+    frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
     frame["pareto"] = pareto_front(frame)
     return frame
 
 
-def run_study(study: Study, progress=None) -> dict[str, pd.DataFrame]:
-    """Every table of ``study``, by name, in order; ``progress(name)`` is told each step."""
+def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFrame]:
+    """Every table of ``study``, by name, in order; ``progress(name)`` is told each step.
+
+    Chunks run on ``executor``, or else on the one the study names (``[study] executor``).
+    """
+    from .executors import executor as make_executor
+
+    runner = executor or make_executor(study.executor, study.scheduler, study.workers)
     tables = {}
-    for table in study.tables:
-        if progress is not None:
-            progress(table.name)
-        tables[table.name] = run_table(table)
+    try:
+        for table in study.tables:
+            if progress is not None:
+                progress(table.name)
+            tables[table.name] = run_table(table, runner)
+    finally:
+        if executor is None:
+            runner.close()
     return tables
 
 
-STUDY_KEYS = ("name", "title", "notes")
+STUDY_KEYS = ("name", "title", "notes", "executor", "scheduler", "workers")
 
 
 def load_study(path: str | Path) -> Study:
@@ -331,9 +349,14 @@ def load_study(path: str | Path) -> Study:
         raise InputError("study.title", "a [study] section with a title", where=f"{path}: "
                                                                                 "study.title")
     for key, value in head.items():
-        if key not in STUDY_KEYS or not isinstance(value, str):
-            raise located(InputError(key, f"a text among {', '.join(STUDY_KEYS)}", value),
-                          ["[study]"], "study.")
+        wanted = int if key == "workers" else str
+        if key not in STUDY_KEYS or not isinstance(value, wanted) or isinstance(value, bool) \
+                or (key == "executor" and value not in EXECUTORS) or \
+                (key == "workers" and value < 1):
+            expected = {"executor": f"one of {', '.join(EXECUTORS)}",
+                        "workers": "a whole number >= 1"}.get(
+                key, f"a text among {', '.join(STUDY_KEYS)}")
+            raise located(InputError(key, expected, value), ["[study]"], "study.")
     tables = config.get("tables")
     if not isinstance(tables, list) or not tables:
         raise InputError("tables", "one or more [[tables]]", where=f"{path}: tables")
@@ -354,7 +377,9 @@ def load_study(path: str | Path) -> Study:
             raise located(err.__class__(dotted, err.expected, err.got),
                           headers + ([f"[tables.{sub}]"] if sub else []), prefix) from None
     return Study(name=head.get("name", path.stem), title=head["title"],
-                 notes=head.get("notes", ""), tables=tuple(specs), source=str(path))
+                 notes=head.get("notes", ""), tables=tuple(specs), source=str(path),
+                 executor=head.get("executor", "local"), scheduler=head.get("scheduler"),
+                 workers=head.get("workers"))
 
 
 def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:

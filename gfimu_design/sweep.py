@@ -4,9 +4,16 @@ A sweep varies the lever arm and any of ω*, Δω*, ω max (or |W0|, |ω̇|) ove
 allocates the budget at every point of their grid (lever arm fastest), through the vectorised
 closed form where it applies. :func:`pareto_front` marks the points no other point beats on
 both size (lever arm) and cost, among points of the same ω*, Δω* and envelope.
+
+A big grid runs in chunks of whole lever-arm series (so each chunk holds whole Pareto groups),
+as tasks of an executor (gfimu_design.executors); with ``csv_path`` the rows go to the file
+as they come, so memory stays bounded whatever the size of the grid.
 """
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -17,6 +24,7 @@ from .tolerances import Tolerance
 
 GROUP_COLUMNS = ("omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
                  "omega_max_rad_s", "angular_accel_rad_s2")
+DEFAULT_CHUNK = 1 << 16
 
 
 def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "cost") -> np.ndarray:
@@ -33,9 +41,53 @@ def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "co
     return front
 
 
-def sweep(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
-          method: str = "auto") -> pd.DataFrame:
-    """The allocation table of every design point, with a ``pareto`` column."""
-    table = allocate(designs, tolerances, method)
+def _chunk(job) -> pd.DataFrame:
+    """A task: the allocation table, with its Pareto front, of one slice of a grid."""
+    grid, start, stop, tolerances, method = job
+    table = allocate(grid.designs(start, stop), tolerances, method)
     table["pareto"] = pareto_front(table)
     return table
+
+
+def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
+          executor=None, chunk: int = DEFAULT_CHUNK, csv_path: str | Path | None = None):
+    """The allocation table of every design point, with a ``pareto`` column.
+
+    ``points`` is a :class:`~gfimu_design.designs.Designs` (allocated at once) or a
+    :class:`~gfimu_design.spec.DesignGrid` (allocated in chunks on ``executor``, default this
+    process). With ``csv_path`` the table is written there (atomically) instead of returned,
+    and the function returns the number of rows, feasible rows and Pareto rows.
+    """
+    if isinstance(points, Designs):
+        table = allocate(points, tolerances, method)
+        table["pareto"] = pareto_front(table)
+        return table if csv_path is None else _write([table], csv_path)
+    from .executors import LocalExecutor
+
+    size = max(points.block, chunk // points.block * points.block)
+    jobs = [(points, start, start + size, tolerances, method)
+            for start in range(0, points.count, size)]
+    tables = (executor or LocalExecutor(1)).map(_chunk, jobs)
+    if csv_path is not None:
+        return _write(tables, csv_path)
+    return pd.concat(list(tables), ignore_index=True)
+
+
+def _write(tables, csv_path) -> dict:
+    """Stream tables into one CSV file through a temporary file; counts of what was written."""
+    path = Path(csv_path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    counts = {"points": 0, "feasible_points": 0, "pareto_points": 0}
+    try:
+        with temporary.open("w", encoding="utf-8", newline="") as handle:
+            for index, table in enumerate(tables):
+                table.to_csv(handle, header=index == 0, index=False)
+                counts["points"] += len(table)
+                counts["feasible_points"] += int((table.status == "optimal").sum())
+                counts["pareto_points"] += int(table.pareto.sum())
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    return counts

@@ -105,16 +105,23 @@ def test_requirements_bad_input_exit_2(capsys, argv, names):
 
 
 def test_sweep_grid_csv_and_pareto(capsys, tmp_path):
-    target = tmp_path / "out" / "sweep.csv"
-    status, out, _ = run(capsys, "sweep", "--lever-arm", "5 mm:200 mm:12:log", "--omega-min",
-                         "1 rev/s:3 rev/s:3", "--format", "csv", "--out", str(target))
+    argv = ["sweep", "--lever-arm", "5 mm:200 mm:12:log", "--omega-min", "1 rev/s:3 rev/s:3",
+            "--format", "csv"]
+    status, out, _ = run(capsys, *argv)
     rows = list(csv.DictReader(io.StringIO(out)))
     assert status == 0 and len(rows) == 36
-    assert target.read_text(encoding="utf-8").strip() == out.strip()
     assert {"infeasible", "optimal"} == {row["status"] for row in rows}
     assert all(row["reason"] for row in rows if row["status"] == "infeasible")
     on_front = [row for row in rows if row["pareto"] == "True"]
     assert on_front and all(row["status"] == "optimal" for row in on_front)
+    # with --out the rows stream to the file (in two local processes) and only counts print
+    target = tmp_path / "out" / "sweep.csv"
+    status, out, _ = run(capsys, *argv, "--out", str(target), "--workers", "2")
+    counts = list(csv.DictReader(io.StringIO(out)))[0]
+    assert status == 0 and counts["points"] == "36"
+    assert counts["pareto_points"] == str(len(on_front))
+    assert list(csv.DictReader(io.StringIO(target.read_text(encoding="utf-8")))) == rows
+    assert [p.name for p in target.parent.iterdir()] == ["sweep.csv"]  # no temporary left
 
 
 def test_sweep_bad_axis(capsys):
