@@ -24,6 +24,7 @@ from .errors import InputError
 
 EXECUTORS = ("local", "dask")
 DEFAULT_WINDOW = 8
+CONNECT_TIMEOUT = "20s"  # to reach a scheduler given by address
 
 
 class Executor:
@@ -77,7 +78,7 @@ class DaskExecutor(Executor):
                                          dashboard_address=None)
             address = self._cluster.scheduler_address
         try:
-            self._client = Client(address, timeout="20s")
+            self._client = Client(address, timeout=CONNECT_TIMEOUT)
         except OSError as err:
             if self._cluster is not None:
                 self._cluster.close()
