@@ -1,6 +1,7 @@
 """The benchmark suite: every speed target, measured side by side in one run.
 
-Run: ``.venv/bin/python benchmarks/run.py`` — writes the table to docs/performance.md.
+Run: ``.venv/bin/python benchmarks/run.py`` — writes the table to docs/performance.md
+(about five minutes here: the memory rows sweep 10^7 points and verify 10^8 samples).
 These machines are shared and noisy: each figure is the best of a few runs, and each
 comparison is made in the same run, so the ratios travel better than the times.
 """
@@ -9,6 +10,9 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -118,7 +122,81 @@ def bench_verification(rng):
              "numpy loop over units", loop, "< 5 s", vector < 5.0)]
 
 
-GROUPS = (bench_model, bench_allocation, bench_verification)
+# -- start-up and memory (each in a fresh process) -----------------------------------------
+
+def _command_time(argv, repeats=5) -> float:
+    return best_of(lambda: subprocess.run(argv, check=True, capture_output=True), repeats)
+
+
+def bench_startup(rng):
+    cli = [str(Path(sys.executable).with_name("gfimu-design"))]
+    floor = _command_time([sys.executable, "-c", "pass"])
+    eager = _command_time([sys.executable, "-c", "import gfimu_design.cli, cvxpy, pandas, "
+                                                 "matplotlib.pyplot"])
+    rows = []
+    for args in (["--help"], ["region", "--lever-arm", "0.1 m", "--accel-error", "0.1 mg"]):
+        took = _command_time(cli + args)
+        rows.append((f"start-up: gfimu-design {' '.join(args[:1])}", took,
+                     "importing cvxpy, pandas, matplotlib too", eager, "< 0.5 s", took < 0.5))
+    rows.append(("start-up: python -c pass (the floor)", floor, "importing them too", eager,
+                 "", True))
+    return rows
+
+
+PEAK = """
+import resource, sys, time
+start = time.perf_counter()
+{code}
+took = time.perf_counter() - start
+own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+print(took, own, workers)
+"""
+
+SWEEP = """
+from gfimu_design import spec
+from gfimu_design.executors import LocalExecutor
+from gfimu_design.sweep import sweep
+grid = spec.grid({{"lever_arm": "5 mm:300 mm:1000:log", "omega_min": "1 rev/s:5 rev/s:{rates}",
+                  "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
+with LocalExecutor(2) as local:
+    counts = sweep(grid, executor=local, csv_path="{path}")
+assert counts["points"] == grid.count
+"""
+
+VERIFY = """
+from gfimu_design import spec
+from gfimu_design.executors import LocalExecutor
+from gfimu_design.verification import verify
+with LocalExecutor(2) as local:
+    table = verify(spec.designs({{}}), bounds=("tight",), units={units}, states=1000,
+                   adversarial=0, executor=local)
+assert table.samples.iloc[-1] == {units} * 1000
+"""
+
+
+def _peak(code: str) -> tuple[float, float]:
+    """Wall time (s) and peak resident memory (MiB, the largest of the process and its
+    workers) of ``code`` run in a fresh interpreter."""
+    out = subprocess.run([sys.executable, "-c", PEAK.format(code=code)], check=True,
+                         capture_output=True, text=True).stdout.split()
+    return float(out[0]), max(float(out[1]), float(out[2])) / 1024.0
+
+
+def bench_memory(rng):
+    """Rows of (what, size, time, peak, size of the run 100× smaller, its peak)."""
+    with tempfile.TemporaryDirectory() as folder:
+        runs = [_peak(SWEEP.format(rates=rates, path=Path(folder) / f"sweep{rates}.csv"))
+                for rates in (1, 100)]
+    rows = [("closed-form sweep streamed to CSV (local, 2 processes)", "10^7 points",
+             *runs[1], "10^5 points", *runs[0])]
+    runs = [_peak(VERIFY.format(units=units)) for units in (1000, 100000)]
+    rows.append(("verification, statistics kept (local, 2 processes)", "10^8 samples",
+                 *runs[1], "10^6 samples", *runs[0]))
+    return rows
+
+
+GROUPS = (bench_model, bench_allocation, bench_verification, bench_startup)
 
 
 def machine() -> str:
@@ -129,7 +207,7 @@ def machine() -> str:
             f"numpy {np.__version__}; {platform.system()} {platform.release()}")
 
 
-def write(rows, path=Path(__file__).resolve().parents[1] / "docs" / "performance.md"):
+def write(rows, memory, path=Path(__file__).resolve().parents[1] / "docs" / "performance.md"):
     lines = [
         "# Performance",
         "",
@@ -138,12 +216,26 @@ def write(rows, path=Path(__file__).resolve().parents[1] / "docs" / "performance
         f"{REPEATS} runs (3 for the allocation). A per-point loop is timed on "
         f"{LOOP_POINTS:,} points and scaled.",
         "",
+        "## Speed",
+        "",
         "| what | time, s | compared with | its time, s | ratio | target | met |",
         "|---|---:|---|---:|---:|---|---|",
     ]
     lines += [f"| {what} | {t:.4g} | {other} | {t_other:.4g} | {t_other / t:,.1f}× | "
               f"{target} | {'yes' if met else 'NO'} |"
               for what, t, other, t_other, target, met in rows]
+    lines += [
+        "",
+        "## Memory",
+        "",
+        "Peak resident memory of a fresh process and its workers (the larger), beside the same "
+        "run a hundredth the size: bounded memory means the peaks stay alike.",
+        "",
+        "| what | size | time, s | peak, MiB | smaller run | its time, s | its peak, MiB |",
+        "|---|---|---:|---:|---|---:|---:|",
+    ]
+    lines += [f"| {what} | {size} | {t:.4g} | {peak:.0f} | {small} | {t_small:.4g} | "
+              f"{peak_small:.0f} |" for what, size, t, peak, small, t_small, peak_small in memory]
     path.parent.mkdir(exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
@@ -151,4 +243,4 @@ def write(rows, path=Path(__file__).resolve().parents[1] / "docs" / "performance
 
 if __name__ == "__main__":
     generator = np.random.default_rng(0)
-    write([row for group in GROUPS for row in group(generator)])
+    write([row for group in GROUPS for row in group(generator)], bench_memory(generator))
