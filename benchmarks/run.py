@@ -187,7 +187,7 @@ def bench_memory(rng):
     """Rows of (what, size, time, peak, size of the run 100× smaller, its peak)."""
     with tempfile.TemporaryDirectory() as folder:
         runs = [_peak(SWEEP.format(rates=rates, path=Path(folder) / f"sweep{rates}.csv"))
-                for rates in (1, 100)]
+                for rates in (10, 1000)]
     rows = [("closed-form sweep streamed to CSV (local, 2 processes)", "10^7 points",
              *runs[1], "10^5 points", *runs[0])]
     runs = [_peak(VERIFY.format(units=units)) for units in (1000, 100000)]
@@ -207,7 +207,10 @@ def machine() -> str:
             f"numpy {np.__version__}; {platform.system()} {platform.release()}")
 
 
-def write(rows, memory, path=Path(__file__).resolve().parents[1] / "docs" / "performance.md"):
+PERFORMANCE_MD = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
+
+
+def write(rows, memory, path=PERFORMANCE_MD):
     lines = [
         "# Performance",
         "",

@@ -42,6 +42,7 @@ import pandas as pd
 
 from .columns import ALLOCATION_COLUMNS
 from .designs import Designs
+from .errors import InputError
 from .sensor import Affine
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)
@@ -177,8 +178,6 @@ def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     ``cvxpy_rebuild`` (a new problem per point). An infeasible point is a row with its status
     and reason, never an exception.
     """
-    from .errors import InputError
-
     if method not in ("auto", "closed_form", "cvxpy", "cvxpy_rebuild"):
         raise InputError("method", "auto, closed_form, cvxpy or cvxpy_rebuild", method)
     tolerances = resolve(tolerances)

@@ -308,7 +308,7 @@ def _cmd_run(args):
                                   delay=1.0, disable=True if args.quiet else None,
                                   file=sys.stderr, leave=False) as bar:
         def progress(name):
-            bar.set_postfix_str(name)
+            bar.set_postfix_str(f"{name} done", refresh=False)
             bar.update(1)
         tables = run_study(study, progress, executor)
         bar.set_postfix_str("report")
@@ -589,9 +589,7 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
     header, cells = [], [[] for _ in rows]
     for key in keys:
         label, kind = COLUMNS[key]
-        if kind is None:
-            header.append(label)
-        elif compact:
+        if kind is None or compact:
             header.append(label)
         else:
             header += [f"{label} ({kind.si_unit})", ""]

@@ -34,7 +34,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "accel_error_budget_m_s2": ("accelerometer error budget ΔA^maxmax (7)", ACCELERATION),
     "in_effective_region": ("ω* inside the effective region (5)", None),
     # results of (10)
-    "misalignment_coeff_m_s2_per_rad": ("coefficient c_ε of ε, installation bound", MISALIGNMENT_COEFF),
+    "misalignment_coeff_m_s2_per_rad": ("coefficient c_ε of ε, installation bound",
+                                        MISALIGNMENT_COEFF),
     "position_coeff_per_s2": ("coefficient c_η of η, installation bound", POSITION_COEFF),
     "misalignment_tol_max_rad": ("largest ε, with η = 0", ANGLE),
     "position_tol_max_m": ("largest η, with ε = 0", LENGTH),

@@ -13,7 +13,7 @@ import math
 import os
 import shutil
 import tempfile
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -104,11 +104,15 @@ def requirement_sheet(row: pd.Series, tolerances: dict[str, Tolerance] | None = 
     return pd.DataFrame(rows, columns=list(SHEET_COLUMNS))
 
 
+def _shown(row: pd.Series, key: str) -> str:
+    """A row's value in its datasheet unit."""
+    return datasheet(float(row[key]), COLUMNS[key][1])
+
+
 def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
-    summary = (f"Budget ΔA^maxmax = {datasheet(row.accel_error_budget_m_s2, COLUMNS['accel_error_budget_m_s2'][1])}"
-               f" at lever arm {row.lever_arm_m * 1e3:.4g} mm, ω* = "
-               f"{datasheet(row.omega_min_rad_s, COLUMNS['omega_min_rad_s'][1])}, Δω* = "
-               f"{datasheet(row.rate_error_rad_s, COLUMNS['rate_error_rad_s'][1])}; "
+    summary = (f"Budget ΔA^maxmax = {_shown(row, 'accel_error_budget_m_s2')} at lever arm "
+               f"{_shown(row, 'lever_arm_m')}, ω* = {_shown(row, 'omega_min_rad_s')}, Δω* = "
+               f"{_shown(row, 'rate_error_rad_s')}; "
                f"{row.convention} convention, {row.bound} installation bound, "
                f"{row.combination} combination; status {row.status}.")
     if row.status not in ("optimal", "optimal_inaccurate"):
@@ -119,9 +123,8 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
               "share": datasheet(r.share_of_budget, RATIO),
               "best": datasheet(r.best_achievable_si, COLUMNS[r.key][1]),
               "margin": f"×{r.margin_to_best:.3g}"} for r in sheet.itertuples()]
-    total = row.total_error_m_s2
-    summary += (f" Total error {datasheet(total, COLUMNS['total_error_m_s2'][1])}: budget "
-                f"margin ×{row.accel_error_budget_m_s2 / total:.4g}.")
+    summary += (f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
+                f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
     return {"name": name, "summary": summary, "reason": "", "entries": items}
 
 
@@ -171,7 +174,7 @@ def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: 
               if kind == "allocation" and len(frame) == 1]
     return env.get_template("report.html").render(
         title=title, name=name, notes=notes, version=__version__, tables=views, sheets=sheets,
-        created=created or datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
+        created=created or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))
 
 
 def _displayed_params(spec_params: dict) -> dict:
@@ -224,7 +227,7 @@ def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path) ->
                            {n: p.get("tolerances") for n, p in specs.items()})
         (temporary / "report.html").write_text(html, encoding="utf-8")
         manifest = {"package": "gfimu_design", "version": __version__,
-                    "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                    "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
                     "study": study.resolved(), "tables": manifest_tables,
                     "conventions": sorted({str(f.convention.iloc[0]) for f in tables.values()
                                            if "convention" in f}),

@@ -307,7 +307,7 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
 
 
 def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFrame]:
-    """Every table of ``study``, by name, in order; ``progress(name)`` is told each step.
+    """Every table of ``study``, by name, in order; ``progress(name)`` is told each one done.
 
     Chunks run on ``executor``, or else on the one the study names (``[study] executor``).
     """
@@ -317,9 +317,9 @@ def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFr
     tables = {}
     try:
         for table in study.tables:
+            tables[table.name] = run_table(table, runner)
             if progress is not None:
                 progress(table.name)
-            tables[table.name] = run_table(table, runner)
     finally:
         if executor is None:
             runner.close()

@@ -20,6 +20,7 @@ import pandas as pd
 
 from .allocation import allocate
 from .designs import Designs
+from .executors import LocalExecutor
 from .tolerances import Tolerance
 
 GROUP_COLUMNS = ("omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
@@ -62,8 +63,6 @@ def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = 
         table = allocate(points, tolerances, method)
         table["pareto"] = pareto_front(table)
         return table if csv_path is None else _write([table], csv_path)
-    from .executors import LocalExecutor
-
     size = max(points.block, chunk // points.block * points.block)
     jobs = [(points, start, start + size, tolerances, method)
             for start in range(0, points.count, size)]

@@ -180,9 +180,8 @@ def datasheet(value: float, kind: Kind, digits: int = 4) -> str:
         return ""
     if value == 0.0:
         return f"0 {choices[0][0]}"
-    for label, unit in choices:
-        if abs(value) >= unit:
-            break
+    label, unit = next(((label, unit) for label, unit in choices if abs(value) >= unit),
+                       choices[-1])
     return f"{value / unit:.{digits}g} {label}"
 
 

@@ -29,15 +29,18 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
+from .allocation import allocate
 from .array import AccelerometerArray
 from .designs import Designs
+from .envelope import MotionEnvelope
 from .estimator import SQUARES, LeastSquaresEstimator
 from .errors import InputError
+from .executors import LocalExecutor
 from .readings import Motion
 from .tolerances import TOLERANCE_KEYS, Tolerance
 
@@ -244,8 +247,6 @@ def simulate(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEF
     """Rate errors and true rates of random (units × states) and adversarial samples, all
     kept: ``{"random": (errors, omega), "adversarial": (errors, omega)}``, arrays (N, 3).
     For big runs, :func:`verify` keeps statistics only."""
-    from .executors import LocalExecutor
-
     tasks = chunks(allocated, units, states, adversarial, seed, chunk)
     runner = executor or LocalExecutor(1)
     found = {}
@@ -258,8 +259,6 @@ def simulate(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEF
 
 def _envelope_of(designs: Designs):
     """The (scalar) motion envelope of a single design point."""
-    from .envelope import MotionEnvelope
-
     return MotionEnvelope(float(designs.specific_force[0]), float(designs.omega_max[0]),
                           float(designs.angular_accel[0]))
 
@@ -360,13 +359,7 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     ``executor`` (default: this process) and are reduced to statistics as they come, so
     memory stays bounded; the result does not depend on the executor.
     """
-    from .executors import LocalExecutor
-
     runner = executor or LocalExecutor(1)
-    from dataclasses import replace
-
-    from .allocation import allocate
-
     if designs.count != 1:
         raise InputError("designs", "a single design point to verify", f"{designs.count}")
     for name, value in (("units", units), ("states", states), ("adversarial", adversarial)):

@@ -2,8 +2,6 @@
 linearised gains against Monte Carlo and against an independent linear programme, and
 degenerate arrays refused with what they cannot observe."""
 
-import math
-
 import numpy as np
 import pytest
 from scipy.optimize import linprog

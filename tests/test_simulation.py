@@ -93,7 +93,8 @@ def draw_installation_errors(rng, count, eps, eta, corners):
         return eta * direction, eps * rng.choice([-1.0, 1.0], (count, 6)), \
             eps * rng.choice([-1.0, 1.0], (count, 6))
     radius = eta * rng.uniform(size=(count, 6, 1)) ** (1 / 3)
-    return radius * direction, rng.uniform(-eps, eps, (count, 6)), rng.uniform(-eps, eps, (count, 6))
+    return (radius * direction, rng.uniform(-eps, eps, (count, 6)),
+            rng.uniform(-eps, eps, (count, 6)))
 
 
 @pytest.mark.parametrize("corners", [False, True])

@@ -172,3 +172,57 @@ def test_run_is_quiet_when_not_on_a_terminal(tmp_path, capsys):
                    str(tmp_path / "w")])
     out, err = capsys.readouterr()
     assert status == 0 and err == "" and "worked_example_10" in out
+
+
+HEAVY = """[study]
+title = "two seconds of verification"
+[[tables]]
+name = "a"
+kind = "verification"
+units = 1000
+states = 500
+adversarial = 0
+bounds = ["paper"]
+"""
+
+
+def _on_a_terminal(argv):
+    """Run argv with stderr on a pseudo-terminal of 120 columns; (status, what it showed)."""
+    import fcntl
+    import os
+    import struct
+    import subprocess
+    import termios
+
+    master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(master)
+    return process.wait(), shown.decode("utf-8", "replace")
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_progress_on_a_terminal_for_long_runs(tmp_path, quiet):
+    """A run of more than a second shows progress on a terminal's stderr; --quiet shows none."""
+    import sys
+
+    study = tmp_path / "heavy.toml"
+    study.write_text(HEAVY, encoding="utf-8")
+    command = [sys.executable, "-m", "gfimu_design", "run", str(study), "--out",
+               str(tmp_path / "out"), "--workers", "1"] + (["--quiet"] if quiet else [])
+    status, shown = _on_a_terminal(command)
+    assert status == 0
+    if quiet:
+        assert shown == ""
+    else:
+        assert "heavy:" in shown and "table" in shown  # tqdm's bar: "heavy: 100%|…| 1/2 …"
