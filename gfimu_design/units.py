@@ -184,7 +184,3 @@ def datasheet(value: float, kind: Kind, digits: int = 4) -> str:
                        choices[-1])
     return f"{value / unit:.{digits}g} {label}"
 
-
-def si(value: float, kind: Kind, digits: int = 6) -> str:
-    """``value`` with its SI unit, for tables people read."""
-    return f"{value:.{digits}g} {kind.si_unit}"
