@@ -65,21 +65,22 @@ def test_first_order_change_within_tight(array):
 
 @pytest.mark.parametrize("array", [six_axis(0.05), random_array()], ids=["six", "random"])
 def test_force_projections_bound_the_specific_force(array):
-    """F∥ and F⊥ bound the projections of a(p) = W0 + [ω̇,p] + [ω,[ω,p]] over the envelope;
-    F∥ is exact, so boundary samples come within 5 % of it."""
+    """Per accelerometer, F∥ and F⊥ bound the projections of a(p) = W0 + [ω̇,p] + [ω,[ω,p]]
+    over the envelope; F∥ is the exact maximum for any geometry, so boundary samples come
+    within 5 % of it."""
     envelope = MotionEnvelope(9.81, 30.0, 200.0)
-    parallel, orthogonal = force_projections(array.layout(), envelope)
+    parallel, orthogonal = force_projections(array.layout(), envelope, each=True)
     v = array.lever_arm
     motion = envelope.sample(RNG, 200000, on_boundary=True)
     w, wdot = motion.omega[:, None, :], motion.angular_accel[:, None, :]
     p, e = array.positions, array.axes
     force = (motion.specific_force[:, None, :] + np.cross(wdot, p)
              + np.cross(w, np.cross(w, p)))
-    along = np.sum(force * e, axis=-1)
-    across = np.linalg.norm(force - along[..., None] * e, axis=-1)
-    assert np.abs(along).max() <= parallel.at(v) * (1 + 1e-12)
-    assert across.max() <= orthogonal.at(v) * (1 + 1e-12)
-    assert np.abs(along).max() >= 0.95 * parallel.at(v) if array.size == 6 else True
+    along = np.abs(np.sum(force * e, axis=-1)).max(axis=0)
+    across = np.linalg.norm(force - np.sum(force * e, -1)[..., None] * e, axis=-1).max(axis=0)
+    assert np.all(along <= parallel.at(v) * (1 + 1e-12))
+    assert np.all(across <= orthogonal.at(v) * (1 + 1e-12))
+    assert np.all(along >= 0.95 * parallel.at(v))
 
 
 def test_six_unit_projections():
