@@ -18,15 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-from gfimu_design import accuracy, spec
-from gfimu_design.allocation import allocate
-from gfimu_design.array import six_axis
-from gfimu_design.designs import Designs
-from gfimu_design.envelope import MotionEnvelope
-from gfimu_design.estimator import estimate_six
-from gfimu_design.installation import installation_coefficients
-from gfimu_design.readings import Motion, readings
-from gfimu_design.sweep import sweep
+from gfimu_design.io import design_input
+from gfimu_design.physics import accuracy
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.physics.array import six_axis
+from gfimu_design.derivation.design_points import Designs
+from gfimu_design.physics.envelope import MotionEnvelope
+from gfimu_design.physics.estimator import estimate_six
+from gfimu_design.physics.installation import installation_coefficients
+from gfimu_design.physics.readings import Motion, readings
+from gfimu_design.derivation.sweep import sweep
 
 POINTS = 10**6
 LOOP_POINTS = 10**4
@@ -100,7 +101,7 @@ def bench_allocation(rng):
     closed = best_of(lambda: allocate(many), 3)
     rows.append(("allocation, closed form, 10^5 points", closed, "DPP re-solves (scaled)",
                  dpp * many.count, ">= 10^5 points/s", many.count / closed >= 1e5))
-    grid = spec.designs({"lever_arm": "5 mm:200 mm:100:log",
+    grid = design_input.designs({"lever_arm": "5 mm:200 mm:100:log",
                          "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
     swept = best_of(lambda: sweep(grid), 3)
     rows.append(("sweep, 100 lever arms × 100 rates (10^4 points)", swept,
@@ -111,9 +112,9 @@ def bench_allocation(rng):
 # -- the verifier ---------------------------------------------------------------------------
 
 def bench_verification(rng):
-    from gfimu_design.verification import Allocated, simulate
+    from gfimu_design.simulation.imperfect_units import Allocated, simulate
 
-    designs = spec.designs({})
+    designs = design_input.designs({})
     allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
     units, states = 2000, 500
     vector = best_of(lambda: simulate(allocated, units, states, 0), 3)
@@ -154,22 +155,23 @@ print(took, own, workers)
 """
 
 SWEEP = """
-from gfimu_design import spec
-from gfimu_design.executors import LocalExecutor
-from gfimu_design.sweep import sweep
-grid = spec.grid({{"lever_arm": "5 mm:300 mm:1000:log", "omega_min": "1 rev/s:5 rev/s:{rates}",
-                  "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
+from gfimu_design.io import design_input
+from gfimu_design.execution.executors import LocalExecutor
+from gfimu_design.derivation.sweep import sweep
+grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
+                          "omega_min": "1 rev/s:5 rev/s:{rates}",
+                          "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
 with LocalExecutor(2) as local:
     counts = sweep(grid, executor=local, csv_path="{path}")
 assert counts["points"] == grid.count
 """
 
 VERIFY = """
-from gfimu_design import spec
-from gfimu_design.executors import LocalExecutor
-from gfimu_design.verification import verify
+from gfimu_design.io import design_input
+from gfimu_design.execution.executors import LocalExecutor
+from gfimu_design.simulation.verification import verify
 with LocalExecutor(2) as local:
-    table = verify(spec.designs({{}}), bounds=("tight",), units={units}, states=1000,
+    table = verify(design_input.designs({{}}), bounds=("tight",), units={units}, states=1000,
                    adversarial=0, executor=local)
 assert table.samples.iloc[-1] == {units} * 1000
 """

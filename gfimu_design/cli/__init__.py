@@ -1,0 +1,88 @@
+"""The ``gfimu-design`` command line: thin subcommands over the Python API.
+
+Exit statuses:
+
+== =====================================================================================
+0  done
+1  an internal error (a bug: please report it)
+2  bad input: a value, unit, option or file (one line on stderr naming it; nothing written)
+3  ``requirements``: the design is infeasible (the result, with its reason, is printed)
+4  ``requirements``: the solver failed (status printed; values not to be trusted)
+5  ``verify``: a worst-case budget was exceeded by a simulated sample (rows printed)
+== =====================================================================================
+
+Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare number is SI.
+``--format json`` prints one JSON object of SI values whose keys carry their unit (see
+:mod:`gfimu_design.io.columns`); ``csv`` the same as rows; ``table`` (default) is for people.
+
+One module per command group (``cmd_run``, ``cmd_verify``, ``cmd_array``,
+``cmd_requirements``, ``cmd_relations``), each a tuple ``COMMANDS`` of
+:class:`~.options.Command`; options shared by several in :mod:`.options` and
+:mod:`.design_request`; all rendering in :mod:`.output`. Heavy modules (pandas, cvxpy)
+load only in the commands that need them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from ..errors import EXIT_OK, GfimuError, InputError
+from ..version import __version__
+from . import cmd_array, cmd_relations, cmd_requirements, cmd_run, cmd_verify
+from .options import option_name
+from .output import PROG, render
+
+COMMANDS = (*cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
+            *cmd_requirements.COMMANDS, *cmd_relations.COMMANDS)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with usage errors as one line and exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{PROG}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser: one subcommand per entry of :data:`COMMANDS`."""
+    parser = _Parser(prog=PROG, description="Requirements for gyro-free (accelerometer-only) "
+                                            "inertial measurement units.")
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for command in COMMANDS:
+        p = sub.add_parser(command.name, help=command.help, description=command.help)
+        command.setup(p)
+        p.add_argument("--format", choices=("table", "json", "csv"), default="table",
+                       help="output: table for people (default), json or csv for tools")
+        p.set_defaults(action=command.action)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the CLI; returns the exit status (see the module docstring)."""
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as done:  # usage error (2), or --help / --version (0)
+        return done.code
+    try:
+        output = args.action(args)
+        print(render(args.command, output, args.format))
+    except BrokenPipeError:  # the reader (e.g. `head`) went away: not an error of ours
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet
+        return EXIT_OK
+    except InputError as err:
+        print(f"{PROG}: error: {err.describe(err.where or option_name(err.field))}",
+              file=sys.stderr)
+        return err.exit_status
+    except GfimuError as err:
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return err.exit_status
+    if output.message:
+        print(f"{PROG}: {output.message}", file=sys.stderr)
+    return output.exit_status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+"""The design request of ``requirements``, ``sweep`` and ``verify``: its options, and the
+design points, tolerances and lever-arm range they (over a ``--config`` file) describe.
+
+Every value remembers where it came from (an option, or the file, line and key), so that a
+bad value is reported there.
+"""
+
+from __future__ import annotations
+
+from ..derivation.design_points import COMBINATIONS, METHODS
+from ..derivation.tolerances import TOLERANCES
+from ..errors import InputError
+from ..io import design_input
+from ..io.toml_files import key_line, load_toml
+from .options import add_array, add_bound, add_convention, field_option, option_name
+
+CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range")
+DESIGN_OPTIONS = (*design_input.DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
+                  "bound", "combination", "layout", "array")
+
+
+def add_request(p, axes: bool):
+    """The options of a design request (``axes``: quantities may be sweep axes)."""
+    p.add_argument("--config", metavar="FILE.toml",
+                   help="design, tolerances and lever-arm range from a TOML file (options "
+                        "override it); schema in gfimu_design/io/design_input.py")
+    for name in design_input.DESIGN_AXES + ("noise_bandwidth", "noise_sigmas"):
+        field_option(p, name, axis=axes and name in design_input.DESIGN_AXES)
+    add_convention(p, default=None)
+    add_bound(p, default=None)
+    p.add_argument("--combination", choices=tuple(COMBINATIONS), default=None,
+                   help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms")
+    add_array(p)
+    p.add_argument("--fix", action="append", metavar="NAME=Q",
+                   help=f"fix a tolerance (a chosen part), NAME one of {', '.join(TOLERANCES)}")
+    p.add_argument("--limit", action="append", metavar="NAME=LOWER:UPPER",
+                   help="technology limits of a tolerance (UPPER may be inf)")
+    p.add_argument("--cost", action="append", metavar="NAME=WEIGHT[:EXPONENT]",
+                   help="cost weight (and exponent) of a tolerance")
+    p.add_argument("--lever-arm-range", metavar="LOWER:UPPER",
+                   help="make the lever arm a design variable within this range")
+    p.add_argument("--size-cost", metavar="WEIGHT[:EXPONENT]",
+                   help="size cost of the lever arm: weight·(v/upper)^exponent")
+    p.add_argument("--method", choices=METHODS, default="auto",
+                   help="solution path; auto is the vectorised closed form")
+
+
+def _pairs(items, option: str) -> list[tuple[str, str]]:
+    """``NAME=VALUE`` option values as (name, value)."""
+    pairs = []
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep or not value.strip():
+            raise InputError(option, f"NAME=VALUE with NAME one of {', '.join(TOLERANCES)}",
+                             item, "--" + option)
+        pairs.append((name.strip(), value.strip()))
+    return pairs
+
+
+def _config(path: str) -> tuple[dict, dict]:
+    """A requirements TOML file: its sections, and where each field came from."""
+    config = load_toml(path)
+    for section in config:
+        if section not in CONFIG_SECTIONS:
+            raise InputError(section, f"a section among {', '.join(CONFIG_SECTIONS)}",
+                             where=f"{path}: [{section}]")
+    origins = {}
+
+    def locate(dotted, name):
+        line = key_line(path, dotted)
+        origins[name] = f"{path}:{line}: {dotted}" if line else f"{path}: {dotted}"
+
+    for key in config.get("design", {}):
+        locate(f"design.{key}", key)
+    for tol, fields in config.get("tolerances", {}).items():
+        if not isinstance(fields, dict):
+            raise InputError(f"tolerances.{tol}", "a table of lower, upper, …, fixed",
+                             where=f"{path}: tolerances.{tol}")
+        for key in fields:
+            locate(f"tolerances.{tol}.{key}", f"{tol}.{key}")
+        origins[f"tolerances.{tol}"] = f"{path}: [tolerances.{tol}]"
+    for key in config.get("lever_arm_range", {}):
+        locate(f"lever_arm_range.{key}", f"lever_arm_range.{key}")
+    return config, origins
+
+
+def _set(entries: dict, name: str, fields: dict, origins: dict, option: str) -> None:
+    """Fields of tolerance ``name`` given by ``option``, remembered as their origin."""
+    entries.setdefault(name, {}).update(fields)
+    for key in fields:
+        origins[f"{name}.{key}"] = option
+    origins[f"tolerances.{name}"] = option
+
+
+def _tolerance_entries(args, config: dict, origins: dict) -> dict:
+    """The raw tolerance fields of the file, with ``--fix``, ``--limit``, ``--cost`` over them."""
+    entries = {name: dict(fields) for name, fields in config.get("tolerances", {}).items()}
+    for name, value in _pairs(args.fix, "fix"):
+        _set(entries, name, {"fixed": value}, origins, f"--fix {name}")
+    for name, value in _pairs(args.limit, "limit"):
+        lower, _, upper = value.partition(":")
+        _set(entries, name, {"lower": lower, "upper": upper or "inf"}, origins,
+             f"--limit {name}")
+    for name, value in _pairs(args.cost, "cost"):
+        weight, _, exponent = value.partition(":")
+        _set(entries, name, {"weight": weight, **({"exponent": exponent} if exponent else {})},
+             origins, f"--cost {name}")
+    return entries
+
+
+def _lever_arm_fields(args, config: dict, origins: dict) -> dict:
+    """The raw lever-arm range of the file, with ``--lever-arm-range``, ``--size-cost``."""
+    fields = dict(config.get("lever_arm_range", {}))
+    given = []
+    if args.lever_arm_range:
+        lower, _, upper = args.lever_arm_range.partition(":")
+        given.append(({"lower": lower, "upper": upper}, "--lever-arm-range"))
+    if args.size_cost:
+        weight, _, exponent = args.size_cost.partition(":")
+        given.append(({"weight": weight, **({"exponent": exponent} if exponent else {})},
+                      "--size-cost"))
+    for values, option in given:
+        fields.update(values)
+        origins.update({f"lever_arm_range.{key}": option for key in values})
+    return fields
+
+
+def request(args, axes_allowed: bool):
+    """Design points (a DesignGrid), tolerances and the optional lever-arm range."""
+    config, origins = _config(args.config) if args.config else ({}, {})
+    design = dict(config.get("design", {}))
+    for name in DESIGN_OPTIONS:
+        if getattr(args, name, None) is not None:
+            design[name], origins[name] = getattr(args, name), option_name(name)
+    entries = _tolerance_entries(args, config, origins)
+    lever_range = _lever_arm_fields(args, config, origins)
+    try:
+        grid = design_input.grid(design, axes_allowed)
+        tolerances = design_input.tolerance_overrides(entries)
+        lever_arm = design_input.lever_arm_range(lever_range) if lever_range else None
+    except InputError as err:
+        if err.where:  # already located (a file of its own, such as an array file)
+            raise
+        raise err.at(origins.get(err.field, option_name(err.field))) from None
+    return grid, tolerances, lever_arm

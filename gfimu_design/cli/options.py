@@ -1,0 +1,103 @@
+"""Option sets shared by the commands, and their values read back in SI.
+
+A command is a :class:`Command`: its name and help, ``setup`` (adds its options to an
+argparse parser) and ``action`` (parsed arguments -> :class:`~.output.Output`). Options of
+the design fields are named after them (``lever_arm`` is ``--lever-arm``) and take
+quantities with units (:mod:`gfimu_design.io.fields`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..errors import InputError
+from ..execution.executors import EXECUTORS
+from ..io.fields import FIELDS, quantity
+from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR
+from ..physics.builtin_layouts import LAYOUTS
+from ..physics.envelope import MotionEnvelope
+from ..physics.installation import BOUNDS, DEFAULT_BOUND
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand: name, one-line help, its options, and what it does."""
+
+    name: str
+    help: str
+    setup: Callable
+    action: Callable
+
+
+def option_name(name: str) -> str:
+    """The option of a field: ``lever_arm`` -> ``--lever-arm``."""
+    return "--" + name.replace("_", "-")
+
+
+def field_option(parser, name: str, required: bool = False, default=None, axis=False):
+    """An option for the design field ``name`` (a quantity, or a sweep axis)."""
+    item = FIELDS[name]
+    shape = "Q or START:STOP:N[:lin|log]" if axis else "Q"
+    parser.add_argument(option_name(name), dest=name, required=required, default=default,
+                        metavar=shape, help=f"{item.help} ({item.kind.si_unit})")
+
+
+def value(args, name: str) -> float:
+    """The SI value of option ``name``, checked."""
+    try:
+        return quantity(getattr(args, name), name)
+    except InputError as err:
+        raise err.at(option_name(name)) from None
+
+
+def envelope(args) -> MotionEnvelope:
+    """The motion envelope of ``--specific-force``, ``--omega-max``, ``--angular-accel``."""
+    return MotionEnvelope(value(args, "specific_force"), value(args, "omega_max"),
+                          value(args, "angular_accel"))
+
+
+def add_convention(parser, default=DEFAULT_CONVENTION):
+    """``--convention paper|exact``."""
+    parser.add_argument("--convention", choices=sorted(CONVENTIONS), default=default,
+                        help="rate-error coefficient: paper (3/2, as printed) or exact "
+                             f"(3/4, derived from estimator (2)); default {DEFAULT_CONVENTION}")
+
+
+def add_relative_error(parser):
+    """``--relative-error``, the r of (5)."""
+    field_option(parser, "relative_error", default=str(DEFAULT_RELATIVE_ERROR))
+
+
+def add_bound(parser, default=DEFAULT_BOUND):
+    """``--bound``, the installation-bound grade."""
+    parser.add_argument("--bound", choices=BOUNDS, default=default,
+                        help=f"installation bound grade; default {DEFAULT_BOUND}")
+
+
+def add_array(parser):
+    """``--layout NAME`` or ``--array FILE``."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--layout", choices=tuple(LAYOUTS), default=None,
+                       help="a built-in accelerometer layout (default six, Fig. 2)")
+    group.add_argument("--array", metavar="FILE", default=None,
+                       help="an array from a TOML or CSV file (gfimu_design/io/array_files.py)")
+
+
+def add_executor(parser, default="local"):
+    """``--executor``, ``--scheduler``, ``--workers``: where chunks of work run."""
+    parser.add_argument("--executor", choices=EXECUTORS, default=default,
+                        help="where chunks run: local processes (default: every core) or a "
+                             "Dask cluster" + ("; default: the study's" if default is None else ""))
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="dask: the scheduler of a running cluster (tcp://host:8786); "
+                             "without it a LocalCluster is started")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="local processes or LocalCluster workers (default: every core)")
+
+
+def executor(args):
+    """The executor the options name (a context manager)."""
+    from ..execution.executors import executor as make
+
+    return make(args.executor, args.scheduler, args.workers)

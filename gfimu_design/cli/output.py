@@ -1,0 +1,134 @@
+"""What a command prints: one :class:`Output` per command, rendered in one place as a table
+for people (datasheet units beside SI), JSON or CSV (SI values, keys of
+:mod:`gfimu_design.io.columns`)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
+from ..errors import EXIT_OK
+from ..io.columns import COLUMNS
+from ..io.units import datasheet
+
+PROG = "gfimu-design"
+
+
+@dataclass
+class Output:
+    """What a command prints: one record, optional rows, and the exit status."""
+
+    record: dict
+    rows: list[dict] | None = None
+    rows_name: str = "curve"
+    exit_status: int = EXIT_OK
+    message: str = ""
+    row_keys: list[str] = field(default_factory=list)
+
+
+def plain(value):
+    """JSON/CSV-ready value: numpy scalars as Python values, NaN as None."""
+    value = value.item() if isinstance(value, np.generic) else value
+    return None if isinstance(value, float) and math.isnan(value) else value
+
+
+def plain_rows(table) -> list[dict]:
+    """The rows of a DataFrame as JSON/CSV-ready dicts."""
+    return [{key: plain(value) for key, value in row.items()}
+            for row in table.to_dict(orient="records")]
+
+
+def _csv(rows: list[dict]) -> str:
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return out.getvalue()
+
+
+def _line(key: str, value, width: int) -> str:
+    label, kind = COLUMNS[key]
+    if isinstance(value, float) and kind is None:
+        return f"  {label:<{width}}  {value:.6g}"
+    if kind is None or not isinstance(value, float):
+        return f"  {label:<{width}}  {'' if value is None else value}"
+    return f"  {label:<{width}}  {value:<14.6g} {kind.si_unit:<10} {datasheet(value, kind)}"
+
+
+def _table(title: str, record: dict) -> str:
+    width = max(len(COLUMNS[key][0]) for key in record)
+    return "\n".join([title] + [_line(key, value, width) for key, value in record.items()])
+
+
+def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
+    """Rows for people: one column per key, in its datasheet unit (or SI and datasheet)."""
+    keys = keys or list(rows[0])
+    compact = len(keys) > 4
+    header, cells = [], [[] for _ in rows]
+    for key in keys:
+        label, kind = COLUMNS[key]
+        if kind is None or compact:
+            header.append(label)
+        else:
+            header += [f"{label} ({kind.si_unit})", ""]
+        for cell, row in zip(cells, rows):
+            value = row[key]
+            if kind is None or not isinstance(value, float):
+                text = f"{value:.4g}" if isinstance(value, float) else str(value)
+                cell.append("" if value is None else text)
+            elif compact:
+                cell.append(datasheet(value, kind) or f"{value:.4g}")
+            else:
+                cell += [f"{value:.6g}", datasheet(value, kind)]
+    widths = [max(len(x) for x in col) for col in zip(header, *cells)]
+    return "\n".join("  " + "  ".join(f"{x:>{w}}" for x, w in zip(line, widths)).rstrip()
+                     for line in [header, *cells])
+
+
+REQUIREMENT_SECTIONS = (
+    ("Design point", ("convention", "bound", "combination", "lever_arm_m", "omega_min_rad_s",
+                      "rate_error_rad_s", "specific_force_m_s2", "omega_max_rad_s",
+                      "angular_accel_rad_s2")),
+    ("Budget (7) and the motion at the accelerometers",
+     ("accel_error_budget_m_s2", "force_parallel_m_s2", "force_orthogonal_m_s2",
+      "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
+    ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
+    ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
+                "budget_used")),
+    ("Optimum", ("status", "path", "reason", "cost", "size_cost",
+                 "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
+                 "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
+)
+
+
+def _requirements_table(record: dict) -> str:
+    parts = [f"{PROG} requirements"]
+    for title, keys in REQUIREMENT_SECTIONS:
+        present = {key: record[key] for key in keys if key in record}
+        if any(value not in (None, "") for value in present.values()):
+            parts.append(_table(f"\n{title}", present))
+    return "\n".join(parts)
+
+
+def render(command: str, output: Output, fmt: str) -> str:
+    """The text ``command`` prints for ``output`` in format ``fmt``."""
+    record, rows = output.record, output.rows
+    if fmt == "json":
+        data = {k: plain(v) for k, v in record.items()}
+        if rows is not None:
+            data[output.rows_name] = [{k: plain(v) for k, v in row.items()} for row in rows]
+        return json.dumps(data, indent=2)
+    if fmt == "csv":
+        if rows and output.rows_name != "curve":
+            return _csv(rows).rstrip("\n")
+        return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
+    if command == "requirements":
+        return _requirements_table(record)
+    text = _table(f"{PROG} {command}", record)
+    return text + "\n\n" + _columns_table(rows, output.row_keys or None) if rows else text

@@ -1,0 +1,458 @@
+"""Tolerance allocation: splitting the accelerometer error budget (7) by convex optimisation.
+
+For each design point the worst-case reading error of an accelerometer is a sum of terms,
+one per tolerance ``t_j`` (see :mod:`gfimu_design.derivation.tolerances`), each ``a_j·t_j`` with the
+coefficient ``a_j`` from the sensor model and the installation bound. The allocation solves
+the geometric program::
+
+    minimise    Σ_j c_j · t_j^(−k_j)                       (cost, c_j = w_j·r_j^k_j)
+    subject to  Σ_j (a_j·t_j)^q ≤ B^q                      (q = 1 worst case, q = 2 RSS)
+                lower_j ≤ t_j ≤ upper_j,  t_j = fixed_j where fixed
+
+with ``B = ΔA^maxmax`` of (7). Dividing the budget by ``B`` gives the normalised form
+``Σ (g_j t_j)^q ≤ 1``, ``g_j = a_j / B_rem`` (``B_rem`` what fixed tolerances leave).
+
+Two ways to solve it, which agree to 1e-6 relative (tests/derivation/test_allocation.py):
+
+``closed_form``
+    The cost is separable and there is one budget and box bounds, so by the KKT conditions
+    ``t_j(λ) = clip((k_j c_j / (λ q g_j^q))^(1/(k_j+q)), lower_j, upper_j)`` and the
+    multiplier λ makes the budget hold with equality (or λ = 0 when every tolerance at its
+    upper bound fits). λ is found for all points at once: Newton's method on log λ, kept
+    inside a bisection bracket.
+``cvxpy``
+    The GP built once per structure with cvxpy Parameters (DPP) and re-solved per point with
+    Clarabel (``cvxpy_dpp``), or built anew each time (``cvxpy_rebuild``, for benchmarks).
+
+The lever arm can instead be a design variable in ``[v_min, v_max]`` with a size cost (see
+:func:`allocate_lever_arm`): the budget is ``β·v`` and every coefficient ``a_j0 + a_j1·v``,
+so the constraint stays a posynomial and the problem a GP, solved with cvxpy.
+
+Statuses: ``optimal``; ``optimal_inaccurate`` (kept, flagged); ``infeasible`` (with its
+reason); ``unbounded``; ``solver_error`` or ``failed: <cvxpy status>`` (values not trusted).
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from ..physics.sensor import Affine
+from .design_points import METHODS, Designs
+from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
+                         Tolerance, resolve)
+
+ALLOCATION_COLUMNS = (
+    "status", "path", "reason", "convention", "bound", "combination",
+    "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
+    "omega_max_rad_s", "angular_accel_rad_s2", "accel_error_budget_m_s2",
+    "sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2", "budget_used",
+    "bias_m_s2", "scale_factor", "cross_axis", "noise_density_m_s2_per_rthz",
+    "misalignment_tol_rad", "position_tol_m",
+    "cost", "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
+    "force_parallel_m_s2", "force_orthogonal_m_s2", "noise_gain_rthz",
+    "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2",
+    "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s",
+)
+"""Columns of an allocation table (one row per design point), in order."""
+
+NEWTON_STEPS = 100
+BUDGET_RTOL = 1e-14
+FEASIBILITY_RTOL = 1e-12
+BINDING_RTOL = 1e-6
+ACCEPTED = ("optimal", "optimal_inaccurate")
+CLARABEL_SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
+"""Tighter than Clarabel's 1e-8 defaults: the optimum is flat (a cost error δ moves the
+tolerances by about sqrt(δ)), and the tolerances are what the tool reports."""
+
+
+# -- the closed-form (KKT) path --------------------------------------------------------------
+
+def _kkt_solve(g, c, k, lower, upper, q):
+    """Vectorised KKT solution of min Σ c t^-k s.t. Σ (g t)^q ≤ 1, lower ≤ t ≤ upper.
+
+    ``g`` is (P, m), the others (m,); rows must be feasible (Σ (g·lower)^q ≤ 1). Returns the
+    tolerances (P, m) and the multiplier λ (P,) of the normalised budget. In μ = log λ,
+    ``log t_j = A_j − μ/(k_j + q)`` with ``A_j = log(k_j c_j / (q g_j^q))/(k_j + q)``; the
+    budget is monotone in μ, solved by Newton's method kept inside a bisection bracket.
+    """
+    slope = 1.0 / (k + q)
+    offset = np.log(k * c / (q * g**q)) * slope
+    log_lower, log_upper = np.log(lower), np.log(upper)
+
+    def budget_at(mu):
+        log_t = np.clip(offset - mu[:, None] * slope, log_lower, log_upper)
+        share = (g * np.exp(log_t)) ** q
+        inside = (log_t > log_lower) & (log_t < log_upper)
+        return np.exp(log_t), share.sum(axis=1) - 1.0, -(share * inside * slope).sum(axis=1)
+
+    all_upper = np.sum((g * upper) ** q, axis=1) <= 1.0
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        # μ where every unclipped t_j is at most min(upper_j, 1/g_j): the budget is exceeded
+        mu_lo = np.min((offset - np.minimum(log_upper, -np.log(g))) / slope, axis=1)
+    mu_hi = np.max((offset - log_lower) / slope, axis=1)  # every t_j at its lower bound
+    mu_lo = np.where(all_upper, mu_hi, mu_lo)
+    mu = 0.5 * (mu_lo + mu_hi)
+    for _ in range(NEWTON_STEPS):
+        _, excess, derivative = budget_at(mu)
+        done = (np.abs(excess) < BUDGET_RTOL) | all_upper | (mu_hi - mu_lo < BUDGET_RTOL)
+        if np.all(done):
+            break
+        mu_lo, mu_hi = np.where(excess > 0, mu, mu_lo), np.where(excess > 0, mu_hi, mu)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = mu - excess / (q * derivative)
+        step = np.where((newton > mu_lo) & (newton < mu_hi), newton, 0.5 * (mu_lo + mu_hi))
+        mu = np.where(done, mu, step)
+    t, _, _ = budget_at(mu)
+    lam = np.where(all_upper, 0.0, np.exp(mu))
+    return np.where(all_upper[:, None], upper, t), lam
+
+
+# -- the cvxpy path ---------------------------------------------------------------------------
+
+def _build_fixed_v(q: int, exponents: tuple, finite_upper: tuple):
+    """The normalised GP for one structure, with Parameters for every number (DPP)."""
+    import cvxpy as cp
+
+    m = len(exponents)
+    t = cp.Variable(m, pos=True)
+    g = cp.Parameter(m, pos=True)  # g_j^q
+    c = cp.Parameter(m, pos=True)
+    lower = cp.Parameter(m, pos=True)
+    upper_index = [j for j in range(m) if finite_upper[j]]
+    upper = cp.Parameter(len(upper_index), pos=True) if upper_index else None
+    cost = cp.sum(cp.hstack([c[j] * t[j] ** (-exponents[j]) for j in range(m)]))
+    budget = cp.sum(cp.multiply(g, t**q if q != 1 else t)) <= 1.0
+    constraints = [budget, t >= lower]
+    if upper is not None:
+        constraints.append(t[upper_index] <= upper)
+    problem = cp.Problem(cp.Minimize(cost), constraints)
+    return problem, {"g": g, "c": c, "lower": lower, "upper": upper}, t, budget
+
+
+_cached_fixed_v = functools.lru_cache(maxsize=128)(_build_fixed_v)
+
+
+def _solve(problem):
+    """Solve a GP with Clarabel; the status, mapped to ours (module docstring)."""
+    import cvxpy as cp
+
+    try:
+        with warnings.catch_warnings():  # an inaccurate solution is recorded in the status
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(gp=True, solver=cp.CLARABEL, enforce_dpp=True, **CLARABEL_SETTINGS)
+    except cp.error.SolverError:
+        return "solver_error"
+    status = problem.status
+    if status in ACCEPTED or status in ("infeasible", "unbounded"):
+        return status
+    if status in ("infeasible_inaccurate", "unbounded_inaccurate"):
+        return status.split("_")[0]
+    return f"failed: {status}"
+
+
+def _cvxpy_solve(g_row, c, k, lower, upper, q, rebuild: bool):
+    """One point through cvxpy; returns (status, tolerances, λ of the normalised budget)."""
+    finite = tuple(bool(x) for x in np.isfinite(upper))
+    build = _build_fixed_v if rebuild else _cached_fixed_v
+    problem, params, t, budget = build(q, tuple(float(x) for x in k), finite)
+    params["g"].value = g_row**q
+    params["c"].value = c
+    params["lower"].value = lower
+    if params["upper"] is not None:
+        params["upper"].value = upper[np.array(finite)]
+    status = _solve(problem)
+    if status not in ACCEPTED:
+        return status, np.full(len(k), np.nan), np.nan
+    # GP duals are elasticities: d log(cost)/d log(rhs) = −ν, so λ = ν·cost
+    return status, np.asarray(t.value, dtype=float), float(budget.dual_value) * problem.value
+
+
+# -- allocation at fixed lever arm ------------------------------------------------------------
+
+def _tolerance_table(tolerances: dict[str, Tolerance]):
+    """Arrays over the six tolerances: lower, upper, weight·reference^k (c), k, fixed (NaN)."""
+    tols = [tolerances[name] for name in TOLERANCES]
+    k = np.array([tol.exponent for tol in tols])
+    return (np.array([tol.lower for tol in tols]), np.array([tol.upper for tol in tols]),
+            np.array([tol.weight * tol.reference**tol.exponent for tol in tols]), k,
+            np.array([np.nan if tol.fixed is None else tol.fixed for tol in tols]))
+
+
+def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
+             method: str = "auto") -> pd.DataFrame:
+    """Allocate the budget at every design point; one row per point (columns: ALLOCATION_COLUMNS).
+
+    ``method``: ``auto`` or ``closed_form`` (vectorised KKT), ``cvxpy`` (DPP re-solves),
+    ``cvxpy_rebuild`` (a new problem per point). An infeasible point is a row with its status
+    and reason, never an exception.
+    """
+    if method not in METHODS:
+        raise InputError("method", f"one of {', '.join(METHODS)}", method)
+    tolerances = resolve(tolerances)
+    lower, upper, c, k, fixed = _tolerance_table(tolerances)
+    q, budget = designs.power, designs.budget()
+    terms = designs.terms()
+    a = _at(terms, designs.lever_arm, designs.count)
+    is_fixed = ~np.isnan(fixed)
+    free = np.flatnonzero(~is_fixed)
+    remaining_q = budget**q - np.sum((a[:, is_fixed] * fixed[is_fixed]) ** q, axis=1)
+    remaining = np.where(remaining_q > 0.0, remaining_q, np.nan) ** (1.0 / q)
+    g = a[:, free] / remaining[:, None]
+    feasible = (remaining_q > 0.0) & (
+        np.sum((g * lower[free]) ** q, axis=1) <= 1.0 + FEASIBILITY_RTOL)
+
+    t = np.tile(np.where(is_fixed, fixed, np.nan), (designs.count, 1))
+    lam = np.full(designs.count, np.nan)
+    status = np.where(feasible, "optimal", "infeasible").astype(object)
+    path = "closed_form" if method in ("auto", "closed_form") else (
+        "cvxpy_dpp" if method == "cvxpy" else "cvxpy_rebuild")
+    rows = np.flatnonzero(feasible)
+    if path == "closed_form" and rows.size:
+        t_free, lam[rows] = _kkt_solve(g[rows], c[free], k[free], lower[free], upper[free], q)
+        t[np.ix_(rows, free)] = t_free
+    elif rows.size:
+        for row in rows:
+            status[row], t[row, free], lam[row] = _cvxpy_solve(
+                g[row], c[free], k[free], lower[free], upper[free], q, path == "cvxpy_rebuild")
+    return _table(designs, terms, tolerances, t, lam, status, path, remaining_q)
+
+
+def _at(terms: dict[str, Affine], lever_arm, count: int) -> np.ndarray:
+    """(P, 6) coefficients of the tolerances at the lever arm, in the order of TOLERANCES."""
+    return np.column_stack([np.broadcast_to(terms[name].at(lever_arm), (count,))
+                            for name in TOLERANCES])
+
+
+def _combine(terms: np.ndarray, q: int) -> np.ndarray:
+    """Worst-case sum (q = 1) or root-sum-square (q = 2) of error terms along the last axis."""
+    return np.sum(terms**q, axis=-1) ** (1.0 / q)
+
+
+def _binding(t, lower, upper, used, accepted) -> np.ndarray:
+    """Per row, which bounds hold with equality, e.g. ``budget; position at lower``."""
+    flags = np.column_stack([used >= 1.0 - BINDING_RTOL, t <= lower * (1.0 + BINDING_RTOL),
+                             t >= upper * (1.0 - BINDING_RTOL)]) & accepted[:, None]
+    labels = np.array(["budget"] + [f"{n} at lower" for n in TOLERANCES]
+                      + [f"{n} at upper" for n in TOLERANCES])
+    bits = 1 << np.arange(labels.size)
+    codes, which = np.unique(flags @ bits, return_inverse=True)
+    texts = np.array(["; ".join(labels[(code & bits) > 0]) for code in codes], dtype=object)
+    return texts[which.ravel()]
+
+
+def _reasons(status, need_share: np.ndarray, budget, remaining_q, q) -> np.ndarray:
+    """Why each failed row failed (empty for solved rows): what the best achievable (and
+    fixed) tolerances need, or the solver's status."""
+    reasons = np.full(status.shape, "", dtype=object)
+    for row in np.flatnonzero(~np.isin(status.astype(str), ACCEPTED)):
+        if status[row] != "infeasible":
+            reasons[row] = f"the solver did not find an optimum ({status[row]})"
+            continue
+        share = need_share[row]
+        needed = _combine(share, q)
+        what = ("the fixed tolerances alone" if remaining_q[row] <= 0 else
+                "the best achievable tolerances")
+        reasons[row] = (f"{what} need {needed:.4g} m/s^2 against a budget of {budget[row]:.4g}"
+                        f" m/s^2 (largest share: {TOLERANCES[int(np.argmax(share))]}, "
+                        f"{share.max()**q / needed**q:.0%})")
+    return reasons
+
+
+def _feasibility_limits(designs: Designs, terms: dict[str, Affine], lower, fixed):
+    """Smallest lever arm and smallest Δω* that the best achievable tolerances allow.
+
+    With every free tolerance at its lower bound, the need is ``(Σ ((a0 + a1 v) t)^q)^(1/q)``
+    against ``β v``: solved for v (worst case linear, RSS quadratic); Δω* scales the budget.
+    NaN where no lever arm suffices, and for the ``search`` grade (no affine form).
+    """
+    t = np.where(np.isnan(fixed), lower, fixed)
+    need = _combine(_at(terms, designs.lever_arm, designs.count) * t, designs.power)
+    rate_error = designs.rate_error * need / designs.budget()
+    if designs.bound == "search":
+        return np.full(designs.count, np.nan), rate_error
+    a0 = _at(terms, 0.0, designs.count) * t
+    a1 = _at(terms, 1.0, designs.count) * t - a0
+    beta = designs.budget_slope()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if designs.power == 1:
+            room = beta - a1.sum(axis=1)
+            v = np.where(room > 0, a0.sum(axis=1) / room, np.nan)
+        else:
+            s00, s01, s11 = (a0 * a0).sum(1), (a0 * a1).sum(1), (a1 * a1).sum(1)
+            room = beta**2 - s11
+            v = np.where(room > 0, (s01 + np.sqrt(s01**2 + room * s00)) / room, np.nan)
+    return v, rate_error
+
+
+def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_cost=None):
+    """The result rows: inputs, budget, tolerances, errors, cost, explanation."""
+    lower, upper, _, _, fixed = _tolerance_table(tolerances)
+    a = _at(terms, designs.lever_arm, designs.count)
+    failed = ~np.isin(status.astype(str), ACCEPTED)
+    q, budget = designs.power, designs.budget()
+    contributions = a * t
+    sensor = _combine(contributions[:, :len(SENSOR_TOLERANCES)], q)
+    installation = _combine(contributions[:, len(SENSOR_TOLERANCES):], q)
+    total = _combine(contributions, q)
+    cost = sum(tol.cost(t[:, j]) for j, tol in enumerate(tolerances[n] for n in TOLERANCES))
+    if size_cost is not None:
+        cost = cost + size_cost
+    with np.errstate(divide="ignore", invalid="ignore"):
+        remaining = np.sqrt(np.maximum(remaining_q, 0.0)) ** (2.0 / q)
+        marginal = -lam * q / remaining * (budget / remaining) ** (q - 1)
+    min_lever_arm, min_rate_error = _feasibility_limits(designs, terms, lower, fixed)
+    need_share = a * np.where(np.isnan(fixed), lower, fixed)
+    parallel, orthogonal = (terms[name].at(designs.lever_arm)
+                            for name in ("scale_factor", "cross_axis"))
+    data = {
+        "status": status, "path": path,
+        "reason": _reasons(status, need_share, budget, remaining_q, q),
+        "convention": designs.convention, "bound": designs.bound,
+        "combination": designs.combination,
+        "lever_arm_m": designs.lever_arm, "omega_min_rad_s": designs.omega_min,
+        "rate_error_rad_s": designs.rate_error, "specific_force_m_s2": designs.specific_force,
+        "omega_max_rad_s": designs.omega_max, "angular_accel_rad_s2": designs.angular_accel,
+        "accel_error_budget_m_s2": budget,
+        "sensor_error_m_s2": sensor, "installation_error_m_s2": installation,
+        "total_error_m_s2": total, "budget_used": total / budget,
+        **{TOLERANCE_KEYS[name]: t[:, j] for j, name in enumerate(TOLERANCES)},
+        "cost": cost, "budget_marginal_cost_per_m_s2": marginal,
+        "budget_elasticity": marginal * budget / cost,
+        "binding": _binding(t, lower, upper, total / budget, ~failed),
+        "force_parallel_m_s2": np.broadcast_to(parallel, (designs.count,)),
+        "force_orthogonal_m_s2": np.broadcast_to(orthogonal, (designs.count,)),
+        "noise_gain_rthz": designs.noise.gain_rthz,
+        "misalignment_coeff_m_s2_per_rad": a[:, TOLERANCES.index("misalignment")],
+        "position_coeff_per_s2": a[:, TOLERANCES.index("position")],
+        "lever_arm_min_feasible_m": min_lever_arm,
+        "rate_error_min_feasible_rad_s": min_rate_error,
+    }
+    frame = pd.DataFrame({key: np.full(designs.count, value) if np.ndim(value) == 0 else value
+                          for key, value in data.items()})
+    numeric_results = ["sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
+                       "budget_used", "cost", "budget_marginal_cost_per_m_s2",
+                       "budget_elasticity", *(TOLERANCE_KEYS[n] for n in TOLERANCES)]
+    frame.loc[failed, numeric_results] = np.nan
+    return frame[list(ALLOCATION_COLUMNS)]
+
+
+# -- the lever arm as a design variable -------------------------------------------------------
+
+def _budget_powers(q: int):
+    """Powers d of v^(−d) in the normalised budget and how their coefficients follow from
+    a0, a1 (per unit tolerance^q) and β: worst ``(a0 + a1 v)/(β v)``; RSS its square."""
+    if q == 1:
+        return {1: lambda a0, a1, beta: a0 / beta, 0: lambda a0, a1, beta: a1 / beta}
+    return {2: lambda a0, a1, beta: (a0 / beta) ** 2,
+            1: lambda a0, a1, beta: 2.0 * a0 * a1 / beta**2,
+            0: lambda a0, a1, beta: (a1 / beta) ** 2}
+
+
+def _build_free_v(q: int, exponents: tuple, finite_upper: tuple, structure: tuple,
+                  size_exponent: float):
+    """The GP with the lever arm v a variable; ``structure`` says, per power d of v^(−d),
+    which free tolerances have a non-zero coefficient and whether fixed ones add a constant."""
+    import cvxpy as cp
+
+    m = len(exponents)
+    t, v = cp.Variable(m, pos=True), cp.Variable(pos=True)
+    params = {"c": cp.Parameter(m, pos=True), "lower": cp.Parameter(m, pos=True),
+              "size": cp.Parameter(pos=True), "v_lower": cp.Parameter(pos=True),
+              "v_upper": cp.Parameter(pos=True)}
+    parts = []
+    for d, mask, has_constant in structure:
+        index = [j for j in range(m) if mask[j]]
+        if index:
+            coef = params[f"coef{d}"] = cp.Parameter(len(index), pos=True)
+            parts += [coef[i] * t[j] ** q * v ** (-d) for i, j in enumerate(index)]
+        if has_constant:
+            params[f"const{d}"] = cp.Parameter(pos=True)
+            parts.append(params[f"const{d}"] * v ** (-d))
+    budget = cp.sum(cp.hstack(parts)) <= 1.0
+    cost = cp.sum(cp.hstack([params["c"][j] * t[j] ** (-exponents[j]) for j in range(m)]
+                            + [params["size"] * v**size_exponent]))
+    constraints = [budget, t >= params["lower"], v >= params["v_lower"], v <= params["v_upper"]]
+    upper_index = [j for j in range(m) if finite_upper[j]]
+    if upper_index:
+        params["upper"] = cp.Parameter(len(upper_index), pos=True)
+        constraints.append(t[upper_index] <= params["upper"])
+    return cp.Problem(cp.Minimize(cost), constraints), params, t, v, budget
+
+
+_cached_free_v = functools.lru_cache(maxsize=128)(_build_free_v)
+
+
+def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
+                       tolerances: dict[str, Tolerance] | None = None) -> pd.DataFrame:
+    """Allocate with the lever arm a design variable in ``[lever_arm.lower, lever_arm.upper]``.
+
+    The lever arm given in ``designs`` is ignored; each row reports the optimal v (for an
+    infeasible point, ``lever_arm.upper``, where the need relative to the budget is least)
+    and the cost including the size cost. Needs the ``paper`` or ``tight`` bound.
+    """
+    lever_arm = lever_arm.checked()
+    tolerances = resolve(tolerances)
+    lower, upper, c, k, fixed = _tolerance_table(tolerances)
+    q, beta = designs.power, designs.budget_slope()
+    terms = designs.terms(lever_arm_fixed=False)
+    a0 = _at(terms, 0.0, designs.count)
+    a1 = _at(terms, 1.0, designs.count) - a0
+    is_fixed = ~np.isnan(fixed)
+    free = np.flatnonzero(~is_fixed)
+    finite = tuple(bool(x) for x in np.isfinite(upper[free]))
+    v_best = np.full(designs.count, lever_arm.upper)
+    t = np.tile(np.where(is_fixed, fixed, np.nan), (designs.count, 1))
+    lam = np.full(designs.count, np.nan)
+    status = np.empty(designs.count, dtype=object)
+    for row in range(designs.count):
+        coefs = {d: f(a0[row], a1[row], beta[row]) for d, f in _budget_powers(q).items()}
+        structure = tuple((d, tuple(bool(x) for x in coef[free] > 0.0),
+                           bool(np.sum(coef[is_fixed] * fixed[is_fixed] ** q) > 0.0))
+                          for d, coef in coefs.items())
+        problem, params, t_var, v_var, budget = _cached_free_v(
+            q, tuple(float(x) for x in k[free]), finite, structure, float(lever_arm.exponent))
+        for d, coef in coefs.items():
+            if f"coef{d}" in params:
+                params[f"coef{d}"].value = coef[free][coef[free] > 0.0]
+            if f"const{d}" in params:
+                params[f"const{d}"].value = float(np.sum(coef[is_fixed] * fixed[is_fixed] ** q))
+        params["c"].value, params["lower"].value = c[free], lower[free]
+        if "upper" in params:
+            params["upper"].value = upper[free][np.array(finite)]
+        params["size"].value = lever_arm.weight * lever_arm.reference ** (-lever_arm.exponent)
+        params["v_lower"].value, params["v_upper"].value = lever_arm.lower, lever_arm.upper
+        status[row] = _solve(problem)
+        if status[row] in ACCEPTED:
+            v_best[row], t[row, free] = float(v_var.value), np.asarray(t_var.value, dtype=float)
+            lam[row] = float(budget.dual_value) * problem.value
+    solved = Designs(v_best, designs.omega_min, designs.rate_error, designs.specific_force,
+                     designs.omega_max, designs.angular_accel, designs.convention,
+                     designs.bound, designs.combination, designs.noise, designs.layout)
+    frame = _table(solved, solved.terms(), tolerances, t, lam, status, "cvxpy_dpp",
+                   solved.budget() ** q, size_cost=lever_arm.cost(v_best))
+    frame.insert(frame.columns.get_loc("cost") + 1, "size_cost", lever_arm.cost(v_best))
+    for side, value in (("lower", lever_arm.lower), ("upper", lever_arm.upper)):
+        at_bound = np.isin(status.astype(str), ACCEPTED) & np.isclose(v_best, value,
+                                                                     rtol=BINDING_RTOL)
+        frame.loc[at_bound, "binding"] = frame.loc[at_bound, "binding"].map(
+            lambda text, side=side: "; ".join(filter(None, [text, f"lever_arm at {side}"])))
+    return frame
+
+
+CONTRIBUTION_FACTORS = {"bias": None, "scale_factor": "force_parallel_m_s2",
+                        "cross_axis": "force_orthogonal_m_s2", "noise_density": "noise_gain_rthz",
+                        "misalignment": "misalignment_coeff_m_s2_per_rad",
+                        "position": "position_coeff_per_s2"}
+
+
+def contributions(table: pd.DataFrame) -> pd.DataFrame:
+    """Each tolerance's term ``a_j·t_j`` of the reading error (m/s²), per row of an allocation
+    table; columns named after the tolerances."""
+    return pd.DataFrame({
+        name: table[TOLERANCE_KEYS[name]] * (1.0 if factor is None else table[factor])
+        for name, factor in CONTRIBUTION_FACTORS.items()})

@@ -1,0 +1,92 @@
+"""Sweeps: allocations over a grid of design points, and the size–cost Pareto front.
+
+A sweep varies the lever arm and any of ω*, Δω*, ω max (or |W0|, |ω̇|) over axes and
+allocates the budget at every point of their grid (lever arm fastest), through the vectorised
+closed form where it applies. :func:`pareto_front` marks the points no other point beats on
+both size (lever arm) and cost, among points of the same ω*, Δω* and envelope.
+
+A big grid runs in chunks of whole lever-arm series (so each chunk holds whole Pareto groups),
+as tasks of an executor (gfimu_design.execution); with ``csv_path`` the rows go to the file
+as they come, so memory stays bounded whatever the size of the grid.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .allocation import allocate
+from .design_points import Designs
+from .tolerances import Tolerance
+
+GROUP_COLUMNS = ("omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
+                 "omega_max_rad_s", "angular_accel_rad_s2")
+DEFAULT_CHUNK = 1 << 16
+
+
+def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "cost") -> np.ndarray:
+    """True for rows on the Pareto front of ``size`` against ``cost`` (both minimised),
+    within each group of GROUP_COLUMNS; failed points (NaN cost) are never on it."""
+    front = np.zeros(len(table), dtype=bool)
+    for _, group in table.groupby(list(GROUP_COLUMNS), sort=False):
+        group = group[np.isfinite(group[cost])].sort_values([size, cost])
+        if group.empty:
+            continue
+        best = np.minimum.accumulate(group[cost].to_numpy())
+        strictly_better = np.concatenate([[True], group[cost].to_numpy()[1:] < best[:-1]])
+        front[table.index.get_indexer(group.index[strictly_better])] = True
+    return front
+
+
+def _chunk(job) -> pd.DataFrame:
+    """A task: the allocation table, with its Pareto front, of one slice of a grid."""
+    grid, start, stop, tolerances, method = job
+    table = allocate(grid.designs(start, stop), tolerances, method)
+    table["pareto"] = pareto_front(table)
+    return table
+
+
+def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
+          executor=None, chunk: int = DEFAULT_CHUNK, csv_path: str | Path | None = None):
+    """The allocation table of every design point, with a ``pareto`` column.
+
+    ``points`` is a :class:`~gfimu_design.derivation.design_points.Designs` (allocated at
+    once) or a :class:`~gfimu_design.derivation.design_points.DesignGrid` (allocated in
+    chunks on ``executor``, default this process). With ``csv_path`` the table is written
+    there (atomically) instead of returned, and the function returns the number of rows,
+    feasible rows and Pareto rows.
+    """
+    if isinstance(points, Designs):
+        table = allocate(points, tolerances, method)
+        table["pareto"] = pareto_front(table)
+        return table if csv_path is None else _write([table], csv_path)
+    size = max(points.block, chunk // points.block * points.block)
+    jobs = [(points, start, start + size, tolerances, method)
+            for start in range(0, points.count, size)]
+    tables = (executor.map if executor else map)(_chunk, jobs)
+    if csv_path is not None:
+        return _write(tables, csv_path)
+    return pd.concat(list(tables), ignore_index=True)
+
+
+def _write(tables, csv_path) -> dict:
+    """Stream tables into one CSV file through a temporary file; counts of what was written."""
+    path = Path(csv_path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    counts = {"points": 0, "feasible_points": 0, "pareto_points": 0}
+    try:
+        with temporary.open("w", encoding="utf-8", newline="") as handle:
+            for index, table in enumerate(tables):
+                table.to_csv(handle, header=index == 0, index=False)
+                counts["points"] += len(table)
+                counts["feasible_points"] += int((table.status == "optimal").sum())
+                counts["pareto_points"] += int(table.pareto.sum())
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    return counts

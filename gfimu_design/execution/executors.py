@@ -1,0 +1,121 @@
+"""Where the tasks of a big study run: on this machine's cores, or on a Dask cluster.
+
+A sweep is split into chunks of design points, a verification into chunks of samples; each
+chunk is a task, a plain function of picklable arguments that gives the same answer wherever
+it runs (each Monte Carlo chunk carries its own seed). :meth:`Executor.map` runs the tasks and
+yields their results in the order of the tasks, keeping at most ``window`` of them in flight,
+so that memory stays bounded however many tasks there are.
+
+``local``
+    ``workers`` processes on this machine (default: every core); one worker runs in-process.
+``dask``
+    A Dask ``distributed`` cluster: the scheduler at ``address`` (``tcp://host:8786``), or a
+    ``LocalCluster`` started for the run when none is given. Dask is an optional extra:
+    ``pip install 'gfimu_design[dask]'``.
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+
+from ..errors import InputError
+
+EXECUTORS = ("local", "dask")
+DEFAULT_WINDOW = 8
+CONNECT_TIMEOUT = "20s"  # to reach a scheduler given by address
+
+
+class Executor:
+    """Runs tasks and yields their results in task order (see the module docstring)."""
+
+    def map(self, func, items, window: int = DEFAULT_WINDOW):
+        raise NotImplementedError
+
+    def close(self):
+        """Release workers or the cluster connection."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class LocalExecutor(Executor):
+    """``workers`` processes here (1: in this process)."""
+
+    def __init__(self, workers: int | None = None):
+        # imported here: it imports multiprocessing, which start-up does without
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.workers = workers or os.cpu_count() or 1
+        self._pool = ProcessPoolExecutor(self.workers) if self.workers > 1 else None
+
+    def map(self, func, items, window: int = DEFAULT_WINDOW):
+        if self._pool is None:
+            yield from (func(item) for item in items)
+            return
+        yield from _windowed(self._pool.submit, lambda future: future.result(), func, items,
+                             max(window, self.workers))
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown()
+
+
+class DaskExecutor(Executor):
+    """A Dask distributed client: to ``address``, or to a LocalCluster of this machine."""
+
+    def __init__(self, address: str | None = None, workers: int | None = None):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise InputError("executor", "dask installed (pip install 'gfimu_design[dask]')",
+                             "dask") from None
+        self._cluster = None
+        if address is None:
+            self._cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                         threads_per_worker=1, processes=True,
+                                         dashboard_address=None)
+            address = self._cluster.scheduler_address
+        try:
+            self._client = Client(address, timeout=CONNECT_TIMEOUT)
+        except OSError as err:
+            if self._cluster is not None:
+                self._cluster.close()
+            raise InputError("scheduler", "the address of a reachable Dask scheduler",
+                             f"{address} ({err})") from None
+
+    def map(self, func, items, window: int = DEFAULT_WINDOW):
+        submit = lambda function, item: self._client.submit(function, item, pure=False)  # noqa
+        yield from _windowed(submit, lambda future: future.result(), func, items, window)
+
+    def close(self):
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def _windowed(submit, result, func, items, window: int):
+    """Submit ``func(item)`` for each item, at most ``window`` ahead; yield results in order."""
+    pending = collections.deque()
+    for item in items:
+        pending.append(submit(func, item))
+        if len(pending) >= window:
+            yield result(pending.popleft())
+    while pending:
+        yield result(pending.popleft())
+
+
+def executor(name: str = "local", address: str | None = None,
+             workers: int | None = None) -> Executor:
+    """An executor by name: ``local`` (default) or ``dask``."""
+    if name == "local":
+        if address is not None:
+            raise InputError("scheduler", "no scheduler address for the local executor",
+                             address)
+        return LocalExecutor(workers)
+    if name == "dask":
+        return DaskExecutor(address, workers)
+    raise InputError("executor", f"one of {', '.join(EXECUTORS)}", name)

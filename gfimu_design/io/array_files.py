@@ -1,0 +1,92 @@
+"""Accelerometer arrays read from files (TOML or CSV), checked as the built-in ones are.
+
+A file gives any array of n ≥ 6 accelerometers. TOML::
+
+    [array]
+    name = "my unit"                  # optional
+    positions = [["100 mm", "0 mm", "0 mm"], …]   # strings with units, or numbers in m
+    axes = [[1, 0, 0], …]             # unit vectors; or instead:
+    # lambda = ["90 deg", …]  and  mu = ["0 deg", …]   (the paper's angles)
+
+CSV: a header and one row per accelerometer, with columns ``x_m, y_m, z_m`` and either
+``ex, ey, ez`` or ``lambda_rad, mu_rad``.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..physics.array import AccelerometerArray, axes_from_angles
+from ..physics.observability import check_array
+from .toml_files import load_toml
+from .units import ANGLE, LENGTH, RATIO, parse_quantity
+
+
+def _vectors(rows, kind, field: str) -> np.ndarray:
+    try:
+        values = [[parse_quantity(x, kind, field) for x in row] for row in rows]
+        array = np.array(values, dtype=float)
+    except (TypeError, ValueError) as err:
+        if isinstance(err, InputError):
+            raise
+        raise InputError(field, "a list of [x, y, z] rows", rows) from None
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise InputError(field, "a list of [x, y, z] rows", f"shape {array.shape}")
+    return array
+
+
+def load_array(path: str | Path) -> AccelerometerArray:
+    """An array from a TOML or CSV file (module docstring), checked."""
+    path = Path(path)
+    if path.suffix.lower() == ".csv":
+        return check_array(_from_csv(path))
+    config = load_toml(path).get("array")
+    where = f"{path}: array"
+    if not isinstance(config, dict) or "positions" not in config:
+        raise InputError("array", "an [array] table with positions", where=where)
+    try:
+        positions = _vectors(config["positions"], LENGTH, "array.positions")
+        if "axes" in config:
+            axes = _vectors(config["axes"], RATIO, "array.axes")
+        elif "lambda" in config and "mu" in config:
+            lam = np.array([parse_quantity(x, ANGLE, "array.lambda") for x in config["lambda"]])
+            mu = np.array([parse_quantity(x, ANGLE, "array.mu") for x in config["mu"]])
+            axes = axes_from_angles(lam, mu)
+        else:
+            raise InputError("array", "axes, or lambda and mu")
+        return check_array(AccelerometerArray(positions, axes))
+    except InputError as err:
+        raise err.at(f"{path}: {err.field}") from None
+
+
+def _from_csv(path: Path) -> AccelerometerArray:
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            rows = list(csv.DictReader(handle))
+    except OSError as err:
+        raise InputError("array", "a readable CSV file", str(err), str(path)) from None
+    if not rows:
+        raise InputError("array", "a CSV header and one row per accelerometer", where=str(path))
+    columns = set(rows[0])
+    try:
+        positions = np.array([[float(r[c]) for c in ("x_m", "y_m", "z_m")] for r in rows])
+        if {"ex", "ey", "ez"} <= columns:
+            axes = np.array([[float(r[c]) for c in ("ex", "ey", "ez")] for r in rows])
+        elif {"lambda_rad", "mu_rad"} <= columns:
+            axes = axes_from_angles([float(r["lambda_rad"]) for r in rows],
+                                    [float(r["mu_rad"]) for r in rows])
+        else:
+            raise KeyError("ex, ey, ez (or lambda_rad, mu_rad)")
+    except KeyError as missing:
+        raise InputError("array", f"columns x_m, y_m, z_m and {missing.args[0]}",
+                         where=str(path)) from None
+    except (TypeError, ValueError):
+        raise InputError("array", "numbers in every column", where=str(path)) from None
+    try:
+        return AccelerometerArray(positions, axes)
+    except InputError as err:
+        raise err.at(f"{path}: {err.field}") from None

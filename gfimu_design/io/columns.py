@@ -1,0 +1,106 @@
+"""The one list of every key and column the tool writes (JSON, CSV, tables for people).
+
+A key names its quantity and its SI unit (``lever_arm_m``); the JSON keys of the CLI are an
+interface contract that other tools read, so rename nothing here. Each entry gives the label
+people read and the :class:`~gfimu_design.io.units.Kind` that picks its datasheet unit (None for
+words and plain numbers).
+"""
+
+from __future__ import annotations
+
+from .units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH,
+                    NOISE_DENSITY, RATIO, Kind)
+
+MISALIGNMENT_COEFF = Kind("a misalignment coefficient", (1, -2, -1), "m/s^2/rad", "")
+POSITION_COEFF = Kind("a position coefficient", (0, -2, 0), "1/s^2", "")
+
+COLUMNS: dict[str, tuple[str, Kind | None]] = {
+    # settings
+    "convention": ("rate-error convention", None),
+    "bound": ("installation bound", None),
+    "relative_error": ("relative-error limit r of (5)", None),
+    # inputs
+    "lever_arm_m": ("lever arm v", LENGTH),
+    "accel_error_m_s2": ("accelerometer error ΔA^max", ACCELERATION),
+    "omega_min_rad_s": ("smallest rate ω*", ANGULAR_RATE),
+    "rate_error_rad_s": ("rate tolerance Δω*", ANGULAR_RATE),
+    "specific_force_m_s2": ("largest specific force |W0|", ACCELERATION),
+    "omega_max_rad_s": ("largest rate ω", ANGULAR_RATE),
+    "angular_accel_rad_s2": ("largest angular acceleration |ω̇|", ANGULAR_ACCELERATION),
+    # results of (3)–(7)
+    "omega_minmin_rad_s": ("lowest measurable rate Ω_minmin (6)", ANGULAR_RATE),
+    "rate_error_opt_rad_s": ("rate error at Ω_minmin, Δω** (6)", ANGULAR_RATE),
+    "omega_lower_rad_s": ("region boundary Ω'(Δω*) (5)", ANGULAR_RATE),
+    "accel_error_budget_m_s2": ("accelerometer error budget ΔA^maxmax (7)", ACCELERATION),
+    "in_effective_region": ("ω* inside the effective region (5)", None),
+    # results of (10)
+    "misalignment_coeff_m_s2_per_rad": ("coefficient c_ε of ε, installation bound",
+                                        MISALIGNMENT_COEFF),
+    "position_coeff_per_s2": ("coefficient c_η of η, installation bound", POSITION_COEFF),
+    "misalignment_tol_max_rad": ("largest ε, with η = 0", ANGLE),
+    "position_tol_max_m": ("largest η, with ε = 0", LENGTH),
+    # allocation
+    "status": ("status", None),
+    "path": ("solved by", None),
+    "reason": ("reason", None),
+    "combination": ("combination of error terms", None),
+    "sensor_error_m_s2": ("sensor's own error", ACCELERATION),
+    "installation_error_m_s2": ("installation error (ε, η)", ACCELERATION),
+    "total_error_m_s2": ("total accelerometer error", ACCELERATION),
+    "budget_used": ("share of the budget used", RATIO),
+    "bias_m_s2": ("bias", ACCELERATION),
+    "scale_factor": ("scale-factor error", RATIO),
+    "cross_axis": ("cross-axis error", RATIO),
+    "noise_density_m_s2_per_rthz": ("noise density", NOISE_DENSITY),
+    "misalignment_tol_rad": ("residual misalignment ε", ANGLE),
+    "position_tol_m": ("residual position error η", LENGTH),
+    "cost": ("cost", None),
+    "size_cost": ("size cost", None),
+    "budget_marginal_cost_per_m_s2": ("marginal cost of the budget (d cost/d ΔA)", None),
+    "budget_elasticity": ("budget elasticity (d ln cost/d ln ΔA)", None),
+    "binding": ("binding bounds", None),
+    "force_parallel_m_s2": ("largest specific force along the axis F∥", ACCELERATION),
+    "force_orthogonal_m_s2": ("largest specific force across the axis F⊥", ACCELERATION),
+    "noise_gain_rthz": ("noise gain k·√B (√Hz)", None),
+    "lever_arm_min_feasible_m": ("smallest feasible lever arm", LENGTH),
+    "rate_error_min_feasible_rad_s": ("smallest feasible Δω*", ANGULAR_RATE),
+    "pareto": ("on the size–cost Pareto front", None),
+    "points": ("design points", None),
+    "study": ("study", None),
+    "out": ("written to", None),
+    "tables": ("tables", None),
+    "rows": ("rows", None),
+    "infeasible_rows": ("infeasible rows", None),
+    "share_of_budget": ("share of the budget", RATIO),
+    # verification
+    "draws": ("draws", None),
+    "samples": ("samples", None),
+    "components": ("rate components ≥ ω*", None),
+    "max_rate_error_rad_s": ("largest rate error", ANGULAR_RATE),
+    "p999_rate_error_rad_s": ("99.9th percentile of the rate error", ANGULAR_RATE),
+    "fraction_above": ("fraction above Δω*", RATIO),
+    "promised_fraction": ("fraction promised", RATIO),
+    "margin": ("margin Δω*/largest error", None),
+    "worst_to_prediction": ("worst / exact first-order prediction", None),
+    "verdict": ("verdict", None),
+    "seed": ("seed", None),
+    # arrays
+    "layout": ("layout", None),
+    "accelerometers": ("accelerometers", None),
+    "accelerometer": ("accelerometer", None),
+    "rank": ("rank of (1), of 12 unknowns", None),
+    "condition": ("condition number", None),
+    "observed": ("observed", None),
+    "unobserved": ("not observed", None),
+    "observes_rate": ("observes ω (without integration)", None),
+    "observes_signs": ("observes the relative signs of ω", None),
+    "rate_error_gain_x_per_m": ("rate-error gain, x (1/m)", None),
+    "rate_error_gain_y_per_m": ("rate-error gain, y (1/m)", None),
+    "rate_error_gain_z_per_m": ("rate-error gain, z (1/m)", None),
+    "rate_error_coefficient": ("k of (3) for this geometry", None),
+    "x_m": ("x", LENGTH), "y_m": ("y", LENGTH), "z_m": ("z", LENGTH),
+    "ex": ("e_x", None), "ey": ("e_y", None), "ez": ("e_z", None),
+    "lambda_rad": ("λ", ANGLE), "mu_rad": ("μ", ANGLE),
+    "feasible_points": ("feasible points", None),
+    "pareto_points": ("points on the Pareto front", None),
+}

@@ -1,0 +1,166 @@
+"""A design request as typed: the ``[design]``, ``[tolerances]`` and ``[lever_arm_range]``
+fields (of a ``--config`` file, a study table or the CLI's options) resolved to design
+points, tolerances and a lever-arm range in SI.
+
+A TOML file for ``gfimu-design requirements --config`` (and the design part of a study
+file)::
+
+    [design]                       # every key optional; defaults: DEFAULT_DESIGN
+    lever_arm = "0.1 m"            # or an axis "5 mm:200 mm:40:log" (sweeps)
+    omega_min = "2 rev/s"
+    rate_error = "1 deg/s"
+    specific_force = "1 g"
+    omega_max = "5 rev/s"
+    angular_accel = "0 rad/s^2"
+    convention = "paper"           # paper | exact
+    bound = "paper"                # paper | tight | search
+    combination = "worst"          # worst | rss
+    layout = "six"                 # six | cube | nine | tetrahedron (physics.builtin_layouts),
+    # array = "unit.toml"          # or an array file (TOML or CSV); not both
+    noise_bandwidth = "100 Hz"
+    noise_sigmas = 3
+
+    [tolerances.position]          # any of bias, scale_factor, cross_axis, noise_density,
+    lower = "1 um"                 # misalignment, position; keys lower, upper, reference,
+    upper = "1 mm"                 # weight, exponent, fixed
+    fixed = "5 um"
+
+    [lever_arm_range]              # optional: the lever arm becomes a design variable
+    lower = "5 mm"
+    upper = "200 mm"
+    weight = 1.0                   # size cost weight·(v/reference)^exponent
+    exponent = 1.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from ..derivation.design_points import DEFAULT_COMBINATION, DesignGrid, Designs
+from ..derivation.tolerances import (DEFAULT_TOLERANCES, TOLERANCES, LeverArmDesign, Tolerance,
+                                     resolve)
+from ..errors import InputError
+from ..physics.accuracy import DEFAULT_CONVENTION
+from ..physics.array import is_six_unit
+from ..physics.builtin_layouts import LAYOUTS, layout
+from ..physics.checks import positive
+from ..physics.installation import DEFAULT_BOUND
+from ..physics.observability import rate_estimator
+from ..physics.sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS, NoiseModel
+from .array_files import load_array
+from .fields import axis, choice, quantity
+from .units import ACCELERATION, ANGLE, LENGTH, NOISE_DENSITY, RATIO
+
+DESIGN_AXES = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+               "angular_accel")
+DEFAULT_DESIGN = {
+    "lever_arm": "0.1 m", "omega_min": "2 rev/s", "rate_error": "1 deg/s",
+    "specific_force": "1 g", "omega_max": "5 rev/s", "angular_accel": "0 rad/s^2",
+    "convention": DEFAULT_CONVENTION, "bound": DEFAULT_BOUND,
+    "combination": DEFAULT_COMBINATION, "noise_bandwidth": f"{DEFAULT_NOISE_BANDWIDTH_HZ} Hz",
+    "noise_sigmas": DEFAULT_NOISE_SIGMAS,
+}
+DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array")
+"""Built-in design point: a body spinning at 2 to 5 rev/s under 1 g, whose rate must be known
+within 1 °/s, with accelerometers 0.1 m from its centre."""
+
+TOLERANCE_KINDS = {"bias": ACCELERATION, "scale_factor": RATIO, "cross_axis": RATIO,
+                   "noise_density": NOISE_DENSITY, "misalignment": ANGLE, "position": LENGTH}
+TOLERANCE_FIELDS = ("lower", "upper", "reference", "weight", "exponent", "fixed")
+LEVER_ARM_RANGE_FIELDS = ("lower", "upper", "weight", "exponent", "reference")
+
+def tolerance_overrides(entries: dict[str, dict]) -> dict[str, Tolerance]:
+    """Tolerances with the given fields (raw, with units) replaced, e.g.
+    ``{"position": {"fixed": "5 um"}}``; a fixed value outside the default bounds widens
+    nothing: it is an error, as is an unknown name or field."""
+    result = {}
+    for name, fields in entries.items():
+        if name not in DEFAULT_TOLERANCES:
+            raise InputError(f"tolerances.{name}", f"one of {', '.join(TOLERANCES)}", name)
+        changes = {}
+        for key, raw in fields.items():
+            field = f"{name}.{key}"
+            if key not in TOLERANCE_FIELDS:
+                raise InputError(field, f"one of {', '.join(TOLERANCE_FIELDS)}", key)
+            if key in ("weight", "exponent"):
+                changes[key] = quantity(raw, field, RATIO, positive)
+            elif key == "upper" and isinstance(raw, str) and raw.strip() in ("inf", "none"):
+                changes[key] = math.inf
+            else:
+                changes[key] = quantity(raw, field, TOLERANCE_KINDS[name], positive)
+        result[name] = replace(DEFAULT_TOLERANCES[name], **changes)
+    return resolve(result)
+
+
+def lever_arm_range(fields: dict) -> LeverArmDesign:
+    """The lever arm as a design variable from raw fields (``lower``, ``upper``, …)."""
+    values = {}
+    for key, raw in fields.items():
+        field = f"lever_arm_range.{key}"
+        if key not in LEVER_ARM_RANGE_FIELDS:
+            raise InputError(field, f"one of {', '.join(LEVER_ARM_RANGE_FIELDS)}", key)
+        kind = LENGTH if key in ("lower", "upper", "reference") else RATIO
+        values[key] = quantity(raw, field, kind, positive)
+    for key in ("lower", "upper"):
+        if key not in values:
+            raise InputError(f"lever_arm_range.{key}", "a length (both lower and upper)")
+    return LeverArmDesign(**values).checked()
+
+
+def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
+    """The grid of design points from raw design fields over DEFAULT_DESIGN; with
+    ``axes_allowed`` the quantities may be sweep axes ``START:STOP:N[:lin|log]``."""
+    given = {k: v for k, v in values.items() if v is not None}
+    array = _array(given)
+    if array is not None and not is_six_unit(array.layout()):
+        given.setdefault("convention", "exact")  # the only one that applies to it
+    merged = {**DEFAULT_DESIGN, **given}
+    if array is not None and "lever_arm" not in given and "array" in given:
+        merged["lever_arm"] = array.lever_arm  # a file's array keeps its own size
+    merged.pop("layout", None)
+    merged.pop("array", None)
+    unknown = set(merged) - set(DEFAULT_DESIGN)
+    if unknown:
+        field = sorted(unknown)[0]
+        raise InputError(field, f"one of {', '.join(DESIGN_KEYS)}", field)
+    axes = {name: axis(merged[name], name) if axes_allowed else
+            np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
+    noise = NoiseModel(quantity(merged["noise_bandwidth"], "noise_bandwidth"),
+                       quantity(merged["noise_sigmas"], "noise_sigmas"))
+    settings = {"convention": choice(merged["convention"], "convention"),
+                "bound": choice(merged["bound"], "bound"),
+                "combination": choice(merged["combination"], "combination"), "noise": noise,
+                **({"layout": array.layout()} if array is not None else {})}
+    result = DesignGrid(axes, settings)
+    result.designs(0, 1)  # check the settings once, whatever the size of the grid
+    return result
+
+
+def designs(values: dict, axes_allowed: bool = False) -> Designs:
+    """Every design point of :func:`grid` at once."""
+    return grid(values, axes_allowed).designs()
+
+
+def _array(given: dict):
+    """The array named by ``layout`` (built-in) or ``array`` (a file), if any, at its size."""
+    if "layout" in given and "array" in given:
+        raise InputError("array", "either layout or array, not both", given["array"])
+    if "array" in given:
+        array = load_array(given["array"])
+    elif "layout" in given:
+        if given["layout"] not in LAYOUTS:
+            raise InputError("layout", f"one of {', '.join(LAYOUTS)}", given["layout"])
+        array = layout(given["layout"], 1.0)
+    else:
+        return None
+    try:  # refuse, with what it cannot observe, an array that gives no rate
+        rate_estimator(array)
+    except InputError as err:
+        raise InputError("array" if "array" in given else "layout", err.expected,
+                         err.got) from None
+    return array
+
+

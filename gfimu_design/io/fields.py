@@ -1,0 +1,90 @@
+"""The quantities people type, by field name: kind, check and help; quantities, sweep axes
+and choices read from text into SI floats.
+
+Every field has one flat name used alike by the Python API, the CLI (``lever_arm`` is
+``--lever-arm``) and TOML files (``lever_arm`` in ``[design]``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..derivation.design_points import COMBINATIONS
+from ..errors import InputError
+from ..physics.accuracy import CONVENTIONS
+from ..physics.checks import non_negative, positive
+from ..physics.installation import BOUNDS
+from .units import (ACCELERATION, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH, RATIO, Kind,
+                    parse_quantity)
+
+FREQUENCY = Kind("a frequency", (0, -1, 0), "Hz", "'100 Hz' or '1 kHz'")
+
+
+@dataclass(frozen=True)
+class Field:
+    """A quantity people type: its kind, the check of its SI value, and a help text."""
+
+    kind: Kind
+    check: object
+    help: str
+
+
+FIELDS: dict[str, Field] = {
+    "lever_arm": Field(LENGTH, positive, "lever arm v: distance of each accelerometer from O"),
+    "accel_error": Field(ACCELERATION, positive, "total accelerometer error ΔA^max"),
+    "relative_error": Field(RATIO, positive, "relative-error limit r of (5), default 0.5"),
+    "omega_min": Field(ANGULAR_RATE, positive,
+                       "smallest rate ω* at which the accuracy must hold"),
+    "rate_error": Field(ANGULAR_RATE, positive, "rate tolerance Δω* (Δω*^max)"),
+    "specific_force": Field(ACCELERATION, non_negative,
+                            "largest specific force |W0| of the motion"),
+    "omega_max": Field(ANGULAR_RATE, positive, "largest rate ω of the motion"),
+    "angular_accel": Field(ANGULAR_ACCELERATION, non_negative,
+                           "largest angular acceleration |ω̇| of the motion"),
+    "noise_bandwidth": Field(FREQUENCY, positive, "noise bandwidth B of the rate estimate"),
+    "noise_sigmas": Field(RATIO, positive, "noise multiple k (k·σ)"),
+}
+
+CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS)}
+
+_AXIS_SPACINGS = ("lin", "log")
+
+
+
+def quantity(raw, field: str, kind: Kind | None = None, check=None) -> float:
+    """The SI value of ``raw`` for ``field`` (a name of FIELDS, or ``kind`` and ``check``)."""
+    if kind is None:
+        kind, check = FIELDS[field].kind, FIELDS[field].check
+    try:
+        value = parse_quantity(raw, kind, field)
+        return check(value, field) if check else value
+    except InputError as err:
+        raise InputError(field, err.expected, raw) from None
+
+
+def axis(raw, field: str) -> np.ndarray:
+    """A quantity or an axis ``START:STOP:N[:lin|log]`` (e.g. ``"5 mm:200 mm:40:log"``)."""
+    if not (isinstance(raw, str) and ":" in raw):
+        return np.array([quantity(raw, field)])
+    parts = [part.strip() for part in raw.split(":")]
+    kind = FIELDS[field].kind
+    expected = (f"START:STOP:N[:lin|log] with START < STOP, each {kind.name}, and a whole "
+                f"N >= 2")
+    spacing = parts.pop() if len(parts) == 4 else "lin"
+    if len(parts) != 3 or spacing not in _AXIS_SPACINGS or not parts[2].isdigit() \
+            or int(parts[2]) < 2:
+        raise InputError(field, expected, raw)
+    start, stop = (quantity(part, field) for part in parts[:2])
+    if not start < stop:
+        raise InputError(field, expected, raw)
+    spaced = np.geomspace if spacing == "log" else np.linspace
+    return spaced(start, stop, int(parts[2]))
+
+
+def choice(raw, field: str) -> str:
+    """``raw`` checked to be one of the choices of ``field``."""
+    if raw not in CHOICES[field]:
+        raise InputError(field, f"one of {', '.join(CHOICES[field])}", raw)
+    return raw

@@ -1,0 +1,42 @@
+"""TOML files read with messages that name the file and line, and keys found by their line."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def load_toml(path: str | Path) -> dict:
+    """A TOML file as a dict, or InputError naming the file (and line) with what was wrong."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("config", "an existing TOML file", where=str(path)) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError("config", "a readable UTF-8 TOML file", str(err), str(path)) from None
+    except tomllib.TOMLDecodeError as err:
+        raise InputError("config", f"valid TOML ({err})", where=str(path)) from None
+
+
+def find_line(path: str | Path, headers: list[str], key: str) -> int | None:
+    """The line of ``key = …`` in a TOML file after the given table headers, in order
+    (``["[[tables]]", "[[tables]]", "[tables.design]"]``: the design of the second table)."""
+    wanted = [re.compile(r"^\s*" + re.escape(h).replace(r"\ ", r"\s*") + r"\s*(#.*)?$")
+              for h in headers]
+    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    for number, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+        if wanted and wanted[0].match(line):
+            wanted.pop(0)
+        elif not wanted and pattern.match(line):
+            return number
+    return None
+
+
+def key_line(path: str | Path, dotted: str) -> int | None:
+    """The line of ``dotted`` (``section.key`` or ``tolerances.NAME.key``) in a TOML file."""
+    *sections, key = dotted.split(".")
+    return find_line(path, [f"[{'.'.join(sections)}]"] if sections else [], key)

@@ -1,0 +1,161 @@
+"""The report page: one self-contained HTML file (inline SVG and CSS; no scripts, fonts or
+network) made from DataFrames alone, so a notebook can report tables it computed itself."""
+
+from __future__ import annotations
+
+import math
+from datetime import UTC, datetime
+
+import jinja2
+import numpy as np
+import pandas as pd
+
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
+from ..io.columns import COLUMNS
+from ..io.fields import FIELDS
+from ..io.units import RATIO, Kind, datasheet
+from ..version import __version__
+from . import plots
+from .requirement_sheet import requirement_sheet
+
+MAX_ROWS_SHOWN = 60
+ALLOCATION_SHOWN = ("status", "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s",
+                    "omega_max_rad_s", "accel_error_budget_m_s2",
+                    *(TOLERANCE_KEYS[n] for n in TOLERANCES), "cost", "pareto")
+
+def _cell(value, kind: Kind | None) -> dict:
+    if isinstance(value, (bool, np.bool_)):
+        return {"value": "yes" if value else "", "text": True}
+    if isinstance(value, str):
+        return {"value": value, "text": True,
+                "bad": value in ("infeasible", "unbounded", "solver_error")}
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return {"value": "", "text": False}
+    if kind is None:
+        return {"value": f"{value:.6g}", "text": False}
+    return {"value": datasheet(float(value), kind) or f"{value:.6g} {kind.si_unit}",
+            "text": False}
+
+
+def _table_view(name: str, kind: str, table: pd.DataFrame) -> dict:
+    keys = [k for k in (ALLOCATION_SHOWN if kind == "allocation" else table.columns)
+            if k in table.columns]
+    shown = table.head(MAX_ROWS_SHOWN)
+    return {"name": name, "kind": kind, "rows": len(table),
+            "header": [COLUMNS[k][0] for k in keys],
+            "cells": [[_cell(row[k], COLUMNS[k][1]) for k in keys]
+                      for _, row in shown.iterrows()],
+            "truncated": len(table) > MAX_ROWS_SHOWN, "figures": figures(kind, table)}
+
+
+def figures(kind: str, table: pd.DataFrame) -> list[str]:
+    """The SVG plots of a table of ``kind`` (none where a plot would say nothing)."""
+    if kind == "omega_minmin" and len(table) > 1:
+        return [plots.omega_minmin_plot(table)]
+    if kind == "region":
+        return [plots.region_plot(table)]
+    if kind == "budget":
+        return [plots.budget_plot(table)]
+    if kind == "layouts":
+        return [plots.arrays_plot(list(table.layout), float(table.lever_arm_m.iloc[0]))]
+    if kind == "verification" and table.max_rate_error_rad_s.notna().any():
+        return [plots.verification_plot(table)]
+    if kind == "allocation" and table.lever_arm_m.nunique() > 1:
+        found = [plots.budget_split_plot(table)]
+        if table.pareto.any():
+            found.append(plots.pareto_plot(table))
+        return found
+    return []
+
+
+def _shown(row: pd.Series, key: str) -> str:
+    """A row's value in its datasheet unit."""
+    return datasheet(float(row[key]), COLUMNS[key][1])
+
+
+def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
+    summary = (f"Budget ΔA^maxmax = {_shown(row, 'accel_error_budget_m_s2')} at lever arm "
+               f"{_shown(row, 'lever_arm_m')}, ω* = {_shown(row, 'omega_min_rad_s')}, Δω* = "
+               f"{_shown(row, 'rate_error_rad_s')}; "
+               f"{row.convention} convention, {row.bound} installation bound, "
+               f"{row.combination} combination; status {row.status}.")
+    if row.status not in ("optimal", "optimal_inaccurate"):
+        return {"name": name, "summary": summary, "reason": row.reason, "entries": []}
+    sheet = requirement_sheet(row, tolerances)
+    items = [{"item": r.item, "datasheet": r.requirement,
+              "si": f"{r.requirement_si:.4g} {r.si_unit}",
+              "share": datasheet(r.share_of_budget, RATIO),
+              "best": datasheet(r.best_achievable_si, COLUMNS[r.key][1]),
+              "margin": f"×{r.margin_to_best:.3g}"} for r in sheet.itertuples()]
+    summary += (f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
+                f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
+    return {"name": name, "summary": summary, "reason": "", "entries": items}
+
+
+def _param_text(key: str, value) -> str:
+    """An input as people read it: SI with its unit, and the datasheet unit beside."""
+    kind = FIELDS[key].kind if key in FIELDS else None
+
+    def one(x):
+        if kind is None:
+            return f"{x:.6g}"
+        shown = datasheet(float(x), kind)
+        unit = "" if kind.si_unit == "1" else f" {kind.si_unit}"
+        return f"{x:.6g}{unit}" + (f" ({shown})" if shown else "")
+
+    if isinstance(value, (float, int, np.floating)) and not isinstance(value, bool):
+        return one(value)
+    if isinstance(value, np.ndarray):
+        shown = ", ".join(one(x) for x in value[:6])
+        return f"{shown}{', …' if value.size > 6 else ''} ({value.size} values)"
+    if hasattr(value, "__dataclass_fields__"):
+        return ", ".join(f"{k} {getattr(value, k):.6g}" for k in value.__dataclass_fields__)
+    return str(value)
+
+
+def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: str = "",
+                name: str = "report", params: dict[str, dict] | None = None,
+                tolerances: dict[str, dict] | None = None, created: str | None = None) -> str:
+    """The report page for ``tables`` (name -> (kind, DataFrame)); user text is escaped.
+
+    ``params`` (name -> resolved inputs) fills "Inputs and assumptions"; ``tolerances`` (name
+    -> technology limits) the requirement sheets of single-point allocations.
+    """
+    env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
+                             autoescape=True, keep_trailing_newline=True)
+    views = []
+    for table_name, (kind, frame) in tables.items():
+        view = _table_view(table_name, kind, frame)
+        view["params"] = [(k, _param_text(k, v))
+                          for k, v in (params or {}).get(table_name, {}).items()]
+        views.append(view)
+    sheets = [_sheet_view(table_name, frame.iloc[0], (tolerances or {}).get(table_name))
+              for table_name, (kind, frame) in tables.items()
+              if kind == "allocation" and len(frame) == 1]
+    return env.get_template("report.html").render(
+        title=title, name=name, notes=notes, version=__version__, tables=views, sheets=sheets,
+        created=created or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))
+
+
+def displayed_params(spec_params: dict) -> dict:
+    """A table's resolved inputs as the report lists them."""
+    shown = {}
+    for key, value in spec_params.items():
+        if key == "grid":
+            for field, values in value.axes.items():
+                shown[field] = values[0] if values.size == 1 else values
+            for field in ("convention", "bound", "combination"):
+                shown[field] = value.settings[field]
+            noise = value.settings["noise"]
+            shown["noise"] = f"{noise.sigmas:g}·σ over {noise.bandwidth_hz:g} Hz"
+            if "layout" in value.settings:
+                shown["layout"] = f"{value.settings['layout'].size} accelerometers"
+        elif key == "tolerances":
+            for name, tol in value.items():
+                fixed = "" if tol.fixed is None else f", fixed {tol.fixed:.4g}"
+                shown[f"tolerance {name}"] = (f"[{tol.lower:.4g}, {tol.upper:.4g}] SI, cost "
+                                              f"{tol.weight:g}·({tol.reference:.4g}/t)^"
+                                              f"{tol.exponent:g}{fixed}")
+        elif value is not None:
+            shown[key] = value
+    return shown

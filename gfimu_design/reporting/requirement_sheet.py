@@ -1,0 +1,37 @@
+"""The requirement sheet of one solved allocation: each tolerance in SI and datasheet units,
+its share of the budget, the best achievable value and the margin to it."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from ..derivation.allocation import contributions
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
+from ..io.columns import COLUMNS
+from ..io.units import datasheet
+
+SHEET_COLUMNS = ("item", "key", "requirement_si", "si_unit", "requirement", "share_of_budget",
+                 "best_achievable_si", "margin_to_best")
+
+
+
+def requirement_sheet(row: pd.Series, tolerances: dict[str, Tolerance] | None = None
+                      ) -> pd.DataFrame:
+    """The requirement sheet of one solved allocation row, in SI and datasheet units.
+
+    Per tolerance: the requirement, its share of the error budget, the best achievable value
+    (technology limit) and the margin to it (requirement / best achievable).
+    """
+    tolerances = resolve(tolerances)
+    terms = contributions(row.to_frame().T).iloc[0]
+    power = 2 if row.combination == "rss" else 1
+    rows = []
+    for name in TOLERANCES:
+        key = TOLERANCE_KEYS[name]
+        label, kind = COLUMNS[key]
+        value, lower = float(row[key]), tolerances[name].lower
+        rows.append({"item": label, "key": key, "requirement_si": value,
+                     "si_unit": kind.si_unit, "requirement": datasheet(value, kind),
+                     "share_of_budget": (terms[name] / row.accel_error_budget_m_s2) ** power,
+                     "best_achievable_si": lower, "margin_to_best": value / lower})
+    return pd.DataFrame(rows, columns=list(SHEET_COLUMNS))

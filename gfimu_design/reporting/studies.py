@@ -1,0 +1,397 @@
+"""Studies: TOML files that name what to compute, and the tables (DataFrames) they give.
+
+A study file, kept under version control, looks like::
+
+    [study]
+    title = "Table 1 and Fig. 4: the lowest measurable rate"   # required
+    notes = "Free text, shown in the report (escaped)."         # optional
+    name = "table1_fig4"                                        # optional: the file's stem
+    executor = "local"           # or "dask": where sweep and Monte Carlo chunks run
+    scheduler = "tcp://scheduler.example:8786"  # dask only: a running cluster (else LocalCluster)
+    workers = 2                  # local processes, or LocalCluster workers (default: cores)
+
+    [[tables]]                   # one or more; each becomes NAME.csv and a report section
+    name = "table1"
+    kind = "omega_minmin"        # see KINDS
+    lever_arm = "0.1 m"
+    accel_error = ["0.0001 m/s^2", "0.001 m/s^2"]   # a list, or an axis "START:STOP:N[:log]"
+
+    [[tables]]
+    name = "requirements"
+    kind = "allocation"          # the design point or sweep of gfimu_design.io.design_input
+    method = "auto"
+    [tables.design]
+    lever_arm = "5 mm:200 mm:40:log"
+    [tables.tolerances.position]
+    lower = "2 um"
+    [tables.lever_arm_range]     # optional: the lever arm as a design variable
+
+Kinds and their keys (every key optional unless marked; quantities take units):
+
+``omega_minmin`` (Table 1, Fig. 4)
+    ``accel_error`` (required), ``lever_arm`` (required), ``convention``, ``relative_error``.
+``region`` (Fig. 3)
+    ``accel_error`` (required), ``lever_arm`` (required), ``rate_error`` (required axis),
+    ``convention``, ``relative_error``.
+``budget`` (Fig. 5)
+    ``omega_min`` (required), ``rate_error`` (required), ``lever_arm`` (required),
+    ``convention``.
+``installation`` (the worked example of (10))
+    ``specific_force``, ``omega_max``, ``lever_arm`` (required), ``angular_accel``,
+    ``bounds`` (a list of grades; default all).
+``allocation`` (requirements, sweeps, trade-offs)
+    sub-tables ``design``, ``tolerances``, ``lever_arm_range`` as in gfimu_design.io.design_input;
+    ``method``.
+``verification`` (proof by simulation of one design point, in each bound grade)
+    sub-tables ``design``, ``tolerances``; ``bounds``, ``units``, ``states``,
+    ``adversarial``, ``seed`` (whole numbers).
+``layouts`` (built-in layouts compared at equal size)
+    ``layouts`` (a list; default all), ``lever_arm``, ``specific_force``, ``omega_max``,
+    ``accel_error``, ``omega_min``, ``rate_error`` (required), ``angular_accel``,
+    ``relative_error``.
+
+:func:`load_study` reads and checks a file (every error names the file, line and key);
+:func:`run_study` computes its tables; the same functions serve a notebook.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..derivation.allocation import allocate_lever_arm
+from ..derivation.design_points import METHODS
+from ..derivation.layout_comparison import compare
+from ..derivation.sweep import pareto_front, sweep
+from ..derivation.tolerances import TOLERANCES
+from ..errors import InputError
+from ..execution.executors import EXECUTORS
+from ..execution.executors import executor as make_executor
+from ..io import design_input
+from ..io.fields import axis, choice, quantity
+from ..io.toml_files import find_line, load_toml
+from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_budget,
+                                omega_minmin, optimal_rate_error, region_lower_boundary)
+from ..physics.builtin_layouts import LAYOUTS
+from ..physics.envelope import MotionEnvelope
+from ..physics.installation import BOUNDS, installation_coefficients
+from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
+                                          DEFAULT_UNITS)
+from ..simulation.verification import verify
+
+SETTING_DEFAULTS = {"convention": DEFAULT_CONVENTION, "relative_error": DEFAULT_RELATIVE_ERROR}
+
+KINDS: dict[str, dict[str, tuple[str, bool]]] = {
+    # key -> (how it is read, required)
+    "omega_minmin": {"accel_error": ("values", True), "lever_arm": ("quantity", True),
+                     "convention": ("choice", False), "relative_error": ("quantity", False)},
+    "region": {"accel_error": ("values", True), "lever_arm": ("quantity", True),
+               "rate_error": ("values", True), "convention": ("choice", False),
+               "relative_error": ("quantity", False)},
+    "budget": {"omega_min": ("values", True), "rate_error": ("values", True),
+               "lever_arm": ("quantity", True), "convention": ("choice", False)},
+    "installation": {"specific_force": ("quantity", True), "omega_max": ("quantity", True),
+                     "lever_arm": ("quantity", True), "angular_accel": ("quantity", False),
+                     "bounds": ("bounds", False)},
+    "allocation": {"design": ("table", False), "tolerances": ("table", False),
+                   "lever_arm_range": ("table", False), "method": ("method", False)},
+    "verification": {"design": ("table", False), "tolerances": ("table", False),
+                     "bounds": ("bounds", False), "units": ("count", False),
+                     "states": ("count", False), "adversarial": ("count", False),
+                     "seed": ("count", False)},
+    "layouts": {"layouts": ("layouts", False), "lever_arm": ("quantity", True),
+                "specific_force": ("quantity", True), "omega_max": ("quantity", True),
+                "angular_accel": ("quantity", False), "accel_error": ("quantity", True),
+                "omega_min": ("quantity", True), "rate_error": ("quantity", True),
+                "relative_error": ("quantity", False)},
+}
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """One table of a study: its name, kind and resolved parameters (SI, defaults filled)."""
+
+    name: str
+    kind: str
+    params: dict
+
+
+@dataclass(frozen=True)
+class Study:
+    """A study: its name, title, notes and tables."""
+
+    name: str
+    title: str
+    tables: tuple[TableSpec, ...]
+    notes: str = ""
+    source: str | None = None
+    executor: str = "local"
+    scheduler: str | None = None
+    workers: int | None = None
+
+    def resolved(self) -> dict:
+        """The study with every default filled in, JSON-ready (for the manifest)."""
+        return {"name": self.name, "title": self.title, "notes": self.notes,
+                "source": self.source, "executor": self.executor, "scheduler": self.scheduler,
+                "workers": self.workers,
+                "tables": [{"name": t.name, "kind": t.kind, **_json_ready(t.params)}
+                           for t in self.tables]}
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if hasattr(value, "__dataclass_fields__"):
+        return {k: _json_ready(getattr(value, k)) for k in value.__dataclass_fields__}
+    return value
+
+
+def _values(raw, field_name: str) -> np.ndarray:
+    """A list of quantities, one quantity, or an axis, as an SI array."""
+    if isinstance(raw, list):
+        if not raw:
+            raise InputError(field_name, "a non-empty list of quantities", raw)
+        return np.array([quantity(item, field_name) for item in raw])
+    return axis(raw, field_name)
+
+
+def _read(kind: str, key: str, how: str, raw):
+    if how == "values":
+        return _values(raw, key)
+    if how == "quantity":
+        return quantity(raw, key)
+    if how == "choice":
+        return choice(raw, key)
+    if how == "method":
+        if raw not in METHODS:
+            raise InputError(key, f"one of {', '.join(METHODS)}", raw)
+        return raw
+    if how == "count":
+        if not isinstance(raw, int) or isinstance(raw, bool) or raw < 0:
+            raise InputError(key, "a whole number >= 0", raw)
+        return raw
+    if how == "layouts":
+        if not isinstance(raw, list) or not raw or any(name not in LAYOUTS for name in raw):
+            raise InputError(key, f"a list of layouts among {', '.join(LAYOUTS)}", raw)
+        return list(raw)
+    if how == "bounds":
+        if not isinstance(raw, list) or not raw or any(b not in BOUNDS for b in raw):
+            raise InputError(key, f"a list of bound grades among {', '.join(BOUNDS)}", raw)
+        return list(raw)
+    if not isinstance(raw, dict):
+        raise InputError(key, "a table", raw)
+    return raw
+
+
+def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
+    """A checked TableSpec from raw entries (as in a study file); InputError names the key."""
+    if kind not in KINDS:
+        raise InputError("kind", f"one of {', '.join(KINDS)}", kind)
+    keys = KINDS[kind]
+    for key in entries:
+        if key not in keys:
+            raise InputError(key, f"a key of a {kind!r} table: {', '.join(keys)}", key)
+    for key, (_, required) in keys.items():
+        if required and key not in entries:
+            raise InputError(key, f"a value (required for a {kind!r} table)")
+    params = {key: _read(kind, key, keys[key][0], raw) for key, raw in entries.items()}
+    if kind == "allocation":
+        params = _allocation_params(params)
+    elif kind == "verification":
+        params = _verification_params(params)
+    elif kind == "layouts":
+        params = {"layouts": list(LAYOUTS), "angular_accel": 0.0,
+                  "relative_error": DEFAULT_RELATIVE_ERROR, **params}
+    else:
+        params = {**{k: v for k, v in SETTING_DEFAULTS.items() if k in keys}, **params}
+        if kind == "installation":
+            params.setdefault("angular_accel", 0.0)
+            params.setdefault("bounds", list(BOUNDS))
+    return TableSpec(name, kind, params)
+
+
+def _allocation_params(params: dict) -> dict:
+    design = params.get("design", {})
+    entries = params.get("tolerances", {})
+    for tolerance, fields in entries.items():
+        if not isinstance(fields, dict):
+            raise InputError(f"tolerances.{tolerance}", "a table of lower, upper, …, fixed")
+    lever_range = params.get("lever_arm_range")
+    return {
+        "grid": design_input.grid(design, axes_allowed=True),
+        "tolerances": design_input.tolerance_overrides(entries),
+        "lever_arm_range": design_input.lever_arm_range(lever_range) if lever_range else None,
+        "method": params.get("method", "auto"),
+    }
+
+
+def _verification_params(params: dict) -> dict:
+    allocation = _allocation_params({k: v for k, v in params.items()
+                                     if k in ("design", "tolerances")})
+    if allocation["grid"].count != 1:
+        raise InputError("design", "a single design point to verify (no axes)")
+    return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
+            "bounds": params.get("bounds", list(BOUNDS)),
+            "units": params.get("units", DEFAULT_UNITS),
+            "states": params.get("states", DEFAULT_STATES),
+            "adversarial": params.get("adversarial", DEFAULT_ADVERSARIAL),
+            "seed": params.get("seed", DEFAULT_SEED)}
+
+
+def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
+    """The DataFrame of one table (columns named in gfimu_design.io.columns); sweeps and
+    verifications run their chunks on ``executor`` (default: this process)."""
+    p = table.params
+    if table.kind == "omega_minmin":
+        accel = p["accel_error"]
+        return pd.DataFrame({
+            "convention": p["convention"], "relative_error": p["relative_error"],
+            "lever_arm_m": p["lever_arm"], "accel_error_m_s2": accel,
+            "omega_minmin_rad_s": omega_minmin(accel, p["lever_arm"], p["relative_error"],
+                                               p["convention"]),
+            "rate_error_opt_rad_s": optimal_rate_error(accel, p["lever_arm"],
+                                                       p["relative_error"], p["convention"])})
+    if table.kind == "region":
+        accel, rate = (g.ravel() for g in np.meshgrid(p["accel_error"], p["rate_error"],
+                                                     indexing="ij"))
+        return pd.DataFrame({
+            "convention": p["convention"], "relative_error": p["relative_error"],
+            "lever_arm_m": p["lever_arm"], "accel_error_m_s2": accel, "rate_error_rad_s": rate,
+            "omega_lower_rad_s": region_lower_boundary(rate, accel, p["lever_arm"],
+                                                       p["relative_error"], p["convention"])})
+    if table.kind == "budget":
+        omega, rate = (g.ravel() for g in np.meshgrid(p["omega_min"], p["rate_error"],
+                                                     indexing="ij"))
+        return pd.DataFrame({
+            "convention": p["convention"], "lever_arm_m": p["lever_arm"],
+            "omega_min_rad_s": omega, "rate_error_rad_s": rate,
+            "accel_error_budget_m_s2": accel_error_budget(omega, rate, p["lever_arm"],
+                                                          p["convention"])})
+    if table.kind == "installation":
+        envelope = MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"])
+        rows = []
+        for bound in p["bounds"]:
+            coeffs = installation_coefficients(envelope, p["lever_arm"], bound)
+            rows.append({"bound": bound, "specific_force_m_s2": envelope.specific_force,
+                         "omega_max_rad_s": envelope.omega_max,
+                         "angular_accel_rad_s2": envelope.angular_accel,
+                         "lever_arm_m": p["lever_arm"],
+                         "misalignment_coeff_m_s2_per_rad":
+                             coeffs.misalignment_coeff_m_s2_per_rad,
+                         "position_coeff_per_s2": coeffs.position_coeff_per_s2})
+        return pd.DataFrame(rows)
+    if table.kind == "verification":
+        return verify(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
+                      p["states"], p["adversarial"], p["seed"], executor)
+    if table.kind == "layouts":
+        return compare(p["layouts"], p["lever_arm"],
+                       MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
+                       p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"])
+    if p["lever_arm_range"] is None:
+        return sweep(p["grid"], p["tolerances"], p["method"], executor)
+    frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
+    frame["pareto"] = pareto_front(frame)
+    return frame
+
+
+def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFrame]:
+    """Every table of ``study``, by name, in order; ``progress(name)`` is told each one done.
+
+    Chunks run on ``executor``, or else on the one the study names (``[study] executor``).
+    """
+    runner = executor or make_executor(study.executor, study.scheduler, study.workers)
+    tables = {}
+    try:
+        for table in study.tables:
+            tables[table.name] = run_table(table, runner)
+            if progress is not None:
+                progress(table.name)
+    finally:
+        if executor is None:
+            runner.close()
+    return tables
+
+
+STUDY_KEYS = ("name", "title", "notes", "executor", "scheduler", "workers")
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and check a study file; InputError names the file, the line and the key."""
+    path = Path(path)
+    config = load_toml(path)
+
+    def located(err: InputError, headers: list[str], prefix: str) -> InputError:
+        key = err.field.split(".")[-1]  # the key as written on its line
+        line = find_line(path, headers, key)
+        return err.at(f"{path}:{line}: {prefix}{err.field}" if line else
+                      f"{path}: {prefix}{err.field}")
+
+    for section in config:
+        if section not in ("study", "tables"):
+            raise InputError(section, "a section among study, tables", where=f"{path}: "
+                                                                                 f"[{section}]")
+    head = config.get("study")
+    if not isinstance(head, dict) or not isinstance(head.get("title"), str):
+        raise InputError("study.title", "a [study] section with a title", where=f"{path}: "
+                                                                                "study.title")
+    for key, value in head.items():
+        wanted = int if key == "workers" else str
+        if key not in STUDY_KEYS or not isinstance(value, wanted) or isinstance(value, bool) \
+                or (key == "executor" and value not in EXECUTORS) or \
+                (key == "workers" and value < 1):
+            expected = {"executor": f"one of {', '.join(EXECUTORS)}",
+                        "workers": "a whole number >= 1"}.get(
+                key, f"a text among {', '.join(STUDY_KEYS)}")
+            raise located(InputError(key, expected, value), ["[study]"], "study.")
+    tables = config.get("tables")
+    if not isinstance(tables, list) or not tables:
+        raise InputError("tables", "one or more [[tables]]", where=f"{path}: tables")
+    specs, names = [], set()
+    for index, entries in enumerate(tables):
+        headers = ["[[tables]]"] * (index + 1)
+        prefix = f"tables[{index}]."
+        entries = dict(entries)
+        name, kind = entries.pop("name", None), entries.pop("kind", None)
+        if not isinstance(name, str) or not name.isidentifier() or name in names:
+            raise located(InputError("name", "a unique name of letters, digits and _", name),
+                          headers, prefix)
+        names.add(name)
+        try:
+            specs.append(table_spec(name, kind, entries))
+        except InputError as err:
+            sub, dotted = _place(err.field, kind, entries)
+            raise located(err.__class__(dotted, err.expected, err.got),
+                          headers + ([f"[tables.{sub}]"] if sub else []), prefix) from None
+    return Study(name=head.get("name", path.stem), title=head["title"],
+                 notes=head.get("notes", ""), tables=tuple(specs), source=str(path),
+                 executor=head.get("executor", "local"), scheduler=head.get("scheduler"),
+                 workers=head.get("workers"))
+
+
+def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:
+    """The sub-table (if any) and the dotted name, within its table, of a field that failed.
+
+    Fields of an allocation table come from its sub-tables: ``position.fixed`` from
+    ``[tables.tolerances.position]``, ``lever_arm_range.lower`` from ``[tables.lever_arm_range]``,
+    a design field such as ``lever_arm`` from ``[tables.design]``.
+    """
+    head = field_name.split(".")[0]
+    if kind not in ("allocation", "verification") or field_name in entries or \
+            field_name == "kind":
+        return None, field_name
+    if head == "tolerances":
+        return field_name, field_name
+    if head in TOLERANCES:
+        return f"tolerances.{head}", f"tolerances.{field_name}"
+    if head == "lever_arm_range":
+        return head, field_name
+    return "design", f"design.{field_name}"

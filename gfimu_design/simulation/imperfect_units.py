@@ -1,0 +1,246 @@
+"""Imperfect units in motion: installation and sensor errors drawn within their tolerances,
+at random and adversarially, through the exact reading model (1) and the estimator.
+
+For a design (array, lever arm, allocated tolerances, motion envelope) :func:`simulate` draws
+imperfect units and motion states, computes the exact nonlinear readings (1) of the real units
+(8)–(9) with their sensor errors, runs the estimator of the nominal array, and returns the rate
+error of every component whose magnitude is at least ω* (as (3) is stated).
+
+Draws, seeded and vectorised:
+
+``random``
+    Per unit, constant: δp uniform in the ball |δp| ≤ η, δλ and δμ uniform in [−ε, ε], bias,
+    scale-factor and cross-axis errors uniform within their tolerances (the cross-axis error
+    as a vector orthogonal to the axis); per epoch, noise of σ = N·sqrt(B) clipped at k·σ (the
+    bound the budget assumes). Motion uniform in the envelope, half of it on its boundary.
+    For an ``rss`` budget every term is instead Gaussian with its tolerance as k·σ.
+``adversarial``
+    Per sample, the worst corner of the error box for one rate component: every error term of
+    every accelerometer at its tolerance, signed like the estimator's gain for that component
+    and like the term's first-order sensitivity in that motion state; motion on the envelope's
+    boundary with the component at exactly ω*, where (3) is largest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..derivation.design_points import Designs
+from ..derivation.tolerances import TOLERANCE_KEYS
+from ..physics.array import AccelerometerArray
+from ..physics.envelope import MotionEnvelope
+from ..physics.estimator import SQUARES, LeastSquaresEstimator
+from ..physics.readings import Motion
+
+CHUNK_SAMPLES = 1 << 15
+DEFAULT_UNITS = 200
+DEFAULT_STATES = 500
+DEFAULT_ADVERSARIAL = 20000
+DEFAULT_SEED = 20261212
+
+@dataclass(frozen=True)
+class Allocated:
+    """One allocated design: the nominal array at its size, tolerances (SI), the envelope."""
+
+    array: AccelerometerArray
+    tolerances: dict
+    designs: Designs  # the single design point it was allocated for
+
+    @classmethod
+    def from_row(cls, designs: Designs, row) -> Allocated:
+        """From a design point and its allocation row (``allocate(...).iloc[0]``)."""
+        array = AccelerometerArray(designs.layout.positions * float(row.lever_arm_m),
+                                   designs.layout.axes)
+        return cls(array, {name: float(row[key]) for name, key in TOLERANCE_KEYS.items()},
+                   designs)
+
+
+def _unit_vectors(rng, shape):
+    x = rng.normal(size=shape + (3,))
+    return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+
+def _orthogonal(vectors, axes):
+    """The part of ``vectors`` orthogonal to ``axes`` (both (..., 3))."""
+    return vectors - np.sum(vectors * axes, -1, keepdims=True) * axes
+
+
+def _unit(vectors):
+    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
+
+
+def _tangents(axes):
+    """The tangent vectors t_λ = ∂e/∂λ and t_μ = ∂e/(sin λ ∂μ) of axes, and sin λ."""
+    lam = np.arccos(np.clip(axes[..., 1], -1.0, 1.0))
+    mu = np.arctan2(axes[..., 2], axes[..., 0])
+    t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
+    t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
+    return t_lam, t_mu, np.sin(lam)
+
+
+def _force_at(motion: Motion, positions):
+    """Specific force a(p) = W0 + [ω̇, p] + [ω, [ω, p]] at positions (N, n, 3)."""
+    w, wdot = motion.omega[:, None, :], motion.angular_accel[:, None, :]
+    return motion.specific_force[:, None, :] + np.cross(wdot, positions) + np.cross(
+        w, np.cross(w, positions))
+
+
+def _sample_motion(rng, envelope, count, omega_min, component=None):
+    """Motion states: uniform in the envelope, half on its boundary; or, for an adversarial
+    draw of ``component``, on the boundary with that component at ±ω*."""
+    if component is None:
+        inside = envelope.sample(rng, count // 2)
+        edge = envelope.sample(rng, count - count // 2, on_boundary=True)
+        return Motion(*(np.vstack([getattr(inside, f), getattr(edge, f)])
+                        for f in ("specific_force", "omega", "angular_accel")))
+    motion = envelope.sample(rng, count, on_boundary=True)
+    omega = motion.omega
+    rest = np.sqrt(max(envelope.omega_max**2 - omega_min**2, 0.0))
+    others = [j for j in range(3) if j != component]
+    direction = _unit(omega[:, others] + 1e-300)
+    omega = np.zeros_like(omega)
+    omega[:, component] = rng.choice([-1.0, 1.0], count) * omega_min
+    omega[:, others] = rest * direction
+    return Motion(motion.specific_force, omega, motion.angular_accel)
+
+
+def _random_errors(rng, allocated: Allocated, count: int, statistical: bool):
+    """The constant installation and sensor errors of ``count`` random units (noise, per
+    epoch, is drawn apart)."""
+    t, n = allocated.tolerances, allocated.array.size
+    axes = allocated.array.axes
+    k = allocated.designs.noise.sigmas
+    if statistical:
+        def draw(limit, shape):
+            return rng.normal(scale=limit / k, size=shape)
+        dp = rng.normal(scale=t["position"] / k / math.sqrt(3.0), size=(count, n, 3))
+    else:
+        def draw(limit, shape):
+            return rng.uniform(-limit, limit, size=shape)
+        dp = t["position"] * _unit_vectors(rng, (count, n)) * rng.uniform(
+            size=(count, n, 1)) ** (1 / 3)
+    cross = _orthogonal(_unit_vectors(rng, (count, n)), axes)
+    cross = _unit(cross) * np.abs(draw(t["cross_axis"], (count, n, 1)))
+    return {"dp": dp, "dlam": draw(t["misalignment"], (count, n)),
+            "dmu": draw(t["misalignment"], (count, n)), "bias": draw(t["bias"], (count, n)),
+            "scale": draw(t["scale_factor"], (count, n)), "cross": cross}
+
+
+def _adversarial_errors(allocated: Allocated, motion: Motion, gains_sign: np.ndarray):
+    """Per sample, every error term at its tolerance, signed to push δ(ω_j²) one way.
+
+    ``gains_sign`` (N, n) is ±sign of the estimator's row for the component. Each term takes
+    the sign that makes its first-order contribution to the reading carry that sign."""
+    t = allocated.tolerances
+    p, e = allocated.array.positions, allocated.array.axes
+    force = _force_at(motion, p)
+    along = np.sum(force * e, -1)
+    t_lam, t_mu, sin_lam = _tangents(e)
+    w = motion.omega[:, None, :]
+    gradient = (np.sum(w * e, -1, keepdims=True) * w - np.cross(motion.angular_accel[:, None, :],
+                                                                 e)
+                - np.sum(w * w, -1, keepdims=True) * e)
+    k = allocated.designs.noise.sigmas
+    sigma = t["noise_density"] * math.sqrt(allocated.designs.noise.bandwidth_hz)
+    s = gains_sign
+    return {"dp": s[..., None] * t["position"] * _unit(gradient),
+            "dlam": s * t["misalignment"] * np.sign(np.sum(force * t_lam, -1)),
+            "dmu": s * t["misalignment"] * np.sign(np.sum(force * t_mu, -1)) * (sin_lam > 0),
+            "bias": s * t["bias"], "scale": s * t["scale_factor"] * np.sign(along),
+            "cross": s[..., None] * t["cross_axis"] * _unit(_orthogonal(force, e)),
+            "noise": s * k * sigma}
+
+
+def _rate_errors(allocated: Allocated, estimator, motion: Motion, errors: dict) -> np.ndarray:
+    """|ω̂_j| − |ω_j| (N, 3) for real units with ``errors``, through readings (1)."""
+    real = allocated.array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
+    force = _force_at(motion, real.positions)
+    true = np.sum(force * real.axes, -1)  # (1): A = (a(p*), e*), as readings() computes it
+    sensor = (errors["bias"] + errors["scale"] * true + np.sum(errors["cross"] * force, -1)
+              + errors["noise"])
+    x = (true + sensor) @ estimator.rows.T
+    return np.sqrt(np.maximum(x[:, SQUARES], 0.0)) - np.abs(motion.omega)
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """One task of a simulation: ``count`` random units (paired with every state of
+    ``motion``) or ``count`` adversarial samples of ``component``, with its own seed."""
+
+    allocated: Allocated
+    draws: str
+    count: int
+    seed: np.random.SeedSequence
+    motion: Motion | None = None
+    component: int = 0
+
+
+def run_chunk(chunk: Chunk) -> tuple[np.ndarray, np.ndarray]:
+    """The rate errors (N, 3) and true rates (N, 3) of one chunk."""
+    allocated, rng = chunk.allocated, np.random.default_rng(chunk.seed)
+    designs = allocated.designs
+    estimator = LeastSquaresEstimator.for_array(allocated.array)
+    if chunk.draws == "adversarial":
+        motion = _sample_motion(rng, _envelope_of(designs), chunk.count,
+                                float(designs.omega_min[0]), chunk.component)
+        sign = rng.choice([-1.0, 1.0], (chunk.count, 1)) * np.sign(
+            estimator.rows[SQUARES][chunk.component])[None, :]
+        errors = _adversarial_errors(allocated, motion, sign)
+        return _rate_errors(allocated, estimator, motion, errors), motion.omega
+    states = chunk.motion.omega.shape[0]
+    unit_errors = _random_errors(rng, allocated, chunk.count, designs.combination == "rss")
+    errors = {key: np.repeat(value, states, axis=0) for key, value in unit_errors.items()}
+    sigma = allocated.tolerances["noise_density"] * math.sqrt(designs.noise.bandwidth_hz)
+    noise = rng.normal(size=(chunk.count * states, allocated.array.size)) * sigma
+    limit = designs.noise.sigmas * sigma
+    errors["noise"] = noise if designs.combination == "rss" else np.clip(noise, -limit, limit)
+    motion = Motion(*(np.tile(getattr(chunk.motion, f), (chunk.count, 1))
+                      for f in ("specific_force", "omega", "angular_accel")))
+    return _rate_errors(allocated, estimator, motion, errors), motion.omega
+
+
+def chunks(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
+           adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
+           chunk: int = CHUNK_SAMPLES) -> list[Chunk]:
+    """The tasks of a simulation, each seeded from ``seed`` by its place (SeedSequence), so
+    the result is the same whichever executor runs them, in whichever order."""
+    motion_seed, random_seed, adversarial_seed = np.random.SeedSequence(seed).spawn(3)
+    designs = allocated.designs
+    motion = _sample_motion(np.random.default_rng(motion_seed), _envelope_of(designs), states,
+                            float(designs.omega_min[0]))
+    per_chunk = max(1, chunk // states)
+    unit_counts = [min(per_chunk, units - start) for start in range(0, units, per_chunk)]
+    adversarial_counts = [min(chunk, adversarial - start)
+                          for start in range(0, adversarial, chunk)]
+    tasks = [Chunk(allocated, "random", count, child, motion)
+             for count, child in zip(unit_counts, random_seed.spawn(len(unit_counts)))]
+    tasks += [Chunk(allocated, "adversarial", count, child, component=index % 3)
+              for index, (count, child) in enumerate(
+                  zip(adversarial_counts, adversarial_seed.spawn(len(adversarial_counts))))]
+    return tasks
+
+
+def simulate(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
+             adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
+             chunk: int = CHUNK_SAMPLES, executor=None
+             ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Rate errors and true rates of random (units × states) and adversarial samples, all
+    kept: ``{"random": (errors, omega), "adversarial": (errors, omega)}``, arrays (N, 3).
+    For big runs, :func:`verify` keeps statistics only."""
+    tasks = chunks(allocated, units, states, adversarial, seed, chunk)
+    found = {}
+    for task, (errors, omega) in zip(tasks, (executor.map if executor else map)(run_chunk, tasks)):
+        found.setdefault(task.draws, ([], []))
+        found[task.draws][0].append(errors)
+        found[task.draws][1].append(omega)
+    return {draws: (np.vstack(err), np.vstack(om)) for draws, (err, om) in found.items()}
+
+
+def _envelope_of(designs: Designs):
+    """The (scalar) motion envelope of a single design point."""
+    return MotionEnvelope(float(designs.specific_force[0]), float(designs.omega_max[0]),
+                          float(designs.angular_accel[0]))

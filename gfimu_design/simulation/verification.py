@@ -1,0 +1,83 @@
+"""Proof by simulation: each bound grade's allocation tested on imperfect units in motion.
+
+The draws are those of :mod:`gfimu_design.simulation.imperfect_units`.
+
+:func:`verify` allocates a design point in each bound grade, simulates each allocation, and
+gives the verdict with its margin: for a worst-case budget no sample may exceed Δω*; for an
+RSS budget the violation rate is set against the promised two-sided k-σ rate.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import replace
+
+import pandas as pd
+
+from ..derivation.allocation import allocate
+from ..derivation.design_points import Designs
+from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance
+from ..errors import InputError
+from .imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS,
+                              Allocated, chunks, run_chunk)
+from .statistics import PERCENTILE, RateErrorStats, promised_fraction, verdict
+
+VERIFY_COLUMNS = ("bound", "status", "draws", "samples", "components", "rate_error_rad_s",
+                  "omega_min_rad_s", "max_rate_error_rad_s", "p999_rate_error_rad_s",
+                  "fraction_above", "promised_fraction", "margin", "worst_to_prediction",
+                  "verdict", "lever_arm_m", "total_error_m_s2", "accel_error_budget_m_s2",
+                  *TOLERANCE_KEYS.values())
+
+
+
+def _chunk_statistics(job) -> tuple[str, RateErrorStats]:
+    """A task of :func:`verify`: one chunk simulated and reduced to its statistics."""
+    task, total_error, keep = job
+    errors, omega = run_chunk(task)
+    return task.draws, RateErrorStats.of(errors, omega, task.allocated, total_error, keep)
+
+
+def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
+           bounds=("paper", "tight", "search"), units: int = DEFAULT_UNITS,
+           states: int = DEFAULT_STATES, adversarial: int = DEFAULT_ADVERSARIAL,
+           seed: int = DEFAULT_SEED, executor=None) -> pd.DataFrame:
+    """Allocate one design point in each bound grade and prove each allocation by simulation.
+
+    One row per grade and kind of draw (``random``, ``adversarial``, ``all``); columns
+    VERIFY_COLUMNS. An infeasible grade is a row with its status. Chunks of samples run on
+    ``executor`` (default: this process) and are reduced to statistics as they come, so
+    memory stays bounded; the result does not depend on the executor.
+    """
+    if designs.count != 1:
+        raise InputError("designs", "a single design point to verify", f"{designs.count}")
+    for name, value in (("units", units), ("states", states), ("adversarial", adversarial)):
+        if not isinstance(value, int) or value < (0 if name == "adversarial" else 1):
+            raise InputError(name, "a whole number of samples >= 1", value)
+    rows = []
+    for bound in bounds:
+        graded = replace(designs, bound=bound)
+        row = allocate(graded, tolerances).iloc[0]
+        base = {"bound": bound, "status": row.status,
+                "rate_error_rad_s": float(designs.rate_error[0]),
+                "omega_min_rad_s": float(designs.omega_min[0]),
+                "promised_fraction": promised_fraction(designs),
+                "lever_arm_m": row.lever_arm_m, "total_error_m_s2": row.total_error_m_s2,
+                "accel_error_budget_m_s2": row.accel_error_budget_m_s2,
+                **{key: row[key] for key in TOLERANCE_KEYS.values()}}
+        if row.status not in ("optimal", "optimal_inaccurate"):
+            rows.append({**base, "draws": "none", "samples": 0, "verdict": row.reason})
+            continue
+        allocated = Allocated.from_row(graded, row)
+        tasks = chunks(allocated, units, states, adversarial, seed)
+        keep = int(math.ceil((1 - PERCENTILE / 100) * 3 * (units * states + adversarial))) + 2
+        found = {}
+        jobs = [(task, float(row.total_error_m_s2), keep) for task in tasks]
+        for draws, stats in (executor.map if executor else map)(_chunk_statistics, jobs):
+            found[draws] = found[draws].merge(stats, keep) if draws in found else stats
+        found["all"] = functools.reduce(lambda a, b: a.merge(b, keep), list(found.values()))
+        for draws, stats in found.items():
+            summary = stats.summary(float(designs.rate_error[0]))
+            rows.append({**base, "draws": draws, **summary,
+                         "verdict": verdict(summary, designs)})
+    return pd.DataFrame(rows, columns=list(VERIFY_COLUMNS))

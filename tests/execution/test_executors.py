@@ -1,0 +1,68 @@
+"""Executors: the same study on both local cores, or on a Dask LocalCluster, gives results
+identical to the in-process run (chunks seeded by their place, order kept)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gfimu_design.io import design_input
+from gfimu_design.cli import main
+from gfimu_design.errors import InputError
+from gfimu_design.execution.executors import LocalExecutor, executor
+from gfimu_design.derivation.sweep import sweep
+from gfimu_design.simulation.verification import verify
+
+GRID = {"lever_arm": "5 mm:200 mm:30:log", "omega_min": "1 rev/s:5 rev/s:7",
+        "rate_error": "0.5 deg/s:2 deg/s:3"}
+VERIFY = dict(bounds=("paper", "tight"), units=40, states=200, adversarial=4000, seed=11)
+
+
+def _serial_results():
+    grid = design_input.grid(GRID, axes_allowed=True)
+    return (sweep(grid, chunk=120), verify(design_input.designs({}), **VERIFY), grid)
+
+
+def test_chunked_sweep_equals_the_whole():
+    table, _, grid = _serial_results()
+    pd.testing.assert_frame_equal(table, sweep(grid.designs()))
+
+
+def test_local_processes_give_identical_results():
+    table, proof, grid = _serial_results()
+    with LocalExecutor(2) as local:
+        pd.testing.assert_frame_equal(sweep(grid, chunk=120, executor=local), table)
+        pd.testing.assert_frame_equal(verify(design_input.designs({}), executor=local, **VERIFY),
+                                      proof)
+
+
+def test_dask_local_cluster_gives_identical_results():
+    pytest.importorskip("distributed")
+    table, proof, grid = _serial_results()
+    with executor("dask", workers=2) as cluster:
+        pd.testing.assert_frame_equal(sweep(grid, chunk=120, executor=cluster), table)
+        pd.testing.assert_frame_equal(verify(design_input.designs({}), executor=cluster, **VERIFY),
+                                      proof)
+
+
+def test_windowed_map_keeps_order():
+    with LocalExecutor(2) as local:
+        assert list(local.map(np.square, range(20), window=3)) == [i * i for i in range(20)]
+
+
+@pytest.mark.parametrize("args, message", [
+    (("local", "tcp://127.0.0.1:1"), "scheduler: expected no scheduler address"),
+    (("threads",), "executor: expected one of local, dask"),
+])
+def test_bad_executor(args, message):
+    with pytest.raises(InputError, match=message):
+        executor(*args)
+
+
+def test_unreachable_scheduler_is_bad_input(capsys, monkeypatch):
+    pytest.importorskip("distributed")
+    monkeypatch.setattr("gfimu_design.execution.executors.CONNECT_TIMEOUT", "2s")
+    status = main(["verify", "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9",
+                   "--units", "5", "--states", "10", "--adversarial", "10"])
+    assert status == 2
+    assert "--scheduler: expected the address of a reachable Dask scheduler" in \
+        capsys.readouterr().err

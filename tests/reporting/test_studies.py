@@ -1,0 +1,228 @@
+"""Studies and reports: the committed reports never go stale, the HTML is self-contained and
+escapes user text, writes are atomic, bad study files are refused with file, line and key."""
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gfimu_design.reporting import html_page, report_folder
+from gfimu_design.cli import main
+from gfimu_design.errors import InputError
+from gfimu_design.reporting.studies import load_study, run_study, run_table, table_spec
+
+ROOT = Path(__file__).resolve().parents[2]
+STUDIES = sorted((ROOT / "studies").glob("*.toml"))
+CSV_RTOL = 1e-9
+
+
+def test_every_study_has_its_committed_report_and_no_report_is_orphaned():
+    names = {load_study(path).name for path in STUDIES}
+    assert names == {p.name for p in (ROOT / "reports").iterdir() if p.is_dir()}
+    assert {"table1_fig4", "fig3_region", "fig5_budget", "worked_example_10",
+            "lever_arm_tradeoff", "procurement_spinner"} <= names
+
+
+def _assert_frames_match(fresh: pd.DataFrame, committed: pd.DataFrame, where: str):
+    assert list(fresh.columns) == list(committed.columns), where
+    assert len(fresh) == len(committed), where
+    for column in fresh.columns:
+        a, b = fresh[column], committed[column]
+        if pd.api.types.is_numeric_dtype(b) and not pd.api.types.is_bool_dtype(b):
+            np.testing.assert_allclose(a.to_numpy(float), b.to_numpy(float), rtol=CSV_RTOL,
+                                       atol=0, equal_nan=True, err_msg=f"{where}: {column}")
+        else:
+            assert a.fillna("").astype(str).tolist() == b.fillna("").astype(str).tolist(), \
+                f"{where}: {column}"
+
+
+@pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
+def test_committed_reports_are_current(path, tmp_path):
+    """Regenerate each study and compare every CSV with the committed one (rtol 1e-9)."""
+    study = load_study(path)
+    out = report_folder.write_report(study, run_study(study), tmp_path / study.name)
+    committed = ROOT / "reports" / study.name
+    fresh_csvs = sorted(p.name for p in out.glob("*.csv"))
+    assert fresh_csvs == sorted(p.name for p in committed.glob("*.csv"))
+    for name in fresh_csvs:
+        _assert_frames_match(pd.read_csv(out / name), pd.read_csv(committed / name),
+                             f"{study.name}/{name}")
+    manifest = json.loads((committed / "manifest.json").read_text(encoding="utf-8"))
+    assert manifest["study"]["name"] == study.name and manifest["version"]
+
+
+def test_table_1_study_is_the_papers_table_1():
+    """The committed Table 1 report matches the printed Table 1 within 0.1 %."""
+    from tests.physics.test_paper_numbers import TABLE_1, TABLE_1_RTOL
+
+    table = pd.read_csv(ROOT / "reports" / "table1_fig4" / "table1.csv")
+    np.testing.assert_allclose(np.degrees(table.omega_minmin_rad_s),
+                               [printed for _, printed in TABLE_1], rtol=TABLE_1_RTOL)
+
+
+def test_html_is_self_contained(tmp_path):
+    html = (ROOT / "reports" / "lever_arm_tradeoff" / "report.html").read_text("utf-8")
+    assert html.count("<svg") == 2 and "<style>" in html
+    for forbidden in ("<script", "<link", "<img", "@import", "<iframe"):
+        assert forbidden not in html
+    assert re.findall(r"url\((?!#)", html) == []  # only in-page references (SVG clip paths)
+    external = re.findall(r"(?:src|href)\s*=\s*[\"']?(?:https?:)?//", html)
+    assert external == []
+    # the only URLs are XML namespace names, which browsers never fetch
+    assert set(re.findall(r"https?://[^\"' >]+", html)) <= {
+        "http://www.w3.org/2000/svg", "http://www.w3.org/1999/xlink"}
+
+
+def test_user_text_is_escaped(tmp_path):
+    study_file = tmp_path / "evil.toml"
+    study_file.write_text('[study]\ntitle = "<script>alert(1)</script>"\n'
+                          'notes = "a < b & <b>bold</b>"\n'
+                          '[[tables]]\nname = "t"\nkind = "budget"\nlever_arm = "0.1 m"\n'
+                          'omega_min = "1 rad/s"\nrate_error = "0.01 rad/s"\n', "utf-8")
+    assert main(["run", str(study_file), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    html = (tmp_path / "out" / "report.html").read_text("utf-8")
+    assert "<script>" not in html and "&lt;script&gt;alert(1)&lt;/script&gt;" in html
+    assert "a &lt; b &amp; &lt;b&gt;bold&lt;/b&gt;" in html
+
+
+def test_report_from_notebook_dataframes():
+    """Python API parity: tables computed in a notebook make a report without a study file."""
+    spec = table_spec("split", "allocation", {"design": {"lever_arm": "20 mm:200 mm:6:log"}})
+    frame = run_table(spec)
+    budget = run_table(table_spec("fig5", "budget", {
+        "lever_arm": "0.1 m", "omega_min": ["1 rad/s", "10 rad/s"],
+        "rate_error": "1e-3 rad/s:1e-1 rad/s:5:log"}))
+    html = html_page.render_html("From a notebook", {"split": ("allocation", frame),
+                                                  "fig5": ("budget", budget)})
+    assert html.count("<svg") == 3  # budget split, Pareto front, Fig. 5
+    assert "From a notebook" in html and "split" in html
+
+
+def test_requirement_sheet_in_datasheet_units():
+    sheet = pd.read_csv(ROOT / "reports" / "procurement_spinner" / "requirements_sheet.csv")
+    assert list(sheet.key) == ["bias_m_s2", "scale_factor", "cross_axis",
+                               "noise_density_m_s2_per_rthz", "misalignment_tol_rad",
+                               "position_tol_m"]
+    units = " ".join(sheet.requirement)
+    for unit in ("µg", "ppm", "µg/√Hz", "arcsec", "µm"):
+        assert unit in units
+    assert sheet.share_of_budget.sum() == pytest.approx(1.0, rel=1e-9)  # the budget binds
+    assert (sheet.margin_to_best >= 1.0 - 1e-12).all()
+    html = (ROOT / "reports" / "procurement_spinner" / "report.html").read_text("utf-8")
+    assert "Requirement sheet: requirements" in html and "margin to best achievable" in html
+
+
+@pytest.mark.parametrize("failure", [RuntimeError("boom"), KeyboardInterrupt()])
+def test_failed_run_leaves_previous_report_untouched(tmp_path, monkeypatch, failure):
+    study = load_study(ROOT / "studies" / "fig5_budget.toml")
+    out = report_folder.write_report(study, run_study(study), tmp_path / "fig5_budget")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def explode(*args, **kwargs):
+        raise failure
+    monkeypatch.setattr(report_folder, "render_html", explode)
+    with pytest.raises(type(failure)):
+        report_folder.write_report(study, run_study(study), out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert [p.name for p in tmp_path.iterdir()] == ["fig5_budget"]  # no temporary left
+
+
+@pytest.mark.parametrize("body, message", [
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "t"\nkind = "budget"\nlever_arm = "0.1 mg"\n'
+     'omega_min = "1 rad/s"\nrate_error = "0.01 rad/s"\n',
+     ":6: tables[0].lever_arm: expected a length"),
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "t"\nkind = "budget"\nlever_arm = "0.1 m"\n'
+     'omega_min = "1 rad/s"\nrate_eror = "0.01 rad/s"\n',
+     ":8: tables[0].rate_eror: expected a key of a 'budget' table"),
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "t"\nkind = "budget"\nlever_arm = "0.1 m"\n'
+     'omega_min = "1 rad/s"\n', ": tables[0].rate_error: expected a value (required"),
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "a"\nkind = "installation"\n'
+     'specific_force = "1 g"\nomega_max = "1 rad/s"\nlever_arm = "1 m"\n[[tables]]\n'
+     'name = "b"\nkind = "allocation"\n[tables.design]\nlever_arm = "-5 mm"\n',
+     ":13: tables[1].design.lever_arm: expected a positive finite value"),
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "b"\nkind = "allocation"\n'
+     '[tables.tolerances.bias]\nfixed = "1 m"\n',
+     ":7: tables[0].tolerances.bias.fixed: expected an acceleration"),
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "t"\nkind = "wobble"\n',
+     ":5: tables[0].kind: expected one of omega_minmin"),
+    ('[study]\nnotes = "no title"\n', ": study.title: expected a [study] section with a title"),
+    ('[study]\ntitle = "x"\n[[tables]]\nname = "t"\nkind = "budget"\nlever_arm = 0.1 m\n',
+     ": expected valid TOML ("),
+])
+def test_bad_study_files(tmp_path, capsys, body, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(body, encoding="utf-8")
+    status = main(["run", str(path), "--out", str(tmp_path / "out")])
+    out, err = capsys.readouterr()
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith(f"gfimu-design: error: {path}") and message in err
+    assert not (tmp_path / "out").exists()  # nothing written
+
+
+def test_load_study_raises_input_error():
+    with pytest.raises(InputError):
+        load_study(ROOT / "studies" / "does_not_exist.toml")
+
+
+def test_run_is_quiet_when_not_on_a_terminal(tmp_path, capsys):
+    status = main(["run", str(ROOT / "studies" / "worked_example_10.toml"), "--out",
+                   str(tmp_path / "w")])
+    out, err = capsys.readouterr()
+    assert status == 0 and err == "" and "worked_example_10" in out
+
+
+HEAVY = """[study]
+title = "two seconds of verification"
+[[tables]]
+name = "a"
+kind = "verification"
+units = 1000
+states = 500
+adversarial = 0
+bounds = ["paper"]
+"""
+
+
+def _on_a_terminal(argv):
+    """Run argv with stderr on a pseudo-terminal of 120 columns; (status, what it showed)."""
+    import fcntl
+    import os
+    import struct
+    import subprocess
+    import termios
+
+    master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(master)
+    return process.wait(), shown.decode("utf-8", "replace")
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_progress_on_a_terminal_for_long_runs(tmp_path, quiet):
+    """A run of more than a second shows progress on a terminal's stderr; --quiet shows none."""
+    import sys
+
+    study = tmp_path / "heavy.toml"
+    study.write_text(HEAVY, encoding="utf-8")
+    command = [sys.executable, "-m", "gfimu_design", "run", str(study), "--out",
+               str(tmp_path / "out"), "--workers", "1"] + (["--quiet"] if quiet else [])
+    status, shown = _on_a_terminal(command)
+    assert status == 0
+    if quiet:
+        assert shown == ""
+    else:
+        assert "heavy:" in shown and "table" in shown  # tqdm's bar: "heavy: 100%|…| 1/2 …"

@@ -1,0 +1,128 @@
+"""Proof by simulation: allocated designs through the exact readings of imperfect units."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gfimu_design.io import design_input
+from gfimu_design.simulation import statistics, verification
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.physics.array import AccelerometerArray
+from gfimu_design.cli import main
+from gfimu_design.derivation.tolerances import DEFAULT_TOLERANCES, Tolerance
+from gfimu_design.simulation.imperfect_units import Allocated, simulate
+from gfimu_design.simulation.verification import verify
+
+SMALL = dict(units=60, states=200, adversarial=6000)
+
+
+@pytest.mark.parametrize("layout", ["six", "nine", "tetrahedron"])
+def test_guaranteed_allocation_passes_its_own_verification(layout):
+    """A design allocated with a guaranteed bound (paper, tight) passes: no sample, random or
+    adversarial, has a rate error above Δω*."""
+    designs = design_input.designs({"layout": layout, "convention": "paper" if layout == "six"
+                            else "exact"})
+    table = verify(designs, bounds=("paper", "tight"), **SMALL)
+    assert set(table.status) == {"optimal"}
+    assert (table.fraction_above == 0).all() and (table.max_rate_error_rad_s <
+                                                  table.rate_error_rad_s).all()
+    assert table.verdict.str.startswith("met with").all()
+    assert (table.components > 0).all()
+    # the looser grade leaves the larger margin
+    margins = table[table.draws == "all"].set_index("bound").margin
+    assert margins["paper"] > margins["tight"] > 1.0
+
+
+def test_adversarial_draws_attain_the_exact_first_order_prediction():
+    """With the bias the only error, the worst adversarial sample equals the exact
+    first-order prediction gain·ΔA/ω* (to 1 %), and random draws stay below it."""
+    tiny = {name: Tolerance(tol.lower * 1e-3, tol.upper, tol.reference, fixed=tol.lower * 1e-3)
+            for name, tol in DEFAULT_TOLERANCES.items() if name != "bias"}
+    designs = design_input.designs({"convention": "exact", "bound": "tight"})
+    table = verify(designs, tiny, bounds=("tight",), **SMALL).set_index("draws")
+    assert table.loc["adversarial", "worst_to_prediction"] == pytest.approx(1.0, rel=0.01)
+    assert table.loc["random", "worst_to_prediction"] < 1.0
+
+
+def test_statistical_budget_is_judged_by_its_violation_rate():
+    designs = design_input.designs({"combination": "rss"})
+    table = verify(designs, bounds=("tight",), **SMALL).set_index("draws")
+    promised = statistics.promised_fraction(designs)
+    assert promised == pytest.approx(0.0026998, rel=1e-4)  # two-sided 3σ
+    assert table.loc["random", "verdict"].startswith(("met:", "exceeded:"))
+    assert f"{promised:.3%} promised" in table.loc["random", "verdict"]
+
+
+def test_infeasible_grade_is_a_row():
+    table = verify(design_input.designs({"lever_arm": "5 mm"}), bounds=("paper",), **SMALL)
+    assert list(table.status) == ["infeasible"] and "best achievable" in table.verdict[0]
+
+
+def test_seeded_and_reproducible():
+    designs = design_input.designs({})
+    row = allocate(designs).iloc[0]
+    allocated = Allocated.from_row(designs, row)
+    first = simulate(allocated, 20, 50, 500, seed=5)
+    again = simulate(allocated, 20, 50, 500, seed=5)
+    other = simulate(allocated, 20, 50, 500, seed=6)
+    np.testing.assert_array_equal(first["random"][0], again["random"][0])
+    assert not np.array_equal(first["random"][0], other["random"][0])
+
+
+def test_streaming_statistics_equal_those_of_all_samples():
+    """verify keeps only the largest errors, yet its 99.9th percentile, maximum and counts
+    are those of every sample (numpy on the whole arrays)."""
+    designs = design_input.designs({})
+    row = allocate(designs).iloc[0]
+    allocated = Allocated.from_row(designs, row)
+    sizes = dict(units=40, states=300, adversarial=3000)
+    table = verify(designs, bounds=("paper",), seed=3, **sizes).set_index("draws")
+    found = simulate(allocated, **sizes, seed=3)
+    for draws, (errors, omega) in found.items():
+        counted = np.abs(errors[np.abs(omega) >= designs.omega_min[0] * (1 - 1e-12)])
+        assert table.loc[draws, "components"] == counted.size
+        assert table.loc[draws, "max_rate_error_rad_s"] == counted.max()
+        assert table.loc[draws, "p999_rate_error_rad_s"] == pytest.approx(
+            np.percentile(counted, 99.9), rel=1e-12)
+
+
+def test_verify_command(capsys):
+    status = main(["verify", "--units", "20", "--states", "50", "--adversarial", "500",
+                   "--bounds", "paper,tight", "--format", "json"])
+    data = json.loads(capsys.readouterr().out)
+    assert status == 0 and len(data["rows"]) == 6
+    assert all(row["verdict"].startswith("met with") for row in data["rows"])
+
+
+def test_verify_command_exit_5_when_a_sample_exceeds(capsys, monkeypatch):
+    """A worst-case verdict of 'exceeded' ends in exit status 5 (the simulation is replaced
+    by one whose errors are ten times Δω*)."""
+    def too_large(chunk):
+        return np.full((10, 3), 10 * chunk.allocated.designs.rate_error[0]), np.full((10, 3),
+                                                                                     20.0)
+    monkeypatch.setattr(verification, "run_chunk", too_large)
+    assert main(["verify", "--bounds", "paper"]) == 5
+    captured = capsys.readouterr()
+    assert "exceeded" in captured.out and "verification: samples above" in captured.err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--bounds", "paper,wobbly"], "--bounds: expected a comma-separated list"),
+    (["--units", "0"], "--units: expected a whole number of samples >= 1"),
+    (["--lever-arm-range", "5mm:200mm"], "--lever-arm-range: expected a fixed lever arm"),
+])
+def test_verify_bad_input(capsys, argv, message):
+    assert main(["verify", *argv]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_error_free_units_give_error_free_rates():
+    """With every tolerance zero the simulated real unit is the nominal one, and the estimator
+    recovers the rate exactly: the simulation adds nothing of its own."""
+    designs = design_input.designs({"layout": "tetrahedron"})
+    array = AccelerometerArray(designs.layout.positions * 0.1, designs.layout.axes)
+    allocated = Allocated(array, {name: 0.0 for name in DEFAULT_TOLERANCES}, designs)
+    found = simulate(allocated, 10, 100, 300)
+    for errors, _ in found.values():
+        assert np.abs(errors).max() < 1e-9
