@@ -157,13 +157,14 @@ print(took, own, workers)
 SWEEP = """
 from gfimu_design.io import design_input
 from gfimu_design.execution.executors import LocalExecutor
-from gfimu_design.derivation.sweep import sweep
+from gfimu_design.derivation.sweep import sweep_tables
+from gfimu_design.io.table_files import write_csv
 grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
                           "omega_min": "1 rev/s:5 rev/s:{rates}",
                           "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
 with LocalExecutor(2) as local:
-    counts = sweep(grid, executor=local, csv_path="{path}")
-assert counts["points"] == grid.count
+    rows = write_csv(sweep_tables(grid, executor=local), "{path}")
+assert rows == grid.count
 """
 
 VERIFY = """

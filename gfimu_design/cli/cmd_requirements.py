@@ -35,6 +35,30 @@ SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega
                     "cost", "status", "pareto"]
 
 
+def _counted(tables, counts: dict):
+    """The tables unchanged, their rows, feasible rows and Pareto rows added to ``counts``."""
+    for table in tables:
+        counts["points"] += len(table)
+        counts["feasible_points"] += int((table.status == "optimal").sum())
+        counts["pareto_points"] += int(table.pareto.sum())
+        yield table
+
+
+def _stream(args, grid, tolerances) -> dict:
+    """Sweep ``grid`` into the CSV file ``--out``, chunks as they come; the counts."""
+    from ..derivation.sweep import sweep_tables
+    from ..io.table_files import write_csv
+
+    counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
+    with executor(args) as runner:
+        try:
+            write_csv(_counted(sweep_tables(grid, tolerances, args.method, runner), counts),
+                      args.out)
+        except OSError as err:
+            raise InputError("out", "a writable file path", str(err), "--out") from None
+    return counts
+
+
 def _sweep(args):
     from ..derivation.allocation import allocate_lever_arm
     from ..derivation.sweep import pareto_front, sweep
@@ -44,14 +68,11 @@ def _sweep(args):
     if lever_arm is not None:
         table = allocate_lever_arm(grid.designs(), lever_arm, tolerances)
         table["pareto"] = pareto_front(table)
+    elif args.out:
+        return Output({**_stream(args, grid, tolerances), **settings, "out": args.out})
     else:
         with executor(args) as runner:
-            try:
-                table = sweep(grid, tolerances, args.method, runner, csv_path=args.out)
-            except OSError as err:
-                raise InputError("out", "a writable file path", str(err), "--out") from None
-    if isinstance(table, dict):  # streamed to --out: only the counts come back
-        return Output({**table, **settings, "out": args.out})
+            table = sweep(grid, tolerances, args.method, runner)
     rows = plain_rows(table)
     summary = {"points": len(rows), "feasible_points": int((table.status == "optimal").sum()),
                "pareto_points": int(table.pareto.sum()), **settings, "path": rows[0]["path"]}

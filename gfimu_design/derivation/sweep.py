@@ -6,14 +6,12 @@ closed form where it applies. :func:`pareto_front` marks the points no other poi
 both size (lever arm) and cost, among points of the same ω*, Δω* and envelope.
 
 A big grid runs in chunks of whole lever-arm series (so each chunk holds whole Pareto groups),
-as tasks of an executor (gfimu_design.execution); with ``csv_path`` the rows go to the file
-as they come, so memory stays bounded whatever the size of the grid.
+as tasks of an executor (gfimu_design.execution); :func:`sweep_tables` yields them as they
+come, so that a writer (gfimu_design.io.table_files) keeps memory bounded whatever the size
+of the grid.
 """
 
 from __future__ import annotations
-
-import os
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -49,44 +47,28 @@ def _chunk(job) -> pd.DataFrame:
     return table
 
 
-def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
-          executor=None, chunk: int = DEFAULT_CHUNK, csv_path: str | Path | None = None):
-    """The allocation table of every design point, with a ``pareto`` column.
+def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
+                 method: str = "auto", executor=None, chunk: int = DEFAULT_CHUNK):
+    """The allocation tables, with their ``pareto`` column, of a grid's chunks, in grid order
+    and as they come, so that a caller can stream them to a file.
 
-    ``points`` is a :class:`~gfimu_design.derivation.design_points.Designs` (allocated at
-    once) or a :class:`~gfimu_design.derivation.design_points.DesignGrid` (allocated in
-    chunks on ``executor``, default this process). With ``csv_path`` the table is written
-    there (atomically) instead of returned, and the function returns the number of rows,
-    feasible rows and Pareto rows.
+    ``points`` is a :class:`~gfimu_design.derivation.design_points.Designs` (one table) or a
+    :class:`~gfimu_design.derivation.design_points.DesignGrid` (chunks of whole lever-arm
+    series run on ``executor``, default this process).
     """
     if isinstance(points, Designs):
         table = allocate(points, tolerances, method)
         table["pareto"] = pareto_front(table)
-        return table if csv_path is None else _write([table], csv_path)
+        return iter([table])
     size = max(points.block, chunk // points.block * points.block)
     jobs = [(points, start, start + size, tolerances, method)
             for start in range(0, points.count, size)]
-    tables = (executor.map if executor else map)(_chunk, jobs)
-    if csv_path is not None:
-        return _write(tables, csv_path)
-    return pd.concat(list(tables), ignore_index=True)
+    return (executor.map if executor else map)(_chunk, jobs)
 
 
-def _write(tables, csv_path) -> dict:
-    """Stream tables into one CSV file through a temporary file; counts of what was written."""
-    path = Path(csv_path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    counts = {"points": 0, "feasible_points": 0, "pareto_points": 0}
-    try:
-        with temporary.open("w", encoding="utf-8", newline="") as handle:
-            for index, table in enumerate(tables):
-                table.to_csv(handle, header=index == 0, index=False)
-                counts["points"] += len(table)
-                counts["feasible_points"] += int((table.status == "optimal").sum())
-                counts["pareto_points"] += int(table.pareto.sum())
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    return counts
+def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
+          executor=None, chunk: int = DEFAULT_CHUNK) -> pd.DataFrame:
+    """The allocation table of every design point, with a ``pareto`` column (the tables of
+    :func:`sweep_tables` joined)."""
+    return pd.concat(list(sweep_tables(points, tolerances, method, executor, chunk)),
+                     ignore_index=True)
