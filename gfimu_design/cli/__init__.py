@@ -18,7 +18,7 @@ Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare 
 One module per command group (``cmd_run``, ``cmd_verify``, ``cmd_array``,
 ``cmd_requirements``, ``cmd_relations``), each a tuple ``COMMANDS`` of
 :class:`~.options.Command`; options shared by several in :mod:`.options` and
-:mod:`.design_request`; all rendering in :mod:`.output`. Heavy modules (pandas, cvxpy)
+:mod:`.request_options`; all rendering in :mod:`.output`. Heavy modules (pandas, cvxpy)
 load only in the commands that need them.
 """
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
-from .design_request import add_request, request
+from .request_options import add_request, request
 from .options import Command, add_executor, executor, option_name
 from .output import Output, plain, plain_rows
 

@@ -7,7 +7,7 @@ from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
 from ..physics.installation import BOUNDS
 from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
                                           DEFAULT_UNITS)
-from .design_request import add_request, request
+from .request_options import add_request, request
 from .options import Command, add_executor, executor
 from .output import Output, plain_rows
 

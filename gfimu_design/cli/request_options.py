@@ -1,5 +1,5 @@
-"""The design request of ``requirements``, ``sweep`` and ``verify``: its options, and the
-design points, tolerances and lever-arm range they (over a ``--config`` file) describe.
+"""The options of a design request (``requirements``, ``sweep``, ``verify``), and the design
+points, tolerances and lever-arm range they (over a ``--config`` file) describe.
 
 Every value remembers where it came from (an option, or the file, line and key), so that a
 bad value is reported there.
