@@ -163,7 +163,7 @@ grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
                           "omega_min": "1 rev/s:5 rev/s:{rates}",
                           "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
 with LocalExecutor(2) as local:
-    rows = write_csv(sweep_tables(grid, executor=local), "{path}")
+    rows = write_csv(sweep_tables(grid, executor=local), "{path}", "status,")
 assert rows == grid.count
 """
 

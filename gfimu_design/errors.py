@@ -4,6 +4,8 @@
 
     GfimuError                      base of everything the package raises on purpose
     └── InputError (ValueError)     a value, unit, option or file that is not acceptable
+        └── OutputError             an output that cannot be written where asked (a
+                                    read-only folder, a full disk): exit status 6
 
 Every message names the field (the Python parameter; the CLI prints the matching option,
 ``lever_arm`` -> ``--lever-arm``, or the file, line and key it came from) and says what was
@@ -18,6 +20,8 @@ EXIT_BAD_INPUT = 2
 EXIT_INFEASIBLE = 3
 EXIT_SOLVER_FAILED = 4
 EXIT_VERIFY_FAILED = 5
+EXIT_OUTPUT_FAILED = 6
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a command ended by Ctrl-C
 
 
 class GfimuError(Exception):
@@ -60,4 +64,16 @@ class InputError(GfimuError, ValueError):
 
     def at(self, where: str) -> InputError:
         """The same error, located at ``where``."""
-        return InputError(self.field, self.expected, self.got, where)
+        return type(self)(self.field, self.expected, self.got, where)
+
+    def __reduce__(self):
+        """Pickled with its fields, so that it survives a process boundary (a worker's error
+        reaches the parent as itself)."""
+        return type(self), (self.field, self.expected, self.got, self.where)
+
+
+class OutputError(InputError):
+    """An output could not be written where asked: the folder is read-only, the disk full.
+    Nothing half-written is left, and a previous output stays as it was."""
+
+    exit_status = EXIT_OUTPUT_FAILED

@@ -9,6 +9,8 @@ Exit statuses:
 3  ``requirements``: the design is infeasible (the result, with its reason, is printed)
 4  ``requirements``: the solver failed (status printed; values not to be trusted)
 5  ``verify``: a worst-case budget was exceeded by a simulated sample (rows printed)
+6  an output could not be written (read-only folder, full disk); the previous one is whole
+130 interrupted (Ctrl-C): workers ended, temporary files removed, the previous output whole
 == =====================================================================================
 
 Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare number is SI.
@@ -28,7 +30,7 @@ import argparse
 import os
 import sys
 
-from ..errors import EXIT_OK, GfimuError, InputError
+from ..errors import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, GfimuError, InputError
 from ..version import __version__
 from . import cmd_array, cmd_relations, cmd_requirements, cmd_run, cmd_verify
 from .options import option_name
@@ -36,6 +38,7 @@ from .output import PROG, render
 
 COMMANDS = (*cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
             *cmd_requirements.COMMANDS, *cmd_relations.COMMANDS)
+TRACEBACK_VARIABLE = "GFIMU_TRACEBACK"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -72,6 +75,9 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # the reader (e.g. `head`) went away: not an error of ours
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet
         return EXIT_OK
+    except KeyboardInterrupt:  # workers are ended and temporary files removed on the way
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except InputError as err:
         print(f"{PROG}: error: {err.describe(err.where or option_name(err.field))}",
               file=sys.stderr)
@@ -79,6 +85,12 @@ def main(argv=None) -> int:
     except GfimuError as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return err.exit_status
+    except Exception as err:  # a bug: one line, the traceback only when asked for
+        if os.environ.get(TRACEBACK_VARIABLE):
+            raise
+        print(f"{PROG}: internal error: {type(err).__name__}: {err} (a bug: please report "
+              f"it; {TRACEBACK_VARIABLE}=1 shows where)", file=sys.stderr)
+        return EXIT_INTERNAL
     if output.message:
         print(f"{PROG}: {output.message}", file=sys.stderr)
     return output.exit_status

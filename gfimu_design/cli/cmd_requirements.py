@@ -46,16 +46,14 @@ def _counted(tables, counts: dict):
 
 def _stream(args, grid, tolerances) -> dict:
     """Sweep ``grid`` into the CSV file ``--out``, chunks as they come; the counts."""
+    from ..derivation.allocation import ALLOCATION_COLUMNS
     from ..derivation.sweep import sweep_tables
     from ..io.table_files import write_csv
 
     counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
     with executor(args) as runner:
-        try:
-            write_csv(_counted(sweep_tables(grid, tolerances, args.method, runner), counts),
-                      args.out)
-        except OSError as err:
-            raise InputError("out", "a writable file path", str(err), "--out") from None
+        write_csv(_counted(sweep_tables(grid, tolerances, args.method, runner), counts),
+                  args.out, ",".join(ALLOCATION_COLUMNS[:3]))
     return counts
 
 

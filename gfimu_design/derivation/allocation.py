@@ -64,6 +64,7 @@ NEWTON_STEPS = 100
 BUDGET_RTOL = 1e-14
 FEASIBILITY_RTOL = 1e-12
 BINDING_RTOL = 1e-6
+SOLUTION_CHECK_RTOL = 1e-6  # a solved row's total error may exceed its budget by this much
 ACCEPTED = ("optimal", "optimal_inaccurate")
 CLARABEL_SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 """Tighter than Clarabel's 1e-8 defaults: the optimum is flat (a cost error δ moves the
@@ -245,11 +246,25 @@ def _binding(t, lower, upper, used, accepted) -> np.ndarray:
     return texts[which.ravel()]
 
 
+def _checked_status(status, t, cost, total, budget) -> np.ndarray:
+    """``status``, with ``numerical_error`` for a solved row that fails its own check: every
+    tolerance and the cost finite, the total error within the budget."""
+    with np.errstate(invalid="ignore"):
+        sound = (np.all(np.isfinite(t), axis=1) & np.isfinite(cost)
+                 & (total <= budget * (1.0 + SOLUTION_CHECK_RTOL)))
+    solved = np.isin(status.astype(str), ACCEPTED)
+    return np.where(solved & ~sound, "numerical_error", status).astype(object)
+
+
 def _reasons(status, need_share: np.ndarray, budget, remaining_q, q) -> np.ndarray:
     """Why each failed row failed (empty for solved rows): what the best achievable (and
     fixed) tolerances need, or the solver's status."""
     reasons = np.full(status.shape, "", dtype=object)
     for row in np.flatnonzero(~np.isin(status.astype(str), ACCEPTED)):
+        if status[row] == "numerical_error":
+            reasons[row] = ("the solution failed its own check (a tolerance or the cost not "
+                            "finite, or the budget exceeded): weights or exponents too extreme")
+            continue
         if status[row] != "infeasible":
             reasons[row] = f"the solver did not find an optimum ({status[row]})"
             continue
@@ -293,15 +308,17 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
     """The result rows: inputs, budget, tolerances, errors, cost, explanation."""
     lower, upper, _, _, fixed = _tolerance_table(tolerances)
     a = _at(terms, designs.lever_arm, designs.count)
-    failed = ~np.isin(status.astype(str), ACCEPTED)
     q, budget = designs.power, designs.budget()
     contributions = a * t
     sensor = _combine(contributions[:, :len(SENSOR_TOLERANCES)], q)
     installation = _combine(contributions[:, len(SENSOR_TOLERANCES):], q)
     total = _combine(contributions, q)
-    cost = sum(tol.cost(t[:, j]) for j, tol in enumerate(tolerances[n] for n in TOLERANCES))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        cost = sum(tol.cost(t[:, j]) for j, tol in enumerate(tolerances[n] for n in TOLERANCES))
     if size_cost is not None:
         cost = cost + size_cost
+    status = _checked_status(status, t, cost, total, budget)
+    failed = ~np.isin(status.astype(str), ACCEPTED)
     with np.errstate(divide="ignore", invalid="ignore"):
         remaining = np.sqrt(np.maximum(remaining_q, 0.0)) ** (2.0 / q)
         marginal = -lam * q / remaining * (budget / remaining) ** (q - 1)

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import InputError
 from ..physics.accuracy import DEFAULT_CONVENTION, rate_error_coefficient
 from ..physics.array import SIX_UNIT_LAYOUT, AccelerometerArray, is_six_unit
-from ..physics.checks import non_negative, not_below, positive
+from ..physics.checks import below, non_negative, not_below, positive
 from ..physics.envelope import MotionEnvelope
 from ..physics.installation import DEFAULT_BOUND, check_bound, installation_terms
 from ..physics.observability import rate_estimator
@@ -76,6 +76,7 @@ class Designs:
         for name, array in zip(values, arrays):
             object.__setattr__(self, name, np.array(array, dtype=float))
         not_below(self.omega_max, "omega_max", self.omega_min, "omega_min")
+        below(self.rate_error, "rate_error", self.omega_min, "omega_min")  # a relative error < 1
         object.__setattr__(self, "layout", self.layout.layout())
         object.__setattr__(self, "_coefficient", _rate_error_coefficient(self.layout,
                                                                          self.convention))
@@ -129,6 +130,16 @@ class DesignGrid:
 
     axes: dict
     settings: dict
+
+    def __post_init__(self):
+        """Check every point at once, before any work: each cross-field condition (ω max ≥ ω*,
+        Δω* < ω*) holds on the whole product grid where it holds at its worst corner."""
+        first = {name: axis[:1] for name, axis in self.axes.items()}
+        Designs(**{**first, "omega_min": self.axes["omega_min"].max(),
+                   "omega_max": self.axes["omega_max"].min()}, **self.settings)
+        Designs(**{**first, "omega_min": self.axes["omega_min"].min(),
+                   "rate_error": self.axes["rate_error"].max(),
+                   "omega_max": self.axes["omega_max"].max()}, **self.settings)
 
     @property
     def count(self) -> int:

@@ -17,7 +17,8 @@ Each lies within ``[lower, upper]``: ``lower`` is the best that technology achie
 or a calibration cannot do better), ``upper`` the largest useful (past it nothing is cheaper).
 Either may be fixed instead (a chosen part's datasheet value).
 
-**Cost model** (default, documented): ``cost_j = weight_j · (reference_j / t_j)^exponent_j``,
+**Cost model** (default, documented): ``cost_j = weight_j · (reference_j / t_j)^exponent_j``
+(weights from 1e-6 to 1e6, exponents from 0.1 to 10),
 i.e. the ``c_j / t_j^k`` of a geometric program with ``c_j = weight_j · reference_j^k``. A
 tolerance costs ``weight`` at its reference value (a typical tactical-grade MEMS part and an
 ordinary calibration) and, with the default exponent 1, twice as much at half the tolerance.
@@ -31,6 +32,11 @@ from dataclasses import dataclass, replace
 
 from ..errors import InputError
 from ..physics.constants import ARCSEC_TO_RAD, STANDARD_GRAVITY_M_S2
+
+WEIGHT_RANGE = (1e-6, 1e6)
+EXPONENT_RANGE = (0.1, 10.0)
+"""Accepted cost weights and exponents: wide enough for any cost model, narrow enough that
+``weight·(reference/t)^exponent`` stays a finite float over every technology range."""
 
 UG = 1e-6 * STANDARD_GRAVITY_M_S2
 MG = 1e-3 * STANDARD_GRAVITY_M_S2
@@ -73,8 +79,8 @@ class Tolerance:
             raise InputError(f"{name}.lower", f"a value <= {name}.upper ({self.upper:g})",
                              self.lower)
         _finite_positive(self.reference, f"{name}.reference")
-        _finite_positive(self.weight, f"{name}.weight")
-        _finite_positive(self.exponent, f"{name}.exponent")
+        _within(self.weight, f"{name}.weight", WEIGHT_RANGE)
+        _within(self.exponent, f"{name}.exponent", EXPONENT_RANGE)
         if self.fixed is not None and not (self.lower <= self.fixed <= self.upper):
             raise InputError(f"{name}.fixed", f"a value within [{self.lower:g}, "
                                               f"{self.upper:g}] ({name}.lower, {name}.upper)",
@@ -89,6 +95,11 @@ class Tolerance:
 def _finite_positive(value, field):
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
         raise InputError(field, "a positive finite value", value)
+
+
+def _within(value, field, bounds: tuple[float, float]):
+    if not (isinstance(value, (int, float)) and bounds[0] <= value <= bounds[1]):
+        raise InputError(field, f"a number from {bounds[0]:g} to {bounds[1]:g}", value)
 
 
 DEFAULT_TOLERANCES: dict[str, Tolerance] = {
@@ -122,8 +133,8 @@ class LeverArmDesign:
         if self.lower > self.upper:
             raise InputError("lever_arm_range.lower",
                              f"a value <= lever_arm_range.upper ({self.upper:g})", self.lower)
-        _finite_positive(self.weight, "lever_arm_range.weight")
-        _finite_positive(self.exponent, "lever_arm_range.exponent")
+        _within(self.weight, "lever_arm_range.weight", WEIGHT_RANGE)
+        _within(self.exponent, "lever_arm_range.exponent", EXPONENT_RANGE)
         if self.reference is not None:
             _finite_positive(self.reference, "lever_arm_range.reference")
         return self if self.reference is not None else replace(self, reference=self.upper)

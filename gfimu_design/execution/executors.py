@@ -18,12 +18,20 @@ from __future__ import annotations
 
 import collections
 import os
+import re
+import signal
+import threading
+import time
 
 from ..errors import InputError
 
 EXECUTORS = ("local", "dask")
 DEFAULT_WINDOW = 8
 CONNECT_TIMEOUT = "20s"  # to reach a scheduler given by address
+MAX_WORKERS = 64
+"""The most workers one run may ask for (processes here, or LocalCluster workers)."""
+SCHEDULER_ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
+PARENT_POLL_S = 0.5  # how often a worker looks whether its parent still runs
 
 
 class Executor:
@@ -49,8 +57,9 @@ class LocalExecutor(Executor):
         # imported here: it imports multiprocessing, which start-up does without
         from concurrent.futures import ProcessPoolExecutor
 
-        self.workers = workers or os.cpu_count() or 1
-        self._pool = ProcessPoolExecutor(self.workers) if self.workers > 1 else None
+        self.workers = check_workers(workers) or os.cpu_count() or 1
+        self._pool = ProcessPoolExecutor(self.workers, initializer=_worker_start,
+                                         initargs=(os.getpid(),)) if self.workers > 1 else None
 
     def map(self, func, items, window: int = DEFAULT_WINDOW):
         if self._pool is None:
@@ -61,7 +70,26 @@ class LocalExecutor(Executor):
 
     def close(self):
         if self._pool is not None:
-            self._pool.shutdown()
+            self._pool.shutdown(cancel_futures=True)
+
+    def __exit__(self, kind, *exc):
+        if kind is not None and self._pool is not None:  # interrupted or failed: stop now
+            for process in list(getattr(self._pool, "_processes", {}).values()):
+                process.terminate()
+        self.close()
+
+
+def _worker_start(parent: int) -> None:
+    """In each worker process: leave Ctrl-C to the parent (which ends the workers), and exit
+    by itself when the parent is gone (killed), instead of waiting forever for tasks."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="gfimu-parent-watch").start()
 
 
 class DaskExecutor(Executor):
@@ -74,6 +102,9 @@ class DaskExecutor(Executor):
             raise InputError("executor", "dask installed (pip install 'gfimu_design[dask]')",
                              "dask") from None
         self._cluster = None
+        if address is not None and workers is not None:
+            raise InputError("workers", "no worker count with a scheduler address (a running "
+                                        "cluster has its own workers)", workers)
         if address is None:
             self._cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                          threads_per_worker=1, processes=True,
@@ -81,7 +112,7 @@ class DaskExecutor(Executor):
             address = self._cluster.scheduler_address
         try:
             self._client = Client(address, timeout=CONNECT_TIMEOUT)
-        except OSError as err:
+        except (OSError, ValueError, TypeError) as err:
             if self._cluster is not None:
                 self._cluster.close()
             raise InputError("scheduler", "the address of a reachable Dask scheduler",
@@ -108,9 +139,29 @@ def _windowed(submit, result, func, items, window: int):
         yield result(pending.popleft())
 
 
+def check_workers(workers):
+    """``workers`` if it is None or a whole number from 1 to MAX_WORKERS, else InputError."""
+    if workers is None:
+        return None
+    if not isinstance(workers, int) or isinstance(workers, bool) or \
+            not 1 <= workers <= MAX_WORKERS:
+        raise InputError("workers", f"a whole number from 1 to {MAX_WORKERS}", workers)
+    return workers
+
+
+def check_scheduler(address):
+    """``address`` if it is None or of the form ``tcp://HOST:PORT``, else InputError."""
+    if address is not None and not (isinstance(address, str)
+                                    and SCHEDULER_ADDRESS.match(address)):
+        raise InputError("scheduler", "a scheduler address such as tcp://HOST:8786", address)
+    return address
+
+
 def executor(name: str = "local", address: str | None = None,
              workers: int | None = None) -> Executor:
     """An executor by name: ``local`` (default) or ``dask``."""
+    check_workers(workers)
+    check_scheduler(address)
     if name == "local":
         if address is not None:
             raise InputError("scheduler", "no scheduler address for the local executor",

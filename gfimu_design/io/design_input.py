@@ -134,9 +134,27 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
                 "bound": choice(merged["bound"], "bound"),
                 "combination": choice(merged["combination"], "combination"), "noise": noise,
                 **({"layout": array.layout()} if array is not None else {})}
-    result = DesignGrid(axes, settings)
-    result.designs(0, 1)  # check the settings once, whatever the size of the grid
-    return result
+    try:
+        return DesignGrid(axes, settings)  # every point checked, whatever the grid's size
+    except InputError as err:
+        raise _blamed(err, given) from None
+
+
+COMPARED = {"omega_max": ("omega_min", "at most the largest rate omega_max"),
+            "rate_error": ("omega_min", "above the rate tolerance rate_error")}
+"""A field checked against another (field -> (the other, how the other must stand))."""
+
+
+def _blamed(err: InputError, given: dict) -> InputError:
+    """``err`` of a cross-field check, put on the field the user gave where the field it was
+    checked against is a default the user may not know of."""
+    if err.field not in COMPARED or err.field in given:
+        return err
+    other, phrase = COMPARED[err.field]
+    if other not in given:
+        return err
+    return InputError(other, f"a value {phrase}, which is {DEFAULT_DESIGN[err.field]} by "
+                             f"default (give {err.field} to change it)", given[other])
 
 
 def designs(values: dict, axes_allowed: bool = False) -> Designs:

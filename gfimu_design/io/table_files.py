@@ -1,4 +1,5 @@
-"""Tables written to files: a stream of DataFrames into one CSV, atomically."""
+"""Tables written to files: a stream of DataFrames into one CSV, atomically, only where
+:mod:`gfimu_design.io.output_paths` allows."""
 
 from __future__ import annotations
 
@@ -8,22 +9,28 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..errors import OutputError
+from .output_paths import check_table_file, discard, temporary_beside
 
-def write_csv(tables: Iterable[pd.DataFrame], csv_path: str | Path) -> int:
+
+def write_csv(tables: Iterable[pd.DataFrame], csv_path: str | Path, header_start: str) -> int:
     """Write ``tables`` (one header, their rows in order) to ``csv_path`` as they come,
     through a temporary file beside it that replaces the path only once all is written;
-    returns the number of rows."""
-    path = Path(csv_path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    returns the number of rows. ``csv_path`` must be new, empty or a CSV whose header starts
+    with ``header_start`` (one this tool wrote); else InputError, before any table is made."""
+    path = check_table_file(csv_path, header_start)
+    temporary = temporary_beside(path, folder=False)
     rows = 0
     try:
         with temporary.open("w", encoding="utf-8", newline="") as handle:
             for index, table in enumerate(tables):
                 table.to_csv(handle, header=index == 0, index=False)
                 rows += len(table)
+        check_table_file(path, header_start)  # once more: it may have changed meanwhile
         os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    except OSError as err:
+        raise OutputError("out", "a file the table can be written to",
+                          f"{path} ({err.strerror or err})") from None
+    finally:
+        discard(temporary)
     return rows

@@ -33,3 +33,10 @@ def not_below(value, field: str, floor, floor_field: str):
     floor = np.asarray(floor, dtype=float)
     return _checked(value, field, f"a value >= {floor_field} ({np.min(floor):g})",
                     lambda a: a >= floor)
+
+
+def below(value, field: str, ceiling, ceiling_field: str):
+    """``value`` checked to be < ``ceiling`` (another input, named ``ceiling_field``)."""
+    ceiling = np.asarray(ceiling, dtype=float)
+    return _checked(value, field, f"a value < {ceiling_field} ({np.min(ceiling):g})",
+                    lambda a: a < ceiling)

@@ -68,7 +68,7 @@ from ..derivation.layout_comparison import compare
 from ..derivation.sweep import pareto_front, sweep
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..execution.executors import EXECUTORS
+from ..execution.executors import EXECUTORS, MAX_WORKERS
 from ..execution.executors import executor as make_executor
 from ..io import design_input
 from ..io.fields import axis, choice, quantity
@@ -194,7 +194,7 @@ def _read(kind: str, key: str, how: str, raw):
 
 def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
     """A checked TableSpec from raw entries (as in a study file); InputError names the key."""
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise InputError("kind", f"one of {', '.join(KINDS)}", kind)
     keys = KINDS[kind]
     for key in entries:
@@ -328,53 +328,79 @@ def load_study(path: str | Path) -> Study:
     """Read and check a study file; InputError names the file, the line and the key."""
     path = Path(path)
     config = load_toml(path)
-
-    def located(err: InputError, headers: list[str], prefix: str) -> InputError:
-        key = err.field.split(".")[-1]  # the key as written on its line
-        line = find_line(path, headers, key)
-        return err.at(f"{path}:{line}: {prefix}{err.field}" if line else
-                      f"{path}: {prefix}{err.field}")
-
     for section in config:
         if section not in ("study", "tables"):
-            raise InputError(section, "a section among study, tables", where=f"{path}: "
-                                                                                 f"[{section}]")
-    head = config.get("study")
-    if not isinstance(head, dict) or not isinstance(head.get("title"), str):
-        raise InputError("study.title", "a [study] section with a title", where=f"{path}: "
-                                                                                "study.title")
-    for key, value in head.items():
-        wanted = int if key == "workers" else str
-        if key not in STUDY_KEYS or not isinstance(value, wanted) or isinstance(value, bool) \
-                or (key == "executor" and value not in EXECUTORS) or \
-                (key == "workers" and value < 1):
-            expected = {"executor": f"one of {', '.join(EXECUTORS)}",
-                        "workers": "a whole number >= 1"}.get(
-                key, f"a text among {', '.join(STUDY_KEYS)}")
-            raise located(InputError(key, expected, value), ["[study]"], "study.")
+            raise InputError(section, "a section among study, tables",
+                             where=f"{path}: [{section}]")
+    head = _study_head(path, config.get("study"))
     tables = config.get("tables")
     if not isinstance(tables, list) or not tables:
         raise InputError("tables", "one or more [[tables]]", where=f"{path}: tables")
+    return Study(name=head.get("name", path.stem), title=head["title"],
+                 notes=head.get("notes", ""), tables=_table_specs(path, tables),
+                 source=str(path), executor=head.get("executor", "local"),
+                 scheduler=head.get("scheduler"), workers=head.get("workers"))
+
+
+def _located(path: Path, err: InputError, headers: list[str], prefix: str) -> InputError:
+    """``err`` located at the file, line and dotted key it came from."""
+    key = err.field.split(".")[-1]  # the key as written on its line
+    line = find_line(path, headers, key)
+    return err.at(f"{path}:{line}: {prefix}{err.field}" if line else
+                  f"{path}: {prefix}{err.field}")
+
+
+def _study_head(path: Path, head) -> dict:
+    """The ``[study]`` table, checked: a title, known keys, a name usable as a folder name."""
+    if not isinstance(head, dict) or not isinstance(head.get("title"), str):
+        raise InputError("study.title", "a [study] section with a title",
+                         where=f"{path}: study.title")
+    for key, value in {"name": path.stem, **head}.items():
+        expected = _study_key_expected(key, value)
+        if expected:
+            given = value if key in head else f"{value} (the file's name, the default)"
+            raise _located(path, InputError(key, expected, given), ["[study]"], "study.")
+    return head
+
+
+def _study_key_expected(key: str, value) -> str | None:
+    """What a ``[study]`` key should have been, or None where ``value`` is fine."""
+    if key not in STUDY_KEYS:
+        return f"a key among {', '.join(STUDY_KEYS)}"
+    if key == "workers":
+        ok = isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= MAX_WORKERS
+        return None if ok else f"a whole number from 1 to {MAX_WORKERS}"
+    if not isinstance(value, str):
+        return "a text"
+    if key == "executor" and value not in EXECUTORS:
+        return f"one of {', '.join(EXECUTORS)}"
+    if key == "name" and not value.isidentifier():
+        return "a name of letters, digits and _ (it names the report folder)"
+    return None
+
+
+def _table_specs(path: Path, tables: list) -> tuple[TableSpec, ...]:
+    """Every ``[[tables]]`` entry checked; errors name the file, line and key."""
     specs, names = [], set()
     for index, entries in enumerate(tables):
         headers = ["[[tables]]"] * (index + 1)
         prefix = f"tables[{index}]."
+        if not isinstance(entries, dict):
+            raise InputError(f"tables[{index}]", "a [[tables]] table of keys",
+                             where=f"{path}: tables[{index}]")
         entries = dict(entries)
         name, kind = entries.pop("name", None), entries.pop("kind", None)
         if not isinstance(name, str) or not name.isidentifier() or name in names:
-            raise located(InputError("name", "a unique name of letters, digits and _", name),
-                          headers, prefix)
+            raise _located(path, InputError("name", "a unique name of letters, digits and _",
+                                            name), headers, prefix)
         names.add(name)
         try:
             specs.append(table_spec(name, kind, entries))
         except InputError as err:
             sub, dotted = _place(err.field, kind, entries)
-            raise located(err.__class__(dotted, err.expected, err.got),
-                          headers + ([f"[tables.{sub}]"] if sub else []), prefix) from None
-    return Study(name=head.get("name", path.stem), title=head["title"],
-                 notes=head.get("notes", ""), tables=tuple(specs), source=str(path),
-                 executor=head.get("executor", "local"), scheduler=head.get("scheduler"),
-                 workers=head.get("workers"))
+            raise _located(path, err.__class__(dotted, err.expected, err.got),
+                           headers + ([f"[tables.{sub}]"] if sub else []), prefix) from None
+    return tuple(specs)
 
 
 def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:

@@ -7,7 +7,7 @@ import pytest
 
 from gfimu_design.io import design_input
 from gfimu_design.cli import main
-from gfimu_design.errors import InputError
+from gfimu_design.errors import GfimuError, InputError
 from gfimu_design.execution.executors import LocalExecutor, executor
 from gfimu_design.derivation.sweep import sweep
 from gfimu_design.simulation.verification import verify
@@ -66,3 +66,20 @@ def test_unreachable_scheduler_is_bad_input(capsys, monkeypatch):
     assert status == 2
     assert "--scheduler: expected the address of a reachable Dask scheduler" in \
         capsys.readouterr().err
+
+
+def _raise(error):
+    raise error
+
+
+@pytest.mark.parametrize("error", [
+    InputError("omega_max", "a value >= omega_min (62.8)", 31.4),
+    InputError("lever_arm", "a positive finite length", "-1 mm", "study.toml:4: design.lever_arm"),
+    GfimuError("internal"),
+])
+def test_every_package_error_survives_a_process_boundary(error):
+    """An error raised in a worker reaches the parent as itself, message and fields alike."""
+    with LocalExecutor(2) as local, pytest.raises(type(error)) as caught:
+        list(local.map(_raise, [error]))
+    assert str(caught.value) == str(error)
+    assert getattr(caught.value, "where", None) == getattr(error, "where", None)

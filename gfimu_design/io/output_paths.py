@@ -1,0 +1,202 @@
+"""Output paths: the rules that keep what a user owns, and atomic replacement of a report
+folder or a table file.
+
+The rules (README, "Output safety"):
+
+- A **report folder** (``run --out DIR``, default ``reports/NAME``) is written where the path
+  is new, an empty folder, or a previous report of this tool: a folder whose
+  ``manifest.json`` names the package ``gfimu_design`` and that holds nothing its manifest
+  does not list.
+- A **table file** (``sweep --out FILE``) is written where the path is new, an empty file,
+  or a file this tool wrote before (its first line is the header of one of its tables).
+- Anything else — a folder holding other files, a symbolic link, a device, a FIFO, a file of
+  other content, an empty path — is refused with :class:`~gfimu_design.errors.InputError`
+  before any work starts (exit 2): nothing is written, nothing removed.
+
+Replacement is atomic in the sense that matters: the new output is written completely beside
+the path under a temporary name, then swapped in. A folder is swapped with
+``renameat2(RENAME_EXCHANGE)`` where Linux offers it, so that at every instant either the old
+or the new complete report stands under its name, also when the run is killed or another
+run races it; elsewhere the old folder is renamed aside first. Temporary names are
+``.NAME.gfimu-tmp-PID-TOKEN``; those a killed run left are removed by the next run once
+their process is gone. Folders and files are created with the user's umask.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import errno
+import json
+import os
+import secrets
+import shutil
+import stat
+from pathlib import Path
+
+from ..errors import InputError, OutputError
+
+MANIFEST = "manifest.json"
+PACKAGE = "gfimu_design"
+TEMPORARY_TAG = ".gfimu-tmp-"
+_RENAME_EXCHANGE = 2  # linux/fs.h
+_AT_FDCWD = -100
+
+
+def _refuse(path: Path, what: str, option: str) -> InputError:
+    return InputError("out", "a new path, or " + what, f"{path}", option)
+
+
+def check_report_folder(path: str | Path, option: str = "--out") -> Path:
+    """``path`` if a report may be written there (module docstring), else InputError."""
+    path = _nonempty(path, option)
+    if not os.path.lexists(path):
+        return path
+    what = "an empty folder or a previous report of gfimu-design"
+    mode = os.lstat(path).st_mode
+    if not stat.S_ISDIR(mode):
+        kind = "a symbolic link" if stat.S_ISLNK(mode) else "a file, not a folder"
+        raise InputError("out", what, f"{path} ({kind}; it is left as it is)", option)
+    present = set(os.listdir(path))
+    if present and not present <= _report_files(path):
+        stranger = sorted(present - _report_files(path))[0]
+        raise InputError("out", what, f"{path} (it holds {stranger!r}, which gfimu-design "
+                                      "did not write; nothing was changed)", option)
+    return path
+
+
+def _report_files(path: Path) -> set[str]:
+    """The files a report folder's manifest lists (empty if it has no manifest of ours)."""
+    try:
+        manifest = json.loads((path / MANIFEST).read_text("utf-8"))
+    except (OSError, ValueError):
+        return set()
+    if not isinstance(manifest, dict) or manifest.get("package") != PACKAGE:
+        return set()
+    listed = {MANIFEST, "report.html"}
+    for table in (manifest.get("tables") or {}).values():
+        if isinstance(table, dict):
+            listed |= {table[key] for key in ("csv", "sheet_csv") if isinstance(table.get(key),
+                                                                               str)}
+    return listed
+
+
+def check_table_file(path: str | Path, header_start: str, option: str = "--out") -> Path:
+    """``path`` if a table may be written there: new, empty, or a file whose first line
+    starts with ``header_start`` (a table of this tool); else InputError."""
+    path = _nonempty(path, option)
+    if not os.path.lexists(path):
+        return path
+    mode = os.lstat(path).st_mode
+    if not stat.S_ISREG(mode):
+        kind = "a folder" if stat.S_ISDIR(mode) else (
+            "a symbolic link" if stat.S_ISLNK(mode) else "not a regular file")
+        raise _refuse(path, f"a table file of gfimu-design (this is {kind})", option)
+    try:
+        with open(path, "rb") as handle:
+            first = handle.readline(4096)
+    except OSError as err:
+        raise _refuse(path, f"a readable table file ({err.strerror})", option) from None
+    if first and not first.startswith(header_start.encode()):
+        raise InputError("out", "a new path, an empty file or a table file of gfimu-design",
+                         f"{path} (a file gfimu-design did not write; it is left as it is)",
+                         option)
+    return path
+
+
+def _nonempty(path, option: str) -> Path:
+    if not str(path).strip():
+        raise InputError("out", "a path, not empty text", str(path), option)
+    return Path(path)
+
+
+def temporary_beside(target: Path, folder: bool) -> Path:
+    """A new, empty temporary folder (or file) beside ``target``, with the user's umask;
+    leftovers of killed runs for the same target are removed first."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    remove_leftovers(target)
+    while True:
+        candidate = target.with_name(f".{target.name}{TEMPORARY_TAG}{os.getpid()}-"
+                                     f"{secrets.token_hex(4)}")
+        try:
+            if folder:
+                os.mkdir(candidate, 0o777)
+            else:
+                os.close(os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+            return candidate
+        except FileExistsError:
+            continue
+        except OSError as err:
+            raise OutputError("out", "a folder that can be written", f"{target.parent} "
+                              f"({err.strerror})") from None
+
+
+def remove_leftovers(target: Path) -> None:
+    """Remove temporary folders and files of ``target`` whose process has ended."""
+    prefix = f".{target.name}{TEMPORARY_TAG}"
+    try:
+        names = os.listdir(target.parent)
+    except OSError:
+        return
+    for name in names:
+        if not name.startswith(prefix):
+            continue
+        pid = name[len(prefix):].partition("-")[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            discard(target.parent / name)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def discard(path: Path) -> None:
+    """Remove a temporary folder or file of ours, whatever it holds."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
+
+
+def replace_folder(new: Path, target: Path) -> None:
+    """Put the complete folder ``new`` at ``target``, atomically (module docstring)."""
+    check_report_folder(target)  # once more: the user may have added files meanwhile
+    try:
+        os.rename(new, target)  # target absent or an empty folder
+        return
+    except OSError as err:
+        if err.errno not in (errno.EEXIST, errno.ENOTEMPTY):
+            raise
+    check_report_folder(target)  # another run may have written it meanwhile
+    if _exchange(new, target):
+        discard(new)  # now the previous report
+        return
+    aside = temporary_beside(target, folder=True)
+    os.rmdir(aside)
+    os.rename(target, aside)
+    os.rename(new, target)
+    discard(aside)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux renameat2); False where that is not available."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    result = renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b),
+                       _RENAME_EXCHANGE)
+    if result == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP):
+        return False
+    raise OSError(code, os.strerror(code), str(b))
