@@ -50,12 +50,14 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser: one subcommand per entry of :data:`COMMANDS`."""
-    parser = _Parser(prog=PROG, description="Requirements for gyro-free (accelerometer-only) "
-                                            "inertial measurement units.")
+    parser = _Parser(prog=PROG, allow_abbrev=False,
+                     description="Requirements for gyro-free (accelerometer-only) inertial "
+                                 "measurement units.")
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
-        p = sub.add_parser(command.name, help=command.help, description=command.help)
+        p = sub.add_parser(command.name, help=command.help, description=command.help,
+                           allow_abbrev=False)
         command.setup(p)
         p.add_argument("--format", choices=("table", "json", "csv"), default="table",
                        help="output: table for people (default), json or csv for tools")

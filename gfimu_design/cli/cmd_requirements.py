@@ -5,22 +5,35 @@ from __future__ import annotations
 
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
-from .request_options import add_request, request
-from .options import Command, add_executor, executor, option_name
+from .options import Command, add_executor, executor, option_name, refuse_unused
 from .output import Output, plain, plain_rows
+from .request_options import add_request, request
+
+LEVER_ARM_SOLVED = "with --lever-arm-range (the lever-arm GP is solved by cvxpy in this process)"
+
+
+def _lever_arm_table(grid, tolerances, lever_arm):
+    """The allocation of the lever arm as a design variable, with its Pareto column."""
+    from ..derivation.allocation import allocate_lever_arm
+    from ..derivation.sweep import pareto_front
+
+    try:
+        table = allocate_lever_arm(grid.designs(), lever_arm, tolerances)
+    except InputError as err:
+        raise err.at(option_name(err.field)) from None
+    table["pareto"] = pareto_front(table)
+    return table
 
 
 def _requirements(args):
-    from ..derivation.allocation import allocate, allocate_lever_arm
+    from ..derivation.allocation import allocate
 
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is None:
-        table = allocate(grid.designs(), tolerances, args.method)
+        table = allocate(grid.designs(), tolerances, args.method or "auto")
     else:
-        try:
-            table = allocate_lever_arm(grid.designs(), lever_arm, tolerances)
-        except InputError as err:
-            raise err.at(option_name(err.field)) from None
+        refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
+        table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
     row = {key: plain(value) for key, value in table.iloc[0].items()}
     status = row["status"]
     if status == "infeasible":
@@ -33,6 +46,9 @@ def _requirements(args):
 SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega_max_rad_s",
                     "accel_error_budget_m_s2", *(TOLERANCE_KEYS[n] for n in TOLERANCES),
                     "cost", "status", "pareto"]
+SWEEP_HEADER_START = "status,path,reason,"
+"""How the header of a sweep table (ALLOCATION_COLUMNS) starts: a file that starts so is one
+this tool wrote, which ``--out`` may replace."""
 
 
 def _counted(tables, counts: dict):
@@ -44,44 +60,45 @@ def _counted(tables, counts: dict):
         yield table
 
 
-def _stream(args, grid, tolerances) -> dict:
-    """Sweep ``grid`` into the CSV file ``--out``, chunks as they come; the counts."""
-    from ..derivation.allocation import ALLOCATION_COLUMNS
+def _tables(args, grid, tolerances, lever_arm, runner):
+    """The sweep's tables as they come."""
     from ..derivation.sweep import sweep_tables
-    from ..io.table_files import write_csv
 
-    counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
-    with executor(args) as runner:
-        write_csv(_counted(sweep_tables(grid, tolerances, args.method, runner), counts),
-                  args.out, ",".join(ALLOCATION_COLUMNS[:3]))
-    return counts
+    if lever_arm is not None:
+        return iter([_lever_arm_table(grid, tolerances, lever_arm)])
+    return sweep_tables(grid, tolerances, args.method or "auto", runner)
 
 
 def _sweep(args):
-    from ..derivation.allocation import allocate_lever_arm
-    from ..derivation.sweep import pareto_front, sweep
+    import pandas as pd
+
+    from ..io.output_paths import check_table_file
+    from ..io.table_files import write_csv
 
     grid, tolerances, lever_arm = request(args, True)
-    settings = {name: grid.settings[name] for name in ("convention", "bound", "combination")}
     if lever_arm is not None:
-        table = allocate_lever_arm(grid.designs(), lever_arm, tolerances)
-        table["pareto"] = pareto_front(table)
-    elif args.out:
-        return Output({**_stream(args, grid, tolerances), **settings, "out": args.out})
-    else:
-        with executor(args) as runner:
-            table = sweep(grid, tolerances, args.method, runner)
+        refuse_unused(args, ["method", "executor", "scheduler", "workers"], LEVER_ARM_SOLVED)
+    if args.out is not None:
+        check_table_file(args.out, SWEEP_HEADER_START)  # before any work
+    settings = {name: grid.settings[name] for name in ("convention", "bound", "combination")}
+    counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
+    with executor(args) as runner:
+        tables = _counted(_tables(args, grid, tolerances, lever_arm, runner), counts)
+        if args.out is not None:
+            write_csv(tables, args.out, SWEEP_HEADER_START)
+            return Output({**counts, **settings, "out": args.out})
+        table = pd.concat(list(tables), ignore_index=True)
     rows = plain_rows(table)
-    summary = {"points": len(rows), "feasible_points": int((table.status == "optimal").sum()),
-               "pareto_points": int(table.pareto.sum()), **settings, "path": rows[0]["path"]}
-    return Output(summary, rows, "points", row_keys=SWEEP_TABLE_KEYS)
+    return Output({**counts, **settings, "path": rows[0]["path"]}, rows, "points",
+                  row_keys=SWEEP_TABLE_KEYS)
 
 
 def _setup_sweep(p):
     add_request(p, axes=True)
     p.add_argument("--out", metavar="FILE.csv",
-                   help="write the table to this CSV, row chunks as they come (for big "
-                        "grids: memory stays bounded), and print only the counts")
+                   help="write the table to this CSV (new, empty, or a table this tool wrote: "
+                        "nothing else is replaced), chunks as they come, and print only the "
+                        "counts")
     add_executor(p)
 
 

@@ -2,30 +2,30 @@
 
 from __future__ import annotations
 
-import contextlib
 import sys
 from pathlib import Path
 
-from .options import Command, add_executor, executor
+from .options import Command, add_executor
 from .output import Output
 
 
 def _run(args):
     from tqdm import tqdm
 
+    from ..io.output_paths import check_report_folder
     from ..reporting.report_folder import write_report
-    from ..reporting.studies import load_study, run_study
+    from ..reporting.studies import load_study, run_study, study_executor
 
     study = load_study(args.study)
-    out_dir = Path(args.out) if args.out else Path("reports") / study.name
-    runner = executor(args) if args.executor else contextlib.nullcontext()
-    with runner as chosen, tqdm(total=len(study.tables) + 1, desc=study.name, unit="table",
-                                delay=1.0, disable=True if args.quiet else None,
-                                file=sys.stderr, leave=False) as bar:
+    out_dir = check_report_folder(Path("reports") / study.name if args.out is None
+                                  else args.out)
+    with study_executor(study, args.executor, args.scheduler, args.workers) as runner, \
+            tqdm(total=len(study.tables) + 1, desc=study.name, unit="table", delay=1.0,
+                 disable=True if args.quiet else None, file=sys.stderr, leave=False) as bar:
         def progress(name):
             bar.set_postfix_str(f"{name} done", refresh=False)
             bar.update(1)
-        tables = run_study(study, progress, chosen)
+        tables = run_study(study, progress, runner)
         bar.set_postfix_str("report")
         write_report(study, tables, out_dir)
         bar.update(1)
@@ -39,9 +39,11 @@ def _run(args):
 def _setup_run(p):
     p.add_argument("study", metavar="STUDY.toml",
                    help="the study file (schema: gfimu_design/reporting/studies.py)")
-    p.add_argument("--out", metavar="DIR", help="report folder; default reports/NAME")
+    p.add_argument("--out", metavar="DIR",
+                   help="report folder (new, empty, or a previous report: nothing else is "
+                        "replaced); default reports/NAME")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    add_executor(p, default=None)
+    add_executor(p, study=True)
 
 
 COMMANDS = (

@@ -8,7 +8,7 @@ from ..physics.installation import BOUNDS
 from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
                                           DEFAULT_UNITS)
 from .request_options import add_request, request
-from .options import Command, add_executor, executor
+from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
 
 VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_rad_s",
@@ -31,6 +31,7 @@ def _verify(args):
     if lever_arm is not None:
         raise InputError("lever_arm_range", "a fixed lever arm to verify (leave out "
                                             "--lever-arm-range)", where="--lever-arm-range")
+    refuse_unused(args, ["method"], "in verify (it allocates in closed form)")
     bounds = _bounds(args.bounds)
     with executor(args) as runner:
         table = verify(designs, tolerances, bounds, args.units, args.states, args.adversarial,
@@ -47,7 +48,7 @@ def _verify(args):
 
 
 def _setup_verify(p):
-    add_request(p, axes=False)
+    add_request(p, axes=False, bound=False)  # --bounds names the grades
     p.add_argument("--bounds", default=",".join(BOUNDS),
                    help="bound grades to allocate and verify, comma-separated (default all)")
     p.add_argument("--units", type=int, default=DEFAULT_UNITS, help="random imperfect units")

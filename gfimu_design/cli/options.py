@@ -84,11 +84,11 @@ def add_array(parser):
                        help="an array from a TOML or CSV file (gfimu_design/io/array_files.py)")
 
 
-def add_executor(parser, default="local"):
+def add_executor(parser, study: bool = False):
     """``--executor``, ``--scheduler``, ``--workers``: where chunks of work run."""
-    parser.add_argument("--executor", choices=EXECUTORS, default=default,
-                        help="where chunks run: local processes (default: every core) or a "
-                             "Dask cluster" + ("; default: the study's" if default is None else ""))
+    parser.add_argument("--executor", choices=EXECUTORS, default=None,
+                        help="where chunks run: local processes (every core) or a Dask "
+                             "cluster; default: " + ("the study's" if study else "local"))
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="dask: the scheduler of a running cluster (tcp://host:8786); "
                              "without it a LocalCluster is started")
@@ -100,4 +100,13 @@ def executor(args):
     """The executor the options name (a context manager)."""
     from ..execution.executors import executor as make
 
-    return make(args.executor, args.scheduler, args.workers)
+    return make(args.executor or "local", args.scheduler, args.workers)
+
+
+def refuse_unused(args, names, why: str) -> None:
+    """InputError for the first of the options ``names`` that was given, which does nothing
+    ``why`` (an option that does nothing is refused, not ignored)."""
+    for name in names:
+        if getattr(args, name, None) not in (None, False):
+            raise InputError(name, f"no {option_name(name)} {why}", getattr(args, name),
+                             option_name(name))

@@ -19,15 +19,17 @@ DESIGN_OPTIONS = (*design_input.DESIGN_AXES, "noise_bandwidth", "noise_sigmas", 
                   "bound", "combination", "layout", "array")
 
 
-def add_request(p, axes: bool):
-    """The options of a design request (``axes``: quantities may be sweep axes)."""
+def add_request(p, axes: bool, bound: bool = True):
+    """The options of a design request (``axes``: quantities may be sweep axes; ``bound``:
+    an installation-bound grade, where the command takes one)."""
     p.add_argument("--config", metavar="FILE.toml",
                    help="design, tolerances and lever-arm range from a TOML file (options "
                         "override it); schema in gfimu_design/io/design_input.py")
     for name in design_input.DESIGN_AXES + ("noise_bandwidth", "noise_sigmas"):
         field_option(p, name, axis=axes and name in design_input.DESIGN_AXES)
     add_convention(p, default=None)
-    add_bound(p, default=None)
+    if bound:
+        add_bound(p, default=None)
     p.add_argument("--combination", choices=tuple(COMBINATIONS), default=None,
                    help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms")
     add_array(p)
@@ -41,8 +43,8 @@ def add_request(p, axes: bool):
                    help="make the lever arm a design variable within this range")
     p.add_argument("--size-cost", metavar="WEIGHT[:EXPONENT]",
                    help="size cost of the lever arm: weight·(v/upper)^exponent")
-    p.add_argument("--method", choices=METHODS, default="auto",
-                   help="solution path; auto is the vectorised closed form")
+    p.add_argument("--method", choices=METHODS, default=None,
+                   help="solution path (default auto: the vectorised closed form)")
 
 
 def _pairs(items, option: str) -> list[tuple[str, str]]:
@@ -88,7 +90,8 @@ def _set(entries: dict, name: str, fields: dict, origins: dict, option: str) -> 
     """Fields of tolerance ``name`` given by ``option``, remembered as their origin."""
     entries.setdefault(name, {}).update(fields)
     for key in fields:
-        origins[f"{name}.{key}"] = option
+        origins[f"{name}.{key}"] = f"{option} ({key})" if len(fields) > 1 or key != "fixed" \
+            else option
     origins[f"tolerances.{name}"] = option
 
 

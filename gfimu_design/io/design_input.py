@@ -146,15 +146,18 @@ COMPARED = {"omega_max": ("omega_min", "at most the largest rate omega_max"),
 
 
 def _blamed(err: InputError, given: dict) -> InputError:
-    """``err`` of a cross-field check, put on the field the user gave where the field it was
-    checked against is a default the user may not know of."""
-    if err.field not in COMPARED or err.field in given:
+    """``err`` of a cross-field check, saying so where one of the two fields is a default the
+    user may not know of, and put on the field the user gave."""
+    if err.field not in COMPARED:
         return err
     other, phrase = COMPARED[err.field]
-    if other not in given:
-        return err
-    return InputError(other, f"a value {phrase}, which is {DEFAULT_DESIGN[err.field]} by "
-                             f"default (give {err.field} to change it)", given[other])
+    if err.field in given and other not in given:
+        return InputError(err.field, f"{err.expected}: {other} is {DEFAULT_DESIGN[other]} by "
+                                     f"default (give {other} to change it)", err.got)
+    if err.field not in given and other in given:
+        return InputError(other, f"a value {phrase}, which is {DEFAULT_DESIGN[err.field]} by "
+                                 f"default (give {err.field} to change it)", given[other])
+    return err
 
 
 def designs(values: dict, axes_allowed: bool = False) -> Designs:
@@ -167,9 +170,11 @@ def _array(given: dict):
     if "layout" in given and "array" in given:
         raise InputError("array", "either layout or array, not both", given["array"])
     if "array" in given:
+        if not isinstance(given["array"], str):
+            raise InputError("array", "the path of a TOML or CSV array file", given["array"])
         array = load_array(given["array"])
     elif "layout" in given:
-        if given["layout"] not in LAYOUTS:
+        if not isinstance(given["layout"], str) or given["layout"] not in LAYOUTS:
             raise InputError("layout", f"one of {', '.join(LAYOUTS)}", given["layout"])
         array = layout(given["layout"], 1.0)
     else:

@@ -68,7 +68,7 @@ from ..derivation.layout_comparison import compare
 from ..derivation.sweep import pareto_front, sweep
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..execution.executors import EXECUTORS, MAX_WORKERS
+from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..execution.executors import executor as make_executor
 from ..io import design_input
 from ..io.fields import axis, choice, quantity
@@ -306,9 +306,9 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
 def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFrame]:
     """Every table of ``study``, by name, in order; ``progress(name)`` is told each one done.
 
-    Chunks run on ``executor``, or else on the one the study names (``[study] executor``).
+    Chunks run on ``executor``, or else on :func:`study_executor` of the study.
     """
-    runner = executor or make_executor(study.executor, study.scheduler, study.workers)
+    runner = executor or study_executor(study)
     tables = {}
     try:
         for table in study.tables:
@@ -319,6 +319,22 @@ def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFr
         if executor is None:
             runner.close()
     return tables
+
+
+def study_executor(study: Study, name: str | None = None, scheduler: str | None = None,
+                   workers: int | None = None):
+    """The executor of a run of ``study``: ``name`` and ``workers`` if given, else the
+    study's. A scheduler address in the study file is used only when ``scheduler`` repeats
+    it: a file must not make the tool connect to an address the user did not choose (Dask
+    unpickles what a scheduler sends)."""
+    name = name or study.executor
+    if name == "dask" and scheduler is None and study.scheduler is not None:
+        line = find_line(study.source, ["[study]"], "scheduler") if study.source else None
+        raise InputError("scheduler", "an address confirmed on the command line before it is "
+                                      f"used (--scheduler {study.scheduler})", study.scheduler,
+                         f"{study.source}:{line}: study.scheduler" if line else
+                         f"{study.source}: study.scheduler")
+    return make_executor(name, scheduler, workers or study.workers)
 
 
 STUDY_KEYS = ("name", "title", "notes", "executor", "scheduler", "workers")
@@ -376,6 +392,8 @@ def _study_key_expected(key: str, value) -> str | None:
         return f"one of {', '.join(EXECUTORS)}"
     if key == "name" and not value.isidentifier():
         return "a name of letters, digits and _ (it names the report folder)"
+    if key == "scheduler" and not SCHEDULER_ADDRESS.match(value):
+        return "a scheduler address such as tcp://HOST:8786"
     return None
 
 

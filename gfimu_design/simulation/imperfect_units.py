@@ -30,6 +30,7 @@ import numpy as np
 
 from ..derivation.design_points import Designs
 from ..derivation.tolerances import TOLERANCE_KEYS
+from ..errors import InputError
 from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
 from ..physics.estimator import SQUARES, LeastSquaresEstimator
@@ -40,6 +41,8 @@ DEFAULT_UNITS = 200
 DEFAULT_STATES = 500
 DEFAULT_ADVERSARIAL = 20000
 DEFAULT_SEED = 20261212
+MAX_SAMPLES = 10**9  # per bound grade: about 20 min on 2 cores, statistics of 24 MB
+BLOCK_KEY = 2**31  # spawn-key mark of a derived block seed (spawned children use 0, 1, …)
 
 @dataclass(frozen=True)
 class Allocated:
@@ -167,16 +170,31 @@ def _rate_errors(allocated: Allocated, estimator, motion: Motion, errors: dict) 
 
 
 @dataclass(frozen=True)
+class StateBlock:
+    """Motion states of the random draw, ``count`` of them sampled from ``seed`` in the task
+    that needs them; ``index`` 0 is the first block (every state when they fit one)."""
+
+    seed: np.random.SeedSequence
+    count: int
+    index: int = 0
+
+
+@dataclass(frozen=True)
 class Chunk:
-    """One task of a simulation: ``count`` random units (paired with every state of
-    ``motion``) or ``count`` adversarial samples of ``component``, with its own seed."""
+    """One task of a simulation: ``count`` random units (paired with every state of their
+    ``states`` block) or ``count`` adversarial samples of ``component``, with its own seed."""
 
     allocated: Allocated
     draws: str
     count: int
     seed: np.random.SeedSequence
-    motion: Motion | None = None
+    states: StateBlock | None = None
     component: int = 0
+
+
+def _derived(seed: np.random.SeedSequence, index: int) -> np.random.SeedSequence:
+    """A seed for block ``index`` of what ``seed`` seeds, apart from its spawned children."""
+    return np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, BLOCK_KEY, index))
 
 
 def run_chunk(chunk: Chunk) -> tuple[np.ndarray, np.ndarray]:
@@ -191,33 +209,55 @@ def run_chunk(chunk: Chunk) -> tuple[np.ndarray, np.ndarray]:
             estimator.rows[SQUARES][chunk.component])[None, :]
         errors = _adversarial_errors(allocated, motion, sign)
         return _rate_errors(allocated, estimator, motion, errors), motion.omega
-    states = chunk.motion.omega.shape[0]
+    block = chunk.states
+    states = _sample_motion(np.random.default_rng(block.seed), _envelope_of(designs),
+                            block.count, float(designs.omega_min[0]))
     unit_errors = _random_errors(rng, allocated, chunk.count, designs.combination == "rss")
-    errors = {key: np.repeat(value, states, axis=0) for key, value in unit_errors.items()}
+    errors = {key: np.repeat(value, block.count, axis=0) for key, value in unit_errors.items()}
+    if block.index:  # the same units in another block of states: noise of other epochs
+        rng = np.random.default_rng(_derived(chunk.seed, block.index))
     sigma = allocated.tolerances["noise_density"] * math.sqrt(designs.noise.bandwidth_hz)
-    noise = rng.normal(size=(chunk.count * states, allocated.array.size)) * sigma
+    noise = rng.normal(size=(chunk.count * block.count, allocated.array.size)) * sigma
     limit = designs.noise.sigmas * sigma
     errors["noise"] = noise if designs.combination == "rss" else np.clip(noise, -limit, limit)
-    motion = Motion(*(np.tile(getattr(chunk.motion, f), (chunk.count, 1))
+    motion = Motion(*(np.tile(getattr(states, f), (chunk.count, 1))
                       for f in ("specific_force", "omega", "angular_accel")))
     return _rate_errors(allocated, estimator, motion, errors), motion.omega
+
+
+def check_sampling(units: int, states: int, adversarial: int, seed: int) -> None:
+    """InputError unless the sample counts and the seed are whole numbers in range."""
+    for name, value, least in (("units", units, 1), ("states", states, 1),
+                               ("adversarial", adversarial, 0), ("seed", seed, 0)):
+        if not isinstance(value, int) or isinstance(value, bool) or value < least:
+            raise InputError(name, f"a whole number >= {least}", value)
+    if seed >= 2**63:
+        raise InputError("seed", "a whole number below 2^63", seed)
+    if units * states + adversarial > MAX_SAMPLES:
+        raise InputError("units", f"units × states + adversarial at most {MAX_SAMPLES:.0e} "
+                                  "samples per bound grade", f"{units * states + adversarial}")
 
 
 def chunks(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
            adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
            chunk: int = CHUNK_SAMPLES) -> list[Chunk]:
     """The tasks of a simulation, each seeded from ``seed`` by its place (SeedSequence), so
-    the result is the same whichever executor runs them, in whichever order."""
+    the result is the same whichever executor runs them, in whichever order. Random units
+    meet the motion states in blocks of at most ``chunk`` states, so that no task grows with
+    ``states`` or ``units``."""
+    check_sampling(units, states, adversarial, seed)
     motion_seed, random_seed, adversarial_seed = np.random.SeedSequence(seed).spawn(3)
-    designs = allocated.designs
-    motion = _sample_motion(np.random.default_rng(motion_seed), _envelope_of(designs), states,
-                            float(designs.omega_min[0]))
-    per_chunk = max(1, chunk // states)
+    per_block = min(states, chunk)
+    blocks = [StateBlock(motion_seed if index == 0 else _derived(motion_seed, index),
+                         min(per_block, states - start), index)
+              for index, start in enumerate(range(0, states, per_block))]
+    per_chunk = max(1, chunk // per_block)
     unit_counts = [min(per_chunk, units - start) for start in range(0, units, per_chunk)]
     adversarial_counts = [min(chunk, adversarial - start)
                           for start in range(0, adversarial, chunk)]
-    tasks = [Chunk(allocated, "random", count, child, motion)
-             for count, child in zip(unit_counts, random_seed.spawn(len(unit_counts)))]
+    tasks = [Chunk(allocated, "random", count, child, block)
+             for count, child in zip(unit_counts, random_seed.spawn(len(unit_counts)))
+             for block in blocks]
     tasks += [Chunk(allocated, "adversarial", count, child, component=index % 3)
               for index, (count, child) in enumerate(
                   zip(adversarial_counts, adversarial_seed.spawn(len(adversarial_counts))))]

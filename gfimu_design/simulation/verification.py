@@ -20,7 +20,7 @@ from ..derivation.design_points import Designs
 from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance
 from ..errors import InputError
 from .imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS,
-                              Allocated, chunks, run_chunk)
+                              Allocated, check_sampling, chunks, run_chunk)
 from .statistics import PERCENTILE, RateErrorStats, promised_fraction, verdict
 
 VERIFY_COLUMNS = ("bound", "status", "draws", "samples", "components", "rate_error_rad_s",
@@ -51,9 +51,7 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     """
     if designs.count != 1:
         raise InputError("designs", "a single design point to verify", f"{designs.count}")
-    for name, value in (("units", units), ("states", states), ("adversarial", adversarial)):
-        if not isinstance(value, int) or value < (0 if name == "adversarial" else 1):
-            raise InputError(name, "a whole number of samples >= 1", value)
+    check_sampling(units, states, adversarial, seed)
     rows = []
     for bound in bounds:
         graded = replace(designs, bound=bound)

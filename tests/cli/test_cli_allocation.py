@@ -86,9 +86,9 @@ def test_bad_toml_names_file_line_and_key(capsys, tmp_path, body, where):
 
 
 @pytest.mark.parametrize("argv, names", [
-    (["--limit", "bias=1 mg:0.1 mg"], "--limit bias: expected a value <="),
-    (["--cost", "bias=0"], "--cost bias: expected a positive finite value"),
-    (["--cost", "bias=-1"], "--cost bias: expected a positive finite value"),
+    (["--limit", "bias=1 mg:0.1 mg"], "--limit bias (lower): expected a value <="),
+    (["--cost", "bias=0"], "--cost bias (weight): expected a positive finite value"),
+    (["--cost", "bias=-1"], "--cost bias (weight): expected a positive finite value"),
     (["--fix", "position=1 m"], "--fix position: expected a value within"),
     (["--fix", "position"], "--fix: expected NAME=VALUE"),
     (["--fix", "wobble=1"], "--fix wobble: expected one of bias"),

@@ -1,6 +1,7 @@
 """Proof by simulation: allocated designs through the exact readings of imperfect units."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -11,7 +12,9 @@ from gfimu_design.derivation.allocation import allocate
 from gfimu_design.physics.array import AccelerometerArray
 from gfimu_design.cli import main
 from gfimu_design.derivation.tolerances import DEFAULT_TOLERANCES, Tolerance
-from gfimu_design.simulation.imperfect_units import Allocated, simulate
+from gfimu_design.errors import InputError
+from gfimu_design.simulation.imperfect_units import (Allocated, _random_errors, chunks,
+                                                    simulate)
 from gfimu_design.simulation.verification import verify
 
 SMALL = dict(units=60, states=200, adversarial=6000)
@@ -109,7 +112,7 @@ def test_verify_command_exit_5_when_a_sample_exceeds(capsys, monkeypatch):
 
 @pytest.mark.parametrize("argv, message", [
     (["--bounds", "paper,wobbly"], "--bounds: expected a comma-separated list"),
-    (["--units", "0"], "--units: expected a whole number of samples >= 1"),
+    (["--units", "0"], "--units: expected a whole number >= 1"),
     (["--lever-arm-range", "5mm:200mm"], "--lever-arm-range: expected a fixed lever arm"),
 ])
 def test_verify_bad_input(capsys, argv, message):
@@ -126,3 +129,33 @@ def test_error_free_units_give_error_free_rates():
     found = simulate(allocated, 10, 100, 300)
     for errors, _ in found.values():
         assert np.abs(errors).max() < 1e-9
+
+
+def test_motion_states_are_chunked_like_units():
+    """Many states per unit run in blocks: no task pairs more than ``chunk`` samples, every
+    unit meets every state, and a unit keeps its errors from block to block."""
+    designs = design_input.designs({})
+    allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
+    tasks = chunks(allocated, units=3, states=200, adversarial=0, chunk=64)
+    random = [task for task in tasks if task.draws == "random"]
+    assert max(task.count * task.states.count for task in random) <= 64
+    assert sum(task.count * task.states.count for task in random) == 3 * 200
+    assert len({task.states.index for task in random}) == 4  # 200 states in blocks of 64
+    first, second = [task for task in random if task.seed is random[0].seed][:2]
+    assert first.states.index == 0 and second.states.index == 1
+    errors = _random_errors(np.random.default_rng(first.seed), allocated, 1, False)
+    again = _random_errors(np.random.default_rng(second.seed), allocated, 1, False)
+    for key in errors:
+        np.testing.assert_array_equal(errors[key], again[key])
+    blocked = simulate(allocated, units=2, states=200, adversarial=0, chunk=64)["random"][0]
+    assert blocked.shape == (400, 3) and np.all(np.isfinite(blocked))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"units": 0}, "units: expected a whole number >= 1"),
+    ({"seed": -1}, "seed: expected a whole number >= 0"),
+    ({"units": 10**6, "states": 10**4}, "units: expected units × states + adversarial at most"),
+])
+def test_sampling_out_of_range_is_refused_before_work(kwargs, message):
+    with pytest.raises(InputError, match=re.escape(message)):
+        verify(design_input.designs({}), **{**SMALL, **kwargs})
