@@ -22,6 +22,8 @@ EXIT_SOLVER_FAILED = 4
 EXIT_VERIFY_FAILED = 5
 EXIT_OUTPUT_FAILED = 6
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a command ended by Ctrl-C
+EXIT_TERMINATED = 143  # 128 + SIGTERM
+EXCERPT = 120  # characters of a bad value quoted in a message, at most
 
 
 class GfimuError(Exception):
@@ -59,7 +61,8 @@ class InputError(GfimuError, ValueError):
         """The message, with the field called ``name``."""
         text = f"{name}: expected {self.expected}"
         if self.got is not None:
-            text += f", got {self.got!r}" if isinstance(self.got, str) else f", got {self.got}"
+            got = repr(self.got) if isinstance(self.got, str) else str(self.got)
+            text += ", got " + (got if len(got) <= EXCERPT else got[:EXCERPT - 1] + "…")
         return text
 
     def at(self, where: str) -> InputError:

@@ -11,6 +11,7 @@ Exit statuses:
 5  ``verify``: a worst-case budget was exceeded by a simulated sample (rows printed)
 6  an output could not be written (read-only folder, full disk); the previous one is whole
 130 interrupted (Ctrl-C): workers ended, temporary files removed, the previous output whole
+143 terminated (SIGTERM): as for 130
 == =====================================================================================
 
 Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare number is SI.
@@ -28,9 +29,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 
-from ..errors import EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, GfimuError, InputError
+from ..errors import (EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, GfimuError,
+                      InputError)
 from ..version import __version__
 from . import cmd_array, cmd_relations, cmd_requirements, cmd_run, cmd_verify
 from .options import option_name
@@ -65,21 +69,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminated(signum, frame):
+    raise KeyboardInterrupt("SIGTERM")
+
+
 def main(argv=None) -> int:
     """Run the CLI; returns the exit status (see the module docstring)."""
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as done:  # usage error (2), or --help / --version (0)
         return done.code
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
     try:
         output = args.action(args)
         print(render(args.command, output, args.format))
     except BrokenPipeError:  # the reader (e.g. `head`) went away: not an error of ours
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet
         return EXIT_OK
-    except KeyboardInterrupt:  # workers are ended and temporary files removed on the way
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as stop:  # workers are ended, temporary files removed on the way
+        print(f"{PROG}: {'terminated' if stop.args == ('SIGTERM',) else 'interrupted'}",
+              file=sys.stderr)
+        return EXIT_TERMINATED if stop.args == ("SIGTERM",) else EXIT_INTERRUPTED
     except InputError as err:
         print(f"{PROG}: error: {err.describe(err.where or option_name(err.field))}",
               file=sys.stderr)

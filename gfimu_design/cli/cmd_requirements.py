@@ -7,6 +7,7 @@ from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from .options import Command, add_executor, executor, option_name, refuse_unused
 from .output import Output, plain, plain_rows
+from .progress import Progress
 from .request_options import add_request, request
 
 LEVER_ARM_SOLVED = "with --lever-arm-range (the lever-arm GP is solved by cvxpy in this process)"
@@ -72,6 +73,7 @@ def _tables(args, grid, tolerances, lever_arm, runner):
 def _sweep(args):
     import pandas as pd
 
+    from ..derivation.sweep import check_in_memory
     from ..io.output_paths import check_table_file
     from ..io.table_files import write_csv
 
@@ -80,10 +82,13 @@ def _sweep(args):
         refuse_unused(args, ["method", "executor", "scheduler", "workers"], LEVER_ARM_SOLVED)
     if args.out is not None:
         check_table_file(args.out, SWEEP_HEADER_START)  # before any work
+    else:
+        check_in_memory(grid.count)
     settings = {name: grid.settings[name] for name in ("convention", "bound", "combination")}
     counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
     with executor(args) as runner:
-        tables = _counted(_tables(args, grid, tolerances, lever_arm, runner), counts)
+        tables = _counted(_tables(args, grid, tolerances, lever_arm, Progress(runner, "sweep")),
+                          counts)
         if args.out is not None:
             write_csv(tables, args.out, SWEEP_HEADER_START)
             return Output({**counts, **settings, "out": args.out})

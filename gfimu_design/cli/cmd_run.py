@@ -7,6 +7,7 @@ from pathlib import Path
 
 from .options import Command, add_executor
 from .output import Output
+from .progress import Progress
 
 
 def _run(args):
@@ -25,7 +26,7 @@ def _run(args):
         def progress(name):
             bar.set_postfix_str(f"{name} done", refresh=False)
             bar.update(1)
-        tables = run_study(study, progress, runner)
+        tables = run_study(study, progress, Progress(runner, study.name, args.quiet))
         bar.set_postfix_str("report")
         write_report(study, tables, out_dir)
         bar.update(1)

@@ -10,6 +10,7 @@ from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEF
 from .request_options import add_request, request
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
+from .progress import Progress
 
 VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_rad_s",
                      "p999_rate_error_rad_s", "fraction_above", "worst_to_prediction", "verdict"]
@@ -35,7 +36,7 @@ def _verify(args):
     bounds = _bounds(args.bounds)
     with executor(args) as runner:
         table = verify(designs, tolerances, bounds, args.units, args.states, args.adversarial,
-                       args.seed, runner)
+                       args.seed, Progress(runner, "verify"))
     guaranteed = table[(table.draws == "all") & (designs.combination == "worst")]
     failed = bool(guaranteed.verdict.str.startswith("exceeded").any())
     summary = {"convention": designs.convention, "combination": designs.combination,

@@ -13,9 +13,12 @@ of the grid.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pandas as pd
 
+from ..errors import InputError
 from .allocation import allocate
 from .design_points import Designs
 from .tolerances import Tolerance
@@ -23,6 +26,29 @@ from .tolerances import Tolerance
 GROUP_COLUMNS = ("omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
                  "omega_max_rad_s", "angular_accel_rad_s2")
 DEFAULT_CHUNK = 1 << 16
+ROW_BYTES = 4096  # a table row in memory, with its copies on the way to the screen or a file
+
+
+def check_in_memory(count: int) -> None:
+    """InputError unless a table of ``count`` rows fits in half the memory available now."""
+    needed, available = count * ROW_BYTES, available_memory()
+    if needed > available / 2:
+        raise InputError("points", f"a grid whose table fits in memory (about {needed / 1e9:.3g}"
+                                   f" GB for {count:,} points, {available / 1e9:.3g} GB "
+                                   "available): stream it to a file (sweep --out FILE)", count,
+                         "the sweep's grid")
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (MemAvailable of /proc/meminfo; elsewhere the total)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
 def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "cost") -> np.ndarray:
@@ -69,6 +95,8 @@ def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
 def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
           executor=None, chunk: int = DEFAULT_CHUNK) -> pd.DataFrame:
     """The allocation table of every design point, with a ``pareto`` column (the tables of
-    :func:`sweep_tables` joined)."""
+    :func:`sweep_tables` joined); InputError before any work where it would not fit in
+    memory (stream :func:`sweep_tables` to a file instead)."""
+    check_in_memory(points.count)
     return pd.concat(list(sweep_tables(points, tolerances, method, executor, chunk)),
                      ignore_index=True)

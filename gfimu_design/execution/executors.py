@@ -23,7 +23,7 @@ import signal
 import threading
 import time
 
-from ..errors import InputError
+from ..errors import GfimuError, InputError
 
 EXECUTORS = ("local", "dask")
 DEFAULT_WINDOW = 8
@@ -65,8 +65,14 @@ class LocalExecutor(Executor):
         if self._pool is None:
             yield from (func(item) for item in items)
             return
-        yield from _windowed(self._pool.submit, lambda future: future.result(), func, items,
-                             max(window, self.workers))
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            yield from _windowed(self._pool.submit, lambda future: future.result(), func,
+                                 items, max(window, self.workers))
+        except BrokenProcessPool:
+            raise GfimuError("a worker process ended abruptly (killed, or out of memory); "
+                             "nothing was written") from None
 
     def close(self):
         if self._pool is not None:

@@ -15,6 +15,7 @@ CSV: a header and one row per accelerometer, with columns ``x_m, y_m, z_m`` and 
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +23,15 @@ import numpy as np
 from ..errors import InputError
 from ..physics.array import AccelerometerArray, axes_from_angles
 from ..physics.observability import check_array
-from .toml_files import load_toml
+from .toml_files import load_toml, read_text
 from .units import ANGLE, LENGTH, RATIO, parse_quantity
+
+MAX_ACCELEROMETERS = 1000
 
 
 def _vectors(rows, kind, field: str) -> np.ndarray:
+    if not isinstance(rows, list) or not 0 < len(rows) <= MAX_ACCELEROMETERS:
+        raise InputError(field, f"a list of 1 to {MAX_ACCELEROMETERS} [x, y, z] rows", rows)
     try:
         values = [[parse_quantity(x, kind, field) for x in row] for row in rows]
         array = np.array(values, dtype=float)
@@ -64,13 +69,15 @@ def load_array(path: str | Path) -> AccelerometerArray:
 
 
 def _from_csv(path: Path) -> AccelerometerArray:
-    try:
-        with path.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.DictReader(handle))
-    except OSError as err:
-        raise InputError("array", "a readable CSV file", str(err), str(path)) from None
-    if not rows:
-        raise InputError("array", "a CSV header and one row per accelerometer", where=str(path))
+    text = read_text(path, "CSV")
+    header = text.partition("\n")[0]
+    if ";" in header and "," not in header:
+        raise InputError("array", "comma-separated values (this file separates them with ';')",
+                         where=str(path))
+    rows = list(csv.DictReader(io.StringIO(text, newline="")))
+    if not rows or len(rows) > MAX_ACCELEROMETERS:
+        raise InputError("array", f"a CSV header and one row per accelerometer (at most "
+                                  f"{MAX_ACCELEROMETERS})", f"{len(rows)} rows", str(path))
     columns = set(rows[0])
     try:
         positions = np.array([[float(r[c]) for c in ("x_m", "y_m", "z_m")] for r in rows])

@@ -128,6 +128,15 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
         raise InputError(field, f"one of {', '.join(DESIGN_KEYS)}", field)
     axes = {name: axis(merged[name], name) if axes_allowed else
             np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
+    if axes["lever_arm"].size > MAX_LEVER_ARMS:
+        raise InputError("lever_arm", f"a lever-arm axis of at most {MAX_LEVER_ARMS:,} points "
+                                      "(each series is allocated whole, for its Pareto front)",
+                         merged["lever_arm"])
+    count = math.prod(values.size for values in axes.values())
+    if count > MAX_GRID_POINTS:
+        sizes = " × ".join(str(values.size) for values in axes.values() if values.size > 1)
+        raise InputError("lever_arm", f"a grid of at most {MAX_GRID_POINTS:.0e} design points",
+                         f"{sizes} = {count:,}", "the sweep axes")
     noise = NoiseModel(quantity(merged["noise_bandwidth"], "noise_bandwidth"),
                        quantity(merged["noise_sigmas"], "noise_sigmas"))
     settings = {"convention": choice(merged["convention"], "convention"),
@@ -139,6 +148,9 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
     except InputError as err:
         raise _blamed(err, given) from None
 
+
+MAX_GRID_POINTS = 10**10  # about a day streamed to a file on two cores
+MAX_LEVER_ARMS = 1 << 16  # one chunk of a sweep (derivation.sweep.DEFAULT_CHUNK)
 
 COMPARED = {"omega_max": ("omega_min", "at most the largest rate omega_max"),
             "rate_error": ("omega_min", "above the rate tolerance rate_error")}

@@ -50,6 +50,7 @@ FIELDS: dict[str, Field] = {
 CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS)}
 
 _AXIS_SPACINGS = ("lin", "log")
+MAX_AXIS_POINTS = 10**7  # points of one sweep axis; a grid is bounded apart (design_input)
 
 
 
@@ -71,10 +72,12 @@ def axis(raw, field: str) -> np.ndarray:
     parts = [part.strip() for part in raw.split(":")]
     kind = FIELDS[field].kind
     expected = (f"START:STOP:N[:lin|log] with START < STOP, each {kind.name}, and a whole "
-                f"N >= 2")
+                f"N from 2 to {MAX_AXIS_POINTS:,} (digits 0-9)")
     spacing = parts.pop() if len(parts) == 4 else "lin"
-    if len(parts) != 3 or spacing not in _AXIS_SPACINGS or not parts[2].isdigit() \
-            or int(parts[2]) < 2:
+    count = parts[2] if len(parts) == 3 else ""
+    if len(parts) != 3 or spacing not in _AXIS_SPACINGS or not (count.isascii()
+                                                                and count.isdigit()) \
+            or not 2 <= int(count) <= MAX_AXIS_POINTS:
         raise InputError(field, expected, raw)
     start, stop = (quantity(part, field) for part in parts[:2])
     if not start < stop:

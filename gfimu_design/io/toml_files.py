@@ -8,18 +8,38 @@ from pathlib import Path
 
 from ..errors import InputError
 
+MAX_INPUT_BYTES = 10**7  # no study, config or array file of this tool comes near it
+
 
 def load_toml(path: str | Path) -> dict:
     """A TOML file as a dict, or InputError naming the file (and line) with what was wrong."""
     path = Path(path)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("config", "an existing TOML file", where=str(path)) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError("config", "a readable UTF-8 TOML file", str(err), str(path)) from None
+        return tomllib.loads(read_text(path, "TOML"))
     except tomllib.TOMLDecodeError as err:
         raise InputError("config", f"valid TOML ({err})", where=str(path)) from None
+    except RecursionError:
+        raise InputError("config", "valid TOML nested at most a few hundred levels deep",
+                         where=str(path)) from None
+
+
+def read_text(path: Path, kind: str) -> str:
+    """The text of an input file (UTF-8, a byte-order mark allowed), or InputError."""
+    if path.is_dir():
+        raise InputError("config", f"a {kind} file, not a folder", where=str(path))
+    try:
+        size = path.stat().st_size
+        if size > MAX_INPUT_BYTES:
+            raise InputError("config", f"a {kind} file of at most {MAX_INPUT_BYTES:,} bytes",
+                             f"{size:,} bytes", str(path))
+        return path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise InputError("config", f"an existing {kind} file", where=str(path)) from None
+    except UnicodeDecodeError as err:
+        raise InputError("config", f"a {kind} file in UTF-8", f"byte {err.start} is not UTF-8",
+                         str(path)) from None
+    except OSError as err:
+        raise InputError("config", f"a readable {kind} file", err.strerror, str(path)) from None
 
 
 def find_line(path: str | Path, headers: list[str], key: str) -> int | None:
