@@ -62,11 +62,12 @@ def _pairs(items, option: str) -> list[tuple[str, str]]:
 def _config(path: str) -> tuple[dict, dict]:
     """A requirements TOML file: its sections, and where each field came from."""
     config = load_toml(path)
-    for section in config:
-        if section not in CONFIG_SECTIONS:
-            raise InputError(section, f"a section among {', '.join(CONFIG_SECTIONS)}",
-                             where=f"{path}: [{section}]")
     origins = {}
+    for section, fields in config.items():
+        if section not in CONFIG_SECTIONS or not isinstance(fields, dict):
+            raise InputError(section, f"a section among {', '.join(CONFIG_SECTIONS)}, each a "
+                                      "table of keys", where=f"{path}: [{section}]")
+        origins[section] = str(path)  # the file of a key that is missing from it
 
     def locate(dotted, name):
         line = key_line(path, dotted)
@@ -144,5 +145,8 @@ def request(args, axes_allowed: bool):
     except InputError as err:
         if err.where:  # already located (a file of its own, such as an array file)
             raise
-        raise err.at(origins.get(err.field, option_name(err.field))) from None
+        where = origins.get(err.field)
+        if where is None and err.field.partition(".")[0] in origins:
+            where = f"{origins[err.field.partition('.')[0]]}: {err.field}"
+        raise err.at(where or option_name(err.field)) from None
     return grid, tolerances, lever_arm

@@ -86,7 +86,7 @@ NOISE_DENSITY = Kind(
 
 _NUMBER = re.compile(
     r"\s*([+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|inf|infinity|nan))\s*",
-    re.IGNORECASE,
+    re.IGNORECASE | re.ASCII,  # 0-9 only: a Unicode digit is not a number here
 )
 _TOKEN = re.compile(
     r"\s*(?:(?P<op>[*/·])|(?P<name>[A-Za-zµμ°%]+)"

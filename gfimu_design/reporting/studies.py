@@ -334,7 +334,7 @@ def study_executor(study: Study, name: str | None = None, scheduler: str | None 
                                       f"used (--scheduler {study.scheduler})", study.scheduler,
                          f"{study.source}:{line}: study.scheduler" if line else
                          f"{study.source}: study.scheduler")
-    return make_executor(name, scheduler, workers or study.workers)
+    return make_executor(name, scheduler, study.workers if workers is None else workers)
 
 
 STUDY_KEYS = ("name", "title", "notes", "executor", "scheduler", "workers")

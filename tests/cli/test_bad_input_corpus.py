@@ -1,0 +1,283 @@
+"""The bad-input corpus: every command and every file kind, each case answered with exit 2,
+one line on stderr that names the source the user typed (option, or file, line and key),
+no traceback, nothing on stdout, and nothing written or removed.
+
+The cases are tables: quantities with bad values for every field of every command, sweep
+axes, options, and malformed config, array (TOML, CSV) and study files.
+"""
+
+import os
+
+import pytest
+
+from gfimu_design.cli import main
+
+COMMAND_FIELDS = {
+    # command -> (required options, the quantity fields it takes)
+    "region": (["--lever-arm", "0.1 m", "--accel-error", "1e-3"],
+               ["lever_arm", "accel_error", "relative_error"]),
+    "budget": (["--omega-min", "5 rev/s", "--rate-error", "0.5 deg/s", "--lever-arm", "10 mm"],
+               ["omega_min", "rate_error", "lever_arm"]),
+    "installation": (["--specific-force", "9.81", "--omega-max", "32", "--lever-arm", "0.01"],
+                     ["specific_force", "omega_max", "angular_accel", "lever_arm"]),
+    "example": ([], ["lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+                     "angular_accel", "relative_error"]),
+    "requirements": ([], ["lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+                          "angular_accel", "noise_bandwidth", "noise_sigmas"]),
+    "sweep": ([], ["lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+                   "angular_accel", "noise_bandwidth", "noise_sigmas"]),
+    "verify": (["--units", "2", "--states", "2", "--adversarial", "0"],
+               ["lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+                "angular_accel", "noise_bandwidth", "noise_sigmas"]),
+    "array": ([], ["lever_arm", "specific_force", "omega_max", "angular_accel"]),
+}
+NON_NEGATIVE = {"specific_force", "angular_accel"}
+WRONG_KIND = {  # a unit of another dimension for each field
+    "lever_arm": "1 s", "accel_error": "1 m", "relative_error": "1 m", "omega_min": "1 m/s",
+    "rate_error": "1 rad", "specific_force": "1 rad/s", "omega_max": "5 Hz",
+    "angular_accel": "1 m/s^2", "noise_bandwidth": "1 m", "noise_sigmas": "1 s",
+}
+BAD_VALUES = ["-1", "nan", "inf", "1e999", "abc", "", "1 furlong", "1..2", "1 m m", "٣"]
+
+
+def _quantity_cases():
+    for command, (required, fields) in COMMAND_FIELDS.items():
+        for field in fields:
+            option = "--" + field.replace("_", "-")
+            values = BAD_VALUES + [WRONG_KIND[field]] + ([] if field in NON_NEGATIVE else ["0"])
+            for value in values:
+                argv = [command, *_without(required, option), f"{option}={value}"]
+                yield pytest.param(argv, {}, option, id=f"{command}{option}={value!r}")
+
+
+def _without(argv, option):
+    """``argv`` without ``option`` and its value."""
+    out, skip = [], False
+    for item in argv:
+        if skip:
+            skip = False
+        elif item == option:
+            skip = True
+        else:
+            out.append(item)
+    return out
+
+
+AXIS_CASES = [
+    ("--lever-arm", "5 mm:1 mm:3"), ("--lever-arm", "5 mm:10 mm:1"),
+    ("--lever-arm", "5 mm:10 mm:x"), ("--lever-arm", "5 mm:10 mm:٣"),
+    ("--lever-arm", "5 mm:10 mm:99999999999"), ("--lever-arm", "5 mm:10 mm:3:cubic"),
+    ("--lever-arm", "5 mm:10 mm"), ("--omega-min", "1 rev/s:2 rev/s:3:log:x"),
+    ("--omega-min", "1 rev/s:20 rev/s:3"), ("--rate-error", "0.1 deg/s:5 rev/s:3"),
+    ("--lever-arm", "1 mm:1 m:100000"), ("--omega-max", "1 m:2 m:3"),
+]
+OPTION_CASES = [
+    (["sweep", "--workers=0"], "--workers"), (["sweep", "--workers=-1"], "--workers"),
+    (["sweep", "--workers=1000"], "--workers"),
+    (["sweep", "--executor", "dask", "--workers=-1"], "--workers"),
+    (["sweep", "--executor", "local", "--scheduler", "tcp://h:1"], "--scheduler"),
+    (["sweep", "--executor", "dask", "--scheduler", "nonsense"], "--scheduler"),
+    (["sweep", "--lever-arm-range", "5 mm:200 mm", "--workers", "2"], "--workers"),
+    (["sweep", "--lever-arm-range", "5 mm:200 mm", "--method", "cvxpy"], "--method"),
+    (["sweep", "--out", ""], "--out"), (["sweep", "--out", "."], "--out"),
+    (["sweep", "--out", "folder"], "--out"), (["sweep", "--out", "user.csv"], "--out"),
+    (["sweep", "--out", "link.csv"], "--out"),
+    (["verify", "--seed=-1"], "--seed"), (["verify", "--units", "0"], "--units"),
+    (["verify", "--states", "0"], "--states"), (["verify", "--adversarial=-1"], "--adversarial"),
+    (["verify", "--units", "1000000", "--states", "10000"], "--units"),
+    (["verify", "--bounds", "paper,wobbly"], "--bounds"), (["verify", "--bound", "tight"], "--bound"),
+    (["verify", "--method", "cvxpy"], "--method"),
+    (["verify", "--lever-arm-range", "5 mm:200 mm"], "--lever-arm-range"),
+    (["requirements", "--format", "xml"], "--format"),
+    (["requirements", "--layout", "cube"], "--layout"),
+    (["requirements", "--layout", "hexagon"], "--layout"),
+    (["requirements", "--fix", "bias"], "--fix"), (["requirements", "--fix", "wobble=1"], "--fix"),
+    (["requirements", "--fix", "bias=1 m"], "--fix"), (["requirements", "--fix", "bias=1 g"], "--fix"),
+    (["requirements", "--limit", "bias=1 m"], "--limit"),
+    (["requirements", "--limit", "bias=1 mg:0.1 mg"], "--limit"),
+    (["requirements", "--cost", "bias=abc"], "--cost"),
+    (["requirements", "--cost", "position=1:100"], "--cost"),
+    (["requirements", "--cost", "position=1e300"], "--cost"),
+    (["requirements", "--lever-arm-range", "1 mm"], "--lever-arm-range"),
+    (["requirements", "--lever-arm-range", "9 mm:1 mm"], "--lever-arm-range"),
+    (["requirements", "--lever-arm-range", "1 mm:9 mm", "--size-cost", "x"], "--size-cost"),
+    (["requirements", "--lever-arm-range", "1 mm:9 mm", "--method", "cvxpy"], "--method"),
+    (["requirements", "--omega-min", "1 rev/s", "--rate-error", "2 rev/s"], "--rate-error"),
+    (["requirements", "--omega-min", "10 rev/s"], "--omega-min"),
+    (["requirements", "--omega-max", "1 rev/s"], "--omega-max"),
+    (["requirements", "--convention", "paper", "--layout", "nine"], "--convention"),
+    (["requirements", "--config"], "--config"), (["requirements", "--wobble"], "--wobble"),
+    (["requirements", "--array", "missing.toml"], "missing.toml"),
+    (["requirements", "--array", "folder"], "folder"),
+    (["region", "--lever-arm", "0.1 m", "--accel-error", "1e-3", "--curve", "1:2"], "--curve"),
+    (["region", "--lever-arm", "0.1 m", "--accel-error", "1e-3", "--curve", "x"], "--curve"),
+    (["region", "--lever-arm", "0.1 m"], "--accel-error"),
+    (["array", "--layout", "six", "--bound", "search"], "--bound"),
+    (["array", "--array", "missing.csv"], "missing.csv"),
+    (["run", "missing.toml"], "missing.toml"), (["run"], "STUDY.toml"),
+    (["run", "ok.toml", "--out", ""], "--out"), (["run", "ok.toml", "--out", "."], "--out"),
+    (["run", "ok.toml", "--out", "user.csv"], "--out"),
+    (["run", "ok.toml", "--out", "link.csv"], "--out"),
+    (["run", "ok.toml", "--out", "folder"], "--out"),
+    (["run", "ok.toml", "--workers", "0"], "--workers"),
+    (["run", "ok.toml", "--scheduler", "tcp://h:1"], "--scheduler"),
+    (["wobble"], "wobble"),
+]
+
+CONFIG_FILES = [  # requirements --config FILE
+    ("[design\n", "expected valid TOML"), (b"[design]\nlever_arm = \"\xff\"\n", "UTF-8"),
+    ("[wobble]\n", "[wobble]"), ("name = 'x'\n", "[name]"), ("design = 5\n", "design"),
+    ("[[design]]\nlever_arm = '1 m'\n", "design"),
+    ("[design]\nwobble = 1\n", "design.wobble"), ("[design]\nlever_arm = '1 s'\n", ":2: design.lever_arm"),
+    ("[design]\nlever_arm = ['1 m']\n", "design.lever_arm"),
+    ("[design]\nlayout = ['six']\n", "design.layout"), ("[design]\narray = 5\n", "design.array"),
+    ("[design]\nlayout = 'six'\narray = 'a.toml'\n", "design.array"),
+    ("[design]\nconvention = 'wobbly'\n", "design.convention"),
+    ("[design]\nbound = 3\n", "design.bound"), ("[design]\nnoise_sigmas = -3\n", "design.noise_sigmas"),
+    ("[tolerances]\nbias = 5\n", "tolerances.bias"), ("[tolerances.wobble]\nlower = 1\n", "tolerances"),
+    ("[tolerances.bias]\nwobble = 1\n", "bias.wobble"), ("[tolerances.bias]\nlower = '1 m'\n", "bias.lower"),
+    ("[tolerances.bias]\nfixed = '1 g'\n", "bias.fixed"),
+    ("[tolerances.position]\nexponent = 100\n", "position.exponent"),
+    ("[lever_arm_range]\nlower = '1 mm'\n", "lever_arm_range.upper"),
+    ("[lever_arm_range]\nlower = '1 mm'\nupper = '1 s'\n", "lever_arm_range.upper"),
+    ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested"),
+    ("x = 1\n" * 2_000_000, "bytes"),
+]
+ARRAY_FILES = [  # requirements --array FILE, name -> content
+    ("a.toml", "x = 1\n", "[array] table"), ("a.toml", "[array]\npositions = 5\n", "array.positions"),
+    ("a.toml", "[array]\npositions = [[0.1, 0, 0]]\naxes = [[1, 0, 0]]\n", "at least 6"),
+    ("a.toml", "[array]\npositions = [[0.1, 0]]\naxes = [[1, 0]]\n", "array.positions"),
+    ("a.toml", "[array]\npositions = [['1 mg', 0, 0]]\naxes = [[1, 0, 0]]\n", "array.positions"),
+    ("a.toml", "[array]\npositions = [[0.1, 0, 0]]\n", "axes, or lambda and mu"),
+    ("a.toml", "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],"
+               "[0,0,-0.1]]\naxes = [[2,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
+     "unit vectors"),
+    ("a.toml", "[array]\npositions = [[0.1,0,0]]\nlambda = 'x'\nmu = 'y'\n", "array.lambda"),
+    ("a.toml", "[array\n", "valid TOML"), ("a.toml", b"\xff\xfe[array]\n", "UTF-8"),
+    ("a.csv", "", "a CSV header"), ("a.csv", "x_m,y_m,z_m,ex,ey,ez\n", "a CSV header"),
+    ("a.csv", "x_m;y_m;z_m;ex;ey;ez\n0.1;0;0;1;0;0\n", "';'"),
+    ("a.csv", b"x_m,y_m,z_m,ex,ey,ez\n0.1,0,0,1,0,\xff\n", "UTF-8"),
+    ("a.csv", "x_m,y_m,z_m\n0.1,0,0\n", "columns x_m, y_m, z_m and"),
+    ("a.csv", "x_m,y_m,z_m,ex,ey,ez\n0.1,0,0,one,0,0\n", "numbers in every column"),
+    ("a.csv", "x_m,y_m,z_m,ex,ey,ez\n0.1,0,0,1,0\n", "numbers in every column"),
+    ("a.csv", "x_m,y_m,z_m,ex,ey,ez\nnan,0,0,1,0,0\n", "finite"),
+    ("a.csv", "x_m,y_m,z_m,ex,ey,ez\n" + "0.1,0,0,1,0,0\n" * 2000, "at most 1000"),
+]
+STUDY = ('[study]\ntitle = "t"\n[[tables]]\nname = "b"\nkind = "budget"\nomega_min = "1 rad/s"\n'
+         'rate_error = "0.01 rad/s"\nlever_arm = "0.1 m"\n')
+STUDY_FILES = [  # run FILE
+    ("[[tables]]\nname = 'b'\n", "study.title"), ("[study]\ntitle = 5\n", "study.title"),
+    ("[[study]]\ntitle = 't'\n", "study.title"), ("[study]\ntitle = 't'\n", "tables"),
+    ("[study]\ntitle = 't'\ntables = 5\n", "tables"),
+    ("tables = [1, 2]\n[study]\ntitle = 't'\n", "tables[0]"),
+    ("[study]\ntitle = 't'\n[wobble]\n", "[wobble]"),
+    (STUDY.replace('title = "t"', 'title = "t"\nname = "../studies"'), ":3: study.name"),
+    (STUDY.replace('title = "t"', 'title = "t"\nname = ""'), ":3: study.name"),
+    (STUDY.replace('title = "t"', 'title = "t"\nname = "/tmp/x"'), ":3: study.name"),
+    (STUDY.replace('title = "t"', 'title = "t"\nname = ["x"]'), ":3: study.name"),
+    (STUDY.replace('title = "t"', 'title = "t"\nwobble = 1'), ":3: study.wobble"),
+    (STUDY.replace('title = "t"', 'title = "t"\nworkers = 0'), ":3: study.workers"),
+    (STUDY.replace('title = "t"', 'title = "t"\nworkers = 1000'), ":3: study.workers"),
+    (STUDY.replace('title = "t"', 'title = "t"\nworkers = true'), ":3: study.workers"),
+    (STUDY.replace('title = "t"', 'title = "t"\nexecutor = "gpu"'), ":3: study.executor"),
+    (STUDY.replace('title = "t"', 'title = "t"\nscheduler = "nonsense"'), ":3: study.scheduler"),
+    (STUDY.replace('title = "t"', 'title = "t"\nexecutor = "dask"\nscheduler = "tcp://h:8786"'),
+     ":4: study.scheduler"),
+    (STUDY.replace('name = "b"', 'name = ["b"]'), ":4: tables[0].name"),
+    (STUDY.replace('name = "b"', 'name = "1b"'), ":4: tables[0].name"),
+    (STUDY + STUDY.split("\n", 2)[2], "tables[1].name"),
+    (STUDY.replace('kind = "budget"', 'kind = "wobble"'), ":5: tables[0].kind"),
+    (STUDY.replace('kind = "budget"', 'kind = ["budget"]'), ":5: tables[0].kind"),
+    (STUDY.replace('lever_arm = "0.1 m"', 'lever_arm = "0.1 mg"'), ":8: tables[0].lever_arm"),
+    (STUDY.replace('lever_arm = "0.1 m"', ''), "tables[0].lever_arm"),
+    (STUDY.replace('lever_arm = "0.1 m"', 'lever_arm = "0.1 m"\nwobble = 1'), "tables[0].wobble"),
+    (STUDY.replace('omega_min = "1 rad/s"', 'omega_min = []'), "tables[0].omega_min"),
+    (STUDY.replace('omega_min = "1 rad/s"', 'omega_min = [[1]]'), "tables[0].omega_min"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "v"\nkind = "verification"\nunits = -3\n',
+     ":6: tables[0].units"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "v"\nkind = "verification"\nseed = -1\n',
+     ":6: tables[0].seed"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "v"\nkind = "verification"\n[tables.design]\n'
+     'lever_arm = "5 mm:9 mm:3"\n', "tables[0].design"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "a"\nkind = "allocation"\n[tables.design]\n'
+     'omega_min = "10 rev/s"\n', ":7: tables[0].design.omega_min"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "a"\nkind = "allocation"\n[tables.tolerances]\n'
+     'bias = 3\n', "tables[0].tolerances.bias"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "a"\nkind = "allocation"\nmethod = "fast"\n',
+     ":6: tables[0].method"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "l"\nkind = "layouts"\nlayouts = ["hex"]\n'
+     'lever_arm = "0.1 m"\nspecific_force = "1 g"\nomega_max = "5 rev/s"\n'
+     'accel_error = "1 mg"\nomega_min = "2 rev/s"\nrate_error = "1 deg/s"\n',
+     ":6: tables[0].layouts"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "i"\nkind = "installation"\nbounds = "paper"\n'
+     'specific_force = "1 g"\nomega_max = "5 rev/s"\nlever_arm = "0.1 m"\n',
+     ":6: tables[0].bounds"),
+    ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested"), (b"[study]\ntitle = '\xff'\n", "UTF-8"),
+]
+
+
+def _corpus():
+    yield from _quantity_cases()
+    for option, value in AXIS_CASES:
+        yield pytest.param(["sweep", f"{option}={value}"], {}, option, id=f"axis{option}={value}")
+    for argv, source in OPTION_CASES:
+        yield pytest.param(argv, {}, source, id=" ".join(argv))
+    for index, (body, source) in enumerate(CONFIG_FILES):
+        yield pytest.param(["requirements", "--config", "c.toml"], {"c.toml": body},
+                           source, id=f"config-{index}")
+    for index, (name, body, source) in enumerate(ARRAY_FILES):
+        for command in ("requirements", "array", "verify", "sweep"):
+            yield pytest.param([command, "--array", name], {name: body}, source,
+                               id=f"array-{index}-{command}")
+    for index, (body, source) in enumerate(STUDY_FILES):
+        yield pytest.param(["run", "s.toml"], {"s.toml": body}, source, id=f"study-{index}")
+
+
+CORPUS = list(_corpus())
+
+
+def _tree(root):
+    """Everything below ``root``: path -> content (files), target (links) or None (folders)."""
+    found = {}
+    for folder, dirs, files in os.walk(root):
+        for name in dirs + files:
+            path = os.path.join(folder, name)
+            if os.path.islink(path):
+                found[path] = ("link", os.readlink(path))
+            elif os.path.isdir(path):
+                found[path] = None
+            else:
+                with open(path, "rb") as handle:
+                    found[path] = handle.read()
+    return found
+
+
+@pytest.fixture
+def workspace(tmp_path, monkeypatch):
+    """A project folder holding what the user owns: a study, a folder, a CSV, a link."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ok.toml").write_text(STUDY, "utf-8")
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "folder" / "keep.txt").write_text("mine", "utf-8")
+    (tmp_path / "user.csv").write_text("my,own,data\n1,2,3\n", "utf-8")
+    (tmp_path / "link.csv").symlink_to(tmp_path / "user.csv")
+    return tmp_path
+
+
+def test_the_corpus_is_large():
+    assert len(CORPUS) >= 300
+
+
+@pytest.mark.parametrize("argv, files, source", CORPUS)
+def test_bad_input(workspace, capsys, argv, files, source):
+    for name, body in files.items():
+        path = workspace / name
+        path.write_bytes(body) if isinstance(body, bytes) else path.write_text(body, "utf-8")
+    before = _tree(workspace)
+    status = main(argv)
+    out, err = capsys.readouterr()
+    assert status == 2, err
+    assert out == "" and err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("gfimu-design: error: ") or err.startswith("gfimu-design: error:")
+    assert source in err, err
+    assert _tree(workspace) == before, "something was written or removed"
