@@ -75,20 +75,18 @@ class LocalExecutor(Executor):
                              "nothing was written") from None
 
     def close(self):
+        """Cancel the tasks not started and let the workers finish the ones they run (at
+        most a chunk each: killing a worker mid-task can leave its result pipe half-written
+        and the pool's shutdown waiting on it forever)."""
         if self._pool is not None:
             self._pool.shutdown(cancel_futures=True)
-
-    def __exit__(self, kind, *exc):
-        if kind is not None and self._pool is not None:  # interrupted or failed: stop now
-            for process in list(getattr(self._pool, "_processes", {}).values()):
-                process.terminate()
-        self.close()
 
 
 def _worker_start(parent: int) -> None:
     """In each worker process: leave Ctrl-C to the parent (which ends the workers), and exit
     by itself when the parent is gone (killed), instead of waiting forever for tasks."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's clean-up handler
 
     def watch():
         while os.getppid() == parent:

@@ -1,0 +1,78 @@
+"""The output-path rules: what may be replaced, atomic exchange, the user's umask."""
+
+import json
+import os
+
+import pytest
+
+from gfimu_design.errors import InputError
+from gfimu_design.io import output_paths
+from gfimu_design.io.output_paths import (check_report_folder, check_table_file, replace_folder,
+                                          temporary_beside)
+
+
+def _report(folder, extra=()):
+    folder.mkdir()
+    (folder / "t.csv").write_text("a\n1\n", "utf-8")
+    (folder / "report.html").write_text("<html></html>", "utf-8")
+    (folder / "manifest.json").write_text(json.dumps(
+        {"package": "gfimu_design", "tables": {"t": {"csv": "t.csv"}}}), "utf-8")
+    for name in extra:
+        (folder / name).write_text("mine", "utf-8")
+    return folder
+
+
+def test_a_previous_report_new_path_or_empty_folder_may_be_replaced(tmp_path):
+    assert check_report_folder(_report(tmp_path / "r")) == tmp_path / "r"
+    assert check_report_folder(tmp_path / "new") == tmp_path / "new"
+    (tmp_path / "empty").mkdir()
+    assert check_report_folder(tmp_path / "empty") == tmp_path / "empty"
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda p: _report(p, ["notes.txt"]), "notes.txt"),
+    (lambda p: (p.mkdir(), (p / "manifest.json").write_text('{"package": "other"}')), "manifest"),
+    (lambda p: p.write_text("x"), "a file"),
+    (lambda p: p.symlink_to(p.parent), "symbolic link"),
+])
+def test_anything_else_is_refused(tmp_path, make, words):
+    path = tmp_path / "out"
+    make(path)
+    with pytest.raises(InputError, match=words):
+        check_report_folder(path)
+
+
+def test_table_files(tmp_path):
+    ours, theirs = tmp_path / "ours.csv", tmp_path / "theirs.csv"
+    ours.write_text("status,path,reason,x\n", "utf-8")
+    theirs.write_text("my,data\n", "utf-8")
+    assert check_table_file(ours, "status,path,") == ours
+    assert check_table_file(tmp_path / "new.csv", "status,") == tmp_path / "new.csv"
+    with pytest.raises(InputError, match="did not write"):
+        check_table_file(theirs, "status,path,")
+    os.mkfifo(tmp_path / "fifo")
+    with pytest.raises(InputError, match="not a regular file"):
+        check_table_file(tmp_path / "fifo", "status,")
+
+
+@pytest.mark.parametrize("exchange", [True, False])
+def test_replacing_keeps_a_complete_report_under_the_name(tmp_path, monkeypatch, exchange):
+    """With renameat2 EXCHANGE (Linux) or by renaming aside where it is missing."""
+    if not exchange:
+        monkeypatch.setattr(output_paths, "_exchange", lambda a, b: False)
+    target = _report(tmp_path / "r")
+    new = temporary_beside(target, folder=True)
+    (new / "manifest.json").write_text('{"package": "gfimu_design"}', "utf-8")
+    replace_folder(new, target)
+    assert sorted(p.name for p in target.iterdir()) == ["manifest.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o755), (0o077, 0o700), (0o002, 0o775)])
+def test_folders_get_the_users_umask(tmp_path, umask, mode):
+    old = os.umask(umask)
+    try:
+        folder = temporary_beside(tmp_path / "out", folder=True)
+    finally:
+        os.umask(old)
+    assert folder.stat().st_mode & 0o777 == mode
