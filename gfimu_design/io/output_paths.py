@@ -54,7 +54,8 @@ def check_report_folder(path: str | Path, option: str = "--out") -> Path:
     what = "an empty folder or a previous report of gfimu-design"
     mode = os.lstat(path).st_mode
     if not stat.S_ISDIR(mode):
-        kind = "a symbolic link" if stat.S_ISLNK(mode) else "a file, not a folder"
+        kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a file, not a folder"
+                if stat.S_ISREG(mode) else "a device or other special file")
         raise InputError("out", what, f"{path} ({kind}; it is left as it is)", option)
     present = set(os.listdir(path))
     if present and not present <= _report_files(path):
