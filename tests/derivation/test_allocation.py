@@ -212,3 +212,24 @@ def test_bad_lever_arm_range():
     with pytest.raises(InputError) as err:
         allocate_lever_arm(Designs(0.1, **SPINNER), LeverArmDesign(0.3, 0.1))
     assert err.value.field == "lever_arm_range.lower"
+
+
+@pytest.mark.parametrize("broken", ["nan", "over_budget"])
+def test_a_solution_that_fails_its_own_check_is_never_optimal(monkeypatch, capsys, broken):
+    """A row reported optimal has finite tolerances and cost and stays within its budget; a
+    solver answer that does not is numerical_error (exit 4), whatever produced it."""
+    from gfimu_design.cli import main
+    from gfimu_design.derivation import allocation
+
+    real = allocation._kkt_solve
+
+    def faulty(*args):
+        t, lam = real(*args)
+        return (np.full_like(t, np.nan) if broken == "nan" else t * 10.0), lam
+
+    monkeypatch.setattr(allocation, "_kkt_solve", faulty)
+    row = allocate(Designs(0.1, **SPINNER)).iloc[0]
+    assert row.status == "numerical_error" and "failed its own check" in row.reason
+    assert math.isnan(row.cost)
+    assert main(["requirements"]) == 4
+    assert "numerical_error" in capsys.readouterr().err
