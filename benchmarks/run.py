@@ -111,16 +111,44 @@ def bench_allocation(rng):
 
 # -- the verifier ---------------------------------------------------------------------------
 
+def _per_sample_chunk(chunk):
+    """The baseline: the random draw as it ran before (every error repeated per state, the
+    readings (1) of each sample's real unit made anew), the same draws as run_chunk."""
+    from gfimu_design.simulation import imperfect_units as iu
+
+    allocated, rng = chunk.allocated, np.random.default_rng(chunk.seed)
+    designs, block = allocated.designs, chunk.states
+    estimator = iu.LeastSquaresEstimator.for_array(allocated.array)
+    states = iu._sample_motion(np.random.default_rng(block.seed), iu._envelope_of(designs),
+                               block.count, float(designs.omega_min[0]))
+    unit_errors = iu._random_errors(rng, allocated, chunk.count, False)
+    errors = {key: np.repeat(value, block.count, axis=0) for key, value in unit_errors.items()}
+    sigma = allocated.tolerances["noise_density"] * np.sqrt(designs.noise.bandwidth_hz)
+    limit = designs.noise.sigmas * sigma
+    errors["noise"] = np.clip(rng.normal(size=(chunk.count * block.count,
+                                               allocated.array.size)) * sigma, -limit, limit)
+    motion = Motion(*(np.tile(getattr(states, f), (chunk.count, 1))
+                      for f in ("specific_force", "omega", "angular_accel")))
+    return iu._rate_errors(allocated, estimator, motion, errors), motion.omega
+
+
 def bench_verification(rng):
-    from gfimu_design.simulation.imperfect_units import Allocated, simulate
+    from gfimu_design.simulation.imperfect_units import Allocated, chunks, run_chunk
 
     designs = design_input.designs({})
     allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
     units, states = 2000, 500
-    vector = best_of(lambda: simulate(allocated, units, states, 0), 3)
-    loop = best_of(lambda: simulate(allocated, units, states, 0, chunk=states), 1)
-    return [(f"verifier, six-unit, {units} units × {states} states (10^6 samples)", vector,
-             "numpy loop over units", loop, "< 5 s", vector < 5.0)]
+    tasks = chunks(allocated, units, states, 0)
+    fast = best_of(lambda: [run_chunk(task) for task in tasks], 3)
+    slow = best_of(lambda: [_per_sample_chunk(task) for task in tasks], 3)
+    same = max(float(np.max(np.abs(run_chunk(t)[0] - _per_sample_chunk(t)[0])
+                            / np.max(np.abs(_per_sample_chunk(t)[0])))) for t in tasks[:3])
+    floor = best_of(lambda: np.random.default_rng(0).normal(size=(units * states, 6)), 3)
+    return [(f"verifier, six-unit, {units} units × {states} states (10^6 samples; results "
+             f"equal to {same:.1e} relative)", fast, "per-sample readings (the old path)", slow,
+             ">= 8× faster", slow / fast >= 8.0),
+            ("  its floor: the normal draws of the noise (10^6 × 6)", floor,
+             "the verifier above", fast, "", True)]
 
 
 # -- start-up and memory (each in a fresh process) -----------------------------------------

@@ -57,16 +57,32 @@ ESTIMABLE_ATOL = 1e-9
 
 
 def design_matrix(array) -> np.ndarray:
-    """The (n, 12) matrix H of (1) written as ``A = H·x`` for x = UNKNOWNS.
+    """The (n, 12) matrix H of (1) written as ``A = H·x`` for x = UNKNOWNS (a batch of real
+    units (..., n, 3) gives (..., n, 12)): :func:`design_rows` of its positions and axes."""
+    return design_rows(array.positions, array.axes)
 
-    Row i: ``[e_i, p_i × e_i, c_i]`` with ``c_i`` the coefficients of the products in
-    ``(ω, e)(ω, p) − (p, e)ω²``: ``e_j p_j − (p, e)`` for ω_j², ``e_j p_k + e_k p_j`` for ω_jω_k.
+
+def design_rows(positions, directions) -> np.ndarray:
+    """Rows ``h_i`` with ``(a(p_i), d_i) = h_i·x``: the specific force (1) at each position
+    projected on each direction, linear in x = UNKNOWNS; shapes (..., n, 3) -> (..., n, 12).
+
+    Row i: ``[d_i, p_i × d_i, c_i]`` with ``c_i`` the coefficients of the products in
+    ``(ω, d)(ω, p) − (p, d)ω²``: ``d_j p_j − (p, d)`` for ω_j², ``d_j p_k + d_k p_j`` for ω_jω_k.
+    A direction need not be a unit vector (the cross-axis error of a sensor is one).
     """
-    p, e = array.positions, array.axes
-    p_dot_e = np.sum(p * e, axis=1)
-    squares = e * p - p_dot_e[:, None]
-    products = np.column_stack([e[:, j] * p[:, k] + e[:, k] * p[:, j] for _, j, k in PRODUCTS])
-    return np.column_stack([e, np.cross(p, e), squares, products])
+    p, d = np.asarray(positions, dtype=float), np.asarray(directions, dtype=float)
+    p_dot_d = np.sum(p * d, axis=-1, keepdims=True)
+    squares = d * p - p_dot_d
+    products = np.stack([d[..., j] * p[..., k] + d[..., k] * p[..., j]
+                         for _, j, k in PRODUCTS], axis=-1)
+    return np.concatenate([d, np.cross(p, d), squares, products], axis=-1)
+
+
+def unknowns(motion) -> np.ndarray:
+    """x = UNKNOWNS of N motion states (N, 12): W0, ω̇ and the products ω_jω_k."""
+    w = motion.omega
+    products = np.stack([w[:, j] * w[:, k] for _, j, k in PRODUCTS], axis=-1)
+    return np.concatenate([motion.specific_force, motion.angular_accel, w * w, products], -1)
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,7 @@ from ..derivation.tolerances import TOLERANCE_KEYS
 from ..errors import InputError
 from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
-from ..physics.estimator import SQUARES, LeastSquaresEstimator
+from ..physics.estimator import SQUARES, LeastSquaresEstimator, design_rows, unknowns
 from ..physics.readings import Motion
 
 CHUNK_SAMPLES = 1 << 15
@@ -213,16 +213,36 @@ def run_chunk(chunk: Chunk) -> tuple[np.ndarray, np.ndarray]:
     states = _sample_motion(np.random.default_rng(block.seed), _envelope_of(designs),
                             block.count, float(designs.omega_min[0]))
     unit_errors = _random_errors(rng, allocated, chunk.count, designs.combination == "rss")
-    errors = {key: np.repeat(value, block.count, axis=0) for key, value in unit_errors.items()}
     if block.index:  # the same units in another block of states: noise of other epochs
         rng = np.random.default_rng(_derived(chunk.seed, block.index))
     sigma = allocated.tolerances["noise_density"] * math.sqrt(designs.noise.bandwidth_hz)
-    noise = rng.normal(size=(chunk.count * block.count, allocated.array.size)) * sigma
-    limit = designs.noise.sigmas * sigma
-    errors["noise"] = noise if designs.combination == "rss" else np.clip(noise, -limit, limit)
-    motion = Motion(*(np.tile(getattr(states, f), (chunk.count, 1))
-                      for f in ("specific_force", "omega", "angular_accel")))
-    return _rate_errors(allocated, estimator, motion, errors), motion.omega
+    noise = rng.normal(size=(chunk.count, block.count, allocated.array.size))
+    noise *= sigma  # in place, as below: the noise is the largest array of a chunk
+    if designs.combination != "rss":
+        limit = designs.noise.sigmas * sigma
+        np.clip(noise, -limit, limit, out=noise)
+    squares = _unit_squares(allocated, estimator, unit_errors, states, noise)
+    errors = np.sqrt(np.maximum(squares, 0.0, out=squares), out=squares)
+    errors -= np.abs(states.omega)
+    return errors.reshape(-1, 3), np.tile(states.omega, (chunk.count, 1))
+
+
+def _unit_squares(allocated: Allocated, estimator, errors: dict, states: Motion, noise):
+    """ω̂_j² (units, N, 3) of random units in N motion states, through readings (1).
+
+    A real unit's readings are linear in the state's unknowns x (W0, ω̇, the products ω_jω_k):
+    ``A = ((1 + s)·H_e + H_c)·x + b + noise``, with H_e the design matrix of its real positions
+    and axes (8)–(9) and H_c that of its cross-axis error vectors (estimator.design_rows);
+    so the geometry is made once per unit and each state costs one small product.
+    """
+    real = allocated.array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
+    sensitivity = ((1.0 + errors["scale"])[..., None] * design_rows(real.positions, real.axes)
+                   + design_rows(real.positions, errors["cross"]))  # (units, n, 12)
+    to_squares = estimator.rows[SQUARES]  # (3, n)
+    gains = np.matmul(to_squares, sensitivity)  # (units, 3, 12)
+    offsets = errors["bias"] @ to_squares.T  # (units, 3)
+    return (unknowns(states) @ gains.transpose(0, 2, 1) + offsets[:, None, :]
+            + noise @ to_squares.T)
 
 
 def check_sampling(units: int, states: int, adversarial: int, seed: int) -> None:

@@ -159,3 +159,33 @@ def test_motion_states_are_chunked_like_units():
 def test_sampling_out_of_range_is_refused_before_work(kwargs, message):
     with pytest.raises(InputError, match=re.escape(message)):
         verify(design_input.designs({}), **{**SMALL, **kwargs})
+
+
+@pytest.mark.parametrize("layout", ["six", "tetrahedron"])
+def test_per_unit_geometry_equals_the_per_sample_reading_model(layout):
+    """The random draw's fast path (each unit's geometry once, one small product per state)
+    gives the readings (1) of the real units state by state: ω̂_j² to 1e-12 of ω max²
+    (round-off; ω̂ itself differs by more only where ω̂_j² is near 0)."""
+    from gfimu_design.physics.estimator import LeastSquaresEstimator
+    from gfimu_design.physics.readings import Motion
+    from gfimu_design.simulation.imperfect_units import (_envelope_of, _rate_errors,
+                                                        _sample_motion, _unit_squares)
+
+    convention = "paper" if layout == "six" else "exact"
+    designs = design_input.designs({"layout": layout, "convention": convention})
+    allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
+    rng = np.random.default_rng(5)
+    units, count = 7, 300
+    errors = _random_errors(rng, allocated, units, False)
+    states = _sample_motion(rng, _envelope_of(designs), count, float(designs.omega_min[0]))
+    noise = rng.normal(size=(units, count, allocated.array.size)) * 1e-4
+    estimator = LeastSquaresEstimator.for_array(allocated.array)
+    fast = np.sqrt(np.maximum(_unit_squares(allocated, estimator, errors, states, noise), 0))
+    repeated = {key: np.repeat(value, count, axis=0) for key, value in errors.items()}
+    repeated["noise"] = noise.reshape(-1, allocated.array.size)
+    motion = Motion(*(np.tile(getattr(states, f), (units, 1))
+                      for f in ("specific_force", "omega", "angular_accel")))
+    slow = _rate_errors(allocated, estimator, motion, repeated) + np.abs(motion.omega)
+    scale = float(designs.omega_max[0]) ** 2
+    np.testing.assert_allclose(fast.reshape(-1, 3) ** 2, slow ** 2, rtol=1e-12,
+                               atol=1e-12 * scale)
