@@ -159,28 +159,47 @@ def _command_time(argv, repeats=5) -> float:
 
 def bench_startup(rng):
     cli = [str(Path(sys.executable).with_name("gfimu-design"))]
-    floor = _command_time([sys.executable, "-c", "pass"])
+    numpy_floor = _command_time([sys.executable, "-c", "import numpy"])
     eager = _command_time([sys.executable, "-c", "import gfimu_design.cli, cvxpy, pandas, "
                                                  "matplotlib.pyplot"])
     rows = []
     for args in (["--help"], ["region", "--lever-arm", "0.1 m", "--accel-error", "0.1 mg"]):
         took = _command_time(cli + args)
-        rows.append((f"start-up: gfimu-design {' '.join(args[:1])}", took,
-                     "importing cvxpy, pandas, matplotlib too", eager, "< 0.5 s", took < 0.5))
-    rows.append(("start-up: python -c pass (the floor)", floor, "importing them too", eager,
-                 "", True))
+        rows.append((f"start-up: gfimu-design {' '.join(args[:1])} ({took / numpy_floor:.2f}× "
+                     "import numpy)", took, "importing cvxpy, pandas, matplotlib too", eager,
+                     "<= 1.5× import numpy", took <= 1.5 * numpy_floor))
+    rows.append(("start-up: python -c 'import numpy' (the floor)", numpy_floor,
+                 "importing them too", eager, "", True))
     return rows
 
 
 PEAK = """
-import resource, sys, time
+import time
 start = time.perf_counter()
 {code}
-took = time.perf_counter() - start
-own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-print(took, own, workers)
+print(time.perf_counter() - start)
 """
+SAMPLE_S = 0.02
+
+
+def _session_pss(sid: int) -> int:
+    """Proportional set size (bytes) of every process of session ``sid``: the run and its
+    workers, shared pages counted once (not each child's ru_maxrss, which counts the parent's
+    pages it was forked with)."""
+    total = 0
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            if int((entry / "stat").read_text().rpartition(")")[2].split()[3]) != sid:
+                continue
+            for line in (entry / "smaps_rollup").read_text().splitlines():
+                if line.startswith("Pss:"):
+                    total += int(line.split()[1]) * 1024
+        except (OSError, ValueError, IndexError):
+            continue
+    return total
+
 
 SWEEP = """
 from gfimu_design.io import design_input
@@ -207,11 +226,18 @@ assert table.samples.iloc[-1] == {units} * 1000
 
 
 def _peak(code: str) -> tuple[float, float]:
-    """Wall time (s) and peak resident memory (MiB, the largest of the process and its
-    workers) of ``code`` run in a fresh interpreter."""
-    out = subprocess.run([sys.executable, "-c", PEAK.format(code=code)], check=True,
-                         capture_output=True, text=True).stdout.split()
-    return float(out[0]), max(float(out[1]), float(out[2])) / 1024.0
+    """Wall time (s) and peak memory (MiB: the largest sampled total PSS of the process and
+    its workers) of ``code`` run in a fresh interpreter."""
+    process = subprocess.Popen([sys.executable, "-c", PEAK.format(code=code)],
+                               stdout=subprocess.PIPE, text=True, start_new_session=True)
+    peak = 0
+    while process.poll() is None:
+        peak = max(peak, _session_pss(process.pid))
+        time.sleep(SAMPLE_S)
+    out = process.communicate()[0].split()
+    if process.returncode:
+        raise RuntimeError(f"benchmark run failed ({process.returncode})")
+    return float(out[-1]), peak / 2**20
 
 
 def bench_memory(rng):

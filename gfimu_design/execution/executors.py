@@ -3,7 +3,7 @@
 A sweep is split into chunks of design points, a verification into chunks of samples; each
 chunk is a task, a plain function of picklable arguments that gives the same answer wherever
 it runs (each Monte Carlo chunk carries its own seed). :meth:`Executor.map` runs the tasks and
-yields their results in the order of the tasks, keeping at most ``window`` of them in flight,
+yields their results in the order of the tasks, keeping at most one task per worker in flight,
 so that memory stays bounded however many tasks there are.
 
 ``local``
@@ -26,7 +26,6 @@ import time
 from ..errors import GfimuError, InputError
 
 EXECUTORS = ("local", "dask")
-DEFAULT_WINDOW = 8
 CONNECT_TIMEOUT = "20s"  # to reach a scheduler given by address
 MAX_WORKERS = 64
 """The most workers one run may ask for (processes here, or LocalCluster workers)."""
@@ -37,7 +36,9 @@ PARENT_POLL_S = 0.5  # how often a worker looks whether its parent still runs
 class Executor:
     """Runs tasks and yields their results in task order (see the module docstring)."""
 
-    def map(self, func, items, window: int = DEFAULT_WINDOW):
+    def map(self, func, items, window: int | None = None):
+        """``func(item)`` of each item, in order, at most ``window`` tasks in flight (default:
+        one per worker, so that memory grows with the workers, not with the tasks)."""
         raise NotImplementedError
 
     def close(self):
@@ -61,7 +62,7 @@ class LocalExecutor(Executor):
         self._pool = ProcessPoolExecutor(self.workers, initializer=_worker_start,
                                          initargs=(os.getpid(),)) if self.workers > 1 else None
 
-    def map(self, func, items, window: int = DEFAULT_WINDOW):
+    def map(self, func, items, window: int | None = None):
         if self._pool is None:
             yield from (func(item) for item in items)
             return
@@ -69,7 +70,7 @@ class LocalExecutor(Executor):
 
         try:
             yield from _windowed(self._pool.submit, lambda future: future.result(), func,
-                                 items, max(window, self.workers))
+                                 items, window or self.workers)
         except BrokenProcessPool:
             raise GfimuError("a worker process ended abruptly (killed, or out of memory); "
                              "nothing was written") from None
@@ -122,9 +123,11 @@ class DaskExecutor(Executor):
             raise InputError("scheduler", "the address of a reachable Dask scheduler",
                              f"{address} ({err})") from None
 
-    def map(self, func, items, window: int = DEFAULT_WINDOW):
+    def map(self, func, items, window: int | None = None):
         submit = lambda function, item: self._client.submit(function, item, pure=False)  # noqa
-        yield from _windowed(submit, lambda future: future.result(), func, items, window)
+        workers = sum(self._client.nthreads().values()) or 1
+        yield from _windowed(submit, lambda future: future.result(), func, items,
+                             window or workers)
 
     def close(self):
         self._client.close()
