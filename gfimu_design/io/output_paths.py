@@ -24,6 +24,7 @@ their process is gone. Folders and files are created with the user's umask.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import errno
 import json
@@ -164,6 +165,24 @@ def discard(path: Path) -> None:
         shutil.rmtree(path, ignore_errors=True)
     else:
         path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def atomic_output(target: Path, folder: bool, recheck=None):
+    """A temporary folder (or file) beside ``target`` to write into, put in its place when the
+    block ends without error (``recheck(target)`` first: it may have changed meanwhile) and
+    removed in any case; an OSError becomes OutputError naming ``target``."""
+    temporary = temporary_beside(target, folder)
+    try:
+        yield temporary
+        if recheck is not None:
+            recheck(target)
+        (replace_folder if folder else os.replace)(temporary, target)
+    except OSError as err:
+        raise OutputError("out", "a place the output can be written to",
+                          f"{target} ({err.strerror or err})") from None
+    finally:
+        discard(temporary)
 
 
 def replace_folder(new: Path, target: Path) -> None:

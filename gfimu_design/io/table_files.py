@@ -3,14 +3,12 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable
 from pathlib import Path
 
 import pandas as pd
 
-from ..errors import OutputError
-from .output_paths import check_table_file, discard, temporary_beside
+from .output_paths import atomic_output, check_table_file
 
 
 def write_csv(tables: Iterable[pd.DataFrame], csv_path: str | Path, header_start: str) -> int:
@@ -19,18 +17,11 @@ def write_csv(tables: Iterable[pd.DataFrame], csv_path: str | Path, header_start
     returns the number of rows. ``csv_path`` must be new, empty or a CSV whose header starts
     with ``header_start`` (one this tool wrote); else InputError, before any table is made."""
     path = check_table_file(csv_path, header_start)
-    temporary = temporary_beside(path, folder=False)
     rows = 0
-    try:
-        with temporary.open("w", encoding="utf-8", newline="") as handle:
-            for index, table in enumerate(tables):
-                table.to_csv(handle, header=index == 0, index=False)
-                rows += len(table)
-        check_table_file(path, header_start)  # once more: it may have changed meanwhile
-        os.replace(temporary, path)
-    except OSError as err:
-        raise OutputError("out", "a file the table can be written to",
-                          f"{path} ({err.strerror or err})") from None
-    finally:
-        discard(temporary)
+    with atomic_output(path, folder=False,
+                       recheck=lambda target: check_table_file(target, header_start)) as file, \
+            file.open("w", encoding="utf-8", newline="") as handle:
+        for index, table in enumerate(tables):
+            table.to_csv(handle, header=index == 0, index=False)
+            rows += len(table)
     return rows

@@ -10,9 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..errors import OutputError
-from ..io.output_paths import (MANIFEST, PACKAGE, check_report_folder, discard, replace_folder,
-                               temporary_beside)
+from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
 from ..physics.installation import SEARCH_SEED
 from ..version import __version__
 from .html_page import displayed_params, render_html
@@ -25,15 +23,8 @@ def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path) ->
     (:mod:`gfimu_design.io.output_paths`); everything is written into a temporary folder
     beside it and swapped in atomically, so that on any failure the old folder stays whole."""
     out_dir = check_report_folder(out_dir)
-    temporary = temporary_beside(out_dir, folder=True)
-    try:
-        _write_files(temporary, study, tables)
-        replace_folder(temporary, out_dir)
-    except OSError as err:
-        raise OutputError("out", "a folder the report can be written to",
-                          f"{out_dir} ({err.strerror or err})") from None
-    finally:
-        discard(temporary)
+    with atomic_output(out_dir, folder=True) as folder:
+        _write_files(folder, study, tables)
     return out_dir
 
 
