@@ -202,16 +202,29 @@ def _session_pss(sid: int) -> int:
 
 
 SWEEP = """
+from functools import partial
 from gfimu_design.io import design_input
 from gfimu_design.execution.executors import LocalExecutor
 from gfimu_design.derivation.sweep import sweep_tables
-from gfimu_design.io.table_files import write_csv
+from gfimu_design.io.table_files import encode, write_table
 grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
                           "omega_min": "1 rev/s:5 rev/s:{rates}",
                           "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
 with LocalExecutor(2) as local:
-    rows = write_csv(sweep_tables(grid, executor=local), "{path}", "status,")
+    chunks = sweep_tables(grid, executor=local, finish=partial(encode, fmt="{fmt}"))
+    rows = write_table(chunks, "{path}", "status,")
 assert rows == grid.count
+"""
+OLD_SWEEP = """
+from gfimu_design.io import design_input
+from gfimu_design.execution.executors import LocalExecutor
+from gfimu_design.derivation.sweep import sweep_tables
+grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
+                          "omega_min": "1 rev/s:5 rev/s:{rates}",
+                          "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
+with LocalExecutor(2) as local, open("{path}", "w", encoding="utf-8", newline="") as handle:
+    for index, table in enumerate(sweep_tables(grid, executor=local)):
+        table.to_csv(handle, header=index == 0, index=False)  # formatted in the parent
 """
 
 VERIFY = """
@@ -240,10 +253,24 @@ def _peak(code: str) -> tuple[float, float]:
     return float(out[-1]), peak / 2**20
 
 
+def bench_sweep_files(rng):
+    """Rows per second of sweep --out end to end (2 processes), 10^6 points, beside the old
+    path: pandas formatting every chunk in the parent."""
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        old, _ = _peak(OLD_SWEEP.format(rates=100, path=Path(folder) / "old.csv"))
+        for fmt, goal in (("csv", 2e5), ("parquet", 3e5)):
+            took, _ = _peak(SWEEP.format(rates=100, fmt=fmt, path=Path(folder) / f"new.{fmt}"))
+            rows.append((f"sweep --out FILE.{fmt}, 10^6 points ({1e6 / took:,.0f} rows/s)", took,
+                         "pandas to_csv in the parent", old, f">= {goal:,.0f} rows/s",
+                         1e6 / took >= goal))
+    return rows
+
+
 def bench_memory(rng):
     """Rows of (what, size, time, peak, size of the run 100× smaller, its peak)."""
     with tempfile.TemporaryDirectory() as folder:
-        runs = [_peak(SWEEP.format(rates=rates, path=Path(folder) / f"sweep{rates}.csv"))
+        runs = [_peak(SWEEP.format(rates=rates, fmt="csv", path=Path(folder) / f"s{rates}.csv"))
                 for rates in (10, 1000)]
     rows = [("closed-form sweep streamed to CSV (local, 2 processes)", "10^7 points",
              *runs[1], "10^5 points", *runs[0])]
@@ -253,7 +280,8 @@ def bench_memory(rng):
     return rows
 
 
-GROUPS = (bench_model, bench_allocation, bench_verification, bench_startup)
+GROUPS = (bench_model, bench_allocation, bench_verification, bench_startup,
+          bench_sweep_files)
 
 
 def machine() -> str:

@@ -3,6 +3,8 @@ of them, with the size–cost Pareto front). pandas and cvxpy load only when the
 
 from __future__ import annotations
 
+import functools
+
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from .options import Command, add_executor, executor, option_name, refuse_unused
@@ -52,22 +54,35 @@ SWEEP_HEADER_START = "status,path,reason,"
 this tool wrote, which ``--out`` may replace."""
 
 
-def _counted(tables, counts: dict):
-    """The tables unchanged, their rows, feasible rows and Pareto rows added to ``counts``."""
-    for table in tables:
-        counts["points"] += len(table)
-        counts["feasible_points"] += int((table.status == "optimal").sum())
-        counts["pareto_points"] += int(table.pareto.sum())
-        yield table
+def _counts(table) -> dict:
+    """Rows, feasible rows and Pareto rows of a sweep table."""
+    return {"points": len(table), "feasible_points": int((table.status == "optimal").sum()),
+            "pareto_points": int(table.pareto.sum())}
 
 
-def _tables(args, grid, tolerances, lever_arm, runner):
-    """The sweep's tables as they come."""
+def _encoded(table, fmt: str):
+    """A chunk's table encoded for the file, with its counts (run in the worker)."""
+    from ..io.table_files import encode
+
+    return encode(table, fmt), _counts(table)
+
+
+def _summed(pairs, counts: dict):
+    """The encoded chunks of (chunk, counts) pairs, their counts added to ``counts``."""
+    for chunk, chunk_counts in pairs:
+        for key, value in chunk_counts.items():
+            counts[key] += value
+        yield chunk
+
+
+def _tables(args, grid, tolerances, lever_arm, runner, finish=None):
+    """The sweep's tables (or what ``finish`` makes of each, in the worker) as they come."""
     from ..derivation.sweep import sweep_tables
 
     if lever_arm is not None:
-        return iter([_lever_arm_table(grid, tolerances, lever_arm)])
-    return sweep_tables(grid, tolerances, args.method or "auto", runner)
+        table = _lever_arm_table(grid, tolerances, lever_arm)
+        return iter([table if finish is None else finish(table)])
+    return sweep_tables(grid, tolerances, args.method or "auto", runner, finish=finish)
 
 
 def _sweep(args):
@@ -75,35 +90,38 @@ def _sweep(args):
 
     from ..derivation.sweep import check_in_memory
     from ..io.output_paths import check_table_file
-    from ..io.table_files import write_csv
+    from ..io.table_files import table_format, write_table
 
     grid, tolerances, lever_arm = request(args, True)
     if lever_arm is not None:
         refuse_unused(args, ["method", "executor", "scheduler", "workers"], LEVER_ARM_SOLVED)
-    if args.out is not None:
-        check_table_file(args.out, SWEEP_HEADER_START)  # before any work
+    if args.out is not None:  # before any work
+        fmt = table_format(args.out)
+        check_table_file(args.out, SWEEP_HEADER_START)
     else:
         check_in_memory(grid.count)
     settings = {name: grid.settings[name] for name in ("convention", "bound", "combination")}
-    counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
     with executor(args) as runner:
-        tables = _counted(_tables(args, grid, tolerances, lever_arm, Progress(runner, "sweep")),
-                          counts)
+        runner = Progress(runner, "sweep")
         if args.out is not None:
-            write_csv(tables, args.out, SWEEP_HEADER_START)
+            counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
+            pairs = _tables(args, grid, tolerances, lever_arm, runner,
+                            functools.partial(_encoded, fmt=fmt))
+            write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)
             return Output({**counts, **settings, "out": args.out})
-        table = pd.concat(list(tables), ignore_index=True)
+        table = pd.concat(list(_tables(args, grid, tolerances, lever_arm, runner)),
+                          ignore_index=True)
     rows = plain_rows(table)
-    return Output({**counts, **settings, "path": rows[0]["path"]}, rows, "points",
+    return Output({**_counts(table), **settings, "path": rows[0]["path"]}, rows, "points",
                   row_keys=SWEEP_TABLE_KEYS)
 
 
 def _setup_sweep(p):
     add_request(p, axes=True)
-    p.add_argument("--out", metavar="FILE.csv",
-                   help="write the table to this CSV (new, empty, or a table this tool wrote: "
-                        "nothing else is replaced), chunks as they come, and print only the "
-                        "counts")
+    p.add_argument("--out", metavar="FILE.csv|FILE.parquet",
+                   help="write the table to this CSV or Parquet file (new, empty, or a table "
+                        "this tool wrote: nothing else is replaced), chunks as they come, and "
+                        "print only the counts")
     add_executor(p)
 
 

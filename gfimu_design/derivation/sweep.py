@@ -65,29 +65,32 @@ def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "co
     return front
 
 
-def _chunk(job) -> pd.DataFrame:
-    """A task: the allocation table, with its Pareto front, of one slice of a grid."""
-    grid, start, stop, tolerances, method = job
+def _chunk(job):
+    """A task: the allocation table, with its Pareto front, of one slice of a grid (passed
+    through ``finish`` where given, in the worker)."""
+    grid, start, stop, tolerances, method, finish = job
     table = allocate(grid.designs(start, stop), tolerances, method)
     table["pareto"] = pareto_front(table)
-    return table
+    return table if finish is None else finish(table)
 
 
 def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
-                 method: str = "auto", executor=None, chunk: int = DEFAULT_CHUNK):
+                 method: str = "auto", executor=None, chunk: int = DEFAULT_CHUNK,
+                 finish=None):
     """The allocation tables, with their ``pareto`` column, of a grid's chunks, in grid order
     and as they come, so that a caller can stream them to a file.
 
     ``points`` is a :class:`~gfimu_design.derivation.design_points.Designs` (one table) or a
     :class:`~gfimu_design.derivation.design_points.DesignGrid` (chunks of whole lever-arm
-    series run on ``executor``, default this process).
+    series run on ``executor``, default this process). ``finish``, a picklable function of a
+    table, runs in the worker on each (a writer's encoding, say) and its results are yielded.
     """
     if isinstance(points, Designs):
         table = allocate(points, tolerances, method)
         table["pareto"] = pareto_front(table)
-        return iter([table])
+        return iter([table if finish is None else finish(table)])
     size = max(points.block, chunk // points.block * points.block)
-    jobs = [(points, start, start + size, tolerances, method)
+    jobs = [(points, start, start + size, tolerances, method, finish)
             for start in range(0, points.count, size)]
     return (executor.map if executor else map)(_chunk, jobs)
 

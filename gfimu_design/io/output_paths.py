@@ -8,7 +8,8 @@ The rules (README, "Output safety"):
   ``manifest.json`` names the package ``gfimu_design`` and that holds nothing its manifest
   does not list.
 - A **table file** (``sweep --out FILE``) is written where the path is new, an empty file,
-  or a file this tool wrote before (its first line is the header of one of its tables).
+  or a file this tool wrote before (a CSV whose first line, or a Parquet file whose columns,
+  begin as one of its tables does).
 - Anything else — a folder holding other files, a symbolic link, a device, a FIFO, a file of
   other content, an empty path — is refused with :class:`~gfimu_design.errors.InputError`
   before any work starts (exit 2): nothing is written, nothing removed.
@@ -39,6 +40,7 @@ from ..errors import InputError, OutputError
 MANIFEST = "manifest.json"
 PACKAGE = "gfimu_design"
 TEMPORARY_TAG = ".gfimu-tmp-"
+PARQUET_MAGIC = b"PAR1"
 _RENAME_EXCHANGE = 2  # linux/fs.h
 _AT_FDCWD = -100
 
@@ -98,11 +100,23 @@ def check_table_file(path: str | Path, header_start: str, option: str = "--out")
             first = handle.readline(4096)
     except OSError as err:
         raise _refuse(path, f"a readable table file ({err.strerror})", option) from None
+    if first.startswith(PARQUET_MAGIC):
+        first = _parquet_columns(path).encode()
     if first and not first.startswith(header_start.encode()):
         raise InputError("out", "a new path, an empty file or a table file of gfimu-design",
                          f"{path} (a file gfimu-design did not write; it is left as it is)",
                          option)
     return path
+
+
+def _parquet_columns(path: Path) -> str:
+    """The column names of a Parquet file, comma-separated ('' where it cannot be read)."""
+    try:
+        import pyarrow.parquet as parquet
+
+        return ",".join(parquet.read_schema(path).names)
+    except Exception:  # not a Parquet file after all: then it is not one of ours
+        return "?"
 
 
 def _nonempty(path, option: str) -> Path:

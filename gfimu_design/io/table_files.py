@@ -1,27 +1,95 @@
-"""Tables written to files: a stream of DataFrames into one CSV, atomically, only where
-:mod:`gfimu_design.io.output_paths` allows."""
+"""Tables written to files: a stream of table chunks into one CSV or Parquet file, atomically,
+only where :mod:`gfimu_design.io.output_paths` allows.
+
+A chunk is encoded where it is made (:func:`encode`, in a worker: Arrow formats CSV about
+ten times faster than pandas) and the parent only appends the encoded chunks, in order, as
+they come. Floats read back bit-identical from either format (shortest round-trip digits in
+CSV). The CSV is Arrow's dialect: one header line of the column names, text values quoted,
+booleans ``true``/``false``, NaN as an empty field.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
+from ..errors import InputError
 from .output_paths import atomic_output, check_table_file
 
+FORMATS = {".csv": "csv", ".parquet": "parquet"}
 
-def write_csv(tables: Iterable[pd.DataFrame], csv_path: str | Path, header_start: str) -> int:
-    """Write ``tables`` (one header, their rows in order) to ``csv_path`` as they come,
-    through a temporary file beside it that replaces the path only once all is written;
-    returns the number of rows. ``csv_path`` must be new, empty or a CSV whose header starts
-    with ``header_start`` (one this tool wrote); else InputError, before any table is made."""
-    path = check_table_file(csv_path, header_start)
-    rows = 0
+
+@dataclass(frozen=True)
+class Encoded:
+    """One chunk of a table ready to be appended: its columns, rows and payload (CSV bytes
+    without a header, or an Arrow table for Parquet)."""
+
+    columns: tuple[str, ...]
+    rows: int
+    payload: object
+
+
+def table_format(path: str | Path) -> str:
+    """``csv`` or ``parquet`` by the file's suffix, or InputError."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise InputError("out", f"a file name ending in {' or '.join(FORMATS)}", str(path),
+                         "--out")
+    return FORMATS[suffix]
+
+
+def encode(table: pd.DataFrame, fmt: str) -> Encoded:
+    """``table`` encoded for a file of format ``fmt`` (run where the table is made)."""
+    import pyarrow as pa
+
+    arrow = pa.Table.from_pandas(table, preserve_index=False)
+    if fmt == "parquet":
+        return Encoded(tuple(table.columns), len(table), arrow)
+    import pyarrow.csv as arrow_csv
+
+    sink = pa.BufferOutputStream()
+    arrow_csv.write_csv(arrow, sink, arrow_csv.WriteOptions(include_header=False))
+    return Encoded(tuple(table.columns), len(table), sink.getvalue().to_pybytes())
+
+
+def write_table(chunks: Iterable[Encoded], path: str | Path, header_start: str) -> int:
+    """Append encoded ``chunks`` in order to ``path`` (CSV or Parquet by its suffix) as they
+    come, through a temporary file beside it that replaces the path only once all is
+    written; returns the number of rows. ``path`` must be new, empty or a table whose columns
+    start as ``header_start`` says (one this tool wrote); else InputError, before any chunk
+    is made."""
+    fmt = table_format(path)
+    path = check_table_file(path, header_start)
     with atomic_output(path, folder=False,
-                       recheck=lambda target: check_table_file(target, header_start)) as file, \
-            file.open("w", encoding="utf-8", newline="") as handle:
-        for index, table in enumerate(tables):
-            table.to_csv(handle, header=index == 0, index=False)
-            rows += len(table)
+                       recheck=lambda target: check_table_file(target, header_start)) as file:
+        return (_write_parquet if fmt == "parquet" else _write_csv)(chunks, file)
+
+
+def _write_csv(chunks: Iterable[Encoded], file: Path) -> int:
+    rows = 0
+    with file.open("wb") as handle:
+        for index, chunk in enumerate(chunks):
+            if index == 0:
+                handle.write((",".join(chunk.columns) + "\n").encode())
+            handle.write(chunk.payload)
+            rows += chunk.rows
+    return rows
+
+
+def _write_parquet(chunks: Iterable[Encoded], file: Path) -> int:
+    import pyarrow.parquet as parquet
+
+    rows, writer = 0, None
+    try:
+        for chunk in chunks:
+            if writer is None:
+                writer = parquet.ParquetWriter(file, chunk.payload.schema)
+            writer.write_table(chunk.payload.cast(writer.schema))  # a row group per chunk
+            rows += chunk.rows
+    finally:
+        if writer is not None:
+            writer.close()
     return rows

@@ -4,6 +4,7 @@ import csv
 import io
 import json
 
+import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
@@ -104,6 +105,12 @@ def test_requirements_bad_input_exit_2(capsys, argv, names):
     assert names in err
 
 
+def _run_out(capsys, argv):
+    """The standard output of a successful run."""
+    assert main(argv) == 0
+    return capsys.readouterr().out
+
+
 def test_sweep_grid_csv_and_pareto(capsys, tmp_path):
     argv = ["sweep", "--lever-arm", "5 mm:200 mm:12:log", "--omega-min", "1 rev/s:3 rev/s:3",
             "--format", "csv"]
@@ -120,7 +127,8 @@ def test_sweep_grid_csv_and_pareto(capsys, tmp_path):
     counts = list(csv.DictReader(io.StringIO(out)))[0]
     assert status == 0 and counts["points"] == "36"
     assert counts["pareto_points"] == str(len(on_front))
-    assert list(csv.DictReader(io.StringIO(target.read_text(encoding="utf-8")))) == rows
+    pd.testing.assert_frame_equal(pd.read_csv(target), pd.read_csv(io.StringIO(
+        _run_out(capsys, argv))), check_exact=True, check_dtype=False)  # 0.0 reads as 0
     assert [p.name for p in target.parent.iterdir()] == ["sweep.csv"]  # no temporary left
 
 

@@ -1,18 +1,51 @@
-"""A stream of tables written to one CSV: one header, rows in order, and on a failure the
-previous file left whole with no temporary file beside it."""
+"""Tables streamed to one CSV or Parquet file: one header, rows in order, values read back
+bit-identical, and on a failure the previous file left whole with no temporary beside it."""
 
+import numpy as np
 import pandas as pd
 import pytest
 
-from gfimu_design.io.table_files import write_csv
+from gfimu_design.cli import main
+from gfimu_design.derivation.sweep import sweep
+from gfimu_design.errors import InputError
+from gfimu_design.io import design_input
+from gfimu_design.io.table_files import encode, write_table
+
+TABLES = [pd.DataFrame({"a_m": [1.0, 2.5e-9], "b": ["x", "y, z"], "ok": [True, False]}),
+          pd.DataFrame({"a_m": [np.nan], "b": ["w"], "ok": [True]})]
 
 
-def test_tables_stream_into_one_csv(tmp_path):
-    tables = [pd.DataFrame({"a_m": [1.0, 2.0], "b": ["x", "y"]}),
-              pd.DataFrame({"a_m": [3.0], "b": ["z"]})]
-    path = tmp_path / "sub" / "out.csv"
-    assert write_csv(iter(tables), path, "a_m,") == 3
-    assert path.read_text("utf-8") == "a_m,b\n1.0,x\n2.0,y\n3.0,z\n"
+def _read(path):
+    return pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+
+
+@pytest.mark.parametrize("name", ["out.csv", "out.parquet"])
+def test_tables_stream_into_one_file(tmp_path, name):
+    path = tmp_path / "sub" / name
+    fmt = name.rpartition(".")[2]
+    assert write_table((encode(t, fmt) for t in TABLES), path, "a_m,") == 3
+    back = _read(path)
+    pd.testing.assert_frame_equal(back, pd.concat(TABLES, ignore_index=True))
+    if fmt == "csv":
+        assert path.read_text("utf-8").splitlines()[0] == "a_m,b,ok"
+
+
+@pytest.mark.parametrize("name", ["out.csv", "out.parquet"])
+def test_a_sweep_reads_back_bit_identical(tmp_path, name):
+    """Every value of a sweep written by ``sweep --out`` equals the table in memory."""
+    axes = {"lever_arm": "5 mm:300 mm:37:log", "omega_min": "1 rev/s:5 rev/s:3"}
+    expected = sweep(design_input.grid(axes, axes_allowed=True))
+    argv = ["sweep", "--lever-arm", axes["lever_arm"], "--omega-min", axes["omega_min"],
+            "--out", str(tmp_path / name), "--workers", "2"]
+    assert main(argv) == 0
+    back = _read(tmp_path / name)
+    assert list(back.columns) == list(expected.columns)
+    for column in expected.columns:
+        if expected[column].dtype.kind == "f":
+            np.testing.assert_array_equal(back[column].to_numpy(), expected[column].to_numpy())
+        else:
+            assert back[column].fillna("").astype(str).tolist() == \
+                expected[column].fillna("").astype(str).tolist(), column
 
 
 def test_a_failure_midway_leaves_the_previous_file(tmp_path):
@@ -20,10 +53,20 @@ def test_a_failure_midway_leaves_the_previous_file(tmp_path):
     path.write_text("a_m\n9.0\n", "utf-8")
 
     def failing():
-        yield pd.DataFrame({"a_m": [1.0]})
+        yield encode(TABLES[0], "csv")
         raise RuntimeError("worker died")
 
     with pytest.raises(RuntimeError, match="worker died"):
-        write_csv(failing(), path, "a_m")
+        write_table(failing(), path, "a_m")
     assert path.read_text("utf-8") == "a_m\n9.0\n"
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"]
+
+
+def test_a_table_file_of_ours_is_replaced_and_another_refused(tmp_path):
+    ours = tmp_path / "ours.parquet"
+    write_table([encode(TABLES[0], "parquet")], ours, "a_m,")
+    assert write_table([encode(TABLES[1], "parquet")], ours, "a_m,") == 1
+    with pytest.raises(InputError, match="did not write"):
+        write_table([encode(TABLES[1], "parquet")], ours, "status,")
+    with pytest.raises(InputError, match=".csv or .parquet"):
+        write_table([], tmp_path / "out.xlsx", "a_m,")
