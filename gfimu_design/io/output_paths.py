@@ -60,9 +60,9 @@ def check_report_folder(path: str | Path, option: str = "--out") -> Path:
         kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a file, not a folder"
                 if stat.S_ISREG(mode) else "a device or other special file")
         raise InputError("out", what, f"{path} ({kind}; it is left as it is)", option)
-    present = set(os.listdir(path))
-    if present and not present <= _report_files(path):
-        stranger = sorted(present - _report_files(path))[0]
+    strangers = set(os.listdir(path)) - _report_files(path)
+    if strangers:
+        stranger = sorted(strangers)[0]
         raise InputError("out", what, f"{path} (it holds {stranger!r}, which gfimu-design "
                                       "did not write; nothing was changed)", option)
     return path
