@@ -316,8 +316,10 @@ def write(rows, memory, path=PERFORMANCE_MD):
         "",
         "## Memory",
         "",
-        "Peak resident memory of a fresh process and its workers (the larger), beside the same "
-        "run a hundredth the size: bounded memory means the peaks stay alike.",
+        "Peak memory of a run in a fresh process: the summed proportional set size (PSS) of "
+        "the process and its workers, sampled every 20 ms, beside the same run a hundredth "
+        "the size: bounded memory means the peaks stay alike (single runs; they vary by "
+        "about ±90 MiB here).",
         "",
         "| what | size | time, s | peak, MiB | smaller run | its time, s | its peak, MiB |",
         "|---|---|---:|---:|---|---:|---:|",

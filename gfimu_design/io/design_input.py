@@ -71,6 +71,9 @@ TOLERANCE_KINDS = {"bias": ACCELERATION, "scale_factor": RATIO, "cross_axis": RA
                    "noise_density": NOISE_DENSITY, "misalignment": ANGLE, "position": LENGTH}
 TOLERANCE_FIELDS = ("lower", "upper", "reference", "weight", "exponent", "fixed")
 LEVER_ARM_RANGE_FIELDS = ("lower", "upper", "weight", "exponent", "reference")
+MAX_GRID_POINTS = 10**10  # about a day streamed to a file on two cores
+MAX_LEVER_ARMS = 1 << 16  # one chunk of a sweep (derivation.sweep.DEFAULT_CHUNK)
+
 
 def tolerance_overrides(entries: dict[str, dict]) -> dict[str, Tolerance]:
     """Tolerances with the given fields (raw, with units) replaced, e.g.
@@ -128,15 +131,7 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
         raise InputError(field, f"one of {', '.join(DESIGN_KEYS)}", field)
     axes = {name: axis(merged[name], name) if axes_allowed else
             np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
-    if axes["lever_arm"].size > MAX_LEVER_ARMS:
-        raise InputError("lever_arm", f"a lever-arm axis of at most {MAX_LEVER_ARMS:,} points "
-                                      "(each series is allocated whole, for its Pareto front)",
-                         merged["lever_arm"])
-    count = math.prod(values.size for values in axes.values())
-    if count > MAX_GRID_POINTS:
-        sizes = " × ".join(str(values.size) for values in axes.values() if values.size > 1)
-        raise InputError("lever_arm", f"a grid of at most {MAX_GRID_POINTS:.0e} design points",
-                         f"{sizes} = {count:,}", "the sweep axes")
+    _check_size(axes, merged["lever_arm"])
     noise = NoiseModel(quantity(merged["noise_bandwidth"], "noise_bandwidth"),
                        quantity(merged["noise_sigmas"], "noise_sigmas"))
     settings = {"convention": choice(merged["convention"], "convention"),
@@ -149,8 +144,18 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
         raise _blamed(err, given) from None
 
 
-MAX_GRID_POINTS = 10**10  # about a day streamed to a file on two cores
-MAX_LEVER_ARMS = 1 << 16  # one chunk of a sweep (derivation.sweep.DEFAULT_CHUNK)
+def _check_size(axes: dict, lever_arm_raw) -> None:
+    """InputError where the lever-arm axis or the whole grid is larger than the tool takes."""
+    if axes["lever_arm"].size > MAX_LEVER_ARMS:
+        raise InputError("lever_arm", f"a lever-arm axis of at most {MAX_LEVER_ARMS:,} points "
+                                      "(each series is allocated whole, for its Pareto front)",
+                         lever_arm_raw)
+    count = math.prod(axis_values.size for axis_values in axes.values())
+    if count > MAX_GRID_POINTS:
+        sizes = " × ".join(str(a.size) for a in axes.values() if a.size > 1)
+        raise InputError("lever_arm", f"a grid of at most {MAX_GRID_POINTS:.0e} design points",
+                         f"{sizes} = {count:,}", "the sweep axes")
+
 
 COMPARED = {"omega_max": ("omega_min", "at most the largest rate omega_max"),
             "rate_error": ("omega_min", "above the rate tolerance rate_error")}
