@@ -123,3 +123,26 @@ def test_degenerate_arrays(make, message):
         make()
 
 
+
+
+def test_readings_are_the_design_rows_times_the_unknowns_of_1():
+    """(1) is linear in x = (W0, ω̇, ω_jω_k): design_rows(p, e)·unknowns(motion) equals the
+    readings, for one array or a batch of real units, and for any direction d (not only
+    unit axes) it equals (a(p), d) with a(p) = W0 + [ω̇, p] + [ω, [ω, p]]."""
+    from gfimu_design.physics.estimator import design_rows, unknowns
+
+    array = random_array(np.random.default_rng(11))
+    motion = ENVELOPE.sample(RNG, 200)
+    np.testing.assert_allclose(unknowns(motion) @ design_rows(array.positions, array.axes).T,
+                               readings(array, motion), rtol=1e-12, atol=1e-12)
+    direction = RNG.normal(size=(array.size, 3)) * 3.0
+    w, wdot = motion.omega[:, None, :], motion.angular_accel[:, None, :]
+    p = array.positions[None, :, :]
+    force = (motion.specific_force[:, None, :] + np.cross(wdot, p)
+             + np.cross(w, np.cross(w, p)))
+    np.testing.assert_allclose(unknowns(motion) @ design_rows(array.positions, direction).T,
+                               np.sum(force * direction, axis=-1), rtol=1e-12, atol=1e-10)
+    batch = np.stack([array.positions, 2 * array.positions])
+    rows = design_rows(batch, np.stack([array.axes, array.axes]))
+    assert rows.shape == (2, array.size, 12)
+    np.testing.assert_allclose(rows[0], design_rows(array.positions, array.axes))
