@@ -97,6 +97,9 @@ def bench_allocation(rng):
     rebuild = best_of(lambda: allocate(designs, method="cvxpy_rebuild"), 3) / designs.count
     rows.append(("allocation, DPP re-solve, per point", dpp, "new cvxpy problem per point",
                  rebuild, ">= 5× faster", rebuild / dpp >= 5))
+    direct = best_of(lambda: allocate(designs, method="clarabel"), 3) / designs.count
+    rows.append(("allocation, Clarabel called directly, per point", direct,
+                 "DPP re-solve through cvxpy", dpp, ">= 5× faster", dpp / direct >= 5))
     many = random_designs(rng, 10**5)
     closed = best_of(lambda: allocate(many), 3)
     rows.append(("allocation, closed form, 10^5 points", closed, "DPP re-solves (scaled)",

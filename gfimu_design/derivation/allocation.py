@@ -12,7 +12,7 @@ the geometric program::
 with ``B = ΔA^maxmax`` of (7). Dividing the budget by ``B`` gives the normalised form
 ``Σ (g_j t_j)^q ≤ 1``, ``g_j = a_j / B_rem`` (``B_rem`` what fixed tolerances leave).
 
-Two ways to solve it, which agree to 1e-6 relative (tests/derivation/test_allocation.py):
+Three ways to solve it, which agree to 1e-6 relative (tests/derivation/test_allocation.py):
 
 ``closed_form``
     The cost is separable and there is one budget and box bounds, so by the KKT conditions
@@ -20,6 +20,9 @@ Two ways to solve it, which agree to 1e-6 relative (tests/derivation/test_alloca
     multiplier λ makes the budget hold with equality (or λ = 0 when every tolerance at its
     upper bound fits). λ is found for all points at once: Newton's method on log λ, kept
     inside a bisection bracket.
+``clarabel``
+    The same GP as an exponential-cone program handed to Clarabel directly, one point at a
+    time (:mod:`gfimu_design.derivation.conic_gp`).
 ``cvxpy``
     The GP built once per structure with cvxpy Parameters (DPP) and re-solved per point with
     Clarabel (``cvxpy_dpp``), or built anew each time (``cvxpy_rebuild``, for benchmarks).
@@ -42,6 +45,7 @@ import pandas as pd
 
 from ..errors import InputError
 from ..physics.sensor import Affine
+from .conic_gp import solve_point
 from .design_points import METHODS, Designs
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)
@@ -59,6 +63,10 @@ ALLOCATION_COLUMNS = (
     "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s",
 )
 """Columns of an allocation table (one row per design point), in order."""
+
+PATHS = {"auto": "closed_form", "closed_form": "closed_form", "clarabel": "clarabel",
+         "cvxpy": "cvxpy_dpp", "cvxpy_rebuild": "cvxpy_rebuild"}
+"""The solution path (the ``path`` column) of each method."""
 
 NEWTON_STEPS = 100
 BUDGET_RTOL = 1e-14
@@ -210,13 +218,16 @@ def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     t = np.tile(np.where(is_fixed, fixed, np.nan), (designs.count, 1))
     lam = np.full(designs.count, np.nan)
     status = np.where(feasible, "optimal", "infeasible").astype(object)
-    path = "closed_form" if method in ("auto", "closed_form") else (
-        "cvxpy_dpp" if method == "cvxpy" else "cvxpy_rebuild")
+    path = PATHS[method]
     rows = np.flatnonzero(feasible)
     if path == "closed_form" and rows.size:
         t_free, lam[rows] = _kkt_solve(g[rows], c[free], k[free], lower[free], upper[free], q)
         t[np.ix_(rows, free)] = t_free
-    elif rows.size:
+    elif path == "clarabel":
+        for row in rows:
+            status[row], t[row, free], lam[row] = solve_point(
+                g[row], c[free], k[free], lower[free], upper[free], q)
+    else:
         for row in rows:
             status[row], t[row, free], lam[row] = _cvxpy_solve(
                 g[row], c[free], k[free], lower[free], upper[free], q, path == "cvxpy_rebuild")

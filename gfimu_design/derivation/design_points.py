@@ -44,10 +44,11 @@ the sum of squares of the k-Ïƒ terms (statistical: independent terms, each a k-Ï
 
 DEFAULT_COMBINATION = "worst"
 
-METHODS = ("auto", "closed_form", "cvxpy", "cvxpy_rebuild")
+METHODS = ("auto", "closed_form", "clarabel", "cvxpy", "cvxpy_rebuild")
 """Solution paths of :func:`gfimu_design.derivation.allocation.allocate`: ``auto`` and
-``closed_form`` the vectorised KKT solution, ``cvxpy`` DPP re-solves, ``cvxpy_rebuild`` a
-new problem per point."""
+``closed_form`` the vectorised KKT solution, ``clarabel`` the exponential-cone program
+handed to Clarabel directly, ``cvxpy`` DPP re-solves, ``cvxpy_rebuild`` a new problem per
+point."""
 
 
 @dataclass(frozen=True)

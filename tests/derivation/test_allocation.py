@@ -37,23 +37,29 @@ def random_instance(rng, count=20, combination="worst"):
     return designs, tolerances
 
 
+@pytest.mark.parametrize("method, path", [("cvxpy", "cvxpy_dpp"), ("clarabel", "clarabel")])
 @pytest.mark.parametrize("combination", ["worst", "rss"])
 @pytest.mark.parametrize("seed", range(4))
-def test_closed_form_agrees_with_clarabel(combination, seed):
-    """On random instances the vectorised KKT path and the DPP GP agree: the cost to 1e-6
+def test_closed_form_agrees_with_clarabel(combination, seed, method, path):
+    """On random instances the vectorised KKT path and the GP in Clarabel (through cvxpy's
+    DPP, or as an exponential-cone program handed to it directly) agree: the cost to 1e-6
     relative; the tolerances to 1e-4, since near a flat optimum an interior-point solver
     stopping at a cost error δ leaves the tolerances off by about sqrt(δ)."""
     designs, tolerances = random_instance(np.random.default_rng(seed), combination=combination)
     closed = allocate(designs, tolerances, method="closed_form")
-    solver = allocate(designs, tolerances, method="cvxpy")
+    solver = allocate(designs, tolerances, method=method)
     assert (closed.status == solver.status).all()
     ok = closed.status == "optimal"
     assert ok.sum() >= 5, "the instance should have feasible points"
     np.testing.assert_allclose(closed.cost[ok], solver.cost[ok], rtol=1e-6)
     np.testing.assert_allclose(closed.loc[ok, KEYS], solver.loc[ok, KEYS], rtol=1e-4)
     # the closed form is the better optimum: within budget and no costlier than Clarabel's
-    assert (closed.cost[ok] <= solver.cost[ok] * (1 + 1e-8)).all()
-    assert set(closed.path) == {"closed_form"} and set(solver.path) == {"cvxpy_dpp"}
+    # where Clarabel keeps the budget too (an interior-point iterate may overspend it by its
+    # feasibility tolerance, and so cost a little less)
+    kept = solver.budget_used[ok] <= 1.0 + 1e-12
+    assert (closed.cost[ok][kept] <= solver.cost[ok][kept] * (1 + 1e-8)).all()
+    assert (solver.budget_used[ok] <= 1.0 + 1e-7).all()
+    assert set(closed.path) == {"closed_form"} and set(solver.path) == {path}
 
 
 @pytest.mark.parametrize("combination", ["worst", "rss"])
@@ -90,7 +96,7 @@ def test_certificates(combination):
 
 
 @pytest.mark.parametrize("combination", ["worst", "rss"])
-@pytest.mark.parametrize("method", ["closed_form", "cvxpy"])
+@pytest.mark.parametrize("method", ["closed_form", "clarabel", "cvxpy"])
 def test_marginal_cost_matches_finite_differences(combination, method):
     """The dual (λ) read as d cost/d ΔA^maxmax equals a central finite difference; ΔA^maxmax
     is moved through Δω* (7), which no coefficient depends on."""
