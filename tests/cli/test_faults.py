@@ -38,6 +38,17 @@ def _start(argv, cwd):
                             start_new_session=True)
 
 
+def _finish(process, timeout=ENDED_S):
+    """``process.communicate()``; a run still going after ``timeout`` fails the test, and it
+    and its workers are killed first so that no test leaves processes behind."""
+    try:
+        return process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        pytest.fail(f"{process.args} did not end within {timeout} s")
+
+
 def _session(sid: int) -> list[int]:
     """The processes still alive in session ``sid`` (the run and its workers)."""
     found = []
@@ -89,7 +100,7 @@ def test_a_stopped_run_leaves_the_previous_output(project, argv, target, sig, st
     time.sleep(STARTED_S)
     assert process.poll() is None, process.communicate()
     process.send_signal(sig)
-    _, err = process.communicate(timeout=ENDED_S)
+    _, err = _finish(process)
     assert process.returncode == status, err
     assert err.strip().splitlines()[-1] == f"gfimu-design: {word}" and "Traceback" not in err
     after = _snapshot(project / target) if (project / target).is_dir() else \
@@ -108,7 +119,7 @@ def test_a_killed_run_leaves_the_previous_output_and_no_workers(project, argv, t
     process = _start(argv, project)
     time.sleep(STARTED_S)
     os.kill(process.pid, signal.SIGKILL)
-    process.communicate(timeout=ENDED_S)
+    _finish(process)
     after = _snapshot(project / target) if (project / target).is_dir() else \
         (project / target).read_bytes()
     assert after == before
@@ -118,7 +129,7 @@ def test_a_killed_run_leaves_the_previous_output_and_no_workers(project, argv, t
     rerun = (["run", str(ROOT / "studies" / "fig5_budget.toml"), "--out", "out", "--quiet"]
              if target == "out" else ["sweep", "--lever-arm", "5 mm:20 mm:3", "--out", target])
     rerun_process = _start(rerun, project)
-    rerun_process.communicate(timeout=ENDED_S)
+    _finish(rerun_process)
     assert rerun_process.returncode == 0
     assert _leftovers(project) == []  # … the next run did
 
@@ -138,7 +149,7 @@ def test_two_racing_runs_leave_one_complete_report(project):
     study = str(ROOT / "studies" / "lever_arm_tradeoff.toml")
     for _ in range(3):
         runs = [_start(["run", study, "--out", "out", "--quiet"], project) for _ in range(2)]
-        results = [run.communicate(timeout=ENDED_S) for run in runs]
+        results = [_finish(run) for run in runs]
         assert [run.returncode for run in runs] == [0, 0], results
         files = _snapshot(project / "out")
         assert {"manifest.json", "report.html"} <= set(files)
@@ -226,7 +237,7 @@ def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     assert workers, "no Dask worker process was seen"
     time.sleep(1.0)
     os.kill(workers[-1], signal.SIGKILL)
-    out, err = process.communicate(timeout=120)
+    out, err = _finish(process, timeout=120)
     assert process.returncode == 0, err
     assert out == expected
     _no_orphans(process.pid)
