@@ -1,5 +1,5 @@
 """The single-point allocation GP as an exponential-cone program, handed to Clarabel directly
-(no modelling layer: about ten times less overhead than a cvxpy DPP re-solve).
+(no modelling layer: 3.3-4.5x faster than a cvxpy DPP re-solve, benchmarks/run.py).
 
 In ``y = log t`` the normalised GP of :mod:`gfimu_design.derivation.allocation`::
 

@@ -110,7 +110,8 @@ def check_table_file(path: str | Path, header_start: str, option: str = "--out")
 
 
 def _parquet_columns(path: Path) -> str:
-    """The column names of a Parquet file, comma-separated ('' where it cannot be read)."""
+    """The column names of a Parquet file, comma-separated ('?' where it cannot be read:
+    then no header of ours matches)."""
     try:
         import pyarrow.parquet as parquet
 

@@ -1,11 +1,12 @@
 """Tables written to files: a stream of table chunks into one CSV or Parquet file, atomically,
 only where :mod:`gfimu_design.io.output_paths` allows.
 
-A chunk is encoded where it is made (:func:`encode`, in a worker: Arrow formats CSV about
-ten times faster than pandas) and the parent only appends the encoded chunks, in order, as
-they come. Floats read back bit-identical from either format (shortest round-trip digits in
-CSV). The CSV is Arrow's dialect: one header line of the column names, text values quoted,
-booleans ``true``/``false``, NaN as an empty field.
+A chunk is encoded where it is made (:func:`encode`, in a worker) and the parent only
+appends the encoded chunks, in order, as they come: a 10^6-point sweep on 2 processes
+runs 4.3-4.8x faster end to end than with pandas formatting every chunk in the parent
+(benchmarks/run.py). Floats read back bit-identical from either format (shortest
+round-trip digits in CSV). The CSV is Arrow's dialect: one header line of the column names,
+text values quoted, booleans ``true``/``false``, NaN as an empty field.
 """
 
 from __future__ import annotations

@@ -285,6 +285,6 @@ def test_bad_input(workspace, capsys, argv, files, source):
     out, err = capsys.readouterr()
     assert status == 2, err
     assert out == "" and err.count("\n") == 1 and "Traceback" not in err
-    assert err.startswith("gfimu-design: error: ") or err.startswith("gfimu-design: error:")
+    assert err.startswith("gfimu-design: error: ")
     assert source in err, err
     assert _tree(workspace) == before, "something was written or removed"

@@ -142,3 +142,24 @@ def test_python_api_raises_the_same_message():
     assert str(err.value) == "lever_arm: expected a positive finite value, got -0.1"
     assert err.value.describe("--lever-arm") == (
         "--lever-arm: expected a positive finite value, got -0.1")
+
+
+def test_a_long_run_says_so_up_front(capsys, monkeypatch):
+    """Once the first tasks have taken PROBE_S, a run whose remaining tasks would take more
+    than LONG_RUN_S says so, once, on stderr; a short one says nothing."""
+    import time
+
+    from gfimu_design.cli import progress
+
+    def slow(item):
+        time.sleep(0.01)
+        return item
+
+    monkeypatch.setattr(progress, "PROBE_S", 0.02)
+    monkeypatch.setattr(progress, "LONG_RUN_S", 0.5)
+    assert list(progress.Progress(None, "sweep").map(slow, range(200))) == list(range(200))
+    err = capsys.readouterr().err
+    assert err.count("h to go") == 1 and "sweep: about" in err
+    monkeypatch.setattr(progress, "LONG_RUN_S", 3600.0)
+    assert list(progress.Progress(None, "sweep").map(slow, range(20))) == list(range(20))
+    assert "h to go" not in capsys.readouterr().err
