@@ -32,12 +32,21 @@ def _requirements(args):
     from ..derivation.allocation import allocate
 
     grid, tolerances, lever_arm = request(args, False)
-    if lever_arm is None:
+    witness = None
+    if lever_arm is None and grid.settings["bound"] == "joint":
+        from ..derivation.allocation import allocate_joint
+        from ..derivation.tolerances import resolve
+
+        refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
+        table, (witness,) = allocate_joint(grid.designs(), resolve(tolerances))
+    elif lever_arm is None:
         table = allocate(grid.designs(), tolerances, args.method or "auto")
     else:
         refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
     row = {key: plain(value) for key, value in table.iloc[0].items()}
+    if witness is not None:
+        row["witness"] = witness
     status = row["status"]
     if status == "infeasible":
         return Output(row, exit_status=EXIT_INFEASIBLE, message=f"infeasible: {row['reason']}")

@@ -4,7 +4,7 @@ simulation (exit status 5 when a worst-case budget is exceeded)."""
 from __future__ import annotations
 
 from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
-from ..physics.installation import BOUNDS
+from ..physics.installation import BOUNDS, SEPARATE_BOUNDS
 from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
                                           DEFAULT_UNITS)
 from .request_options import add_request, request
@@ -24,9 +24,41 @@ def _bounds(text: str) -> list[str]:
     return bounds
 
 
+def _replay(path: str):
+    """``verify --witness FILE``: a witness (or a requirements JSON holding one) replayed."""
+    import json
+
+    from ..physics.witness import WITNESS_KEYS, replay
+
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise InputError("witness", "a readable JSON file", f"{path}: {err}", "--witness") from None
+    witness = data.get("witness", data) if isinstance(data, dict) else None
+    missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
+               if not isinstance(witness, dict) or key not in witness]
+    if missing:
+        raise InputError("witness", f"a witness object with {', '.join(missing)}", path,
+                         "--witness")
+    try:
+        replayed = replay(witness)
+    except (TypeError, ValueError, IndexError) as err:
+        raise InputError("witness", "numbers of the documented shapes", str(err)[:80],
+                         "--witness") from None
+    claimed = float(witness["rate_error_rad_s"])
+    agrees = abs(replayed - claimed) <= 1e-9 * max(abs(claimed), 1e-300)
+    return Output({"witness": path, "replayed_rate_error_rad_s": replayed,
+                   "claimed_rate_error_rad_s": claimed, "agrees": agrees},
+                  exit_status=EXIT_OK if agrees else EXIT_VERIFY_FAILED,
+                  message="" if agrees else "verification: the witness does not replay")
+
+
 def _verify(args):
     from ..simulation.verification import verify
 
+    if args.witness is not None:
+        return _replay(args.witness)
     grid, tolerances, lever_arm = request(args, False)
     designs = grid.designs()
     if lever_arm is not None:
@@ -50,8 +82,13 @@ def _verify(args):
 
 def _setup_verify(p):
     add_request(p, axes=False, bound=False)  # --bounds names the grades
-    p.add_argument("--bounds", default=",".join(BOUNDS),
-                   help="bound grades to allocate and verify, comma-separated (default all)")
+    p.add_argument("--bounds", default=",".join(SEPARATE_BOUNDS),
+                   help="bound grades to allocate and verify, comma-separated, among "
+                        f"{', '.join(BOUNDS)} (default {','.join(SEPARATE_BOUNDS)}; joint "
+                        "adds its certified witness, and takes seconds to minutes)")
+    p.add_argument("--witness", metavar="FILE.json",
+                   help="replay a witness (from requirements --bound joint --format json) "
+                        "and check its rate error")
     p.add_argument("--units", type=int, default=DEFAULT_UNITS, help="random imperfect units")
     p.add_argument("--states", type=int, default=DEFAULT_STATES,
                    help="motion states per random unit")

@@ -104,6 +104,8 @@ REQUIREMENT_SECTIONS = (
     ("Optimum", ("status", "path", "reason", "cost", "size_cost",
                  "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
                  "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
+    ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
+                                      "exchange_iterations", "search_nodes")),
 )
 
 

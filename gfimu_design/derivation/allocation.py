@@ -47,6 +47,7 @@ from ..errors import InputError
 from ..physics.sensor import Affine
 from .conic_gp import solve_point
 from .design_points import METHODS, Designs
+from .joint_allocation import TARGET_MARGIN, allocate_point, model_of
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)
 
@@ -66,7 +67,12 @@ ALLOCATION_COLUMNS = (
 
 PATHS = {"auto": "closed_form", "closed_form": "closed_form", "clarabel": "clarabel",
          "cvxpy": "cvxpy_dpp", "cvxpy_rebuild": "cvxpy_rebuild"}
-"""The solution path (the ``path`` column) of each method."""
+"""The solution path (the ``path`` column) of each method (the ``joint`` grade's is
+``exchange``, whatever the method)."""
+JOINT_COLUMNS = ("witness_rate_error_rad_s", "certified_upper_rad_s", "exchange_iterations",
+                 "search_nodes")
+"""Columns a ``joint`` allocation adds: the rate error its witness attains, the certified
+upper bound over every state, and the work of the exchange method."""
 
 NEWTON_STEPS = 100
 BUDGET_RTOL = 1e-14
@@ -203,6 +209,8 @@ def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     if method not in METHODS:
         raise InputError("method", f"one of {', '.join(METHODS)}", method)
     tolerances = resolve(tolerances)
+    if designs.bound == "joint":
+        return allocate_joint(designs, tolerances)[0]
     lower, upper, c, k, fixed = _tolerance_table(tolerances)
     q, budget = designs.power, designs.budget()
     terms = designs.terms()
@@ -315,8 +323,10 @@ def _feasibility_limits(designs: Designs, terms: dict[str, Affine], lower, fixed
     return v, rate_error
 
 
-def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_cost=None):
-    """The result rows: inputs, budget, tolerances, errors, cost, explanation."""
+def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_cost=None,
+           checked_budget=True):
+    """The result rows: inputs, budget, tolerances, errors, cost, explanation (a ``joint``
+    row's total may exceed the budget (7): its check is the certified bound instead)."""
     lower, upper, _, _, fixed = _tolerance_table(tolerances)
     a = _at(terms, designs.lever_arm, designs.count)
     q, budget = designs.power, designs.budget()
@@ -328,7 +338,7 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
         cost = sum(tol.cost(t[:, j]) for j, tol in enumerate(tolerances[n] for n in TOLERANCES))
     if size_cost is not None:
         cost = cost + size_cost
-    status = _checked_status(status, t, cost, total, budget)
+    status = _checked_status(status, t, cost, total, budget if checked_budget else np.inf)
     failed = ~np.isin(status.astype(str), ACCEPTED)
     with np.errstate(divide="ignore", invalid="ignore"):
         remaining = np.sqrt(np.maximum(remaining_q, 0.0)) ** (2.0 / q)
@@ -424,6 +434,9 @@ def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
     and the cost including the size cost. Needs the ``paper`` or ``tight`` bound.
     """
     lever_arm = lever_arm.checked()
+    if designs.bound not in ("paper", "tight"):
+        raise InputError("bound", "paper or tight where the lever arm is a design variable",
+                         designs.bound)
     tolerances = resolve(tolerances)
     lower, upper, c, k, fixed = _tolerance_table(tolerances)
     q, beta = designs.power, designs.budget_slope()
@@ -470,6 +483,37 @@ def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
         frame.loc[at_bound, "binding"] = frame.loc[at_bound, "binding"].map(
             lambda text, side=side: "; ".join(filter(None, [text, f"lever_arm at {side}"])))
     return frame
+
+
+def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance]):
+    """The ``joint`` grade at every design point (module
+    :mod:`gfimu_design.derivation.joint_allocation`): the allocation table with
+    JOINT_COLUMNS, and the witnesses (a list, None where there is none)."""
+    if designs.combination != "worst":
+        raise InputError("combination", "worst with the joint bound (a guaranteed worst "
+                                         "case, not a root-sum-square)", designs.combination)
+    lower, upper, c, k, fixed = _tolerance_table(tolerances)
+    results = [allocate_point(model_of(designs, row), float(designs.rate_error[row]), lower,
+                              upper, c, k, fixed, designs.noise.sigmas,
+                              designs.noise.bandwidth_hz) for row in range(designs.count)]
+    t = np.array([r.t for r in results])
+    status = np.array([r.status for r in results], dtype=object)
+    frame = _table(designs, designs.terms(), tolerances, t, np.full(designs.count, np.nan),
+                   status, "exchange", designs.budget(), checked_budget=False)
+    solved = np.array([r.witness is not None for r in results])
+    frame.loc[~solved, "reason"] = [r.reason for r in results if r.witness is None]
+    worst = np.array([r.worst.value if r.witness else 0.0 for r in results])
+    frame["binding"] = _binding(t, lower, upper, worst / designs.rate_error / (
+        1.0 - 2 * TARGET_MARGIN), solved).astype(object)
+    frame["binding"] = frame["binding"].str.replace("budget", "joint worst case")
+    frame["rate_error_min_feasible_rad_s"] = [r.best_possible for r in results]
+    frame["lever_arm_min_feasible_m"] = np.nan
+    frame["witness_rate_error_rad_s"] = [r.witness["rate_error_rad_s"] if r.witness else np.nan
+                                         for r in results]
+    frame["certified_upper_rad_s"] = [r.worst.upper if r.witness else np.nan for r in results]
+    frame["exchange_iterations"] = [r.exchanges for r in results]
+    frame["search_nodes"] = [r.nodes for r in results]
+    return frame, [r.witness for r in results]
 
 
 CONTRIBUTION_FACTORS = {"bias": None, "scale_factor": "force_parallel_m_s2",

@@ -80,3 +80,53 @@ def solve_point(g, c, k, lower, upper, q: int):
     if status is None:
         return f"failed: {solution.status}", np.full(m, np.nan), np.nan
     return status, np.exp(np.asarray(solution.x)[:m]), float(np.asarray(solution.z)[0])
+
+
+def solve_posynomial(c, k, constraints, lower, upper):
+    """A GP with several posynomial constraints, as an exponential-cone program::
+
+        minimise Σ c_j t_j^−k_j   subject to   Σ_r coef_r·Π t^a_r ≤ 1 (each constraint),
+                                              lower ≤ t ≤ upper
+
+    ``constraints`` is a list of (coefficients (T,), exponents (T, m)); zero coefficients
+    are left out. Returns (status, t); ``infeasible`` when Clarabel proves it."""
+    import clarabel
+    from scipy import sparse
+
+    m = len(c)
+    terms = [(coef[coef > 0], powers[coef > 0]) for coef, powers in constraints]
+    count = sum(len(coef) for coef, _ in terms)
+    finite = np.flatnonzero(np.isfinite(upper))
+    linear_rows = len(terms) + len(finite) + m
+    a = np.zeros((linear_rows + 3 * (m + count), 2 * m + count))
+    b = np.zeros(a.shape[0])
+    z = 2 * m
+    for row, (coef, _) in enumerate(terms):  # Σ z ≤ 1
+        a[row, z:z + len(coef)], b[row] = 1.0, 1.0
+        z += len(coef)
+    rows = len(terms) + np.arange(len(finite))
+    a[rows, finite], b[rows] = 1.0, np.log(upper[finite])
+    rows = len(terms) + len(finite) + np.arange(m)
+    a[rows, np.arange(m)], b[rows] = -1.0, -np.log(lower)
+    cone = linear_rows
+    for j in range(m):  # (log c_j − k_j y_j, 1, s_j)
+        a[cone, j], b[cone], b[cone + 1], a[cone + 2, m + j] = k[j], np.log(c[j]), 1.0, -1.0
+        cone += 3
+    z = 2 * m
+    for coef, powers in terms:  # (log coef + a·y, 1, z)
+        for value, power in zip(coef, powers):
+            a[cone, :m], b[cone], b[cone + 1], a[cone + 2, z] = -power, np.log(value), 1.0, -1.0
+            cone, z = cone + 3, z + 1
+    objective = np.zeros(a.shape[1])
+    objective[m:2 * m] = 1.0
+    cones = [clarabel.NonnegativeConeT(linear_rows)] + [clarabel.ExponentialConeT()] * (m + count)
+    settings = clarabel.DefaultSettings()
+    for name, value in SETTINGS.items():
+        setattr(settings, name, value)
+    solution = clarabel.DefaultSolver(sparse.csc_matrix((a.shape[1], a.shape[1])), objective,
+                                      sparse.csc_matrix(a), b, cones, settings).solve()
+    name = str(solution.status).rpartition(".")[2]
+    status = ACCEPTED.get(name, "infeasible" if "PrimalInfeasible" in name else
+                          f"failed: {name}")
+    t = np.exp(np.asarray(solution.x)[:m]) if status in ACCEPTED.values() else np.full(m, np.nan)
+    return status, t

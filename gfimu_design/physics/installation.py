@@ -35,6 +35,10 @@ Three grades of bound, each giving the coefficients ``c_ε``, ``c_η`` of ``c_ε
     Never larger than (10) (``c_η ≤ ω² + |ω̇|``); the maxima are attained (the directions
     of W0, ω and ω̇ are free and independent), so for the six-unit ``search`` approaches
     ``tight`` from below.
+``joint``
+    Not a coefficient: the allocation bounds the joint worst case over states and errors
+    (:mod:`gfimu_design.derivation.joint_allocation`); its coefficients reported are
+    ``tight``'s, the separate maxima it improves on.
 ``search``
     The largest coefficients found by numerical maximisation of each first-order term over
     the envelope's directions: W0 and ω̇ in closed form, the rate's direction by random starts
@@ -58,8 +62,11 @@ from .checks import non_negative, positive
 
 SQRT2 = float(np.sqrt(2.0))
 
-BOUNDS = ("paper", "tight", "search")
-"""Installation-bound grades (module docstring)."""
+BOUNDS = ("paper", "tight", "search", "joint")
+"""Installation-bound grades (module docstring; ``joint`` is the joint worst case of
+:mod:`gfimu_design.physics.joint_worst_case`, whose separate-maxima figures are ``tight``'s)."""
+SEPARATE_BOUNDS = ("paper", "tight", "search")
+"""The grades that bound each term of the reading error by its own maximum."""
 
 DEFAULT_BOUND = "paper"
 SEARCH_SAMPLES = 2048
@@ -102,7 +109,7 @@ def installation_terms(layout: AccelerometerArray, envelope: MotionEnvelope, bou
         return {"misalignment": Affine(SQRT2 * envelope.specific_force,
                                        SQRT2 * radius * (2.0 * omega_sq + alpha)),
                 "position": Affine(2.0 * omega_sq + alpha)}
-    if bound == "tight":
+    if bound in ("tight", "joint"):  # joint: tight's figures, reported beside its own
         _, orthogonal = force_projections(layout, envelope)
         position = np.sqrt(omega_sq**2 / 2.0 + alpha**2
                            + omega_sq * np.sqrt(omega_sq**2 / 4.0 + alpha**2))

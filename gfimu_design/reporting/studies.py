@@ -77,7 +77,7 @@ from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, acce
                                 omega_minmin, optimal_rate_error, region_lower_boundary)
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.installation import BOUNDS, installation_coefficients
+from ..physics.installation import BOUNDS, SEPARATE_BOUNDS, installation_coefficients
 from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
                                           DEFAULT_UNITS)
 from ..simulation.verification import verify
@@ -215,7 +215,7 @@ def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
         params = {**{k: v for k, v in SETTING_DEFAULTS.items() if k in keys}, **params}
         if kind == "installation":
             params.setdefault("angular_accel", 0.0)
-            params.setdefault("bounds", list(BOUNDS))
+            params.setdefault("bounds", list(SEPARATE_BOUNDS))
     return TableSpec(name, kind, params)
 
 
@@ -240,7 +240,7 @@ def _verification_params(params: dict) -> dict:
     if allocation["grid"].count != 1:
         raise InputError("design", "a single design point to verify (no axes)")
     return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
-            "bounds": params.get("bounds", list(BOUNDS)),
+            "bounds": params.get("bounds", list(SEPARATE_BOUNDS)),
             "units": params.get("units", DEFAULT_UNITS),
             "states": params.get("states", DEFAULT_STATES),
             "adversarial": params.get("adversarial", DEFAULT_ADVERSARIAL),

@@ -35,6 +35,7 @@ from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
 from ..physics.estimator import SQUARES, LeastSquaresEstimator, design_rows, unknowns
 from ..physics.readings import Motion
+from ..physics.witness import corner_errors, imperfect_readings
 
 CHUNK_SAMPLES = 1 << 15
 DEFAULT_UNITS = 200
@@ -74,22 +75,6 @@ def _orthogonal(vectors, axes):
 def _unit(vectors):
     norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
     return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
-
-
-def _tangents(axes):
-    """The tangent vectors t_λ = ∂e/∂λ and t_μ = ∂e/(sin λ ∂μ) of axes, and sin λ."""
-    lam = np.arccos(np.clip(axes[..., 1], -1.0, 1.0))
-    mu = np.arctan2(axes[..., 2], axes[..., 0])
-    t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
-    t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
-    return t_lam, t_mu, np.sin(lam)
-
-
-def _force_at(motion: Motion, positions):
-    """Specific force a(p) = W0 + [ω̇, p] + [ω, [ω, p]] at positions (N, n, 3)."""
-    w, wdot = motion.omega[:, None, :], motion.angular_accel[:, None, :]
-    return motion.specific_force[:, None, :] + np.cross(wdot, positions) + np.cross(
-        w, np.cross(w, positions))
 
 
 def _sample_motion(rng, envelope, count, omega_min, component=None):
@@ -134,37 +119,17 @@ def _random_errors(rng, allocated: Allocated, count: int, statistical: bool):
 
 
 def _adversarial_errors(allocated: Allocated, motion: Motion, gains_sign: np.ndarray):
-    """Per sample, every error term at its tolerance, signed to push δ(ω_j²) one way.
-
-    ``gains_sign`` (N, n) is ±sign of the estimator's row for the component. Each term takes
-    the sign that makes its first-order contribution to the reading carry that sign."""
-    t = allocated.tolerances
-    p, e = allocated.array.positions, allocated.array.axes
-    force = _force_at(motion, p)
-    along = np.sum(force * e, -1)
-    t_lam, t_mu, sin_lam = _tangents(e)
-    w = motion.omega[:, None, :]
-    gradient = (np.sum(w * e, -1, keepdims=True) * w - np.cross(motion.angular_accel[:, None, :],
-                                                                 e)
-                - np.sum(w * w, -1, keepdims=True) * e)
-    k = allocated.designs.noise.sigmas
-    sigma = t["noise_density"] * math.sqrt(allocated.designs.noise.bandwidth_hz)
-    s = gains_sign
-    return {"dp": s[..., None] * t["position"] * _unit(gradient),
-            "dlam": s * t["misalignment"] * np.sign(np.sum(force * t_lam, -1)),
-            "dmu": s * t["misalignment"] * np.sign(np.sum(force * t_mu, -1)) * (sin_lam > 0),
-            "bias": s * t["bias"], "scale": s * t["scale_factor"] * np.sign(along),
-            "cross": s[..., None] * t["cross_axis"] * _unit(_orthogonal(force, e)),
-            "noise": s * k * sigma}
+    """Per sample, every error term at its tolerance, signed to push δ(ω_j²) one way: the
+    corner pattern of a witness (:func:`gfimu_design.physics.witness.corner_errors`)."""
+    noise = allocated.designs.noise
+    sigma = allocated.tolerances["noise_density"] * math.sqrt(noise.bandwidth_hz)
+    return corner_errors(allocated.array, allocated.tolerances, sigma, noise.sigmas, motion,
+                         gains_sign)
 
 
 def _rate_errors(allocated: Allocated, estimator, motion: Motion, errors: dict) -> np.ndarray:
     """|ω̂_j| − |ω_j| (N, 3) for real units with ``errors``, through readings (1)."""
-    real = allocated.array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
-    force = _force_at(motion, real.positions)
-    true = np.sum(force * real.axes, -1)  # (1): A = (a(p*), e*), as readings() computes it
-    sensor = (errors["bias"] + errors["scale"] * true + np.sum(errors["cross"] * force, -1)
-              + errors["noise"])
+    _, true, sensor = imperfect_readings(allocated.array, motion, errors)
     x = (true + sensor) @ estimator.rows.T
     return np.sqrt(np.maximum(x[:, SQUARES], 0.0)) - np.abs(motion.omega)
 

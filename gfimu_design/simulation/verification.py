@@ -15,9 +15,9 @@ from dataclasses import replace
 
 import pandas as pd
 
-from ..derivation.allocation import allocate
+from ..derivation.allocation import allocate, allocate_joint
 from ..derivation.design_points import Designs
-from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance
+from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance, resolve
 from ..errors import InputError
 from .imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS,
                               Allocated, check_sampling, chunks, run_chunk)
@@ -44,10 +44,12 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
            seed: int = DEFAULT_SEED, executor=None) -> pd.DataFrame:
     """Allocate one design point in each bound grade and prove each allocation by simulation.
 
-    One row per grade and kind of draw (``random``, ``adversarial``, ``all``); columns
-    VERIFY_COLUMNS. An infeasible grade is a row with its status. Chunks of samples run on
-    ``executor`` (default: this process) and are reduced to statistics as they come, so
-    memory stays bounded; the result does not depend on the executor.
+    One row per grade and kind of draw (``random``, ``adversarial``, ``all``; for the
+    ``joint`` grade also ``witness``, the worst state its certified search found, replayed
+    exactly, which ``all`` includes); columns VERIFY_COLUMNS. An infeasible grade is a row
+    with its status. Chunks of samples run on ``executor`` (default: this process) and
+    are reduced to statistics as they come, so memory stays bounded; the result does not
+    depend on the executor.
     """
     if designs.count != 1:
         raise InputError("designs", "a single design point to verify", f"{designs.count}")
@@ -55,7 +57,12 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     rows = []
     for bound in bounds:
         graded = replace(designs, bound=bound)
-        row = allocate(graded, tolerances).iloc[0]
+        witness = None
+        if bound == "joint":
+            table, (witness,) = allocate_joint(graded, resolve(tolerances))
+            row = table.iloc[0]
+        else:
+            row = allocate(graded, tolerances).iloc[0]
         base = {"bound": bound, "status": row.status,
                 "rate_error_rad_s": float(designs.rate_error[0]),
                 "omega_min_rad_s": float(designs.omega_min[0]),
@@ -74,8 +81,30 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
         for draws, stats in (executor.map if executor else map)(_chunk_statistics, jobs):
             found[draws] = found[draws].merge(stats, keep) if draws in found else stats
         found["all"] = functools.reduce(lambda a, b: a.merge(b, keep), list(found.values()))
-        for draws, stats in found.items():
-            summary = stats.summary(float(designs.rate_error[0]))
+        rate_error = float(designs.rate_error[0])
+        summaries = {draws: stats.summary(rate_error) for draws, stats in found.items()}
+        if witness is not None:
+            summaries = _with_witness(summaries, witness["rate_error_rad_s"], rate_error)
+        for draws, summary in summaries.items():
             rows.append({**base, "draws": draws, **summary,
                          "verdict": verdict(summary, designs)})
     return pd.DataFrame(rows, columns=list(VERIFY_COLUMNS))
+
+
+def _with_witness(summaries: dict, witnessed: float, rate_error: float) -> dict:
+    """The summaries with a ``witness`` row (one sample: the replayed worst state) and its
+    rate error taken into ``all``."""
+    above = float(witnessed > rate_error)
+    row = {"samples": 1, "components": 1, "max_rate_error_rad_s": witnessed,
+           "p999_rate_error_rad_s": witnessed, "fraction_above": above,
+           "margin": rate_error / witnessed if witnessed > 0 else math.inf,
+           "worst_to_prediction": math.nan}
+    everything = dict(summaries["all"])
+    if witnessed > everything.get("max_rate_error_rad_s", 0.0):
+        everything["max_rate_error_rad_s"] = witnessed
+        everything["margin"] = row["margin"]
+    if above and not everything.get("fraction_above"):
+        everything["fraction_above"] = 1.0 / max(everything.get("components", 1), 1)
+    everything["samples"] = everything.get("samples", 0) + 1
+    return {**{k: v for k, v in summaries.items() if k != "all"}, "witness": row,
+            "all": everything}

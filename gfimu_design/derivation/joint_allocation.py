@@ -1,0 +1,108 @@
+"""The ``joint`` grade: tolerances allocated against the joint worst case, by an exchange
+(cutting-plane) method, and certified.
+
+The constraint is that no motion state of the envelope (rate component at least ω*) and no
+error pattern inside the tolerance box gives a rate error above Δω*, in the exact reading
+model and estimator (:mod:`gfimu_design.physics.joint_worst_case`). For one state that is
+``D(state, t) ≤ Δω*·(2|ω_j| − Δω*)`` with D a posynomial in the tolerances (gains times
+tolerances, plus the second-order products), so over all states the allocation is a
+semi-infinite geometric program. The exchange method solves it on a finite set of states:
+
+1. the state where the best achievable tolerances do worst (none: infeasible);
+2. solve the GP against the states so far (Clarabel, :func:`conic_gp.solve_posynomial`),
+   aiming at ``(1 − TARGET_MARGIN)·Δω*``;
+3. search the envelope for the worst state of that allocation; if it exceeds the aim, add
+   it and go to 2; otherwise the branch-and-bound certifies the allocation (upper bound
+   ≤ Δω*) and a witness attains its worst state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics.array import AccelerometerArray
+from ..physics.envelope import MotionEnvelope
+from ..physics.joint_worst_case import (GAIN_NAMES, PRODUCTS, JointModel, WorstState, search,
+                                        state_gains)
+from ..physics.witness import make_witness
+from .conic_gp import solve_posynomial
+
+TARGET_MARGIN = 5e-3
+"""The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
+the search's relative gap, RTOL) stays at most Δω*."""
+MAX_EXCHANGES = 40
+
+_INDEX = {name: j for j, name in enumerate(GAIN_NAMES)}
+_POWERS = np.vstack([np.eye(len(GAIN_NAMES))]
+                    + [np.eye(len(GAIN_NAMES))[_INDEX[a]] + np.eye(len(GAIN_NAMES))[_INDEX[b]]
+                       for a, b in PRODUCTS])
+
+
+@dataclass(frozen=True)
+class JointResult:
+    """One design point's joint allocation: status, tolerances (by GAIN_NAMES), the search
+    of the final allocation (``worst``), the witness, and the exchange's work."""
+
+    status: str
+    t: np.ndarray
+    worst: WorstState | None
+    witness: dict | None
+    exchanges: int
+    nodes: int
+    reason: str = ""
+    best_possible: float = float("nan")  # certified rate error with the best tolerances
+
+
+def model_of(designs, row: int) -> JointModel:
+    """The joint model of design point ``row``."""
+    array = AccelerometerArray(designs.layout.positions * float(designs.lever_arm[row]),
+                               designs.layout.axes)
+    envelope = MotionEnvelope(float(designs.specific_force[row]),
+                              float(designs.omega_max[row]), float(designs.angular_accel[row]))
+    return JointModel.of(array, envelope, float(designs.omega_min[row]),
+                         designs.noise.gain_rthz)
+
+
+def _constraint(model: JointModel, state: WorstState, aim: float):
+    """The normalised posynomial constraint of one state: D/(aim·(2|ω_j| − aim)) ≤ 1."""
+    gains, products = state_gains(model, *(x[None, :] for x in state.state), [state.component])
+    room = aim * (2.0 * abs(float(state.omega[state.component])) - aim)
+    return np.concatenate([gains[0], products[0]]) / room, _POWERS
+
+
+def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fixed,
+                   noise_sigmas: float, bandwidth_hz: float) -> JointResult:
+    """The joint allocation of one design point (tolerance arrays by GAIN_NAMES, SI)."""
+    best = np.where(np.isnan(fixed), lower, fixed)
+    low, high = best, np.where(np.isnan(fixed), upper, fixed)
+    aim = rate_error * (1.0 - TARGET_MARGIN)
+    worst = search(model, best, rtol=1e-2, stop_above=aim)
+    nodes = worst.nodes
+    if worst.value > aim:
+        return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, nodes,
+                           f"the best achievable tolerances reach a rate error of "
+                           f"{worst.value:.4g} rad/s (certified at most {worst.upper:.4g}) "
+                           f"against Δω* = {rate_error:.4g} rad/s", worst.upper)
+    states, t = [worst], best
+    for exchange in range(1, MAX_EXCHANGES + 1):
+        status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states],
+                                     low, high)
+        if status not in ("optimal", "optimal_inaccurate"):
+            return JointResult(status, t, None, None, exchange, nodes,
+                               f"the exchange's GP did not solve ({status})", worst.upper)
+        found = search(model, t, stop_above=aim * (1.0 + TARGET_MARGIN / 2),
+                       certify_at=rate_error)
+        nodes += found.nodes
+        if not found.stopped_early and found.upper <= rate_error:
+            tolerances = dict(zip(GAIN_NAMES, t))
+            witness = make_witness(model.array, tolerances, t[_INDEX["noise_density"]]
+                                   * np.sqrt(bandwidth_hz), noise_sigmas, found.state,
+                                   found.component)
+            return JointResult(status, t, found, witness, exchange, nodes,
+                               best_possible=worst.upper)
+        states.append(found)
+    return JointResult("failed: the exchange did not converge", np.full(len(c), np.nan), None,
+                       None, MAX_EXCHANGES, nodes, f"no certified allocation after "
+                       f"{MAX_EXCHANGES} exchanges", worst.upper)

@@ -1,0 +1,98 @@
+"""The joint grade (derivation/joint_allocation.py): the exchange method against brute force,
+certified where the budget binds, never dearer than the tight grade."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gfimu_design.derivation.allocation import _tolerance_table, allocate, allocate_joint
+from gfimu_design.derivation.conic_gp import solve_posynomial
+from gfimu_design.derivation.design_points import Designs
+from gfimu_design.derivation.joint_allocation import _constraint, model_of
+from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, resolve
+from gfimu_design.errors import InputError
+from gfimu_design.physics.joint_worst_case import WorstState, search
+from gfimu_design.physics.witness import replay
+
+KEYS = [TOLERANCE_KEYS[n] for n in TOLERANCES]
+
+
+def _designs(ratio=0.05, lever_arm=0.1, **settings):
+    return Designs(lever_arm, 12.566, 12.566 * ratio, 0.0, 31.4, **settings)
+
+
+@pytest.mark.parametrize("ratio, lever_arm", [(0.001, 0.1), (0.01, 0.1), (0.1, 0.1),
+                                              (0.3, 0.003), (0.6, 0.001)])
+def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lever_arm):
+    """Six-unit, Δω*/ω* from 0.1 % to 60 % (lever arms where the budget binds): certified
+    upper ≤ Δω*, the witness (replayed) ≥ 0.98·Δω* up to 10 % (≥ 0.95 above: there the
+    tolerances reach mrad and 1e-3, and the second-order remainder the bound carries is
+    what the witness does not attain), and the sheet never dearer than the tight grade's
+    (paper convention; the exact convention's first-order sheet is cheaper above 10 % only
+    because it fails: its budget ignores the square root, issue 11)."""
+    designs = _designs(ratio, lever_arm, bound="joint")
+    table, (witness,) = allocate_joint(designs, resolve())
+    row = table.iloc[0]
+    assert row.status == "optimal" and row.path == "exchange"
+    assert "joint worst case" in row.binding
+    rate_error = designs.rate_error[0]
+    assert row.certified_upper_rad_s <= rate_error
+    assert row.witness_rate_error_rad_s >= (0.98 if ratio <= 0.1 else 0.95) * rate_error
+    assert replay(witness) == pytest.approx(row.witness_rate_error_rad_s, rel=1e-12)
+    for convention in ("paper", "exact") if ratio <= 0.1 else ("paper",):
+        tight = allocate(_designs(ratio, lever_arm, bound="tight",
+                                  convention=convention)).iloc[0]
+        assert row.cost <= tight.cost * (1 + 1e-9)
+
+
+def test_exchange_against_brute_force_over_a_dense_set_of_states():
+    """Brute force: the GP solved against 400 random legal states. The exchange's sheet
+    meets every one of them (per-state bound ≤ Δω*), so it costs at least the brute-force
+    sheet; the brute-force sheet is cheaper only by failing a state the exchange found."""
+    designs = _designs(0.05, bound="joint")
+    row = allocate(designs).iloc[0]
+    model = model_of(designs, 0)
+    lower, upper, c, k, fixed = _tolerance_table(resolve())
+    rng = np.random.default_rng(5)
+    states = []
+    for component in range(3):
+        omega = rng.normal(size=(4000, 3))
+        omega *= 31.4 / np.linalg.norm(omega, axis=1, keepdims=True)
+        omega = omega[np.abs(omega[:, component]) >= 12.566][:133]
+        states += [WorstState(np.zeros(3), w, np.zeros(3), component, 0.0, 0.0, 0)
+                   for w in omega]
+    aim = designs.rate_error[0] * (1 - 5e-3)
+    exchange_t = row[KEYS].to_numpy(dtype=float)
+    for state in states:
+        coefficients, powers = _constraint(model, state, aim)
+        assert coefficients @ np.prod(exchange_t ** powers, axis=1) <= 1 + 1e-6
+    status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states], lower,
+                                 upper)
+    brute = sum(cj * tj ** -kj for cj, tj, kj in zip(c, t, k))
+    assert status == "optimal" and brute <= row.cost * (1 + 1e-6)
+    worst = search(model, t)
+    if worst.value <= designs.rate_error[0]:
+        assert row.cost <= brute * (1 + 1e-3)
+    else:  # the states it missed: the exchange's sheet costs more because it must
+        assert worst.value > aim
+
+
+def test_joint_infeasible_is_an_answer_with_its_reason():
+    """A Δω* below what the best achievable tolerances reach: status infeasible, the reason
+    in rad/s, and the smallest feasible Δω* reported."""
+    row = allocate(Designs(0.01, 1.0, 0.001, 0.0, 3.0, bound="joint")).iloc[0]
+    assert row.status == "infeasible"
+    assert "best achievable tolerances" in row.reason
+    assert row.rate_error_min_feasible_rad_s > 0.001
+
+
+def test_joint_refuses_rss_and_the_lever_arm_gp():
+    """The joint grade is a worst case: rss is refused, as is the lever-arm GP."""
+    from gfimu_design.derivation.allocation import allocate_lever_arm
+    from gfimu_design.derivation.tolerances import LeverArmDesign
+
+    with pytest.raises(InputError, match="combination"):
+        allocate(_designs(bound="joint", combination="rss"))
+    with pytest.raises(InputError, match="bound"):
+        allocate_lever_arm(_designs(bound="joint"), LeverArmDesign(0.01, 0.2))

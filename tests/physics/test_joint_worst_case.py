@@ -1,0 +1,163 @@
+"""The joint worst case (physics/joint_worst_case.py) and its witness (physics/witness.py):
+the per-state bound holds in the exact model, the certified upper bound is never below any
+sampled state, and a witness replays through an independent implementation of (1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gfimu_design.physics.array import AccelerometerArray, six_axis
+from gfimu_design.physics.builtin_layouts import layout
+from gfimu_design.physics.envelope import MotionEnvelope
+from gfimu_design.physics.joint_worst_case import (JointModel, product_vector, rate_error_bound,
+                                                   search, state_gains, tolerance_vector)
+from gfimu_design.physics.readings import Motion
+from gfimu_design.physics.witness import imperfect_readings, make_witness, replay
+
+TOLERANCES = {"bias": 2e-3, "scale_factor": 7e-5, "cross_axis": 2e-4, "noise_density": 1e-4,
+              "misalignment": 8e-5, "position": 7e-6}
+BANDWIDTH_HZ, SIGMAS = 100.0, 3.0
+NOISE_GAIN = SIGMAS * np.sqrt(BANDWIDTH_HZ)
+
+
+def _model(array, envelope, omega_min):
+    return JointModel.of(array, envelope, omega_min, NOISE_GAIN)
+
+
+def _legal_states(rng, envelope, omega_min, component, count):
+    """Random states with |ω_j| ≥ ω* (j = component), on and inside the envelope."""
+    motion = envelope.sample(rng, count * 4, on_boundary=True)
+    inside = envelope.sample(rng, count * 4)
+    omega = np.vstack([motion.omega, inside.omega])
+    keep = np.abs(omega[:, component]) >= omega_min
+    pick = lambda a, b: np.vstack([a, b])[keep][:count]  # noqa: E731
+    return (pick(motion.specific_force, inside.specific_force), omega[keep][:count],
+            pick(motion.angular_accel, inside.angular_accel))
+
+
+def _per_state_bound(model, states, component):
+    t = tolerance_vector(TOLERANCES)
+    gains, products = state_gains(model, *states, np.full(len(states[0]), component))
+    return rate_error_bound(gains @ t + products @ product_vector(t),
+                            np.abs(states[1][:, component]))
+
+
+CASES = [
+    ("six, no specific force", six_axis(0.1), MotionEnvelope(0.0, 31.4, 0.0), 12.6),
+    ("six, spin-up", six_axis(0.05), MotionEnvelope(0.0, 20.0, 0.0), 3.0),
+    ("nine", layout("nine", 0.1), MotionEnvelope(0.0, 31.4, 0.0), 12.6),
+]
+
+
+@pytest.mark.parametrize("name, array, envelope, omega_min", CASES, ids=[c[0] for c in CASES])
+def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envelope, omega_min):
+    """Branch-and-bound: no sampled legal state (20 000 per component) has a per-state bound
+    above the certified upper bound, and the best state is within the search's gap of it."""
+    model = _model(array, envelope, omega_min)
+    found = search(model, tolerance_vector(TOLERANCES))
+    rng = np.random.default_rng(7)
+    sampled = max(float(_per_state_bound(model, _legal_states(rng, envelope, omega_min, j,
+                                                               20000), j).max())
+                  for j in range(3))
+    assert sampled <= found.upper
+    assert found.value <= found.upper <= found.value * (1 + 3e-3) + 1e-15
+    assert found.value >= sampled * (1 - 1e-9)  # the search found at least the sampled best
+
+
+def test_per_state_bound_holds_in_the_exact_model_and_the_corner_pattern_attains_it():
+    """At random states, random error patterns inside the box never exceed the per-state
+    bound (exact readings of the perturbed unit, exact estimator), and the corner pattern
+    (the witness's) reaches it to within its second-order remainder (0.5 %)."""
+    array, envelope, omega_min = six_axis(0.1), MotionEnvelope(9.81, 31.4, 40.0), 12.6
+    model = _model(array, envelope, omega_min)
+    rng = np.random.default_rng(3)
+    for component in range(3):
+        states = _legal_states(rng, envelope, omega_min, component, 40)
+        bounds = _per_state_bound(model, states, component)
+        for index in range(40):
+            state = tuple(x[index] for x in states)
+            witness = make_witness(array, TOLERANCES, TOLERANCES["noise_density"]
+                                   * np.sqrt(BANDWIDTH_HZ), SIGMAS, state, component)
+            assert witness["rate_error_rad_s"] <= bounds[index]
+            assert witness["rate_error_rad_s"] >= bounds[index] * (1 - 5e-3)
+            motion = Motion(*(np.repeat(x[None, :], 200, 0) for x in state))
+            errors = _random_pattern(rng, array, 200)
+            _, exact, sensor = imperfect_readings(array, motion, errors)
+            squares = np.linalg.pinv(_design(array.positions, array.axes))[6:9] @ (
+                exact + sensor).T
+            rate = np.abs(state[1][component])
+            worst = np.max(np.abs(np.sqrt(np.maximum(squares[component], 0)) - rate))
+            assert worst <= bounds[index]
+
+
+def _random_pattern(rng, array, count):
+    """Errors uniform inside their boxes (cross-axis vectors orthogonal to the axes)."""
+    n, t = array.size, TOLERANCES
+    direction = rng.normal(size=(count, n, 3))
+    direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+    cross = direction - np.sum(direction * array.axes, -1, keepdims=True) * array.axes
+    cross /= np.linalg.norm(cross, axis=-1, keepdims=True)
+    sigma = t["noise_density"] * np.sqrt(BANDWIDTH_HZ)
+    return {"dp": t["position"] * direction * rng.uniform(size=(count, n, 1)),
+            "dlam": rng.uniform(-1, 1, (count, n)) * t["misalignment"],
+            "dmu": rng.uniform(-1, 1, (count, n)) * t["misalignment"],
+            "bias": rng.uniform(-1, 1, (count, n)) * t["bias"],
+            "scale": rng.uniform(-1, 1, (count, n)) * t["scale_factor"],
+            "cross": cross * rng.uniform(size=(count, n, 1)) * t["cross_axis"],
+            "noise": rng.uniform(-1, 1, (count, n)) * SIGMAS * sigma}
+
+
+def _design(positions, axes):
+    """H of (1), written out independently: the reading of unknowns (W0, ω̇, ω_jω_k)."""
+    rows = []
+    for p, e in zip(positions, axes):
+        px, py, pz = p
+        ex, ey, ez = e
+        rows.append([ex, ey, ez, *np.cross(p, e),
+                     ex * px - p @ e, ey * py - p @ e, ez * pz - p @ e,
+                     ex * py + ey * px, ex * pz + ez * px, ey * pz + ez * py])
+    return np.array(rows)
+
+
+def _independent_replay(witness):
+    """The witness's rate error by an implementation of (1) that shares no code with the
+    package: specific force at each real position, projected on each real axis."""
+    w = np.array(witness["omega_rad_s"])
+    wdot = np.array(witness["angular_accel_rad_s2"])
+    f0 = np.array(witness["specific_force_m_s2"])
+    readings = []
+    for p, e, err in zip(witness["positions_m"], witness["axes"],
+                         witness["reading_errors_m_s2"]):
+        p, e = np.array(p), np.array(e)
+        force = f0 + np.cross(wdot, p) + w * (w @ p) - (w @ w) * p
+        readings.append(force @ e + err)
+    estimator = np.linalg.pinv(_design(np.array(witness["nominal_positions_m"]),
+                                       np.array(witness["nominal_axes"])))
+    square = (estimator @ np.array(readings))[6 + witness["component"]]
+    return abs(np.sqrt(max(square, 0.0)) - abs(w[witness["component"]]))
+
+
+@pytest.mark.parametrize("name", ["six", "nine", "tetrahedron"])
+def test_witness_replays_through_an_independent_reading_model(name):
+    """The witness of the worst state: legal (positions within η, axes unit and within ε in
+    each angle of nominal) and its rate error the same (1e-9) through the package's replay
+    and through the independent one above."""
+    array = layout(name, 0.08)
+    envelope, omega_min = MotionEnvelope(0.0, 30.0, 0.0), 10.0
+    found = search(_model(array, envelope, omega_min), tolerance_vector(TOLERANCES))
+    witness = make_witness(array, TOLERANCES, TOLERANCES["noise_density"]
+                           * np.sqrt(BANDWIDTH_HZ), SIGMAS, found.state, found.component)
+    moved = np.linalg.norm(np.array(witness["positions_m"]) - array.positions, axis=-1)
+    assert np.all(moved <= TOLERANCES["position"] * (1 + 1e-12))
+    real = AccelerometerArray(witness["positions_m"], witness["axes"])
+    lam, mu = real.angles()
+    lam0, mu0 = array.angles()
+    turn = np.angle(np.exp(1j * (mu - mu0)))
+    # 1e-6: λ comes back through arccos, which near the pole (an axis along Y) keeps ~1e-8
+    assert np.all(np.abs(lam - lam0) <= TOLERANCES["misalignment"] * (1 + 1e-6))
+    assert np.all(np.abs(turn) * (np.sin(lam0) > 1e-9) <= TOLERANCES["misalignment"] * (1 + 1e-6))
+    value = witness["rate_error_rad_s"]
+    assert replay(witness) == pytest.approx(value, rel=1e-12)
+    assert _independent_replay(witness) == pytest.approx(value, rel=1e-9)
+    assert value == pytest.approx(found.value, rel=5e-3)
