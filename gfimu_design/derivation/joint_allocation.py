@@ -52,7 +52,9 @@ class JointResult:
     exchanges: int
     nodes: int
     reason: str = ""
-    best_possible: float = float("nan")  # certified rate error with the best tolerances
+    best_possible: float = float("nan")
+    """The smallest Δω* the best achievable tolerances allow: certified (the search's upper
+    bound) where they meet Δω*; where they do not, the rate error they reach at a state."""
 
 
 def model_of(designs, row: int) -> JointModel:
@@ -80,11 +82,11 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
     aim = rate_error * (1.0 - TARGET_MARGIN)
     worst = search(model, best, rtol=1e-2, stop_above=aim)
     nodes = worst.nodes
-    if worst.value > aim:
+    if worst.value > aim:  # the search stopped at a state the best tolerances cannot meet
         return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, nodes,
                            f"the best achievable tolerances reach a rate error of "
-                           f"{worst.value:.4g} rad/s (certified at most {worst.upper:.4g}) "
-                           f"against Δω* = {rate_error:.4g} rad/s", worst.upper)
+                           f"{worst.value:.4g} rad/s at a legal state against Δω* = "
+                           f"{rate_error:.4g} rad/s", worst.value)
     states, t = [worst], best
     for exchange in range(1, MAX_EXCHANGES + 1):
         status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states],
