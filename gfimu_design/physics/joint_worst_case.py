@@ -41,9 +41,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .array import AccelerometerArray, angles_from_axes
+from .array import AccelerometerArray
 from .envelope import MotionEnvelope
 from .estimator import SQUARES, LeastSquaresEstimator
+from .witness import tangents
 
 GAIN_NAMES = ("bias", "scale_factor", "cross_axis", "noise_density", "misalignment", "position")
 """The tolerances whose gains :func:`state_gains` returns, in this order (= TOLERANCES)."""
@@ -79,11 +80,8 @@ class JointModel:
     def of(cls, array, envelope, omega_min, noise_gain_rthz) -> JointModel:
         """The model of ``array`` (at its size, m) in ``envelope`` for rates from ω*."""
         rows = LeastSquaresEstimator.for_array(array).rows[SQUARES]
-        lam, mu = angles_from_axes(array.axes)
-        t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
-        t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
         return cls(array, np.abs(rows), envelope, float(omega_min), float(noise_gain_rthz),
-                   t_lam, t_mu, np.sin(lam))
+                   *tangents(array.axes))
 
     def force_bound(self) -> np.ndarray:
         """Largest |a(p_i)| over the envelope, per accelerometer (m/s²)."""
