@@ -112,6 +112,26 @@ def bench_allocation(rng):
     return rows
 
 
+def bench_joint(rng):
+    """The joint grade: one certified allocation of the default design, and a 100-point
+    lever-arm sweep, beside the tight grade's closed form of the same points."""
+    point = Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665, 10 * np.pi, bound="joint")
+    joint = best_of(lambda: allocate(point), 3)
+    tight = best_of(lambda: allocate(Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665,
+                                             10 * np.pi, bound="tight")), 3)
+    nodes = int(allocate(point).search_nodes.iloc[0])
+    rows = [(f"joint grade, one allocation, default design ({nodes:,} boxes)", joint,
+             "tight grade, closed form", tight, "<= 2 s", joint <= 2.0)]
+    arms = np.linspace(0.05, 0.3, 100)
+    swept = best_of(lambda: allocate(Designs(arms, 4 * np.pi, np.radians(1.0), 9.80665,
+                                             10 * np.pi, bound="joint")), 1)
+    tight = best_of(lambda: allocate(Designs(arms, 4 * np.pi, np.radians(1.0), 9.80665,
+                                             10 * np.pi, bound="tight")), 3)
+    rows.append(("joint grade, 100 lever arms 5–30 cm (one process)", swept,
+                 "tight grade, closed form", tight, "<= 60 s", swept <= 60.0))
+    return rows
+
+
 # -- the verifier ---------------------------------------------------------------------------
 
 def _per_sample_chunk(chunk):
@@ -283,7 +303,7 @@ def bench_memory(rng):
     return rows
 
 
-GROUPS = (bench_model, bench_allocation, bench_verification, bench_startup,
+GROUPS = (bench_model, bench_allocation, bench_joint, bench_verification, bench_startup,
           bench_sweep_files)
 
 

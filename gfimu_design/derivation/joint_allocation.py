@@ -13,7 +13,9 @@ semi-infinite geometric program. The exchange method solves it on a finite set o
    aiming at ``(1 − TARGET_MARGIN)·Δω*``;
 3. search the envelope for the worst state of that allocation; if it exceeds the aim, add
    it and go to 2; otherwise the branch-and-bound certifies the allocation (upper bound
-   ≤ Δω*) and a witness attains its worst state.
+   ≤ Δω*) and a witness attains its worst state. Where the search stops at its node cap
+   before its bound closes, the aim is lowered once by the gap (upper bound / Δω*) and the
+   GP solved again; a second time, the point fails with the reason.
 """
 
 from __future__ import annotations
@@ -74,6 +76,12 @@ def _constraint(model: JointModel, state: WorstState, aim: float):
     return np.concatenate([gains[0], products[0]]) / room, _POWERS
 
 
+def _uncertified(found: WorstState, rate_error: float) -> str:
+    return (f"the branch-and-bound could not prove the rate error below Δω* = "
+            f"{rate_error:.4g} rad/s within {found.nodes} boxes (certified upper bound "
+            f"{found.upper:.4g} rad/s, worst state found {found.value:.4g} rad/s)")
+
+
 def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fixed,
                    noise_sigmas: float, bandwidth_hz: float) -> JointResult:
     """The joint allocation of one design point (tolerance arrays by GAIN_NAMES, SI)."""
@@ -87,7 +95,7 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
                            f"the best achievable tolerances reach a rate error of "
                            f"{worst.value:.4g} rad/s at a legal state against Δω* = "
                            f"{rate_error:.4g} rad/s", worst.value)
-    states, t = [worst], best
+    states, t, lowered = [worst], best, False
     for exchange in range(1, MAX_EXCHANGES + 1):
         status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states],
                                      low, high)
@@ -104,6 +112,13 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
                                    found.component)
             return JointResult(status, t, found, witness, exchange, nodes,
                                best_possible=worst.upper)
+        if not found.stopped_early:  # no state above the aim, but the bound did not close
+            if lowered:
+                return JointResult("failed: not certified", np.full(len(c), np.nan), found,
+                                   None, exchange, nodes, _uncertified(found, rate_error),
+                                   worst.upper)
+            aim, lowered = aim * rate_error / found.upper, True
+            continue
         states.append(found)
     return JointResult("failed: the exchange did not converge", np.full(len(c), np.nan), None,
                        None, MAX_EXCHANGES, nodes, f"no certified allocation after "

@@ -24,13 +24,16 @@ is at most (the square root handled exactly, :func:`rate_error_bound`)::
 parametrised as a box: per component j, ``ω = Ω·(cos θ·e_j + s·sin θ·(cos φ·e_k + sin φ·e_l))``
 with ``Ω cos θ ≥ ω*``, s ∈ [0, 1], φ ∈ [0, 2π) (every rate with ω_j ≥ ω*, |ω| ≤ Ω; ω and −ω
 read alike), and W0, ω̇ on their spheres (D is convex in each, so the sphere holds the
-maximum) through the faces of a cube, ``W0 = F·u/|u|``. Over a box, a(x) and k_e(x) are
-their linear Taylor model plus a remainder bounded from the second derivatives of the
-parametrisation (:func:`_remainders`); the first-order part of D is convex in the model,
-so its maximum over the box is at a vertex. That gives a rigorous upper bound per box that
+maximum): first the whole sphere, then the faces of a cube, ``W0 = F·u/|u|``, halved as
+needed. Over a box the rate's part of a(p_i) and k_e is its linear Taylor model plus a
+remainder bounded from the second derivatives (:func:`_remainders`); W0 and ω̇ enter
+linearly, and their directions are held in a convex polytope (:func:`_cone_hulls`). The
+first-order part of D is convex in all of them, so its maximum over the box is at a vertex
+(rate steps × the two polytopes' vertices). That gives a rigorous upper bound per box that
 closes quadratically as boxes shrink; boxes that cannot beat the best state found are
-pruned. The result reports both ends: the best state (its E, a per-state bound) and the
-certified upper bound over all states.
+pruned, and each box kept is halved across the side that moves its bound most (measured at
+the vertices, :func:`_moves`). The result reports both ends: the best state (its E, a
+per-state bound) and the certified upper bound over all states.
 """
 
 from __future__ import annotations
@@ -52,7 +55,6 @@ PRODUCTS = (("misalignment", "misalignment"), ("scale_factor", "misalignment"),
             ("misalignment", "position"), ("scale_factor", "position"),
             ("cross_axis", "position"))
 """The second-order (remainder) terms: pairs of tolerances whose product has a gain."""
-DIRECTION_CURVATURE = 2.0 / math.sqrt(3.0)  # ‖D²(u/|u|)‖ for |u| ≥ 1 (a cube face)
 RTOL = 3e-3
 MAX_NODES = 400_000
 PHI_PIECES = 8
@@ -75,6 +77,25 @@ class JointModel:
     t_lam: np.ndarray
     t_mu: np.ndarray
     sin_lam: np.ndarray
+
+    @property
+    def frame(self) -> np.ndarray:
+        """Each accelerometer's orthonormal frame (n, 3, 3): rows e, t_λ, t_μ."""
+        return np.stack([self.array.axes, self.t_lam, self.t_mu], 1)
+
+    @property
+    def frame_moment(self) -> np.ndarray:
+        """p_i × f for each frame vector f (n, 3, 3): ``f·[ω̇, p] = ω̇·(p × f)``."""
+        return np.cross(self.array.positions[:, None, :], self.frame)
+
+    @property
+    def axis_skew(self) -> np.ndarray:
+        """The matrices of e_i × · (n, 3, 3): ``−[ω̇, e] = e × ω̇``."""
+        e = self.array.axes
+        zero = np.zeros(len(e))
+        return np.stack([np.stack([zero, -e[:, 2], e[:, 1]], -1),
+                         np.stack([e[:, 2], zero, -e[:, 0]], -1),
+                         np.stack([-e[:, 1], e[:, 0], zero], -1)], 1)
 
     @classmethod
     def of(cls, array, envelope, omega_min, noise_gain_rthz) -> JointModel:
@@ -166,7 +187,8 @@ def rate_error_bound(error_sq, omega_lo, omega_hi=None):
 @dataclass
 class Boxes:
     """N boxes of the state space: per box the rate component, the cube faces of W0 and ω̇
-    (−1 where that part of the envelope is zero), and bounds (N, 7) on (θ, s, φ, u_W, u_α)."""
+    (SPHERE for all directions, −1 where that part of the envelope is zero), and bounds (N,
+    7) on (θ, s, φ, u_W, u_α)."""
 
     component: np.ndarray
     face_force: np.ndarray
@@ -182,23 +204,41 @@ class Boxes:
         return Boxes(self.component[index], self.face_force[index], self.face_accel[index],
                      self.lower[index], self.upper[index])
 
+    def join(self, other: Boxes) -> Boxes:
+        """These boxes and ``other``'s."""
+        return Boxes(*(np.concatenate([getattr(self, name), getattr(other, name)])
+                       for name in ("component", "face_force", "face_accel", "lower", "upper")))
+
+    def on_faces(self, accel: np.ndarray) -> Boxes:
+        """Each whole-sphere box as six, one per cube face: of ω̇'s directions where
+        ``accel``, of W0's elsewhere."""
+        copies = self.take(np.repeat(np.arange(len(self)), 6))
+        faces, accel = np.tile(np.arange(6), len(self)), np.repeat(accel, 6)
+        copies.face_force = np.where(accel, copies.face_force, faces)
+        copies.face_accel = np.where(accel, faces, copies.face_accel)
+        return copies
+
+
+SPHERE = 6
+"""The face code of a box that holds the whole sphere of W0 (or ω̇) directions; 0–5 are the
+cube's faces ±x, ±y, ±z, and −1 marks a part of the envelope that is zero."""
+
 
 def _initial_boxes(model: JointModel) -> Boxes:
     env = model.envelope
     theta_max = math.acos(min(1.0, model.omega_min / env.omega_max))
-    force_faces = range(6) if env.specific_force > 0 else [-1]
-    accel_faces = range(6) if env.angular_accel > 0 else [-1]
-    cells = list(itertools.product(range(3), force_faces, accel_faces, range(PHI_PIECES)))
-    component, face_force, face_accel, piece = (np.array(c) for c in zip(*cells))
+    cells = list(itertools.product(range(3), range(PHI_PIECES)))
+    component, piece = (np.array(c) for c in zip(*cells))
     lower = np.zeros((len(cells), 7))
     upper = np.zeros((len(cells), 7))
     upper[:, 0], upper[:, 1] = theta_max, 1.0
     lower[:, 2] = 2 * math.pi * piece / PHI_PIECES
     upper[:, 2] = 2 * math.pi * (piece + 1) / PHI_PIECES
-    for column, faces in ((3, face_force), (5, face_accel)):
-        lower[:, column:column + 2] = np.where(faces[:, None] >= 0, -1.0, 0.0)
-        upper[:, column:column + 2] = np.where(faces[:, None] >= 0, 1.0, 0.0)
-    return Boxes(component, face_force, face_accel, lower, upper)
+    faces = []
+    for column, size in ((3, env.specific_force), (5, env.angular_accel)):
+        lower[:, column:column + 2], upper[:, column:column + 2] = (-1.0, 1.0) if size else (0, 0)
+        faces.append(np.full(len(cells), SPHERE if size else -1))
+    return Boxes(component, *faces, lower, upper)
 
 
 def _frames(component):
@@ -207,70 +247,86 @@ def _frames(component):
     return eye[component], eye[(component + 1) % 3], eye[(component + 2) % 3]
 
 
-def _on_sphere(face, u):
-    """Points ``d = c/|c|`` (N, 3) of cube faces (c = ±e_f + u1·e_f+1 + u2·e_f+2) and their
-    derivatives (N, 3, 2) in u; zeros where face is −1."""
+def _cube_points(face, u):
+    """Points ±e_f + u1·e_f+1 + u2·e_f+2 of cube faces ``face`` (N) at u (N, …, 2): (N, …, 3)."""
     axis, sign = face % 3, np.where(face < 3, 1.0, -1.0)
     eye = np.eye(3)
-    base = sign[:, None] * eye[axis]
-    tangents = np.stack([eye[(axis + 1) % 3], eye[(axis + 2) % 3]], -1)  # (N, 3, 2)
-    cube = base + np.einsum("nij,nj->ni", tangents, u)
-    norm = np.linalg.norm(cube, axis=-1, keepdims=True)
-    d = cube / norm
-    derivative = (tangents - d[:, :, None] * np.einsum("ni,nij->nj", d, tangents)[:, None, :]
-                  ) / norm[:, :, None]
-    active = (face >= 0)[:, None]
-    return d * active, derivative * active[:, :, None]
+    shape = (len(face),) + (1,) * (u.ndim - 2) + (3,)
+    return ((sign[:, None] * eye[axis]).reshape(shape)
+            + u[..., :1] * eye[(axis + 1) % 3].reshape(shape)
+            + u[..., 1:] * eye[(axis + 2) % 3].reshape(shape))
+
+
+def _on_sphere(face, u):
+    """Directions c/|c| (N, 3) of the cube-face points c at u (N, 2) (:func:`_cube_points`); e_x
+    for a whole-sphere box, zero where face is −1."""
+    cube = _cube_points(np.where(face == SPHERE, 0, face), np.where(
+        (face == SPHERE)[:, None], 0.0, u))
+    return cube / np.linalg.norm(cube, axis=-1, keepdims=True) * (face >= 0)[:, None]
 
 
 def box_states(model: JointModel, boxes: Boxes, x: np.ndarray):
-    """The states at parameters ``x`` (N, 7) of ``boxes``: W0, ω, ω̇ (N, 3) each, and their
-    derivatives (N, 3, 7) in the parameters."""
+    """The states at parameters ``x`` (N, 7) of ``boxes``: W0, ω, ω̇ (N, 3) each, and the
+    derivatives of ω (N, 3, 3) in θ, s, φ."""
     env = model.envelope
     ej, ek, el = _frames(boxes.component)
     theta, s, phi = x[:, 0:1], x[:, 1:2], x[:, 2:3]
     across = np.cos(phi) * ek + np.sin(phi) * el
     turn = -np.sin(phi) * ek + np.cos(phi) * el
     omega = env.omega_max * (np.cos(theta) * ej + s * np.sin(theta) * across)
-    d_omega = np.zeros(x.shape[:1] + (3, 7))
-    d_omega[:, :, 0] = env.omega_max * (-np.sin(theta) * ej + s * np.cos(theta) * across)
-    d_omega[:, :, 1] = env.omega_max * np.sin(theta) * across
-    d_omega[:, :, 2] = env.omega_max * s * np.sin(theta) * turn
-    d_force, d_accel = np.zeros_like(d_omega), np.zeros_like(d_omega)
-    force, jacobian = _on_sphere(boxes.face_force, x[:, 3:5])
-    d_force[:, :, 3:5] = env.specific_force * jacobian
-    accel, jacobian = _on_sphere(boxes.face_accel, x[:, 5:7])
-    d_accel[:, :, 5:7] = env.angular_accel * jacobian
-    return (env.specific_force * force, omega, env.angular_accel * accel,
-            d_force, d_omega, d_accel)
+    d_omega = env.omega_max * np.stack([-np.sin(theta) * ej + s * np.cos(theta) * across,
+                                        np.sin(theta) * across, s * np.sin(theta) * turn], -1)
+    return (env.specific_force * _on_sphere(boxes.face_force, x[:, 3:5]), omega,
+            env.angular_accel * _on_sphere(boxes.face_accel, x[:, 5:7]), d_omega)
 
 
-def _models(model: JointModel, boxes: Boxes, center):
-    """a(p_i), k_e at the box centres (N, n, 3) and their Jacobians (N, n, 3, 7)."""
-    w0, omega, alpha, d_w0, d_omega, d_alpha = box_states(model, boxes, center)
-    force, turn = forces(model.array, w0, omega, alpha)
-    p, e = model.array.positions, model.array.axes
-    w = omega[:, None, :, None]  # (N, 1, 3, 1)
-    dw = d_omega[:, None, :, :]  # (N, 1, 3, 7)
+def _rate_models(model: JointModel, omega, d_omega):
+    """The part of a(p_i) and k_e that the rate gives, at N rates: (N, n, 6), a in the
+    accelerometer's frame (e, t_λ, t_μ) then k_e in x, y, z, and its derivatives (N, n, 6, 3)
+    in θ, s, φ. From ``a = … + (ω·p)ω − ω²p`` and ``k_e = (ω·e)ω − ω²e − …`` (matrix
+    products)."""
+    p, e, frame = model.array.positions, model.array.axes, model.frame
+    squared = np.sum(omega**2, -1)[:, None, None]
+    d_squared = 2.0 * np.matmul(omega[:, None, :], d_omega)[:, :, None, :]  # (N, 1, 1, 3)
+    along_p, d_along_p = (omega @ p.T)[..., None], np.matmul(p, d_omega)[:, :, None, :]
+    along_e, d_along_e = (omega @ e.T)[..., None], np.matmul(e, d_omega)[:, :, None, :]
+    on_frame = np.einsum("ifc,nc->nif", frame, omega)
+    d_on_frame = np.einsum("ifc,nck->nifk", frame, d_omega)
+    frame_p = np.einsum("ic,ifc->if", p, frame)
+    force = along_p * on_frame - squared * frame_p
+    d_force = (d_along_p * on_frame[..., None] + along_p[..., None] * d_on_frame
+               - d_squared * frame_p[None, :, :, None])
+    turn = along_e * omega[:, None, :] - squared * e
+    d_turn = (d_along_e * omega[:, None, :, None] + along_e[..., None] * d_omega[:, None]
+              - d_squared * e[None, :, :, None])
+    return np.concatenate([force, turn], 2), np.concatenate([d_force, d_turn], 2)
 
-    def centripetal(r):  # D[ω×(ω×r)]·dω = dω×(ω×r) + ω×(dω×r), (N, n, 3, 7)
-        r = r[None, :, :, None]
-        return (np.cross(dw, np.cross(w, r, axis=2), axis=2)
-                + np.cross(w, np.cross(dw, r, axis=2), axis=2))
 
-    d_force = (d_w0[:, None] + np.cross(d_alpha[:, None], p[None, :, :, None], axis=2)
-               + centripetal(p))
-    d_turn = centripetal(e) - np.cross(d_alpha[:, None], e[None, :, :, None], axis=2)
-    return force, turn, d_force, d_turn
+def _linear_part(model: JointModel, specific_force, angular_accel):
+    """The part of a(p_i) and k_e (…, n, 6) (as :func:`_rate_models`) that W0 and ω̇ (…, 3)
+    give: frame·W0 + ω̇·(p × frame) to a, e × ω̇ to k_e."""
+    force = (np.einsum("ifc,...c->...if", model.frame, specific_force)
+             + np.einsum("ifc,...c->...if", model.frame_moment, angular_accel))
+    turn = np.einsum("icd,...d->...ic", model.axis_skew, angular_accel)
+    return np.concatenate(np.broadcast_arrays(force, turn), -1)
+
+
+def _local_gains(model: JointModel, local, t):
+    """Σ-ready first-order terms per accelerometer (..., n) of local models (..., n, 6):
+    s|a·e| + c|a⊥| + ε(|a·t_λ| + sin λ|a·t_μ|) + η|k_e| (bias and noise are state-free)."""
+    along, lam, mu = local[..., 0], local[..., 1], local[..., 2]
+    return (t[1] * np.abs(along) + t[2] * np.sqrt(lam**2 + mu**2)
+            + t[4] * (np.abs(lam) + model.sin_lam * np.abs(mu))
+            + t[5] * np.sqrt(np.sum(local[..., 3:] ** 2, -1)))
 
 
 def _remainders(model: JointModel, half):
-    """Bounds (N, n) on |a − model| and |k_e − model| over boxes of half-widths h (N, 7).
+    """Bounds (N, n) on |a − model| and |k_e − model| over boxes of rate half-widths h (N, 3+).
 
-    From the rate, ``½|D²(ω×(ω×r))| ≤ (|ω'|² + Ω|ω''|)·|r|`` along any step of the box, with
-    ``|ω'|² ≤ Ω²(2h_θ² + h_s² + h_φ²)`` and ``|ω''| ≤ Ω·sqrt(h_θ⁴ + (h_θ² + 2h_θh_s + h_φ²)² +
-    4(h_θh_φ + h_sh_φ)²)`` (the partials of ω/Ω are sines and cosines); from the directions
-    of W0 and ω̇, ``½·(2/√3)·|h_u|²`` times F (or α·|p|)."""
+    ``½|D²(ω×(ω×r))| ≤ (|ω'|² + Ω|ω''|)·|r|`` along any step of the box, with ``|ω'|² ≤
+    Ω²(2h_θ² + h_s² + h_φ²)`` and ``|ω''| ≤ Ω·sqrt(h_θ⁴ + (h_θ² + 2h_θh_s + h_φ²)² + 4(h_θh_φ +
+    h_sh_φ)²)`` (the partials of ω/Ω are sines and cosines). W0 and ω̇ enter a and k_e
+    linearly, so they need no remainder (:func:`_cone_hulls`)."""
     env = model.envelope
     radius = np.linalg.norm(model.array.positions, axis=-1)
     h_theta, h_s, h_phi = half[:, 0], half[:, 1], half[:, 2]
@@ -278,38 +334,123 @@ def _remainders(model: JointModel, half):
     second = np.sqrt(h_theta**4 + (h_theta**2 + 2 * h_theta * h_s + h_phi**2) ** 2
                      + 4 * (h_theta * h_phi + h_s * h_phi) ** 2)
     rate = env.omega_max**2 * (first + second)
-    force = 0.5 * DIRECTION_CURVATURE * np.sum(half[:, 3:5] ** 2, -1)
-    accel = 0.5 * DIRECTION_CURVATURE * np.sum(half[:, 5:7] ** 2, -1)
-    on_force = (rate[:, None] * radius + env.specific_force * force[:, None]
-                + env.angular_accel * accel[:, None] * radius)
-    on_turn = rate[:, None] + env.angular_accel * accel[:, None] * np.ones_like(radius)
-    return on_force, on_turn
+    return rate[:, None] * radius, rate[:, None] * np.ones_like(radius)
 
 
-VERTICES = np.array(list(itertools.product((-1.0, 1.0), repeat=7)))
+def _cone_hulls(face, lower, upper):
+    """Vertices (N, 8, 3) of a convex polytope that holds the directions c/|c| of each cube-
+    face cell (u in [lower, upper], (N, 2)): the cone over the cell cut by two planes normal
+    to its centre direction m, at m·x = 1 and at the smallest m·d_k of its corner directions
+    d_k (the directions' edges are great-circle arcs, on which m·d has no interior minimum
+    in m's hemisphere, and the angle to m is quasi-convex on the face, so no direction of
+    the cell is nearer to the origin along m). Its excess over the sphere is second order in
+    the cell's size. For a whole-sphere box the cube [−1, 1]³'s corners; one zero vertex
+    where face is −1."""
+    if np.all(face < 0):
+        return np.zeros((len(face), 1, 3))
+    corners = np.stack([np.stack([lower[:, 0], lower[:, 1]], -1),
+                        np.stack([lower[:, 0], upper[:, 1]], -1),
+                        np.stack([upper[:, 0], lower[:, 1]], -1),
+                        np.stack([upper[:, 0], upper[:, 1]], -1)], 1)  # (N, 4, 2)
+    on_face = np.where(face == SPHERE, 0, face)
+    directions = _cube_points(on_face, corners)
+    directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
+    middle = _on_sphere(on_face, 0.5 * (lower + upper))
+    cosines = np.einsum("nkc,nc->nk", directions, middle)
+    outer = directions / cosines[..., None]
+    hull = np.concatenate([outer, outer * np.min(cosines, 1)[:, None, None]], 1)
+    return np.where((face == SPHERE)[:, None, None], VERTICES, hull)
+
+
+VERTICES = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+CHUNK_VALUES = 1 << 22
+"""Boxes are bounded in chunks of at most this many vertex values (memory)."""
 
 
 def _box_bounds(model: JointModel, boxes: Boxes, t: np.ndarray, constant: np.ndarray):
-    """Rigorous upper bounds on D over each box (N,), and how much each side of each box
-    moves the bound (N, 7), to choose where to split."""
+    """Rigorous upper bounds on D over each box (N,), how much each side of each box moves
+    the bound (N, 7), to choose where to split, and the rate error bound E at each box centre
+    (N,), a legal state. In chunks of boxes (CHUNK_VALUES)."""
+    n = len(model.array.positions)
+    per_box = len(VERTICES) * (64 if model.envelope.angular_accel > 0 else 8) * n * 6
+    size = max(1, CHUNK_VALUES // per_box)
+    parts = [_chunk_bounds(model, boxes.take(slice(start, start + size)), t, constant)
+             for start in range(0, len(boxes), size)]
+    return tuple(np.concatenate(column) for column in zip(*parts))
+
+
+def _chunk_bounds(model: JointModel, boxes: Boxes, t: np.ndarray, constant: np.ndarray):
+    """:func:`_box_bounds` of one chunk. The first-order part of D is convex in (W0, ω̇, the
+    rate's linear model), so its largest value over the box is at a vertex of rate steps
+    (±h) × W0's hull × ω̇'s hull (:func:`_cone_hulls`)."""
+    env = model.envelope
     center = 0.5 * (boxes.lower + boxes.upper)
     half = 0.5 * (boxes.upper - boxes.lower)
-    force, turn, d_force, d_turn = _models(model, boxes, center)
-    active = np.flatnonzero(np.any(half > 0, axis=0))
-    vertices = np.unique(VERTICES[:, active], axis=0)
-    step = vertices[None, :, :] * half[:, None, active]  # (N, V, d)
-    force_v = force[:, None] + np.einsum("nijk,nvk->nvij", d_force[..., active], step)
-    turn_v = turn[:, None] + np.einsum("nijk,nvk->nvij", d_turn[..., active], step)
+    w0, omega, alpha, d_omega = box_states(model, boxes, center)
+    rate_part, d_rate = _rate_models(model, omega, d_omega)
+    local = rate_part + _linear_part(model, w0, alpha)
+    w0_hull = _cone_hulls(boxes.face_force, boxes.lower[:, 3:5], boxes.upper[:, 3:5])
+    alpha_hull = _cone_hulls(boxes.face_accel, boxes.lower[:, 5:7], boxes.upper[:, 5:7])
+    rate = rate_part[:, None] + np.einsum("vk,nk,nick->nvic", VERTICES, half[:, :3], d_rate)
+    linear = _linear_part(model, env.specific_force * w0_hull[:, :, None],
+                          env.angular_accel * alpha_hull[:, None, :])  # (N, VW, VA, n, 6)
+    at_vertices = rate[:, :, None, None] + linear[:, None]
     w = model.weights[boxes.component]
-    first = np.max(_first_order(model, force_v, turn_v, w[:, None, :]) @ t, axis=1)
+    state_free = (t[0] + t[3] * model.noise_gain_rthz) * np.sum(w, -1)
+    values = np.matmul(_local_gains(model, at_vertices, t).reshape(len(boxes), -1, w.shape[1]),
+                       w[:, :, None])[..., 0]
+    first = np.max(values, 1)
     on_force, on_turn = _remainders(model, half)
     per_force = w * (t[1] + t[2] + t[4] * (1.0 + model.sin_lam))  # (N, n)
     slack = np.sum(per_force * on_force + w * t[5] * on_turn, -1)
-    moves = (np.einsum("ni,nik->nk", per_force, np.linalg.norm(d_force, axis=2))
-             + np.einsum("ni,nik->nk", w * t[5], np.linalg.norm(d_turn, axis=2))) * half
-    moves[:, :3] += slack[:, None] * half[:, :3] / np.maximum(
-        np.sum(half[:, :3], -1, keepdims=True), 1e-300)
-    return first + slack + constant[boxes.component], moves
+    excess = (_reach(model, rate_part, w, t, env.specific_force, w0_hull, alpha, False),
+              _reach(model, rate_part, w, t, env.angular_accel, alpha_hull, w0, True))
+    moves = _moves(half, values.reshape((len(boxes), 2, 2, 2) + linear.shape[1:3]), slack,
+                   excess)
+    cosines = np.cos(boxes.lower[:, 0]), np.cos(boxes.upper[:, 0])
+    moves[:, 0] += first * (cosines[0] - cosines[1]) / np.maximum(cosines[1], 1e-300)
+    centre = (np.sum(_local_gains(model, local, t) * w, -1) + state_free
+              + _second_order(w, np.sqrt(np.sum(local[..., :3] ** 2, -1)),
+                              np.linalg.norm(alpha, axis=-1) + np.sum(omega**2, -1))
+              @ product_vector(t))
+    omega_j = np.abs(omega[np.arange(len(boxes)), boxes.component])
+    return first + slack + constant[boxes.component] + state_free, moves, rate_error_bound(
+        centre, omega_j)
+
+
+def _reach(model: JointModel, rate_part, w, t, radius, hull, other, accel: bool):
+    """What the hull's reach beyond the sphere adds to D (N,): D at the hull's vertices
+    (times ``radius``) less D at the same directions on the sphere, at the box's centre rate
+    (``rate_part``) and the other direction's centre ``other``; ``accel`` says the hull is
+    ω̇'s."""
+    norm = np.linalg.norm(hull, axis=-1, keepdims=True)
+    on_sphere = np.divide(hull, norm, out=np.zeros_like(hull), where=norm > 0)
+    values = []
+    for points in (radius * hull, radius * on_sphere):
+        pair = (other[:, None], points) if accel else (points, other[:, None])
+        local = rate_part[:, None] + _linear_part(model, *pair)
+        values.append(np.sum(_local_gains(model, local, t) * w[:, None], -1))
+    return np.max(values[0] - values[1], 1)
+
+
+def _moves(half, values, slack, excess):
+    """How much each side of each box moves its bound (N, 7): for θ, s, φ the largest change
+    of D's linear model between the box's two faces across that side, plus a share of the
+    rate's remainder ``slack`` (θ also moves |ω_j|'s range, which the caller adds); for W0
+    and ω̇ the range of D over their hull's vertices plus what the hull's reach beyond the
+    sphere can add (``excess``, a pair), shared between their two sides by width. ``values``
+    is D at the vertices (N, 2, 2, 2, VW, VA)."""
+    moves = np.zeros_like(half)
+    for k in range(3):
+        others = tuple(a for a in range(1, 6) if a != k + 1)
+        moves[:, k] = np.max(np.abs(np.diff(values, axis=k + 1)), axis=others)[:, 0]
+    hulls = (np.max(np.ptp(values, axis=4), axis=(1, 2, 3, 4)) + excess[0],
+             np.max(np.ptp(values, axis=5), axis=(1, 2, 3, 4)) + excess[1])
+    for columns, share in zip((slice(0, 3), slice(3, 5), slice(5, 7)), (slack,) + hulls):
+        width = half[:, columns]
+        moves[:, columns] += share[:, None] * width / np.maximum(
+            np.sum(width, -1, keepdims=True), 1e-300)
+    return moves
 
 
 @dataclass(frozen=True)
@@ -353,6 +494,9 @@ def _local_best(model: JointModel, boxes: Boxes, t, products, rng):
     """A good state to start the pruning from: random points of the state space, the best
     refined by shrinking random steps (kept within their boxes). Returns (E, parameters,
     index of its box)."""
+    for accel, face in ((False, boxes.face_force), (True, boxes.face_accel)):
+        if np.all(face == SPHERE):
+            boxes = boxes.on_faces(np.full(len(boxes), accel))
     draws = np.repeat(np.arange(len(boxes)), LOCAL_DRAWS)
     cells = boxes.take(draws)
     x = cells.lower + rng.uniform(size=cells.lower.shape) * (cells.upper - cells.lower)
@@ -394,12 +538,11 @@ def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: flo
     stopped = stop_above is not None and best > stop_above
     while len(boxes) and not stopped:
         nodes += len(boxes)
-        center = 0.5 * (boxes.lower + boxes.upper)
-        values, _ = _values(model, boxes, center, t, products)
+        bound, moves, values = _box_bounds(model, boxes, t, constant)
         top = int(np.argmax(values))
         if values[top] > best:
-            best, best_at = float(values[top]), (boxes.take([top]), center[top:top + 1])
-        bound, moves = _box_bounds(model, boxes, t, constant)
+            center = 0.5 * (boxes.lower[top] + boxes.upper[top])
+            best, best_at = float(values[top]), (boxes.take([top]), center[None, :])
         upper = rate_error_bound(bound, omega_max * np.cos(boxes.upper[:, 0]),
                                  omega_max * np.cos(boxes.lower[:, 0]))
         stopped = stop_above is not None and best > stop_above
@@ -419,13 +562,18 @@ def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: flo
 
 
 def _split(boxes: Boxes, moves: np.ndarray) -> Boxes:
-    """Each box halved across the side that moves its bound most."""
+    """Each box halved across the side that moves its bound most; a whole-sphere box to be
+    split in its directions becomes six, one per cube face."""
     widest = np.argmax(moves, axis=1)
-    rows = np.arange(len(boxes))
-    middle = 0.5 * (boxes.lower[rows, widest] + boxes.upper[rows, widest])
-    low, high = boxes.upper.copy(), boxes.lower.copy()
+    accel = widest >= 5
+    sphere = (widest >= 3) & (np.where(accel, boxes.face_accel, boxes.face_force) == SPHERE)
+    halves = boxes.take(~sphere)
+    widest = widest[~sphere]
+    rows = np.arange(len(halves))
+    middle = 0.5 * (halves.lower[rows, widest] + halves.upper[rows, widest])
+    low, high = halves.upper.copy(), halves.lower.copy()
     low[rows, widest], high[rows, widest] = middle, middle
-    both = np.concatenate
-    return Boxes(both([boxes.component] * 2), both([boxes.face_force] * 2),
-                 both([boxes.face_accel] * 2), both([boxes.lower, high]),
-                 both([low, boxes.upper]))
+    lower_half = Boxes(halves.component, halves.face_force, halves.face_accel, halves.lower, low)
+    upper_half = Boxes(halves.component, halves.face_force, halves.face_accel, high,
+                       halves.upper)
+    return lower_half.join(upper_half).join(boxes.take(sphere).on_faces(accel[sphere]))

@@ -96,3 +96,40 @@ def test_joint_refuses_rss_and_the_lever_arm_gp():
         allocate(_designs(bound="joint", combination="rss"))
     with pytest.raises(InputError, match="bound"):
         allocate_lever_arm(_designs(bound="joint"), LeverArmDesign(0.01, 0.2))
+
+
+
+@pytest.mark.parametrize("cap", [1_000, 40])
+def test_a_search_that_cannot_close_its_gap_lowers_the_aim_by_it(monkeypatch, cap):
+    """With the branch-and-bound held to ``cap`` boxes (a gravity-dominated envelope, where
+    W0's direction matters), its bound does not close; the exchange lowers its aim by the
+    gap and the sheet it then issues is certified (upper ≤ Δω*)."""
+    import gfimu_design.derivation.joint_allocation as joint
+
+    monkeypatch.setattr(joint, "search", lambda *a, **kw: search(*a, **kw, max_nodes=cap))
+    table, (witness,) = allocate_joint(Designs(0.05, 1.0, 0.3, 9.81, 3.0, bound="joint"),
+                                       resolve())
+    row = table.iloc[0]
+    assert row.status == "optimal" and witness is not None
+    assert row.certified_upper_rad_s <= 0.3
+    assert row.exchange_iterations == 2  # the first certification failed
+
+
+def test_a_bound_that_never_closes_fails_with_a_reason(monkeypatch):
+    """A search whose bound stays above Δω* with no state above the aim: after one lowering
+    of the aim the point fails, its reason giving the bound, the state and the boxes; no
+    sheet that is not certified."""
+    import gfimu_design.derivation.joint_allocation as joint
+
+    def loose(model, t, **settings):
+        found = search(model, t, **settings)
+        return WorstState(*found.state, found.component, found.value, 2 * 0.3, 7, False)
+
+    monkeypatch.setattr(joint, "search", loose)
+    table, (witness,) = allocate_joint(Designs(0.05, 1.0, 0.3, 9.81, 3.0, bound="joint"),
+                                       resolve())
+    row = table.iloc[0]
+    assert row.status == "failed: not certified" and witness is None
+    assert "certified upper bound 0.6 rad/s" in row.reason and "within 7 boxes" in row.reason
+    assert np.isnan(row[KEYS].astype(float)).all()
+    assert row.exchange_iterations == 2

@@ -6,12 +6,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gfimu_design.physics.array import AccelerometerArray, six_axis
 from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.envelope import MotionEnvelope
-from gfimu_design.physics.joint_worst_case import (JointModel, product_vector, rate_error_bound,
-                                                   search, state_gains, tolerance_vector)
+from gfimu_design.physics.joint_worst_case import (JointModel, _cone_hulls, _on_sphere,
+                                                   product_vector, rate_error_bound, search,
+                                                   state_gains, tolerance_vector)
 from gfimu_design.physics.readings import Motion
 from gfimu_design.physics.witness import imperfect_readings, make_witness, replay
 
@@ -47,22 +50,62 @@ CASES = [
     ("six, no specific force", six_axis(0.1), MotionEnvelope(0.0, 31.4, 0.0), 12.6),
     ("six, spin-up", six_axis(0.05), MotionEnvelope(0.0, 20.0, 0.0), 3.0),
     ("nine", layout("nine", 0.1), MotionEnvelope(0.0, 31.4, 0.0), 12.6),
+    ("six, 1 g and 40 rad/s²", six_axis(0.1), MotionEnvelope(9.81, 31.4, 40.0), 12.6),
+    ("six, gravity dominates", six_axis(0.05), MotionEnvelope(9.81, 3.0, 0.0), 1.0),
+]
+HARD_CASES = [
+    ("tetrahedron, 2 g and 200 rad/s²", layout("tetrahedron", 0.05),
+     MotionEnvelope(19.6, 20.0, 200.0), 5.0),
+    ("nine, 2 g", layout("nine", 0.05), MotionEnvelope(19.6, 20.0, 0.0), 5.0),
 ]
 
 
 @pytest.mark.parametrize("name, array, envelope, omega_min", CASES, ids=[c[0] for c in CASES])
 def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envelope, omega_min):
     """Branch-and-bound: no sampled legal state (20 000 per component) has a per-state bound
-    above the certified upper bound, and the best state is within the search's gap of it."""
+    above the certified upper bound, and the best state is within the search's gap (1 %)
+    of it."""
     model = _model(array, envelope, omega_min)
-    found = search(model, tolerance_vector(TOLERANCES))
+    found = search(model, tolerance_vector(TOLERANCES), rtol=1e-2)
     rng = np.random.default_rng(7)
     sampled = max(float(_per_state_bound(model, _legal_states(rng, envelope, omega_min, j,
                                                                20000), j).max())
                   for j in range(3))
     assert sampled <= found.upper
-    assert found.value <= found.upper <= found.value * (1 + 3e-3) + 1e-15
+    assert found.value <= found.upper <= found.value * (1 + 1e-2) + 1e-15
     assert found.value >= sampled * (1 - 1e-9)  # the search found at least the sampled best
+
+
+@settings(max_examples=60, deadline=None)
+@given(face=st.integers(0, 5), corner=st.tuples(*[st.floats(-1, 0.9)] * 2),
+       size=st.tuples(*[st.floats(1e-3, 1)] * 2), seed=st.integers(0, 2**32 - 1))
+def test_the_direction_hull_holds_every_direction_of_its_cell(face, corner, size, seed):
+    """Any linear function is at most its largest value at the hull's vertices over every
+    direction of the cube-face cell (so a convex one is too): the hull holds the cell."""
+    lower = np.array([corner])
+    upper = np.minimum(lower + np.array([size]), 1.0)
+    hull = _cone_hulls(np.array([face]), lower, upper)[0]
+    rng = np.random.default_rng(seed)
+    u = lower + rng.uniform(size=(4000, 2)) * (upper - lower)
+    directions = _on_sphere(np.full(4000, face), u)
+    functionals = rng.normal(size=(3, 50))
+    assert np.all((directions @ functionals).max(0) <= (hull @ functionals).max(0) + 1e-12)
+
+
+@pytest.mark.parametrize("name, array, envelope, omega_min", HARD_CASES,
+                         ids=[c[0] for c in HARD_CASES])
+def test_upper_bound_stopped_at_its_node_cap_is_still_an_upper_bound(name, array, envelope,
+                                                                      omega_min):
+    """Envelopes where W0, ω̇ and the rate all matter: a search stopped at 8 000 boxes,
+    before it closes its gap, still reports an upper bound no sampled state exceeds."""
+    model = _model(array, envelope, omega_min)
+    found = search(model, tolerance_vector(TOLERANCES), max_nodes=8_000)
+    rng = np.random.default_rng(11)
+    sampled = max(float(_per_state_bound(model, _legal_states(rng, envelope, omega_min, j,
+                                                               20000), j).max())
+                  for j in range(3))
+    assert found.nodes >= 8_000 and found.upper > found.value * (1 + 3e-3)  # stopped early
+    assert sampled <= found.upper < np.inf
 
 
 def test_per_state_bound_holds_in_the_exact_model_and_the_corner_pattern_attains_it():
