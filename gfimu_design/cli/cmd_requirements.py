@@ -3,6 +3,7 @@ of them, with the size–cost Pareto front). pandas and cvxpy load only when the
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
@@ -28,6 +29,30 @@ def _lever_arm_table(grid, tolerances, lever_arm):
     return table
 
 
+JOINT_NODES = 100_000
+"""The joint sheet beside another grade's is searched with at most this many boxes per
+search (a few seconds); where that cannot certify it, its status says so."""
+
+
+def _beside_joint(table, grid, tolerances):
+    """``table`` (one row) with the joint sheet of the same point beside it."""
+    from ..derivation.allocation import allocate_joint
+    from ..derivation.joint_allocation import saving
+    from ..derivation.tolerances import resolve
+
+    joint, _ = allocate_joint(dataclasses.replace(grid.designs(), bound="joint"),
+                              resolve(tolerances), JOINT_NODES)
+    extra = saving(table.iloc[0].to_dict(), joint.iloc[0].to_dict())
+    return table.assign(**{key: [value] for key, value in extra.items()})
+
+
+def _setup_requirements(p):
+    add_request(p, axes=False)
+    p.add_argument("--no-joint-sheet", dest="joint_sheet", action="store_false",
+                   help="do not put the joint grade's sheet beside this one (it is searched "
+                        "for, at most a few seconds on most envelopes)")
+
+
 def _requirements(args):
     from ..derivation.allocation import allocate
 
@@ -41,6 +66,8 @@ def _requirements(args):
         table, (witness,) = allocate_joint(grid.designs(), resolve(tolerances))
     elif lever_arm is None:
         table = allocate(grid.designs(), tolerances, args.method or "auto")
+        if args.joint_sheet and grid.settings["combination"] == "worst":
+            table = _beside_joint(table, grid, tolerances)
     else:
         refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
@@ -136,7 +163,7 @@ def _setup_sweep(p):
 
 COMMANDS = (
     Command("requirements", "the full requirement derivation for one design point (budget "
-                            "split by a GP)", lambda p: add_request(p, axes=False), _requirements),
+                            "split by a GP)", _setup_requirements, _requirements),
     Command("sweep", "requirements over a grid of lever arm, ω*, Δω*, ω max, with the "
                      "size–cost Pareto front", _setup_sweep, _sweep),
 )

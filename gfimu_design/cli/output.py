@@ -96,7 +96,8 @@ REQUIREMENT_SECTIONS = (
                       "rate_error_rad_s", "specific_force_m_s2", "omega_max_rad_s",
                       "angular_accel_rad_s2")),
     ("Budget (7) and the motion at the accelerometers",
-     ("accel_error_budget_m_s2", "force_parallel_m_s2", "force_orthogonal_m_s2",
+     ("accel_error_budget_m_s2", "accel_error_budget_first_order_m_s2",
+      "force_parallel_m_s2", "force_orthogonal_m_s2",
       "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
     ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
     ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
@@ -106,13 +107,23 @@ REQUIREMENT_SECTIONS = (
                  "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
                                       "exchange_iterations", "search_nodes")),
+    ("The joint grade's sheet beside it (--bound joint: certified, the sheet to procure "
+     "against)", ("joint_status", "joint_reason",
+                  *(f"joint_{part}" for name in TOLERANCES
+                    for part in (TOLERANCE_KEYS[name], f"looser_{name}")),
+                  "joint_cost", "joint_cost_ratio")),
 )
+
+
+COMPARISONS = {"accel_error_budget_first_order_m_s2": "accel_error_budget_m_s2"}
+"""Lines shown only where they differ from the line they compare with."""
 
 
 def _requirements_table(record: dict) -> str:
     parts = [f"{PROG} requirements"]
     for title, keys in REQUIREMENT_SECTIONS:
-        present = {key: record[key] for key in keys if key in record}
+        present = {key: record[key] for key in keys if key in record
+                   and not (key in COMPARISONS and record[key] == record.get(COMPARISONS[key]))}
         if any(value not in (None, "") for value in present.values()):
             parts.append(_table(f"\n{title}", present))
     return "\n".join(parts)

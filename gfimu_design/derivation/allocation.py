@@ -47,6 +47,7 @@ from ..errors import InputError
 from ..physics.sensor import Affine
 from .conic_gp import solve_point
 from .design_points import METHODS, Designs
+from ..physics.joint_worst_case import MAX_NODES
 from .joint_allocation import TARGET_MARGIN, allocate_point, model_of
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)
@@ -55,6 +56,7 @@ ALLOCATION_COLUMNS = (
     "status", "path", "reason", "convention", "bound", "combination",
     "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
     "omega_max_rad_s", "angular_accel_rad_s2", "accel_error_budget_m_s2",
+    "accel_error_budget_first_order_m_s2",
     "sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2", "budget_used",
     "bias_m_s2", "scale_factor", "cross_axis", "noise_density_m_s2_per_rthz",
     "misalignment_tol_rad", "position_tol_m",
@@ -356,6 +358,8 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
         "rate_error_rad_s": designs.rate_error, "specific_force_m_s2": designs.specific_force,
         "omega_max_rad_s": designs.omega_max, "angular_accel_rad_s2": designs.angular_accel,
         "accel_error_budget_m_s2": budget,
+        "accel_error_budget_first_order_m_s2": designs.first_order_budget_slope()
+        * designs.lever_arm,
         "sensor_error_m_s2": sensor, "installation_error_m_s2": installation,
         "total_error_m_s2": total, "budget_used": total / budget,
         **{TOLERANCE_KEYS[name]: t[:, j] for j, name in enumerate(TOLERANCES)},
@@ -485,17 +489,20 @@ def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
     return frame
 
 
-def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance]):
+def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
+                   max_nodes: int = MAX_NODES):
     """The ``joint`` grade at every design point (module
-    :mod:`gfimu_design.derivation.joint_allocation`): the allocation table with
-    JOINT_COLUMNS, and the witnesses (a list, None where there is none)."""
+    :mod:`gfimu_design.derivation.joint_allocation`; each search held to ``max_nodes``
+    boxes): the allocation table with JOINT_COLUMNS, and the witnesses (a list, None where
+    there is none)."""
     if designs.combination != "worst":
         raise InputError("combination", "worst with the joint bound (a guaranteed worst "
                                          "case, not a root-sum-square)", designs.combination)
     lower, upper, c, k, fixed = _tolerance_table(tolerances)
     results = [allocate_point(model_of(designs, row), float(designs.rate_error[row]), lower,
                               upper, c, k, fixed, designs.noise.sigmas,
-                              designs.noise.bandwidth_hz) for row in range(designs.count)]
+                              designs.noise.bandwidth_hz, max_nodes)
+               for row in range(designs.count)]
     t = np.array([r.t for r in results])
     status = np.array([r.status for r in results], dtype=object)
     frame = _table(designs, designs.terms(), tolerances, t, np.full(designs.count, np.nan),

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from ..physics.accuracy import DEFAULT_CONVENTION, rate_error_coefficient
+from ..physics.accuracy import DEFAULT_CONVENTION, rate_error_coefficient, square_root_factor
 from ..physics.array import SIX_UNIT_LAYOUT, AccelerometerArray, is_six_unit
 from ..physics.checks import below, non_negative, not_below, positive
 from ..physics.envelope import MotionEnvelope
@@ -112,7 +112,16 @@ class Designs:
         return self.budget_slope() * v
 
     def budget_slope(self) -> np.ndarray:
-        """β with ΔA^maxmax = β·v: ω*·Δω*/k (m/s² per m of lever arm)."""
+        """β with ΔA^maxmax = β·v: ω*·Δω*/k (m/s² per m of lever arm), in the ``exact``
+        convention times the square root's factor 1 − Δω*/(2ω*) (accuracy.square_root_factor),
+        so that the budget holds for the nonlinear estimator, not only to first order."""
+        slope = self.first_order_budget_slope()
+        if self.convention == "exact":
+            slope = slope * square_root_factor(self.omega_min, self.rate_error)
+        return slope
+
+    def first_order_budget_slope(self) -> np.ndarray:
+        """β of (7) as printed, ω*·Δω*/k: the ``exact`` convention's first-order figure."""
         return self.omega_min * self.rate_error / self._coefficient
 
     def terms(self, lever_arm_fixed: bool = True) -> dict[str, Affine]:

@@ -26,10 +26,11 @@ import numpy as np
 
 from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
-from ..physics.joint_worst_case import (GAIN_NAMES, PRODUCTS, JointModel, WorstState, search,
-                                        state_gains)
+from ..physics.joint_worst_case import (GAIN_NAMES, MAX_NODES, PRODUCTS, JointModel,
+                                        WorstState, search, state_gains)
 from ..physics.witness import make_witness
 from .conic_gp import solve_posynomial
+from .tolerances import TOLERANCE_KEYS, TOLERANCES
 
 TARGET_MARGIN = 5e-3
 """The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
@@ -83,12 +84,14 @@ def _uncertified(found: WorstState, rate_error: float) -> str:
 
 
 def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fixed,
-                   noise_sigmas: float, bandwidth_hz: float) -> JointResult:
-    """The joint allocation of one design point (tolerance arrays by GAIN_NAMES, SI)."""
+                   noise_sigmas: float, bandwidth_hz: float,
+                   max_nodes: int = MAX_NODES) -> JointResult:
+    """The joint allocation of one design point (tolerance arrays by GAIN_NAMES, SI); each
+    search held to ``max_nodes`` boxes."""
     best = np.where(np.isnan(fixed), lower, fixed)
     low, high = best, np.where(np.isnan(fixed), upper, fixed)
     aim = rate_error * (1.0 - TARGET_MARGIN)
-    worst = search(model, best, rtol=1e-2, stop_above=aim)
+    worst = search(model, best, rtol=1e-2, stop_above=aim, max_nodes=max_nodes)
     nodes = worst.nodes
     if worst.value > aim:  # the search stopped at a state the best tolerances cannot meet
         return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, nodes,
@@ -103,7 +106,7 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
             return JointResult(status, t, None, None, exchange, nodes,
                                f"the exchange's GP did not solve ({status})", worst.upper)
         found = search(model, t, stop_above=aim * (1.0 + TARGET_MARGIN / 2),
-                       certify_at=rate_error)
+                       certify_at=rate_error, max_nodes=max_nodes)
         nodes += found.nodes
         if not found.stopped_early and found.upper <= rate_error:
             tolerances = dict(zip(GAIN_NAMES, t))
@@ -123,3 +126,20 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
     return JointResult("failed: the exchange did not converge", np.full(len(c), np.nan), None,
                        None, MAX_EXCHANGES, nodes, f"no certified allocation after "
                        f"{MAX_EXCHANGES} exchanges", worst.upper)
+
+
+def saving(chosen: dict, joint: dict) -> dict:
+    """The joint sheet beside a chosen one (allocation rows as dicts): its status (and
+    reason, if any), each
+    tolerance (``joint_<key>``) and how many times looser it is (``joint_looser_<name>``),
+    its cost and the chosen sheet's cost over it (``joint_cost_ratio``)."""
+    keys = {name: TOLERANCE_KEYS[name] for name in TOLERANCES}
+    result = {"joint_status": joint["status"]}
+    if joint["reason"]:
+        result["joint_reason"] = joint["reason"]
+    for name, key in keys.items():
+        result[f"joint_{key}"] = joint[key]
+        result[f"joint_looser_{name}"] = joint[key] / chosen[key]
+    result["joint_cost"] = joint["cost"]
+    result["joint_cost_ratio"] = chosen["cost"] / joint["cost"]
+    return result

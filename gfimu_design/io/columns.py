@@ -8,6 +8,7 @@ words and plain numbers).
 
 from __future__ import annotations
 
+from ..derivation.tolerances import TOLERANCE_KEYS
 from .units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH,
                     NOISE_DENSITY, RATIO, Kind)
 
@@ -32,6 +33,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "rate_error_opt_rad_s": ("rate error at Ω_minmin, Δω** (6)", ANGULAR_RATE),
     "omega_lower_rad_s": ("region boundary Ω'(Δω*) (5)", ANGULAR_RATE),
     "accel_error_budget_m_s2": ("accelerometer error budget ΔA^maxmax (7)", ACCELERATION),
+    "accel_error_budget_first_order_m_s2": ("first-order budget (7), without 1 − Δω*/(2ω*)",
+                                            ACCELERATION),
     "in_effective_region": ("ω* inside the effective region (5)", None),
     # results of (10)
     "misalignment_coeff_m_s2_per_rad": ("coefficient c_ε of ε, installation bound",
@@ -113,3 +116,11 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "feasible_points": ("feasible points", None),
     "pareto_points": ("points on the Pareto front", None),
 }
+COLUMNS.update({"joint_status": ("status of the joint sheet", None),
+                "joint_reason": ("its reason", None),
+                "joint_cost": ("cost of the joint sheet", None),
+                "joint_cost_ratio": ("this sheet's cost / the joint sheet's", None)})
+for _name, _key in TOLERANCE_KEYS.items():
+    COLUMNS[f"joint_{_key}"] = (f"{COLUMNS[_key][0]}, joint sheet", COLUMNS[_key][1])
+    COLUMNS[f"joint_looser_{_name}"] = ("  looser than this sheet by (×)", None)
+

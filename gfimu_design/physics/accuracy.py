@@ -16,7 +16,9 @@ coefficient ``k`` chosen by the *convention*:
     The estimator attains it to first order
     (tests/physics/test_relations_against_simulation.py); the printed (3) is twice it. Being
     first-order, it is exceeded at second order by errors that lower the estimate of ω_x²,
-    by the relative amount ≈ Δω/(2ω).
+    by the relative amount ≈ Δω/(2ω). The budget an allocation uses in this convention is
+    therefore (7) times :func:`square_root_factor`, exact for the estimator's square root
+    at any Δω*/ω* < 1; (7) itself stays the first-order figure, reported beside it.
 
 The relative-error limit ``r`` of (5) (the paper's 50 %) is a parameter. All functions take
 SI floats or numpy arrays (broadcast) and return the same.
@@ -93,6 +95,18 @@ def omega_minmin(accel_error, lever_arm, relative_error=DEFAULT_RELATIVE_ERROR,
     """
     r = positive(relative_error, "relative_error")
     return optimal_rate_error(accel_error, lever_arm, r, convention) / r
+
+
+def square_root_factor(omega_min, rate_error):
+    """``1 − Δω*/(2ω*)``: what makes the ``exact`` convention's budget (7) exact.
+
+    The estimate of ω_j is ``sqrt(ω_j² ± D)`` with ``|D| ≤ 2k·ΔA/v`` (k the exact, first-order
+    coefficient). The error ``|ω_j| − sqrt(ω_j² − D)`` is the larger side and falls with
+    |ω_j|, so it stays within Δω* for every |ω_j| ≥ ω* exactly when ``D ≤ Δω*·(2ω* − Δω*)``,
+    i.e. ``ΔA ≤ (ω*·v·Δω*/k)·(1 − Δω*/(2ω*))`` — (7) times this factor. (The ``paper``
+    coefficient, twice k, needs none: ``1 − sqrt(1 − x) ≤ x``.)
+    """
+    return 1.0 - positive(rate_error, "rate_error") / (2.0 * positive(omega_min, "omega_min"))
 
 
 def accel_error_budget(omega_min, rate_error, lever_arm, convention=DEFAULT_CONVENTION):

@@ -45,6 +45,9 @@ def test_requirements_infeasible_exit_3_with_reason(capsys):
     assert status == 3 and data["status"] == "infeasible"
     assert err.startswith("gfimu-design: infeasible: the best achievable tolerances need")
     assert data["lever_arm_min_feasible_m"] > 0.005 and data["bias_m_s2"] is None
+    # the joint grade's sheet, beside it, is feasible at this lever arm: the separate
+    # maxima of the paper's grade are what make it infeasible
+    assert data["joint_status"] == "optimal" and data["joint_bias_m_s2"] > 0
 
 
 def test_requirements_with_lever_arm_range(capsys):

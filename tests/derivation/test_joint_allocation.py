@@ -106,7 +106,8 @@ def test_a_search_that_cannot_close_its_gap_lowers_the_aim_by_it(monkeypatch, ca
     gap and the sheet it then issues is certified (upper ≤ Δω*)."""
     import gfimu_design.derivation.joint_allocation as joint
 
-    monkeypatch.setattr(joint, "search", lambda *a, **kw: search(*a, **kw, max_nodes=cap))
+    monkeypatch.setattr(joint, "search",
+                        lambda *a, **kw: search(*a, **{**kw, "max_nodes": cap}))
     table, (witness,) = allocate_joint(Designs(0.05, 1.0, 0.3, 9.81, 3.0, bound="joint"),
                                        resolve())
     row = table.iloc[0]

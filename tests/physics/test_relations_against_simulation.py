@@ -6,7 +6,7 @@ import itertools
 import numpy as np
 import pytest
 
-from gfimu_design.physics.accuracy import rate_error_max
+from gfimu_design.physics.accuracy import accel_error_budget, rate_error_max, square_root_factor
 from gfimu_design.physics.array import six_axis
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.estimator import estimate_six
@@ -72,6 +72,29 @@ def test_exact_is_first_order_only():
     np.testing.assert_allclose(-err, nonlinear, rtol=1e-9)
     assert np.all(-err > first_order)  # exceeded…
     assert np.all(-err <= first_order * (1 + first_order / omega))  # …only at second order
+
+
+@pytest.mark.parametrize("ratio", [0.001, 0.01, 0.1, 0.3, 0.6, 0.95])
+def test_exact_budget_with_the_square_root_factor_is_exact_for_the_estimator(ratio):
+    """(7) in the exact convention times 1 − Δω*/(2ω*) (accuracy.square_root_factor): the
+    worst reading errors of that size (every corner, ω_x from ω* to 10ω*) give a rate error
+    of at most Δω*, attained (1e-9) at ω_x = ω* by the corner that lowers ω_x²; (7) alone
+    gives ω* − sqrt(ω*² − 2ω*Δω*) there (≈ Δω*·(1 + Δω*/(2ω*)); all of ω* from Δω*/ω* = ½)."""
+    omega_min = 2.0
+    rate_error = ratio * omega_min
+    first_order = accel_error_budget(omega_min, rate_error, V, "exact")
+    budget = first_order * square_root_factor(omega_min, rate_error)
+    omega = np.concatenate([[omega_min], RNG.uniform(omega_min, 10 * omega_min, 300)])
+    motion = Motion.rotation(np.column_stack([omega, 0.4 * omega, -0.2 * omega]))
+    worst = max(np.max(np.abs(rate_errors(motion, budget * corner)[:, 0]))
+                for corner in ALL_CORNERS)
+    assert worst <= rate_error * (1 + 1e-9)
+    lowered = np.abs(rate_errors(motion, -budget * WORST_X)[0, 0])
+    assert lowered == pytest.approx(rate_error, rel=1e-9)
+    unfactored = np.abs(rate_errors(motion, -first_order * WORST_X)[0, 0])
+    expected = omega_min * (1 - np.sqrt(max(1 - 2 * ratio, 0.0)))
+    assert unfactored == pytest.approx(expected, rel=1e-9)
+    assert unfactored > rate_error * (1 + min(ratio, 1 / ratio - 1) / 2 * 0.99)
 
 
 def test_random_errors_stay_within_exact_first_order():
