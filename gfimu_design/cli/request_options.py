@@ -31,7 +31,8 @@ def add_request(p, axes: bool, bound: bool = True):
     if bound:
         add_bound(p, default=None)
     p.add_argument("--combination", choices=tuple(COMBINATIONS), default=None,
-                   help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms")
+                   help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms "
+                        "(statistical: a k-σ budget, not a bound)")
     add_array(p)
     p.add_argument("--fix", action="append", metavar="NAME=Q",
                    help=f"fix a tolerance (a chosen part), NAME one of {', '.join(TOLERANCES)}")

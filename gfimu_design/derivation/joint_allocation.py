@@ -77,6 +77,23 @@ def _constraint(model: JointModel, state: WorstState, aim: float):
     return np.concatenate([gains[0], products[0]]) / room, _POWERS
 
 
+def _witness(model: JointModel, t, found: WorstState, noise_sigmas, bandwidth_hz) -> dict:
+    """The witness of the state ``found`` for tolerances ``t`` (by GAIN_NAMES, SI)."""
+    return make_witness(model.array, dict(zip(GAIN_NAMES, t)),
+                        t[_INDEX["noise_density"]] * np.sqrt(bandwidth_hz), noise_sigmas,
+                        found.state, found.component)
+
+
+def worst_case_of(designs, t, max_nodes: int = MAX_NODES) -> tuple[WorstState, dict]:
+    """The joint worst case of any sheet ``t`` (by GAIN_NAMES, SI) at the single design point
+    of ``designs``: the certified search (its ``value`` and ``upper``) and the witness of its
+    worst state — what a legal unit attains, whatever grade issued the sheet."""
+    model = model_of(designs, 0)
+    found = search(model, np.asarray(t, dtype=float), max_nodes=max_nodes)
+    return found, _witness(model, np.asarray(t, dtype=float), found, designs.noise.sigmas,
+                           designs.noise.bandwidth_hz)
+
+
 def _uncertified(found: WorstState, rate_error: float) -> str:
     return (f"the branch-and-bound could not prove the rate error below Δω* = "
             f"{rate_error:.4g} rad/s within {found.nodes} boxes (certified upper bound "
@@ -109,10 +126,7 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
                        certify_at=rate_error, max_nodes=max_nodes)
         nodes += found.nodes
         if not found.stopped_early and found.upper <= rate_error:
-            tolerances = dict(zip(GAIN_NAMES, t))
-            witness = make_witness(model.array, tolerances, t[_INDEX["noise_density"]]
-                                   * np.sqrt(bandwidth_hz), noise_sigmas, found.state,
-                                   found.component)
+            witness = _witness(model, t, found, noise_sigmas, bandwidth_hz)
             return JointResult(status, t, found, witness, exchange, nodes,
                                best_possible=worst.upper)
         if not found.stopped_early:  # no state above the aim, but the bound did not close

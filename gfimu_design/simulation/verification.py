@@ -17,6 +17,7 @@ import pandas as pd
 
 from ..derivation.allocation import allocate, allocate_joint
 from ..derivation.design_points import Designs
+from ..derivation.joint_allocation import worst_case_of
 from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance, resolve
 from ..errors import InputError
 from .imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS,
@@ -29,6 +30,11 @@ VERIFY_COLUMNS = ("bound", "status", "draws", "samples", "components", "rate_err
                   "verdict", "lever_arm_m", "total_error_m_s2", "accel_error_budget_m_s2",
                   *TOLERANCE_KEYS.values())
 
+
+
+WITNESS_NODES = 100_000
+"""The certified search behind each sheet's witness is held to this many boxes (its state
+is then still legal, its rate error still attained)."""
 
 
 def _chunk_statistics(job) -> tuple[str, RateErrorStats]:
@@ -44,9 +50,11 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
            seed: int = DEFAULT_SEED, executor=None) -> pd.DataFrame:
     """Allocate one design point in each bound grade and prove each allocation by simulation.
 
-    One row per grade and kind of draw (``random``, ``adversarial``, ``all``; for the
-    ``joint`` grade also ``witness``, the worst state its certified search found, replayed
-    exactly, which ``all`` includes); columns VERIFY_COLUMNS. An infeasible grade is a row
+    One row per grade and kind of draw (``random``, ``adversarial``, ``all``; for every
+    worst-case sheet also ``witness``: the worst state the joint worst case's certified
+    search finds for that sheet — every state of the envelope, every rate magnitude —
+    replayed exactly as a legal unit, which ``all`` includes; a root-sum-square sheet is
+    statistical and has none); columns VERIFY_COLUMNS. An infeasible grade is a row
     with its status. Chunks of samples run on ``executor`` (default: this process) and
     are reduced to statistics as they come, so memory stays bounded; the result does not
     depend on the executor.
@@ -83,6 +91,9 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
         found["all"] = functools.reduce(lambda a, b: a.merge(b, keep), list(found.values()))
         rate_error = float(designs.rate_error[0])
         summaries = {draws: stats.summary(rate_error) for draws, stats in found.items()}
+        if witness is None and designs.combination == "worst":
+            _, witness = worst_case_of(graded, [row[key] for key in TOLERANCE_KEYS.values()],
+                                       WITNESS_NODES)
         if witness is not None:
             summaries = _with_witness(summaries, witness["rate_error_rad_s"], rate_error)
         for draws, summary in summaries.items():

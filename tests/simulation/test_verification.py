@@ -94,8 +94,30 @@ def test_verify_command(capsys):
     status = main(["verify", "--units", "20", "--states", "50", "--adversarial", "500",
                    "--bounds", "paper,tight", "--format", "json"])
     data = json.loads(capsys.readouterr().out)
-    assert status == 0 and len(data["rows"]) == 6
+    assert status == 0 and len(data["rows"]) == 8
+    assert [row["draws"] for row in data["rows"]] == ["random", "adversarial", "witness",
+                                                      "all"] * 2
     assert all(row["verdict"].startswith("met with") for row in data["rows"])
+
+
+def test_every_worst_case_sheet_gets_the_witness_of_the_certified_search(capsys):
+    """Item 5: each worst-case grade's sheet is checked at the worst state the joint worst
+    case's global search finds (every rate magnitude, W0 and ω̇ direction), replayed as a
+    legal unit: it is at least every sampled adversarial error, and it is what "all"
+    reports; a root-sum-square sheet (statistical, not a bound) has no witness row."""
+    status = main(["verify", "--units", "20", "--states", "50", "--adversarial", "2000",
+                   "--bounds", "paper,tight", "--format", "json"])
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert status == 0
+    for bound in ("paper", "tight"):
+        by_draws = {row["draws"]: row for row in rows if row["bound"] == bound}
+        witness = by_draws["witness"]["max_rate_error_rad_s"]
+        assert witness >= by_draws["adversarial"]["max_rate_error_rad_s"]
+        assert by_draws["all"]["max_rate_error_rad_s"] == witness
+    status = main(["verify", "--units", "20", "--states", "50", "--adversarial", "500",
+                   "--bounds", "tight", "--combination", "rss", "--format", "json"])
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [row["draws"] for row in rows] == ["random", "adversarial", "all"]
 
 
 def test_verify_command_exit_5_when_a_sample_exceeds(capsys, monkeypatch):
