@@ -3,7 +3,6 @@ of them, with the size–cost Pareto front). pandas and cvxpy load only when the
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
@@ -29,23 +28,6 @@ def _lever_arm_table(grid, tolerances, lever_arm):
     return table
 
 
-JOINT_NODES = 100_000
-"""The joint sheet beside another grade's is searched with at most this many boxes per
-search (a few seconds); where that cannot certify it, its status says so."""
-
-
-def _beside_joint(table, grid, tolerances):
-    """``table`` (one row) with the joint sheet of the same point beside it."""
-    from ..derivation.allocation import allocate_joint
-    from ..derivation.joint_allocation import saving
-    from ..derivation.tolerances import resolve
-
-    joint, _ = allocate_joint(dataclasses.replace(grid.designs(), bound="joint"),
-                              resolve(tolerances), JOINT_NODES)
-    extra = saving(table.iloc[0].to_dict(), joint.iloc[0].to_dict())
-    return table.assign(**{key: [value] for key, value in extra.items()})
-
-
 def _setup_requirements(p):
     add_request(p, axes=False)
     p.add_argument("--no-joint-sheet", dest="joint_sheet", action="store_false",
@@ -67,7 +49,9 @@ def _requirements(args):
     elif lever_arm is None:
         table = allocate(grid.designs(), tolerances, args.method or "auto")
         if args.joint_sheet and grid.settings["combination"] == "worst":
-            table = _beside_joint(table, grid, tolerances)
+            from ..derivation.allocation import beside_joint
+
+            table = beside_joint(table, grid.designs(), tolerances)
     else:
         refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")

@@ -39,16 +39,17 @@ from __future__ import annotations
 
 import functools
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
 from ..errors import InputError
+from ..physics.joint_worst_case import MAX_NODES
 from ..physics.sensor import Affine
 from .conic_gp import solve_point
 from .design_points import METHODS, Designs
-from ..physics.joint_worst_case import MAX_NODES
-from .joint_allocation import TARGET_MARGIN, allocate_point, model_of
+from .joint_allocation import TARGET_MARGIN, allocate_point, model_of, saving
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)
 
@@ -521,6 +522,22 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
     frame["exchange_iterations"] = [r.exchanges for r in results]
     frame["search_nodes"] = [r.nodes for r in results]
     return frame, [r.witness for r in results]
+
+
+BESIDE_NODES = 100_000
+"""The joint sheet beside another grade's is searched with at most this many boxes per
+search (a few seconds on most envelopes); where that cannot certify it, its status says so."""
+
+
+def beside_joint(table: pd.DataFrame, designs: Designs, tolerances,
+                 max_nodes: int = BESIDE_NODES):
+    """``table`` (an allocation of ``designs`` in another grade) with the ``joint`` grade's
+    sheet of each point beside it (:func:`joint_allocation.saving`: its tolerances, how many
+    times looser, the cost ratio); each search held to ``max_nodes`` boxes."""
+    joint, _ = allocate_joint(replace(designs, bound="joint"), resolve(tolerances), max_nodes)
+    extra = [saving(chosen, other) for chosen, other in zip(table.to_dict("records"),
+                                                            joint.to_dict("records"))]
+    return pd.concat([table, pd.DataFrame(extra, index=table.index)], axis=1)
 
 
 CONTRIBUTION_FACTORS = {"bias": None, "scale_factor": "force_parallel_m_s2",

@@ -41,7 +41,8 @@ Kinds and their keys (every key optional unless marked; quantities take units):
     ``bounds`` (a list of grades; default all).
 ``allocation`` (requirements, sweeps, trade-offs)
     sub-tables ``design``, ``tolerances``, ``lever_arm_range`` as in gfimu_design.io.design_input;
-    ``method``.
+    ``method``; ``joint_beside = true`` puts the ``joint`` grade's sheet beside each row
+    (its tolerances ``joint_*``, how many times looser ``joint_looser_*``, the cost ratio).
 ``verification`` (proof by simulation of one design point, in each bound grade)
     sub-tables ``design``, ``tolerances``; ``bounds``, ``units``, ``states``,
     ``adversarial``, ``seed`` (whole numbers).
@@ -62,7 +63,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..derivation.allocation import allocate_lever_arm
+from ..derivation.allocation import allocate_lever_arm, beside_joint
 from ..derivation.design_points import METHODS
 from ..derivation.layout_comparison import compare
 from ..derivation.sweep import pareto_front, sweep
@@ -97,7 +98,8 @@ KINDS: dict[str, dict[str, tuple[str, bool]]] = {
                      "lever_arm": ("quantity", True), "angular_accel": ("quantity", False),
                      "bounds": ("bounds", False)},
     "allocation": {"design": ("table", False), "tolerances": ("table", False),
-                   "lever_arm_range": ("table", False), "method": ("method", False)},
+                   "lever_arm_range": ("table", False), "method": ("method", False),
+                   "joint_beside": ("flag", False)},
     "verification": {"design": ("table", False), "tolerances": ("table", False),
                      "bounds": ("bounds", False), "units": ("count", False),
                      "states": ("count", False), "adversarial": ("count", False),
@@ -175,6 +177,10 @@ def _read(kind: str, key: str, how: str, raw):
         if raw not in METHODS:
             raise InputError(key, f"one of {', '.join(METHODS)}", raw)
         return raw
+    if how == "flag":
+        if not isinstance(raw, bool):
+            raise InputError(key, "true or false", raw)
+        return raw
     if how == "count":
         if not isinstance(raw, int) or isinstance(raw, bool) or raw < 0:
             raise InputError(key, "a whole number >= 0", raw)
@@ -231,6 +237,7 @@ def _allocation_params(params: dict) -> dict:
         "tolerances": design_input.tolerance_overrides(entries),
         "lever_arm_range": design_input.lever_arm_range(lever_range) if lever_range else None,
         "method": params.get("method", "auto"),
+        "joint_beside": params.get("joint_beside", False),
     }
 
 
@@ -297,7 +304,10 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
                        MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
                        p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"])
     if p["lever_arm_range"] is None:
-        return sweep(p["grid"], p["tolerances"], p["method"], executor)
+        frame = sweep(p["grid"], p["tolerances"], p["method"], executor)
+        if p["joint_beside"]:
+            frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
+        return frame
     frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
     frame["pareto"] = pareto_front(frame)
     return frame

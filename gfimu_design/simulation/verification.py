@@ -32,9 +32,10 @@ VERIFY_COLUMNS = ("bound", "status", "draws", "samples", "components", "rate_err
 
 
 
-WITNESS_NODES = 100_000
-"""The certified search behind each sheet's witness is held to this many boxes (its state
-is then still legal, its rate error still attained)."""
+WITNESS_NODES = 10_000
+"""The search behind each sheet's witness is held to this many boxes: verify uses its worst
+state (legal, its rate error attained), which the search finds early; the boxes after that
+only close the certified upper bound, which verify does not report."""
 
 
 def _chunk_statistics(job) -> tuple[str, RateErrorStats]:

@@ -146,14 +146,14 @@ def test_leftovers_of_ended_runs_are_removed_and_of_running_ones_kept(project):
 
 
 def test_two_racing_runs_leave_one_complete_report(project):
-    study = str(ROOT / "studies" / "lever_arm_tradeoff.toml")
+    study = str(ROOT / "studies" / "table1_fig4.toml")  # a quick study with a 125 KiB report
     for _ in range(3):
         runs = [_start(["run", study, "--out", "out", "--quiet"], project) for _ in range(2)]
         results = [_finish(run) for run in runs]
         assert [run.returncode for run in runs] == [0, 0], results
         files = _snapshot(project / "out")
         assert {"manifest.json", "report.html"} <= set(files)
-        assert b"lever_arm_tradeoff" in files["manifest.json"]
+        assert b"table1_fig4" in files["manifest.json"]
         assert _leftovers(project) == []
 
 
@@ -174,7 +174,7 @@ def test_a_full_disk_fails_cleanly(small_disk, capsys, command):
     if small_disk is None:
         pytest.skip("no tmpfs can be mounted here (the simulated case below still runs)")
     (small_disk / "keep.txt").write_text("mine", "utf-8")
-    argv = (["run", str(ROOT / "studies" / "lever_arm_tradeoff.toml"), "--quiet", "--out",
+    argv = (["run", str(ROOT / "studies" / "table1_fig4.toml"), "--quiet", "--out",
              str(small_disk / "out")] if command == "run" else
             ["sweep", "--lever-arm", "5 mm:300 mm:2000", "--out", str(small_disk / "out.csv")])
     status = main(argv)

@@ -36,7 +36,7 @@ def test_console_check_catches_an_error(tmp_path):
     assert any("marker-42" in line for line in console_messages(result.stderr))
 
 
-@pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 2), ("fig3_region", 1),
+@pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 4), ("fig3_region", 1),
                                           ("procurement_spinner", 1), ("layouts_compared", 1)])
 def test_report_renders_in_chromium(tmp_path, study, plots):
     page = ROOT / "reports" / study / "report.html"
