@@ -30,7 +30,7 @@ from ..physics.joint_worst_case import (GAIN_NAMES, MAX_NODES, PRODUCTS, JointMo
                                         WorstState, search, state_gains)
 from ..physics.witness import make_witness
 from .conic_gp import solve_posynomial
-from .tolerances import TOLERANCE_KEYS, TOLERANCES
+from .tolerances import TOLERANCE_KEYS
 
 TARGET_MARGIN = 5e-3
 """The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
@@ -144,14 +144,13 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
 
 def saving(chosen: dict, joint: dict) -> dict:
     """The joint sheet beside a chosen one (allocation rows as dicts): its status (and
-    reason, if any), each
-    tolerance (``joint_<key>``) and how many times looser it is (``joint_looser_<name>``),
-    its cost and the chosen sheet's cost over it (``joint_cost_ratio``)."""
-    keys = {name: TOLERANCE_KEYS[name] for name in TOLERANCES}
+    reason, if any), each tolerance (``joint_<key>``) and how many times looser it is
+    (``joint_looser_<name>``), its cost and the chosen sheet's cost over it
+    (``joint_cost_ratio``)."""
     result = {"joint_status": joint["status"]}
     if joint["reason"]:
         result["joint_reason"] = joint["reason"]
-    for name, key in keys.items():
+    for name, key in TOLERANCE_KEYS.items():
         result[f"joint_{key}"] = joint[key]
         result[f"joint_looser_{name}"] = joint[key] / chosen[key]
     result["joint_cost"] = joint["cost"]

@@ -232,6 +232,9 @@ def _allocation_params(params: dict) -> dict:
         if not isinstance(fields, dict):
             raise InputError(f"tolerances.{tolerance}", "a table of lower, upper, …, fixed")
     lever_range = params.get("lever_arm_range")
+    if lever_range and params.get("joint_beside"):
+        raise InputError("joint_beside", "false with a lever_arm_range (the joint grade's "
+                                         "sheet is of a given lever arm)", True)
     return {
         "grid": design_input.grid(design, axes_allowed=True),
         "tolerances": design_input.tolerance_overrides(entries),

@@ -26,3 +26,7 @@ def test_joint_beside_takes_true_or_false():
     with pytest.raises(InputError) as caught:
         table_spec("t", "allocation", {"design": DESIGN, "joint_beside": "yes"})
     assert caught.value.field == "joint_beside" and "true or false" in str(caught.value)
+    with pytest.raises(InputError) as caught:
+        table_spec("t", "allocation", {"design": DESIGN, "joint_beside": True,
+                                       "lever_arm_range": {"lower": "5 mm", "upper": "30 cm"}})
+    assert caught.value.field == "joint_beside"
