@@ -257,7 +257,7 @@ from gfimu_design.simulation.verification import verify
 with LocalExecutor(2) as local:
     table = verify(design_input.designs({{}}), bounds=("tight",), units={units}, states=1000,
                    adversarial=0, executor=local)
-assert table.samples.iloc[-1] == {units} * 1000
+assert table[table.draws == "random"].samples.iloc[0] == {units} * 1000
 """
 
 
@@ -318,6 +318,11 @@ def machine() -> str:
 PERFORMANCE_MD = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
 
 
+def _ratio(ratio: float) -> str:
+    """A ratio as the table shows it: one decimal from 1 up, two significant digits below."""
+    return f"{ratio:,.1f}×" if ratio >= 1 else f"{ratio:.2g}×"
+
+
 def write(rows, memory, path=PERFORMANCE_MD):
     lines = [
         "# Performance",
@@ -332,7 +337,7 @@ def write(rows, memory, path=PERFORMANCE_MD):
         "| what | time, s | compared with | its time, s | ratio | target | met |",
         "|---|---:|---|---:|---:|---|---|",
     ]
-    lines += [f"| {what} | {t:.4g} | {other} | {t_other:.4g} | {t_other / t:,.1f}× | "
+    lines += [f"| {what} | {t:.4g} | {other} | {t_other:.4g} | {_ratio(t_other / t)} | "
               f"{target} | {'yes' if met else 'NO'} |"
               for what, t, other, t_other, target, met in rows]
     lines += [
