@@ -8,8 +8,10 @@ datasheet units (°/s, mg or µg, arcsec, µm, ppm) for tables people read.
 Domain conventions that a general unit library gets wrong for this tool, and why this module
 is small and local instead:
 
-- ``g``, ``mg``, ``ug``/``µg`` are standard gravity and its milli/micro parts (accelerations),
-  never grams: accelerometer datasheets use them so.
+- ``g`` (or ``G``), ``mg``, ``ug``/``µg`` are standard gravity and its milli/micro parts
+  (accelerations), never grams: accelerometer datasheets use them so. ``rpm``, ``rps`` and
+  ``dps`` are revolutions per minute and per second and degrees per second; ``in`` is the
+  inch.
 - The angle is kept as a dimension of its own, so an angle is refused where a length or a
   rate is wanted, and ``Hz`` (cycles per second) is refused as an angular rate instead of
   being silently taken as 1 rad/s; write ``rev/s`` for turns per second.
@@ -35,6 +37,7 @@ def _define(names: str, factor: float, dim: tuple[float, float, float]) -> None:
 
 
 _define("m", 1.0, (1, 0, 0))
+_define("in inch", 0.0254, (1, 0, 0))
 _define("km", 1e3, (1, 0, 0))
 _define("cm", 1e-2, (1, 0, 0))
 _define("mm", 1e-3, (1, 0, 0))
@@ -54,7 +57,9 @@ _define("arcmin", DEG_TO_RAD / 60.0, (0, 0, 1))
 _define("arcsec", ARCSEC_TO_RAD, (0, 0, 1))
 _define("rev turn", REV_TO_RAD, (0, 0, 1))
 _define("rpm", REV_TO_RAD / 60.0, (0, -1, 1))
-_define("g", STANDARD_GRAVITY_M_S2, (1, -2, 0))
+_define("rps", REV_TO_RAD, (0, -1, 1))
+_define("dps", DEG_TO_RAD, (0, -1, 1))
+_define("g G", STANDARD_GRAVITY_M_S2, (1, -2, 0))
 _define("mg", 1e-3 * STANDARD_GRAVITY_M_S2, (1, -2, 0))
 _define("ug µg μg", 1e-6 * STANDARD_GRAVITY_M_S2, (1, -2, 0))
 _define("ppm", 1e-6, (0, 0, 0))

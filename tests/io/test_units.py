@@ -20,6 +20,11 @@ G = STANDARD_GRAVITY_M_S2
     ("50 µm", LENGTH, 50e-6),
     ("5 rev/s", ANGULAR_RATE, 10 * math.pi),
     ("300 rpm", ANGULAR_RATE, 10 * math.pi),
+    ("5 rps", ANGULAR_RATE, 10 * math.pi),  # as people write them (issue 12, item 6)
+    ("2 dps", ANGULAR_RATE, 2 * math.pi / 180),
+    ("20 G", ACCELERATION, 20 * G),
+    ("1 in", LENGTH, 0.0254),
+    ("2.5 inch", LENGTH, 0.0635),
     ("32 rad/s", ANGULAR_RATE, 32.0),
     ("0.5 deg/s", ANGULAR_RATE, 0.5 * math.pi / 180),
     ("100 deg/s^2", ANGULAR_ACCELERATION, 100 * math.pi / 180),
