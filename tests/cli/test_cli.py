@@ -163,3 +163,20 @@ def test_a_long_run_says_so_up_front(capsys, monkeypatch):
     monkeypatch.setattr(progress, "LONG_RUN_S", 3600.0)
     assert list(progress.Progress(None, "sweep").map(slow, range(20))) == list(range(20))
     assert "h to go" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, suggestion", [
+    (["requirements", "--layout", "sixx"], "did you mean 'six'?"),
+    (["requirments"], "did you mean 'requirements'?"),
+    (["requirements", "--lever-arn", "0.1"], "did you mean '--lever-arm'?"),
+    (["verify", "--bound", "joint"], "did you mean '--bounds'?"),
+])
+def test_a_mistyped_name_gets_did_you_mean(capsys, argv, suggestion):
+    """Issue 12, item 6: a mistyped command, option or layout name is a usage error (exit 2)
+    whose one line ends with the nearest name; a name near nothing gets no suggestion."""
+    status = main(argv)
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1
+    assert err.rstrip().endswith(suggestion)
+    assert main(["requirements", "--zzz", "1"]) == 2
+    assert "did you mean" not in capsys.readouterr().err
