@@ -10,7 +10,7 @@ from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from .options import Command, add_executor, executor, option_name, refuse_unused
 from .output import Output, plain, plain_rows
 from .progress import Progress
-from .request_options import add_request, request
+from .request_options import add_purchase, add_request, purchase_terms, request
 
 LEVER_ARM_SOLVED = "with --lever-arm-range (the lever-arm GP is solved by cvxpy in this process)"
 
@@ -28,8 +28,19 @@ def _lever_arm_table(grid, tolerances, lever_arm):
     return table
 
 
+def _complete_sheet(row, designs, terms) -> dict:
+    """The complete sheet's keys of a requirement row, and its lines where it was solved."""
+    from ..derivation.purchase import purchase_record, sheet_lines
+
+    record = purchase_record(row, designs, terms)
+    if row["status"] in ("optimal", "optimal_inaccurate"):
+        record["sheet"] = sheet_lines(row, designs, terms)
+    return record
+
+
 def _setup_requirements(p):
     add_request(p, axes=False)
+    add_purchase(p)
     p.add_argument("--no-joint-sheet", dest="joint_sheet", action="store_false",
                    help="do not put the joint grade's sheet beside this one (it is searched "
                         "for, at most a few seconds on most envelopes)")
@@ -56,6 +67,7 @@ def _requirements(args):
         refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
     row = {key: plain(value) for key, value in table.iloc[0].items()}
+    row.update(_complete_sheet(table.iloc[0], grid.designs(), purchase_terms(args)))
     if witness is not None:
         row["witness"] = witness
     status = row["status"]

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..derivation.purchase import PURCHASE_KEYS
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_OK
 from ..io.columns import COLUMNS
@@ -100,6 +101,7 @@ REQUIREMENT_SECTIONS = (
       "force_parallel_m_s2", "force_orthogonal_m_s2",
       "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
     ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
+    ("What it stands on", PURCHASE_KEYS),
     ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
                 "budget_used")),
     ("Optimum", ("status", "path", "reason", "cost", "size_cost",
@@ -115,17 +117,44 @@ REQUIREMENT_SECTIONS = (
 )
 
 
+LISTS = ("sheet", "witness", "remedies")
+"""Keys whose values are lists or objects: in JSON, not in a CSV row."""
+
 COMPARISONS = {"accel_error_budget_first_order_m_s2": "accel_error_budget_m_s2"}
 """Lines shown only where they differ from the line they compare with."""
+USUAL = {"budget_used": 1.0}
+"""Lines shown only where they differ from their usual value (a binding budget is used
+whole)."""
+
+
+def _redundant(key: str, record: dict) -> bool:
+    """Whether line ``key`` only repeats another line or its usual value."""
+    value = record[key]
+    if key in COMPARISONS:
+        return value == record.get(COMPARISONS[key])
+    return key in USUAL and value is not None and abs(value - USUAL[key]) <= 1e-9
+
+
+def _sheet_lines(lines: list[dict]) -> str:
+    """The complete sheet for people: each line's value, what it means, what to read it
+    against."""
+    text = ["\nHow to read each line (what it means; the datasheet figure to compare)"]
+    for line in lines:
+        label, kind = COLUMNS[line["key"]]
+        text += [f"  {label:<38} {datasheet(line['value_si'], kind) or line['value_si']:>14}",
+                 f"      means: {line['meaning']}", f"      against: {line['read_against']}"]
+    return "\n".join(text)
 
 
 def _requirements_table(record: dict) -> str:
     parts = [f"{PROG} requirements"]
     for title, keys in REQUIREMENT_SECTIONS:
-        present = {key: record[key] for key in keys if key in record
-                   and not (key in COMPARISONS and record[key] == record.get(COMPARISONS[key]))}
+        present = {key: record[key] for key in keys
+                   if key in record and not _redundant(key, record)}
         if any(value not in (None, "") for value in present.values()):
             parts.append(_table(f"\n{title}", present))
+        if title == "What it stands on" and record.get("sheet"):
+            parts.append(_sheet_lines(record["sheet"]))
     return "\n".join(parts)
 
 
@@ -140,6 +169,7 @@ def render(command: str, output: Output, fmt: str) -> str:
     if fmt == "csv":
         if rows and output.rows_name != "curve":
             return _csv(rows).rstrip("\n")
+        record = {k: v for k, v in record.items() if k not in LISTS}
         return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
     if command == "requirements":
         return _requirements_table(record)

@@ -11,7 +11,9 @@ from ..derivation.design_points import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..io import design_input
+from ..io.fields import temperature_range
 from ..io.toml_files import key_line, load_toml
+from . import options
 from .options import add_array, add_bound, add_convention, field_option, option_name
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range")
@@ -46,6 +48,35 @@ def add_request(p, axes: bool, bound: bool = True):
                    help="size cost of the lever arm: weight·(v/upper)^exponent")
     p.add_argument("--method", choices=METHODS, default=None,
                    help="solution path (default auto: the vectorised closed form)")
+
+
+def add_purchase(p):
+    """``--range-headroom`` and ``--temperature``: what the complete sheet is read over."""
+    field_option(p, "range_headroom")
+    p.add_argument("--temperature", metavar="LOW:HIGH",
+                   help="temperature range (°C) the residuals hold over (default -40:85); "
+                        "a negative LOW needs '=': --temperature=-20:60")
+
+
+def purchase_terms(args):
+    """The PurchaseTerms of ``--range-headroom`` and ``--temperature`` (defaults where not
+    given)."""
+    from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
+        PurchaseTerms
+
+    headroom = DEFAULT_RANGE_HEADROOM
+    if args.range_headroom is not None:
+        headroom = options.value(args, "range_headroom")
+    low, high = DEFAULT_TEMPERATURE_RANGE_C
+    if args.temperature is not None:
+        try:
+            low, high = temperature_range(args.temperature)
+        except InputError as err:
+            raise err.at("--temperature") from None
+    try:
+        return PurchaseTerms(headroom, low, high)
+    except InputError as err:
+        raise err.at(option_name(err.field)) from None
 
 
 def _pairs(items, option: str) -> list[tuple[str, str]]:

@@ -68,6 +68,16 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "lever_arm_min_feasible_m": ("smallest feasible lever arm", LENGTH),
     "rate_error_min_feasible_rad_s": ("smallest feasible Δω*", ANGULAR_RATE),
     "pareto": ("on the size–cost Pareto front", None),
+    # the complete sheet (derivation.purchase)
+    "accelerometer_sites": ("points they sit at", None),
+    "measurement_range_m_s2": ("measurement range, each accelerometer", ACCELERATION),
+    "range_headroom": ("headroom of the range above F∥", RATIO),
+    "noise_bandwidth_hz": ("noise bandwidth B (Hz)", None),
+    "noise_sigmas": ("noise multiple k", None),
+    "noise_sigma_m_s2": ("noise σ = N·√B", ACCELERATION),
+    "noise_k_sigma_m_s2": ("noise taken as k·σ", ACCELERATION),
+    "temperature_low_c": ("lowest temperature (°C)", None),
+    "temperature_high_c": ("highest temperature (°C)", None),
     # the joint grade
     "witness_rate_error_rad_s": ("rate error its witness attains", ANGULAR_RATE),
     "certified_upper_rad_s": ("certified upper bound of the rate error", ANGULAR_RATE),

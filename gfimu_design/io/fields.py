@@ -45,6 +45,8 @@ FIELDS: dict[str, Field] = {
                            "largest angular acceleration |ω̇| of the motion"),
     "noise_bandwidth": Field(FREQUENCY, positive, "noise bandwidth B of the rate estimate"),
     "noise_sigmas": Field(RATIO, positive, "noise multiple k (k·σ)"),
+    "range_headroom": Field(RATIO, non_negative, "headroom of the measurement range above "
+                                                 "the largest F∥, default 25 %"),
 }
 
 CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS)}
@@ -84,6 +86,31 @@ def axis(raw, field: str) -> np.ndarray:
         raise InputError(field, expected, raw)
     spaced = np.geomspace if spacing == "log" else np.linspace
     return spaced(start, stop, int(parts[2]))
+
+
+TEMPERATURE_UNITS = ("degC", "°C", "C")
+
+
+def temperature_range(raw, field: str = "temperature_range") -> tuple[float, float]:
+    """``"LOW:HIGH"`` in °C (each a number, with or without ``degC``/``°C``), e.g.
+    ``"-40 degC:85 degC"``; LOW ≤ HIGH, both above absolute zero."""
+    expected = "LOW:HIGH in °C, e.g. '-40:85' or '-40 degC:85 degC', with LOW <= HIGH"
+    parts = str(raw).split(":")
+    if len(parts) != 2:
+        raise InputError(field, expected, raw)
+    values = []
+    for part in parts:
+        text = part.strip()
+        for unit in TEMPERATURE_UNITS:
+            text = text.removesuffix(unit).strip() if text.endswith(unit) else text
+        try:
+            values.append(float(text.replace("−", "-")))
+        except ValueError:
+            raise InputError(field, expected, raw) from None
+    low, high = values
+    if not (np.isfinite(low) and np.isfinite(high) and -273.15 < low <= high):
+        raise InputError(field, expected, raw)
+    return low, high
 
 
 def choice(raw, field: str) -> str:
