@@ -31,6 +31,7 @@ class Output:
     exit_status: int = EXIT_OK
     message: str = ""
     row_keys: list[str] = field(default_factory=list)
+    flat_rows: list[dict] | None = None  # the rows as a table or CSV shows them, if nested
 
 
 def plain(value):
@@ -161,6 +162,8 @@ def _requirements_table(record: dict) -> str:
 def render(command: str, output: Output, fmt: str) -> str:
     """The text ``command`` prints for ``output`` in format ``fmt``."""
     record, rows = output.record, output.rows
+    if fmt != "json" and output.flat_rows is not None:
+        rows = output.flat_rows
     if fmt == "json":
         data = {k: plain(v) for k, v in record.items()}
         if rows is not None:

@@ -78,6 +78,18 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "noise_k_sigma_m_s2": ("noise taken as k·σ", ACCELERATION),
     "temperature_low_c": ("lowest temperature (°C)", None),
     "temperature_high_c": ("highest temperature (°C)", None),
+    # parts checked against the sheet (derivation.parts)
+    "part": ("part", None), "meets": ("meets", None),
+    "failing": ("failing", None), "not_given": ("lines the datasheet does not give", None),
+    "axes": ("axes", None), "source": ("source", None),
+    "range_m_s2": ("range", ACCELERATION),
+    **{f"{line}_margin": (f"{label} margin (×)", None) for line, label in (
+        ("range", "range"), ("noise_density", "noise"), ("bandwidth", "bandwidth"),
+        ("bias", "bias"), ("scale_factor", "scale-factor"))},
+    "reallocation_status": ("re-allocated", None),
+    "reallocation_reason": ("why not", None), "reallocation_cost": ("then cost", None),
+    "parts_checked": ("parts checked", None), "parts_meeting": ("parts meeting the sheet", None),
+    "parts_usable": ("parts with a feasible re-allocation", None),
     # the joint grade
     "witness_rate_error_rad_s": ("rate error its witness attains", ANGULAR_RATE),
     "certified_upper_rad_s": ("certified upper bound of the rate error", ANGULAR_RATE),
@@ -126,6 +138,11 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "feasible_points": ("feasible points", None),
     "pareto_points": ("points on the Pareto front", None),
 }
+COLUMNS.update({f"reallocation_{TOLERANCE_KEYS[name]}": (f"then {short}",
+                                                          COLUMNS[TOLERANCE_KEYS[name]][1])
+                for name, short in (("bias", "bias"), ("scale_factor", "scale factor"),
+                                    ("cross_axis", "cross-axis"), ("noise_density", "noise"),
+                                    ("misalignment", "ε"), ("position", "η"))})
 COLUMNS.update({"joint_status": ("status of the joint sheet", None),
                 "joint_reason": ("its reason", None),
                 "joint_cost": ("cost of the joint sheet", None),

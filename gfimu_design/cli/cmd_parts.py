@@ -1,0 +1,52 @@
+"""The ``parts`` command: every catalogue part checked against a design point's requirement
+sheet, and the allocation re-solved around each part that fits."""
+
+from __future__ import annotations
+
+from ..derivation.tolerances import TOLERANCE_KEYS
+from .options import Command, refuse_unused
+from .output import Output, plain
+from .request_options import add_purchase, add_request, purchase_terms, request
+
+PARTS_TABLE_KEYS = ["part", "meets", "failing", "range_m_s2", "reallocation_status",
+                    "reallocation_misalignment_tol_rad", "reallocation_position_tol_m",
+                    "reallocation_cost"]
+SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_error_rad_s",
+              *TOLERANCE_KEYS.values())
+
+
+def _parts(args):
+    from ..derivation.parts import check_parts, flat_row
+    from ..derivation.purchase import purchase_record
+    from ..io.parts_catalogue import load_catalogues
+
+    grid, tolerances, lever_arm = request(args, False)
+    if lever_arm is not None:
+        refuse_unused(args, ["lever_arm_range"], "with parts (the lever arm is given)")
+    refuse_unused(args, ["method"], "with parts (the closed form, or the joint exchange)")
+    catalogue = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+    designs, terms = grid.designs(), purchase_terms(args)
+    sheet, checked = check_parts(designs, tolerances, terms, catalogue)
+    record = {key: plain(sheet[key]) for key in SHEET_KEYS}
+    record.update(purchase_record(sheet, designs, terms))
+    record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
+                  parts_usable=sum((c["reallocation"] or {}).get("status") == "optimal"
+                                   for c in checked))
+    return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
+                  flat_rows=[flat_row(c) for c in checked])
+
+
+def _setup_parts(p):
+    add_request(p, axes=False)
+    add_purchase(p)
+    p.add_argument("--catalogue", action="append", metavar="FILE.toml",
+                   help="a parts catalogue of your own (schema in "
+                        "gfimu_design/io/parts_catalogue.py), beside the built-in one")
+    p.add_argument("--no-builtin-catalogue", action="store_true",
+                   help="check only the parts of --catalogue files")
+
+
+COMMANDS = (
+    Command("parts", "catalogue parts checked against the requirement sheet, and the "
+                     "allocation re-solved around each", _setup_parts, _parts),
+)

@@ -1,0 +1,232 @@
+"""Real parts checked against a requirement sheet, and the allocation re-solved around each.
+
+A :class:`Part` holds a datasheet's figures (SI, each with its spec type). Against one design
+point's sheet (an allocation row and :class:`~.purchase.PurchaseTerms`) every part is
+checked line by line:
+
+``range``
+    the smallest of its ranges that covers the measurement range F∥·(1 + headroom);
+``noise_density``
+    its density against the sheet's;
+``bandwidth``
+    its bandwidth (or, where only an output data rate is given, half that rate, Nyquist)
+    against the noise bandwidth B;
+``bias``
+    what calibration cannot remove: its bias stability (lifetime drift, repeatability) plus
+    its temperature drift over the user's range — the tempco times half the span (one
+    calibration in the middle of the range, no temperature compensation) where a tempco is
+    given, else the datasheet's drift over temperature — against the sheet's bias;
+``scale_factor``
+    likewise its scale-factor stability plus temperature drift, plus its nonlinearity (a
+    fraction of full scale) as a scale-factor error at F∥: ``nonlinearity·range/F∥``.
+
+A line with no datasheet figure is ``not given``: neither passed nor failed. A part
+``meets`` the sheet when every line passes and range and noise are given. Then, for every
+part whose range and bandwidth fit, the allocation is re-solved with its figures fixed
+(noise density, and the bias and scale factor above where given): what calibration and
+assembly must reach around that part (cross-axis, ε, η, and any residual not given), or why
+none can. Rows are ranked: parts that meet the sheet, then feasible re-allocations by cost,
+then the rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from .allocation import allocate, allocate_joint
+from .design_points import Designs
+from .purchase import PurchaseTerms, measurement_range
+from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
+
+SPECS = ("max", "typ", "3sigma", "rms", "residual", "setting", "unstated")
+"""Spec types of a datasheet figure: a guaranteed ``max``, a ``typ`` (not guaranteed), a
+``3sigma`` limit, an ``rms`` (1σ) figure, a ``residual`` after the maker's compensation
+model, a selectable ``setting``, or ``unstated`` (the copy does not say)."""
+
+FIGURES = ("noise_density", "bandwidth", "output_data_rate", "bias_stability",
+           "bias_over_temperature", "bias_tempco", "scale_factor_stability",
+           "scale_factor_over_temperature", "scale_factor_tempco",
+           "scale_factor_nonlinearity", "cross_axis")
+"""Figures a part may give (all optional); ``*_tempco`` are per °C."""
+
+LINES = ("range", "noise_density", "bandwidth", "bias", "scale_factor")
+FIXED_BY_PART = {"noise_density": "noise_density", "bias": "bias",
+                 "scale_factor": "scale_factor"}
+"""Sheet lines a part fixes in the re-allocation (line -> tolerance)."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One datasheet figure: its SI value, spec type and a note (the datasheet's words)."""
+
+    value: float
+    spec: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Part:
+    """An accelerometer part: its ranges (m/s², full scale), figures and source."""
+
+    name: str
+    axes: int
+    ranges: tuple[float, ...]
+    source: str
+    figures: dict[str, Figure] = field(default_factory=dict)
+    package: str = ""
+    blank: str = ""
+
+    def figure(self, name: str) -> Figure | None:
+        """Figure ``name``, or None where the datasheet gives none."""
+        return self.figures.get(name)
+
+
+def _sum(*figures: Figure | None) -> Figure | None:
+    """The sum of the given figures (None if none is given); its spec the least sure."""
+    given = [f for f in figures if f is not None]
+    if not given:
+        return None
+    specs = {f.spec for f in given}
+    spec = next((s for s in ("unstated", "typ", "rms", "residual", "3sigma", "setting", "max")
+                 if s in specs), "unstated")
+    return Figure(sum(f.value for f in given), spec, " + ".join(f.note for f in given if f.note))
+
+
+def _drift(part: Part, quantity: str, span_c: float) -> Figure | None:
+    """Stability plus temperature drift of ``quantity`` (bias or scale_factor)."""
+    tempco = part.figure(f"{quantity}_tempco")
+    temperature = (Figure(tempco.value * span_c / 2.0, tempco.spec,
+                          f"tempco × {span_c / 2:g} °C") if tempco is not None
+                   else part.figure(f"{quantity}_over_temperature"))
+    return _sum(part.figure(f"{quantity}_stability"), temperature)
+
+
+def residuals(part: Part, force_parallel: float, range_: float | None,
+              terms: PurchaseTerms) -> dict[str, Figure | None]:
+    """The part's figures for each sheet line that a datasheet can answer (None: not given)."""
+    bandwidth = part.figure("bandwidth")
+    rate = part.figure("output_data_rate")
+    if bandwidth is None and rate is not None:
+        bandwidth = Figure(rate.value / 2.0, rate.spec, "half the output data rate")
+    scale = _drift(part, "scale_factor", terms.temperature_span_c)
+    nonlinearity = part.figure("scale_factor_nonlinearity")
+    if nonlinearity is not None and range_ is not None:
+        scale = _sum(scale, Figure(nonlinearity.value * range_ / force_parallel,
+                                   nonlinearity.spec, "nonlinearity at F∥"))
+    return {"noise_density": part.figure("noise_density"), "bandwidth": bandwidth,
+            "bias": _drift(part, "bias", terms.temperature_span_c), "scale_factor": scale}
+
+
+def _line(name: str, required: float, offered: Figure | None, larger_is_better: bool) -> dict:
+    """One checked line: what the sheet requires, what the part offers, the margin."""
+    if offered is None or not math.isfinite(required):  # not given, or no sheet line
+        return {"line": name, "required_si": required if math.isfinite(required) else None,
+                "part_si": None if offered is None else offered.value,
+                "spec": None if offered is None else offered.spec, "margin": None,
+                "passes": None}
+    margin = offered.value / required if larger_is_better else required / offered.value
+    return {"line": name, "required_si": required, "part_si": offered.value,
+            "spec": offered.spec, "margin": margin, "passes": bool(margin >= 1.0)}
+
+
+def check(part: Part, row, designs: Designs, terms: PurchaseTerms) -> dict:
+    """``part`` against the sheet of allocation ``row`` (one point of ``designs``): each
+    line with its margin (≥ 1 passes), ``meets``, ``failing`` and ``not_given``."""
+    force_parallel = float(row["force_parallel_m_s2"])
+    needed = float(measurement_range(force_parallel, terms.range_headroom))
+    covering = [r for r in sorted(part.ranges) if r >= needed]
+    range_ = covering[0] if covering else max(part.ranges)
+    figures = residuals(part, force_parallel, range_, terms)
+    lines = [_line("range", needed, Figure(range_, "setting"), True),
+             _line("noise_density", float(row["noise_density_m_s2_per_rthz"]),
+                   figures["noise_density"], False),
+             _line("bandwidth", designs.noise.bandwidth_hz, figures["bandwidth"], True),
+             _line("bias", float(row["bias_m_s2"]), figures["bias"], False),
+             _line("scale_factor", float(row["scale_factor"]), figures["scale_factor"], False)]
+    failing = [line["line"] for line in lines if line["passes"] is False]
+    not_given = [line["line"] for line in lines if line["part_si"] is None]
+    return {"part": part.name, "meets": not failing and "noise_density" not in not_given,
+            "failing": failing, "not_given": not_given, "source": part.source,
+            "axes": part.axes, "range_m_s2": range_, "lines": lines,
+            "fixed": {FIXED_BY_PART[name]: figures[name].value for name in FIXED_BY_PART
+                      if figures[name] is not None}}
+
+
+def fixed_tolerances(tolerances: dict[str, Tolerance] | None, fixed: dict[str, float]
+                     ) -> dict[str, Tolerance]:
+    """``tolerances`` with the part's figures fixed (the technology limits widened to hold
+    them: a part's figure is what it is)."""
+    merged = resolve(tolerances)
+    for name, value in fixed.items():
+        tol = merged[name]
+        merged[name] = replace(tol, fixed=value, lower=min(tol.lower, value),
+                               upper=max(tol.upper, value))
+    return merged
+
+
+def reallocation_summary(row) -> dict:
+    """What a re-allocation around a part gives: status, reason, the tolerances, the cost."""
+    summary = {"status": row["status"], "reason": row["reason"]}
+    for name in TOLERANCES:
+        value = row[TOLERANCE_KEYS[name]]
+        summary[TOLERANCE_KEYS[name]] = None if value is None or math.isnan(value) else value
+    summary["cost"] = None if math.isnan(row["cost"]) else float(row["cost"])
+    return summary
+
+
+def fits(checked: dict) -> bool:
+    """Whether a checked part's range and bandwidth fit (its re-allocation is worth solving)."""
+    hard = {line["line"]: line["passes"] for line in checked["lines"]}
+    return hard["range"] is not False and hard["bandwidth"] is not False
+
+
+def rank_key(checked: dict):
+    """Sort key: parts that meet the sheet; then feasible re-allocations, those whose every
+    line the datasheet gives first (fewest lines not given), by cost; then the rest by name."""
+    again = checked.get("reallocation") or {}
+    feasible = again.get("status") in ("optimal", "optimal_inaccurate")
+    return (not checked["meets"], not feasible, len(checked["not_given"]),
+            again.get("cost") or math.inf, checked["part"])
+
+
+def flat_row(checked: dict) -> dict:
+    """A checked part as one flat row (a table or CSV): lists joined, each line's margin and
+    the re-allocation's values under ``reallocation_*``."""
+    row = {key: checked[key] for key in ("part", "meets", "axes", "range_m_s2", "source")}
+    row["failing"] = "; ".join(checked["failing"])
+    row["not_given"] = "; ".join(checked["not_given"])
+    row.update({f"{line['line']}_margin": line["margin"] for line in checked["lines"]})
+    again = checked["reallocation"] or {}
+    row["reallocation_status"] = again.get("status", "not solved: range or bandwidth fails")
+    row.update({f"reallocation_{key}": again.get(key)
+                for key in (*TOLERANCE_KEYS.values(), "cost", "reason")})
+    return row
+
+
+def _allocated(designs: Designs, tolerances: dict[str, Tolerance]):
+    """The allocation row of one design point in its grade (the joint grade by exchange)."""
+    if designs.bound == "joint":
+        return allocate_joint(designs, tolerances)[0].iloc[0]
+    return allocate(designs, tolerances).iloc[0]
+
+
+def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
+                terms: PurchaseTerms, parts: list[Part]):
+    """The sheet of ``designs`` (one point) and every part checked against it, ranked, each
+    that fits with its re-allocation (``reallocation``: status, reason, tolerances, cost)."""
+    tolerances = resolve(tolerances)
+    sheet = _allocated(designs, tolerances)
+    solved = sheet["status"] in ("optimal", "optimal_inaccurate")
+    results = []
+    for part in parts:
+        checked = check(part, sheet, designs, terms)
+        if not solved:  # no sheet to check against: the re-allocation alone answers
+            checked.update(meets=False, failing=[*checked["failing"], "sheet infeasible"])
+        if fits(checked):
+            again = _allocated(designs, fixed_tolerances(tolerances, checked["fixed"]))
+            checked["reallocation"] = reallocation_summary(again)
+        else:
+            checked["reallocation"] = None
+        results.append(checked)
+    return sheet, sorted(results, key=rank_key)

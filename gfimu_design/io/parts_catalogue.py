@@ -1,0 +1,120 @@
+"""Parts catalogues: TOML files of accelerometer datasheet figures, read into
+:class:`~gfimu_design.derivation.parts.Part` (SI).
+
+The built-in catalogue, ``gfimu_design/io/catalogue/accelerometers.toml``, holds the figures of
+thirteen parts read in their datasheets; a user adds their own files in the same schema::
+
+    [[part]]
+    name = "ADI ADXL355"                  # required, unique across the catalogues
+    axes = 3                              # required: sensing axes per package
+    ranges = ["2 g", "4 g", "8 g"]        # required: the selectable full-scale ranges
+    source = "ADXL354/355 datasheet"      # required: where the figures come from
+    noise_density = { value = "25 ug/rtHz", spec = "typ" }      # every figure optional
+    bandwidth = { value = "1 kHz", spec = "setting", note = "digital filter 1 Hz–1 kHz" }
+    bias_tempco = { value = "0.15 mg", spec = "max", note = "per °C" }
+    package = "hermetic LCC"              # optional text
+    blank = "scale-factor stability: not in the datasheet"  # which figures are left out, why
+
+Figures (each ``{ value, spec, note }``; ``spec`` one of max, typ, 3sigma, rms, residual,
+setting, unstated): ``noise_density`` (a noise density), ``bandwidth`` and
+``output_data_rate`` (frequencies), ``bias_stability``, ``bias_over_temperature``,
+``bias_tempco`` (accelerations; the tempco per °C), ``scale_factor_stability``,
+``scale_factor_over_temperature``, ``scale_factor_tempco`` (per °C),
+``scale_factor_nonlinearity`` (of full scale) and ``cross_axis`` (ratios). How each is
+checked: :mod:`gfimu_design.derivation.parts`.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from ..derivation.parts import FIGURES, SPECS, Figure, Part
+from ..errors import InputError
+from ..physics.checks import positive
+from .fields import FREQUENCY, quantity
+from .toml_files import find_line, load_toml
+from .units import ACCELERATION, NOISE_DENSITY, RATIO
+
+FIGURE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
+                "output_data_rate": FREQUENCY, "bias_stability": ACCELERATION,
+                "bias_over_temperature": ACCELERATION, "bias_tempco": ACCELERATION,
+                "scale_factor_stability": RATIO, "scale_factor_over_temperature": RATIO,
+                "scale_factor_tempco": RATIO, "scale_factor_nonlinearity": RATIO,
+                "cross_axis": RATIO}
+REQUIRED = ("name", "axes", "ranges", "source")
+TEXTS = ("package", "blank")
+
+
+def builtin_catalogue() -> Path:
+    """The path of the catalogue shipped with the package."""
+    return Path(str(resources.files("gfimu_design.io") / "catalogue" / "accelerometers.toml"))
+
+
+def _figure(raw, field: str) -> Figure:
+    if not isinstance(raw, dict) or set(raw) - {"value", "spec", "note"} or "value" not in raw:
+        raise InputError(field, "a table { value = \"…\", spec = \"…\", note = \"…\" }", raw)
+    spec = raw.get("spec", "unstated")
+    if spec not in SPECS:
+        raise InputError(f"{field}.spec", f"one of {', '.join(SPECS)}", spec)
+    kind = FIGURE_KINDS[field.rpartition(".")[2]]
+    value = quantity(raw["value"], f"{field}.value", kind, positive)
+    return Figure(value, spec, str(raw.get("note", "")))
+
+
+def _part(raw: dict, field: str) -> Part:
+    if not isinstance(raw, dict):
+        raise InputError(field, "a table of name, axes, ranges, source and figures", raw)
+    known = {*REQUIRED, *TEXTS, *FIGURES}
+    for key in raw:
+        if key not in known:
+            raise InputError(f"{field}.{key}", f"a key among {', '.join(sorted(known))}", key)
+    for key in REQUIRED:
+        if key not in raw:
+            raise InputError(f"{field}.{key}", "a value (it is required)")
+    axes, ranges = raw["axes"], raw["ranges"]
+    if not (isinstance(axes, int) and not isinstance(axes, bool) and 1 <= axes <= 3):
+        raise InputError(f"{field}.axes", "1, 2 or 3", axes)
+    if not (isinstance(ranges, list) and ranges):
+        raise InputError(f"{field}.ranges", "a list of full-scale ranges, e.g. [\"2 g\"]",
+                         ranges)
+    for key in ("name", "source", *TEXTS):
+        if key in raw and not (isinstance(raw[key], str) and raw[key].strip()):
+            raise InputError(f"{field}.{key}", "a non-empty text", raw[key])
+    full_scale = tuple(quantity(r, f"{field}.ranges", ACCELERATION, positive) for r in ranges)
+    figures = {key: _figure(raw[key], f"{field}.{key}") for key in FIGURES if key in raw}
+    return Part(raw["name"], axes, full_scale, raw["source"], figures,
+                raw.get("package", ""), raw.get("blank", ""))
+
+
+def load_catalogue(path: str | Path) -> list[Part]:
+    """The parts of one catalogue file, or InputError naming the file, line and key."""
+    data = load_toml(path)
+    if set(data) != {"part"} or not isinstance(data["part"], list):
+        raise InputError("part", "a catalogue of [[part]] tables and nothing else",
+                         ", ".join(data) or "an empty file", str(path))
+    parts = []
+    for index, raw in enumerate(data["part"]):
+        try:
+            parts.append(_part(raw, f"part[{index}]"))
+        except InputError as err:
+            key = err.field.split(".")[1] if "." in err.field else "name"
+            line = find_line(path, ["[[part]]"] * (index + 1), key)
+            raise err.at(f"{path}:{line}: {err.field}" if line else f"{path}: {err.field}") \
+                from None
+    return parts
+
+
+def load_catalogues(paths=(), builtin: bool = True) -> list[Part]:
+    """The built-in catalogue (unless ``builtin`` is false) and the files ``paths``; a name
+    that two parts share is refused."""
+    files = ([builtin_catalogue()] if builtin else []) + [Path(p) for p in paths]
+    parts, seen = [], {}
+    for path in files:
+        for part in load_catalogue(path):
+            if part.name in seen:
+                raise InputError("part.name", f"a name not already in {seen[part.name]}",
+                                 part.name, str(path))
+            seen[part.name] = str(path)
+            parts.append(part)
+    return parts
