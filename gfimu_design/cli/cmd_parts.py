@@ -12,6 +12,7 @@ PARTS_TABLE_KEYS = ["part", "meets", "failing", "range_m_s2", "reallocation_stat
                     "reallocation_misalignment_tol_rad", "reallocation_position_tol_m",
                     "reallocation_cost"]
 SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_error_rad_s",
+              "accel_error_budget_m_s2",
               *TOLERANCE_KEYS.values())
 
 

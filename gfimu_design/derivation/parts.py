@@ -25,8 +25,9 @@ A line with no datasheet figure is ``not given``: neither passed nor failed. A p
 part whose range and bandwidth fit, the allocation is re-solved with its figures fixed
 (noise density, and the bias and scale factor above where given): what calibration and
 assembly must reach around that part (cross-axis, ε, η, and any residual not given), or why
-none can. Rows are ranked: parts that meet the sheet, then feasible re-allocations by cost,
-then the rest.
+none can (a part whose datasheet gives no noise density is not re-solved: the sheet would
+only repeat itself). Rows are ranked: parts that meet the sheet, then feasible
+re-allocations by cost, then the rest.
 """
 
 from __future__ import annotations
@@ -175,10 +176,16 @@ def reallocation_summary(row) -> dict:
     return summary
 
 
-def fits(checked: dict) -> bool:
-    """Whether a checked part's range and bandwidth fit (its re-allocation is worth solving)."""
-    hard = {line["line"]: line["passes"] for line in checked["lines"]}
-    return hard["range"] is not False and hard["bandwidth"] is not False
+def unsolved_because(checked: dict) -> str:
+    """Why a checked part's re-allocation is not solved ("" where it is: its range and
+    bandwidth fit and its datasheet gives the noise density, without which a re-allocation
+    would only repeat the sheet)."""
+    passes = {line["line"]: line["passes"] for line in checked["lines"]}
+    failing = [name for name in ("range", "bandwidth") if passes[name] is False]
+    if failing:
+        return f"not solved: {' and '.join(failing)} {'fails' if len(failing) == 1 else 'fail'}"
+    return "not solved: noise density not given" if "noise_density" in checked["not_given"] \
+        else ""
 
 
 def rank_key(checked: dict):
@@ -198,7 +205,7 @@ def flat_row(checked: dict) -> dict:
     row["not_given"] = "; ".join(checked["not_given"])
     row.update({f"{line['line']}_margin": line["margin"] for line in checked["lines"]})
     again = checked["reallocation"] or {}
-    row["reallocation_status"] = again.get("status", "not solved: range or bandwidth fails")
+    row["reallocation_status"] = again.get("status", unsolved_because(checked))
     row.update({f"reallocation_{key}": again.get(key)
                 for key in (*TOLERANCE_KEYS.values(), "cost", "reason")})
     return row
@@ -223,10 +230,9 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
         checked = check(part, sheet, designs, terms)
         if not solved:  # no sheet to check against: the re-allocation alone answers
             checked.update(meets=False, failing=[*checked["failing"], "sheet infeasible"])
-        if fits(checked):
+        checked["reallocation"] = None
+        if not unsolved_because(checked):
             again = _allocated(designs, fixed_tolerances(tolerances, checked["fixed"]))
             checked["reallocation"] = reallocation_summary(again)
-        else:
-            checked["reallocation"] = None
         results.append(checked)
     return sheet, sorted(results, key=rank_key)

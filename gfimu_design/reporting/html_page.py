@@ -22,6 +22,14 @@ MAX_ROWS_SHOWN = 60
 ALLOCATION_SHOWN = ("status", "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s",
                     "omega_max_rad_s", "accel_error_budget_m_s2",
                     *(TOLERANCE_KEYS[n] for n in TOLERANCES), "cost", "pareto")
+SHOWN = {"allocation": ALLOCATION_SHOWN,
+         "parts": ("part", "meets", "failing", "not_given", "range_m_s2",
+                   "noise_density_margin", "bias_margin", "scale_factor_margin",
+                   "reallocation_status", "reallocation_misalignment_tol_rad",
+                   "reallocation_position_tol_m", "reallocation_cross_axis",
+                   "reallocation_reason")}
+"""The columns a report shows of a table of each kind (every column for other kinds; the CSV
+beside the report has them all)."""
 
 def _cell(value, kind: Kind | None) -> dict:
     if isinstance(value, (bool, np.bool_)):
@@ -38,8 +46,7 @@ def _cell(value, kind: Kind | None) -> dict:
 
 
 def _table_view(name: str, kind: str, table: pd.DataFrame) -> dict:
-    keys = [k for k in (ALLOCATION_SHOWN if kind == "allocation" else table.columns)
-            if k in table.columns]
+    keys = [k for k in SHOWN.get(kind, table.columns) if k in table.columns]
     shown = table.head(MAX_ROWS_SHOWN)
     return {"name": name, "kind": kind, "rows": len(table),
             "header": [COLUMNS[k][0] for k in keys],

@@ -46,6 +46,10 @@ Kinds and their keys (every key optional unless marked; quantities take units):
 ``verification`` (proof by simulation of one design point, in each bound grade)
     sub-tables ``design``, ``tolerances``; ``bounds``, ``units``, ``states``,
     ``adversarial``, ``seed`` (whole numbers).
+``parts`` (catalogue parts checked against one design point's sheet, each re-allocated)
+    sub-tables ``design``, ``tolerances``; ``temperature_range`` ("LOW:HIGH" in °C),
+    ``range_headroom``, ``parts`` (a list of part names of the built-in catalogue; default
+    every part).
 ``layouts`` (built-in layouts compared at equal size)
     ``layouts`` (a list; default all), ``lever_arm``, ``specific_force``, ``omega_max``,
     ``accel_error``, ``omega_min``, ``rate_error`` (required), ``angular_accel``,
@@ -66,13 +70,17 @@ import pandas as pd
 from ..derivation.allocation import allocate_lever_arm, beside_joint
 from ..derivation.design_points import METHODS
 from ..derivation.layout_comparison import compare
+from ..derivation.parts import check_parts, flat_row
+from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
+    PurchaseTerms
 from ..derivation.sweep import pareto_front, sweep
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..execution.executors import executor as make_executor
 from ..io import design_input
-from ..io.fields import axis, choice, quantity
+from ..io.fields import axis, choice, quantity, temperature_range
+from ..io.parts_catalogue import load_catalogues
 from ..io.toml_files import find_line, load_toml
 from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_budget,
                                 omega_minmin, optimal_rate_error, region_lower_boundary)
@@ -104,6 +112,9 @@ KINDS: dict[str, dict[str, tuple[str, bool]]] = {
                      "bounds": ("bounds", False), "units": ("count", False),
                      "states": ("count", False), "adversarial": ("count", False),
                      "seed": ("count", False)},
+    "parts": {"design": ("table", False), "tolerances": ("table", False),
+              "temperature_range": ("text", False), "range_headroom": ("quantity", False),
+              "parts": ("names", False)},
     "layouts": {"layouts": ("layouts", False), "lever_arm": ("quantity", True),
                 "specific_force": ("quantity", True), "omega_max": ("quantity", True),
                 "angular_accel": ("quantity", False), "accel_error": ("quantity", True),
@@ -185,6 +196,14 @@ def _read(kind: str, key: str, how: str, raw):
         if not isinstance(raw, int) or isinstance(raw, bool) or raw < 0:
             raise InputError(key, "a whole number >= 0", raw)
         return raw
+    if how == "text":
+        if not isinstance(raw, str):
+            raise InputError(key, "a text", raw)
+        return raw
+    if how == "names":
+        if not isinstance(raw, list) or not raw or not all(isinstance(n, str) for n in raw):
+            raise InputError(key, "a non-empty list of names", raw)
+        return list(raw)
     if how == "layouts":
         if not isinstance(raw, list) or not raw or any(name not in LAYOUTS for name in raw):
             raise InputError(key, f"a list of layouts among {', '.join(LAYOUTS)}", raw)
@@ -214,6 +233,8 @@ def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
         params = _allocation_params(params)
     elif kind == "verification":
         params = _verification_params(params)
+    elif kind == "parts":
+        params = _parts_params(params)
     elif kind == "layouts":
         params = {"layouts": list(LAYOUTS), "angular_accel": 0.0,
                   "relative_error": DEFAULT_RELATIVE_ERROR, **params}
@@ -255,6 +276,25 @@ def _verification_params(params: dict) -> dict:
             "states": params.get("states", DEFAULT_STATES),
             "adversarial": params.get("adversarial", DEFAULT_ADVERSARIAL),
             "seed": params.get("seed", DEFAULT_SEED)}
+
+
+def _parts_params(params: dict) -> dict:
+    allocation = _allocation_params({k: v for k, v in params.items()
+                                     if k in ("design", "tolerances")})
+    if allocation["grid"].count != 1:
+        raise InputError("design", "a single design point to check parts against (no axes)")
+    low, high = temperature_range(params.get("temperature_range", "{}:{}".format(
+        *DEFAULT_TEMPERATURE_RANGE_C)))
+    terms = PurchaseTerms(params.get("range_headroom", DEFAULT_RANGE_HEADROOM), low, high)
+    catalogue = load_catalogues()
+    names = params.get("parts", [part.name for part in catalogue])
+    known = {part.name: part for part in catalogue}
+    for name in names:
+        if name not in known:
+            raise InputError("parts", f"names of the built-in catalogue ({', '.join(known)})",
+                             name)
+    return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
+            "terms": terms, "parts": [known[name] for name in names]}
 
 
 def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
@@ -302,6 +342,9 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
     if table.kind == "verification":
         return verify(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
                       p["states"], p["adversarial"], p["seed"], executor)
+    if table.kind == "parts":
+        _, checked = check_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
+        return pd.DataFrame([flat_row(c) for c in checked])
     if table.kind == "layouts":
         return compare(p["layouts"], p["lever_arm"],
                        MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
@@ -442,7 +485,7 @@ def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:
     a design field such as ``lever_arm`` from ``[tables.design]``.
     """
     head = field_name.split(".")[0]
-    if kind not in ("allocation", "verification") or field_name in entries or \
+    if kind not in ("allocation", "verification", "parts") or field_name in entries or \
             field_name == "kind":
         return None, field_name
     if head == "tolerances":

@@ -8,7 +8,8 @@ import pytest
 
 from gfimu_design.cli import main
 from gfimu_design.derivation.allocation import allocate
-from gfimu_design.derivation.parts import Figure, Part, check, check_parts, residuals
+from gfimu_design.derivation.parts import (Figure, Part, check, check_parts, flat_row,
+                                           residuals)
 from gfimu_design.derivation.purchase import PurchaseTerms
 from gfimu_design.errors import InputError
 from gfimu_design.io.design_input import designs as make_designs
@@ -110,14 +111,20 @@ def test_infeasible_reallocation_says_why_and_ranking():
         "bandwidth": Figure(1000.0, "max"), "bias_stability": Figure(row.bias_m_s2 / 2, "max"),
         "scale_factor_stability": Figure(row.scale_factor / 2, "max")})
     hopeless = Part("hopeless", 3, (40 * G,), "a test", {
-        "bias_stability": Figure(1.0, "typ"), "bandwidth": Figure(1000.0, "max")})
+        "noise_density": Figure(10 * UG, "typ"), "bias_stability": Figure(1.0, "typ"),
+        "bandwidth": Figure(1000.0, "max")})
     small = Part("small", 3, (1 * G,), "a test", {})
-    _, ranked = check_parts(designs, None, PurchaseTerms(), [small, hopeless, good])
-    assert [c["part"] for c in ranked] == ["good", "hopeless", "small"]
+    silent = Part("silent", 3, (40 * G,), "a test", {})
+    _, ranked = check_parts(designs, None, PurchaseTerms(), [small, silent, hopeless, good])
+    assert [c["part"] for c in ranked] == ["good", "hopeless", "silent", "small"]
     assert ranked[0]["meets"] and ranked[0]["reallocation"]["status"] == "optimal"
     assert ranked[1]["reallocation"]["status"] == "infeasible"
     assert "fixed tolerances alone" in ranked[1]["reallocation"]["reason"]
-    assert ranked[2]["reallocation"] is None and "range" in ranked[2]["failing"]
+    assert ranked[2]["reallocation"] is None and ranked[2]["failing"] == []
+    assert ranked[3]["reallocation"] is None and "range" in ranked[3]["failing"]
+    rows = [flat_row(c) for c in ranked]
+    assert rows[2]["reallocation_status"] == "not solved: noise density not given"
+    assert rows[3]["reallocation_status"] == "not solved: range fails"
 
 
 @pytest.mark.parametrize("text, field", [
