@@ -71,6 +71,15 @@ def _requirements(args):
     if witness is not None:
         row["witness"] = witness
     status = row["status"]
+    if status == "infeasible" and lever_arm is None:
+        from ..derivation.remedies import remedies
+        from ..derivation.tolerances import resolve
+
+        row["remedies"] = [{k: plain(v) for k, v in way.items()} for way in
+                           remedies(table.iloc[0], grid.designs(), resolve(tolerances))]
+        if row.get("joint_status") == "optimal":
+            row["remedies"].append({"remedy": "bound", "key": "bound", "value_si": None,
+                                    "text": "the joint grade (--bound joint) is feasible here"})
     if status == "infeasible":
         return Output(row, exit_status=EXIT_INFEASIBLE, message=f"infeasible: {row['reason']}")
     if status not in ("optimal", "optimal_inaccurate"):

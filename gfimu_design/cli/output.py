@@ -147,15 +147,28 @@ def _sheet_lines(lines: list[dict]) -> str:
     return "\n".join(text)
 
 
+def _remedy_lines(ways: list[dict]) -> str:
+    """The ways out of an infeasible point for people, each with its number."""
+    text = ["\nWays out (each alone, everything else held)"]
+    for way in ways:
+        label, kind = COLUMNS[way["key"]]
+        value = way["value_si"]
+        shown = "" if value is None else (datasheet(value, kind) or f"{value:.4g}")
+        text.append(f"  {label:<38} {shown:>14}  {way['text']}")
+    return "\n".join(text)
+
+
 def _requirements_table(record: dict) -> str:
     parts = [f"{PROG} requirements"]
     for title, keys in REQUIREMENT_SECTIONS:
         present = {key: record[key] for key in keys
-                   if key in record and not _redundant(key, record)}
+                   if record.get(key) is not None and not _redundant(key, record)}
         if any(value not in (None, "") for value in present.values()):
             parts.append(_table(f"\n{title}", present))
         if title == "What it stands on" and record.get("sheet"):
             parts.append(_sheet_lines(record["sheet"]))
+        if title == "Optimum" and record.get("remedies"):
+            parts.append(_remedy_lines(record["remedies"]))
     return "\n".join(parts)
 
 

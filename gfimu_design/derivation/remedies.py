@@ -1,0 +1,127 @@
+"""Remedies: the ways out of an infeasible design point, each with its number.
+
+With every free tolerance at its technology limit (and the fixed ones at their values), a
+point is feasible or not whatever the cost model. The ways out, each found with the other
+inputs held:
+
+``lever_arm``
+    the smallest lever arm v ≥ the given one that is feasible (up to ``LEVER_ARM_REACH``
+    times it); none where every term grows with v as fast as the budget (7);
+``rate_error``
+    the smallest Δω* that is feasible (below ω*);
+``omega_min``
+    the smallest ω* that is feasible (up to the envelope's largest rate);
+``<tolerance>``
+    for each tolerance, how far its technology limit (or its fixed value) would have to
+    move for it alone to make the point feasible (worst case and root-sum-square grades;
+    the joint grade's gains depend on the state and are not split so).
+
+Each number is found on a geometric grid, refined once (:data:`GRID`): the value reported
+is a grid point that is feasible, at most ``GRID_RTOL`` beyond the true limit. The ``joint``
+grade's feasibility is its certified search with the best tolerances (1 % tolerance on the
+rate error), so its remedies cost a search per grid point and use a short grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .allocation import allocate, contributions
+from .design_points import Designs
+from .joint_allocation import TARGET_MARGIN, model_of
+from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
+
+LEVER_ARM_REACH = 1000.0
+GRID = (48, 2)
+JOINT_GRID = (6, 3)
+"""Grid points per refinement and refinements: 48 twice (to 0.3 %), the joint grade's 6
+three times (to 6 %: each point costs a certified search)."""
+JOINT_NODES = 20_000
+
+
+def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
+    """Whether each point is feasible with the best achievable (and fixed) tolerances."""
+    if designs.bound != "joint":
+        return allocate(designs, tolerances).status.to_numpy() != "infeasible"
+    from ..physics.joint_worst_case import search
+
+    best = np.array([tol.fixed if tol.fixed is not None else tol.lower
+                     for tol in (tolerances[name] for name in TOLERANCES)])
+    found = []
+    for row in range(designs.count):
+        aim = float(designs.rate_error[row]) * (1.0 - TARGET_MARGIN)
+        worst = search(model_of(designs, row), best, rtol=1e-2, stop_above=aim,
+                       max_nodes=JOINT_NODES)
+        found.append(worst.value <= aim)
+    return np.array(found)
+
+
+def _smallest(designs: Designs, tolerances, name: str, low: float, high: float):
+    """The smallest value of design field ``name`` in [low, high] that is feasible (the
+    others held) on a refined geometric grid, and how far beyond the limit it may be (a
+    fraction); (None, None) where ``high`` is not feasible."""
+    count, refinements = JOINT_GRID if designs.bound == "joint" else GRID
+    for _ in range(refinements):
+        grid = np.geomspace(low, high, count)
+        ok = _feasible(replace(designs, **{name: grid}), tolerances)
+        if not ok[-1]:
+            return None, None
+        first = int(np.argmax(ok))
+        if first == 0:
+            return float(grid[0]), 0.0
+        low, high = float(grid[first - 1]), float(grid[first])
+    return high, high / low - 1.0
+
+
+def _design_remedies(designs: Designs, tolerances) -> list[dict]:
+    v, omega, rate = (float(getattr(designs, n)[0]) for n in
+                      ("lever_arm", "omega_min", "rate_error"))
+    ways = [("lever_arm", "lever_arm_m", "a lever arm", v, v * LEVER_ARM_REACH,
+             f"up to {LEVER_ARM_REACH:g}× the given one"),
+            ("rate_error", "rate_error_rad_s", "a Δω*", rate, omega * (1 - 1e-9), "below ω*"),
+            ("omega_min", "omega_min_rad_s", "an ω*", omega, float(designs.omega_max[0]),
+             "up to the envelope's largest rate")]
+    found = []
+    for name, key, what, low, high, reach in ways:
+        value, beyond = (_smallest(designs, tolerances, name, low, high) if high > low
+                         else (None, None))
+        text = (f"none: not {what} {reach}" if value is None else
+                f"{what} of this works (the smallest, to within {beyond:.1%})")
+        found.append({"remedy": name, "key": key, "value_si": value, "text": text})
+    return found
+
+
+def _tolerance_remedies(row, designs: Designs, tolerances) -> list[dict]:
+    """For each tolerance, the limit that alone would make the need fit the budget."""
+    q = designs.power
+    best = {TOLERANCE_KEYS[n]: (tolerances[n].fixed if tolerances[n].fixed is not None
+                                else tolerances[n].lower) for n in TOLERANCES}
+    need = contributions(row.to_frame().T.assign(**best)).iloc[0].to_numpy(dtype=float)
+    budget = float(row["accel_error_budget_m_s2"])
+    found = []
+    for j, name in enumerate(TOLERANCES):
+        room = budget**q - (np.sum(need**q) - need[j] ** q)
+        limit = best[TOLERANCE_KEYS[name]] * room ** (1 / q) / need[j] if room > 0 else None
+        what = "fixed value" if tolerances[name].fixed is not None else "technology limit"
+        found.append({"remedy": name, "key": TOLERANCE_KEYS[name], "value_si": limit,
+                      "text": _tolerance_text(what, best[TOLERANCE_KEYS[name]], limit)})
+    return found
+
+
+def _tolerance_text(what: str, best: float, limit: float | None) -> str:
+    if limit is None:
+        return "none: the other tolerances alone exceed the budget"
+    return f"its {what} moved to this ({best / limit:.3g}× better), alone"
+
+
+def remedies(row, designs: Designs, tolerances: dict[str, Tolerance] | None = None
+             ) -> list[dict]:
+    """The ways out of the infeasible allocation ``row`` of the one point ``designs``: each
+    ``{remedy, key, value_si, text}`` (``value_si`` None where there is no such way)."""
+    tolerances = resolve(tolerances)
+    found = _design_remedies(designs, tolerances)
+    if designs.bound != "joint":
+        found += _tolerance_remedies(row, designs, tolerances)
+    return found

@@ -1,0 +1,83 @@
+"""Remedies for an infeasible point (issue 12, item 3): each number works (the allocation at it
+is feasible) and is the smallest to the precision it states (just below it is not)."""
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from gfimu_design.cli import main
+from gfimu_design.derivation.allocation import allocate, allocate_joint
+from gfimu_design.derivation.remedies import remedies
+from gfimu_design.derivation.tolerances import resolve
+from gfimu_design.io.design_input import designs as make_designs
+
+PROJECTILE = {"lever_arm": "25 mm", "omega_min": "10 rps", "omega_max": "50 rps",
+              "specific_force": "20 G", "rate_error": "2 dps"}
+
+
+def _status(designs, tolerances=None):
+    return allocate(designs, tolerances).status[0]
+
+
+def _ways(designs, tolerances=None):
+    row = allocate(designs, tolerances).iloc[0]
+    assert row.status == "infeasible"
+    return row, {way["remedy"]: way for way in remedies(row, designs, tolerances)}
+
+
+@pytest.mark.parametrize("bound", ["paper", "tight"])
+def test_design_remedies_work_and_are_the_smallest(bound):
+    designs = make_designs({"lever_arm": "15 mm", "omega_min": "1 rev/s", "bound": bound})
+    row, ways = _ways(designs)
+    for name in ("lever_arm", "rate_error", "omega_min"):
+        value = ways[name]["value_si"]
+        assert value is not None, name
+        assert _status(replace(designs, **{name: value})) == "optimal"
+        assert _status(replace(designs, **{name: value / 1.003})) == "infeasible"
+    assert ways["lever_arm"]["value_si"] == pytest.approx(row.lever_arm_min_feasible_m,
+                                                          rel=3e-3)
+    assert ways["rate_error"]["value_si"] == pytest.approx(row.rate_error_min_feasible_rad_s,
+                                                           rel=3e-3)
+
+
+def test_tolerance_remedy_moves_one_limit_just_enough():
+    designs = make_designs({"lever_arm": "5 mm"})
+    _, ways = _ways(designs)
+    value = ways["position"]["value_si"]
+    assert "6.54× better" in ways["position"]["text"]
+    moved = {"position": replace(resolve()["position"], lower=value * (1 - 1e-9))}
+    assert _status(designs, moved) == "optimal"
+    short = {"position": replace(resolve()["position"], lower=value * 1.01)}
+    assert _status(designs, short) == "infeasible"
+    assert ways["bias"]["value_si"] is None and ways["bias"]["text"].startswith("none")
+
+
+def test_projectile_no_lever_arm_helps_and_json_says_so(capsys):
+    """The issue's case: paper grade infeasible at any lever arm (every term grows with v as
+    the budget does); the JSON lists each way out."""
+    argv = ["requirements", "--format", "json", "--no-joint-sheet"]
+    for name, value in PROJECTILE.items():
+        argv += [f"--{name.replace('_', '-')}", value]
+    status = main(argv)
+    data = json.loads(capsys.readouterr().out)
+    assert status == 3
+    ways = {way["remedy"]: way for way in data["remedies"]}
+    assert ways["lever_arm"]["value_si"] is None and "none" in ways["lever_arm"]["text"]
+    assert ways["rate_error"]["value_si"] == pytest.approx(data["rate_error_min_feasible_rad_s"],
+                                                           rel=3e-3)
+
+
+def test_joint_remedies_work():
+    """Joint grade, the projectile: the lever arm it names gives a feasible joint allocation;
+    the Δω* it names is above the rate error the best tolerances attain."""
+    designs = make_designs({**PROJECTILE, "bound": "joint"})
+    table, _ = allocate_joint(designs, resolve())
+    row = table.iloc[0]
+    assert row.status == "infeasible"
+    ways = {way["remedy"]: way for way in remedies(row, designs)}
+    assert set(ways) == {"lever_arm", "rate_error", "omega_min"}
+    lever_arm = ways["lever_arm"]["value_si"]
+    again, _ = allocate_joint(replace(designs, lever_arm=lever_arm), resolve())
+    assert again.status[0] == "optimal"
+    assert ways["rate_error"]["value_si"] > row.rate_error_min_feasible_rad_s
