@@ -11,6 +11,8 @@ The few functions a notebook needs, importable from here (loaded on first use, s
                              axes_allowed=True)                  # fields as people type them
     table = g.allocate(points)                                   # one row per design point
     g.verify(g.design_points({}))                                # proof by simulation
+    g.requirements(lever_arm="25 mm", rate_error="2 dps")       # one point, complete sheet
+    g.parts(lever_arm="150 mm", specific_force="5 g")            # catalogue parts checked
 
 Everything else lives in the layers, each importing only those listed before it:
 :mod:`.physics` (the paper's relations, SI floats), :mod:`.derivation` (design points,
@@ -36,6 +38,7 @@ _API = {
     "verify": "simulation.verification", "load_study": "reporting.studies",
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",
+    "requirements": "reporting.notebook", "parts": "reporting.notebook",
 }
 """Public name -> the module (below this package) that defines it."""
 

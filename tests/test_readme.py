@@ -14,3 +14,24 @@ def test_readme_python_example_runs():
         exec(compile(block, str(README), "exec"), namespace)  # noqa: S102
     table = namespace["table"]
     assert len(table) == 40 and (table.status == "optimal").any()
+    sheet, ways = namespace["sheet"], namespace["ways_out"]
+    assert sheet.status[0] == "infeasible" and {w["remedy"] for w in ways} >= {"lever_arm"}
+    assert len(namespace["catalogue"]) == 15 and "reallocation_status" in namespace["catalogue"]
+
+
+def test_examples_run_as_the_tutorial_says(capsys, monkeypatch):
+    """examples/unit.toml (with its array file) is infeasible in the default grade and lists
+    its ways out; the parts check takes examples/my_parts.toml beside the built-in catalogue."""
+    import json
+
+    from gfimu_design.cli import main
+
+    monkeypatch.chdir(README.parent)
+    status = main(["requirements", "--config", "examples/unit.toml", "--format", "json",
+                   "--no-joint-sheet"])
+    data = json.loads(capsys.readouterr().out)
+    assert status == 3 and data["accelerometers"] == 6 and data["remedies"]
+    status = main(["parts", "--config", "examples/unit.toml", "--catalogue",
+                   "examples/my_parts.toml", "--format", "json"])
+    parts = json.loads(capsys.readouterr().out)["parts"]
+    assert status == 0 and parts[0]["part"].startswith("Example") and len(parts) == 16

@@ -28,16 +28,6 @@ def _lever_arm_table(grid, tolerances, lever_arm):
     return table
 
 
-def _complete_sheet(row, designs, terms) -> dict:
-    """The complete sheet's keys of a requirement row, and its lines where it was solved."""
-    from ..derivation.purchase import purchase_record, sheet_lines
-
-    record = purchase_record(row, designs, terms)
-    if row["status"] in ("optimal", "optimal_inaccurate"):
-        record["sheet"] = sheet_lines(row, designs, terms)
-    return record
-
-
 def _setup_requirements(p):
     add_request(p, axes=False)
     add_purchase(p)
@@ -47,44 +37,39 @@ def _setup_requirements(p):
 
 
 def _requirements(args):
-    from ..derivation.allocation import allocate
+    from ..derivation.requirement import complete, derive
+    from ..derivation.tolerances import resolve
 
     grid, tolerances, lever_arm = request(args, False)
-    witness = None
-    if lever_arm is None and grid.settings["bound"] == "joint":
-        from ..derivation.allocation import allocate_joint
-        from ..derivation.tolerances import resolve
-
-        refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
-        table, (witness,) = allocate_joint(grid.designs(), resolve(tolerances))
-    elif lever_arm is None:
-        table = allocate(grid.designs(), tolerances, args.method or "auto")
-        if args.joint_sheet and grid.settings["combination"] == "worst":
-            from ..derivation.allocation import beside_joint
-
-            table = beside_joint(table, grid.designs(), tolerances)
+    terms = purchase_terms(args)
+    if lever_arm is None:
+        if grid.settings["bound"] == "joint":
+            refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
+        record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
+                                 args.joint_sheet)
     else:
         refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
-    row = {key: plain(value) for key, value in table.iloc[0].items()}
-    row.update(_complete_sheet(table.iloc[0], grid.designs(), purchase_terms(args)))
+        record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
+                                   with_remedies=False), None
+    row = {key: _plain_deep(value) for key, value in record.items()}
     if witness is not None:
         row["witness"] = witness
     status = row["status"]
-    if status == "infeasible" and lever_arm is None:
-        from ..derivation.remedies import remedies
-        from ..derivation.tolerances import resolve
-
-        row["remedies"] = [{k: plain(v) for k, v in way.items()} for way in
-                           remedies(table.iloc[0], grid.designs(), resolve(tolerances))]
-        if row.get("joint_status") == "optimal":
-            row["remedies"].append({"remedy": "bound", "key": "bound", "value_si": None,
-                                    "text": "the joint grade (--bound joint) is feasible here"})
     if status == "infeasible":
         return Output(row, exit_status=EXIT_INFEASIBLE, message=f"infeasible: {row['reason']}")
     if status not in ("optimal", "optimal_inaccurate"):
         return Output(row, exit_status=EXIT_SOLVER_FAILED, message=f"{status}: {row['reason']}")
     return Output(row)
+
+
+def _plain_deep(value):
+    """``plain`` through lists and dicts (the sheet's lines, the remedies)."""
+    if isinstance(value, list):
+        return [_plain_deep(item) for item in value]
+    if isinstance(value, dict):
+        return {key: _plain_deep(item) for key, item in value.items()}
+    return plain(value)
 
 
 SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega_max_rad_s",

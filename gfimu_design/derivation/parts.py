@@ -189,11 +189,12 @@ def unsolved_because(checked: dict) -> str:
 
 
 def rank_key(checked: dict):
-    """Sort key: parts that meet the sheet; then feasible re-allocations, those whose every
-    line the datasheet gives first (fewest lines not given), by cost; then the rest by name."""
+    """Sort key: parts that meet the sheet; then feasible re-allocations; then the other parts
+    re-solved; then the rest — within each, those whose datasheet gives the most lines
+    first, by cost, by name."""
     again = checked.get("reallocation") or {}
     feasible = again.get("status") in ("optimal", "optimal_inaccurate")
-    return (not checked["meets"], not feasible, len(checked["not_given"]),
+    return (not checked["meets"], not feasible, not again, len(checked["not_given"]),
             again.get("cost") or math.inf, checked["part"])
 
 

@@ -1,0 +1,45 @@
+"""One design point's requirement, whole: the allocation in its grade, the joint grade's
+sheet beside a worst-case grade, the complete sheet (:mod:`.purchase`) and, where
+infeasible, the ways out (:mod:`.remedies`) — what ``gfimu-design requirements`` prints and
+``gfimu_design.requirements`` returns."""
+
+from __future__ import annotations
+
+from .allocation import ACCEPTED, allocate, allocate_joint, beside_joint
+from .design_points import Designs
+from .purchase import PurchaseTerms, purchase_record, sheet_lines
+from .remedies import remedies
+from .tolerances import Tolerance, resolve
+
+
+def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
+           method: str = "auto", joint_sheet: bool = True):
+    """The requirement of the one point ``designs``: its allocation row (a dict, with the
+    complete sheet's keys, ``sheet`` where solved and ``remedies`` where infeasible) and the
+    joint grade's witness (None in other grades)."""
+    tolerances = resolve(tolerances)
+    witness = None
+    if designs.bound == "joint":
+        table, (witness,) = allocate_joint(designs, tolerances)
+    else:
+        table = allocate(designs, tolerances, method)
+        if joint_sheet and designs.combination == "worst":
+            table = beside_joint(table, designs, tolerances)
+    return complete(table.iloc[0], designs, tolerances, terms), witness
+
+
+def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: PurchaseTerms,
+             with_remedies: bool = True) -> dict:
+    """Allocation ``row`` as a dict with the complete sheet and, where infeasible (and
+    ``with_remedies``), the remedies."""
+    record = dict(row.items())
+    record.update(purchase_record(row, designs, terms))
+    if row["status"] in ACCEPTED:
+        record["sheet"] = sheet_lines(row, designs, terms)
+    if row["status"] == "infeasible" and with_remedies:
+        record["remedies"] = remedies(row, designs, tolerances)
+        if record.get("joint_status") == "optimal":
+            record["remedies"].append({"remedy": "bound", "key": "bound", "value_si": None,
+                                       "text": "the joint grade (--bound joint) is feasible "
+                                               "here"})
+    return record
