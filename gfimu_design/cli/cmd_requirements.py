@@ -52,7 +52,7 @@ def _requirements(args):
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
                                    with_remedies=False), None
-    row = {key: _plain_deep(value) for key, value in record.items()}
+    row = {key: plain(value) for key, value in record.items()}
     if witness is not None:
         row["witness"] = witness
     status = row["status"]
@@ -61,15 +61,6 @@ def _requirements(args):
     if status not in ("optimal", "optimal_inaccurate"):
         return Output(row, exit_status=EXIT_SOLVER_FAILED, message=f"{status}: {row['reason']}")
     return Output(row)
-
-
-def _plain_deep(value):
-    """``plain`` through lists and dicts (the sheet's lines, the remedies)."""
-    if isinstance(value, list):
-        return [_plain_deep(item) for item in value]
-    if isinstance(value, dict):
-        return {key: _plain_deep(item) for key, item in value.items()}
-    return plain(value)
 
 
 SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega_max_rad_s",

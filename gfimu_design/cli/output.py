@@ -35,7 +35,12 @@ class Output:
 
 
 def plain(value):
-    """JSON/CSV-ready value: numpy scalars as Python values, NaN as None."""
+    """JSON/CSV-ready value: numpy scalars as Python values, NaN as None (through lists and
+    dicts: the sheet's lines, the remedies)."""
+    if isinstance(value, list):
+        return [plain(item) for item in value]
+    if isinstance(value, dict):
+        return {key: plain(item) for key, item in value.items()}
     value = value.item() if isinstance(value, np.generic) else value
     return None if isinstance(value, float) and math.isnan(value) else value
 

@@ -230,7 +230,8 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
     for part in parts:
         checked = check(part, sheet, designs, terms)
         if not solved:  # no sheet to check against: the re-allocation alone answers
-            checked.update(meets=False, failing=[*checked["failing"], "sheet infeasible"])
+            checked.update(meets=False, failing=[*checked["failing"],
+                                                 f"no sheet ({sheet['status']})"])
         checked["reallocation"] = None
         if not unsolved_because(checked):
             again = _allocated(designs, fixed_tolerances(tolerances, checked["fixed"]))

@@ -18,8 +18,9 @@ inputs held:
 
 Each number is found on a geometric grid, refined once (:data:`GRID`): the value reported
 is a grid point that is feasible, at most ``GRID_RTOL`` beyond the true limit. The ``joint``
-grade's feasibility is its certified search with the best tolerances (1 % tolerance on the
-rate error), so its remedies cost a search per grid point and use a short grid.
+grade's feasibility is its search with the best tolerances (to 1 % of the rate error, at
+most ``JOINT_NODES`` boxes: a point it calls feasible is one where no state it reached
+exceeds Δω*), so its remedies cost a search per grid point and use a short grid.
 """
 
 from __future__ import annotations
