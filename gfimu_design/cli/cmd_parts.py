@@ -17,6 +17,7 @@ SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_er
 
 
 def _parts(args):
+    from ..derivation.allocation import ACCEPTED
     from ..derivation.parts import check_parts, flat_row
     from ..derivation.purchase import purchase_record
     from ..io.parts_catalogue import load_catalogues
@@ -31,7 +32,7 @@ def _parts(args):
     record = {key: plain(sheet[key]) for key in SHEET_KEYS}
     record.update(purchase_record(sheet, designs, terms))
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
-                  parts_usable=sum((c["reallocation"] or {}).get("status") == "optimal"
+                  parts_usable=sum((c["reallocation"] or {}).get("status") in ACCEPTED
                                    for c in checked))
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
                   flat_rows=[flat_row(c) for c in checked])

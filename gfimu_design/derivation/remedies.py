@@ -29,10 +29,11 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..physics.joint_worst_case import search
 from .allocation import allocate, contributions
 from .design_points import Designs
 from .joint_allocation import TARGET_MARGIN, model_of
-from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
+from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, best_achievable, resolve
 
 LEVER_ARM_REACH = 1000.0
 GRID = (48, 2)
@@ -46,10 +47,7 @@ def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
     """Whether each point is feasible with the best achievable (and fixed) tolerances."""
     if designs.bound != "joint":
         return allocate(designs, tolerances).status.to_numpy() != "infeasible"
-    from ..physics.joint_worst_case import search
-
-    best = np.array([tol.fixed if tol.fixed is not None else tol.lower
-                     for tol in (tolerances[name] for name in TOLERANCES)])
+    best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
     found = []
     for row in range(designs.count):
         aim = float(designs.rate_error[row]) * (1.0 - TARGET_MARGIN)
@@ -97,8 +95,7 @@ def _design_remedies(designs: Designs, tolerances) -> list[dict]:
 def _tolerance_remedies(row, designs: Designs, tolerances) -> list[dict]:
     """For each tolerance, the limit that alone would make the need fit the budget."""
     q = designs.power
-    best = {TOLERANCE_KEYS[n]: (tolerances[n].fixed if tolerances[n].fixed is not None
-                                else tolerances[n].lower) for n in TOLERANCES}
+    best = {TOLERANCE_KEYS[n]: value for n, value in best_achievable(tolerances).items()}
     need = contributions(row.to_frame().T.assign(**best)).iloc[0].to_numpy(dtype=float)
     budget = float(row["accel_error_budget_m_s2"])
     found = []

@@ -144,6 +144,12 @@ class LeverArmDesign:
         return self.weight * (lever_arm / self.reference) ** self.exponent
 
 
+def best_achievable(tolerances: dict[str, Tolerance]) -> dict[str, float]:
+    """Each tolerance at its best: its fixed value, else its technology limit ``lower``."""
+    return {name: tol.fixed if tol.fixed is not None else tol.lower
+            for name, tol in tolerances.items()}
+
+
 def resolve(overrides: dict[str, Tolerance] | None = None) -> dict[str, Tolerance]:
     """The default tolerances with ``overrides`` put in, each checked."""
     merged = dict(DEFAULT_TOLERANCES)
