@@ -82,6 +82,18 @@ def _did_you_mean(parser: argparse.ArgumentParser, message: str) -> str:
     return f"; did you mean {close[0]!r}?" if close else ""
 
 
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help that shows each option's default (where it has one its text does not already
+    name) and keeps the example under it as written."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.option_strings and action.nargs != 0 and "default" not in text \
+                and action.default not in (None, argparse.SUPPRESS):
+            text += " (default: %(default)s)"
+        return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser: one subcommand per entry of :data:`COMMANDS`."""
     parser = _Parser(prog=PROG, allow_abbrev=False,
@@ -91,7 +103,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
         p = sub.add_parser(command.name, help=command.help, description=command.help,
-                           allow_abbrev=False)
+                           allow_abbrev=False, formatter_class=_HelpFormatter,
+                           epilog=f"example:\n  {PROG} {command.example}")
         command.setup(p)
         p.add_argument("--format", choices=("table", "json", "csv"), default="table",
                        help="output: table for people (default), json or csv for tools")

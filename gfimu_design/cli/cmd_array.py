@@ -30,7 +30,7 @@ def _array(args):
 
 def _setup_array(p):
     add_array(p)
-    field_option(p, "lever_arm")
+    field_option(p, "lever_arm", shown="0.1 m, or the array file's")
     field_option(p, "specific_force", default="1 g")
     field_option(p, "omega_max", default="5 rev/s")
     field_option(p, "angular_accel", default="0")
@@ -40,5 +40,6 @@ def _setup_array(p):
 
 COMMANDS = (
     Command("array", "what an accelerometer array observes: rank, gains, per-accelerometer "
-                     "coefficients", _setup_array, _array),
+                     "coefficients", _setup_array, _array,
+            'array --layout tetrahedron --lever-arm "80 mm" --specific-force "20 G"'),
 )

@@ -50,5 +50,6 @@ def _setup_parts(p):
 
 COMMANDS = (
     Command("parts", "catalogue parts checked against the requirement sheet, and the "
-                     "allocation re-solved around each", _setup_parts, _parts),
+                     "allocation re-solved around each", _setup_parts, _parts,
+            "parts --bound joint --temperature=-20:60 --catalogue examples/my_parts.toml"),
 )

@@ -105,11 +105,14 @@ def _setup_installation(p):
 
 COMMANDS = (
     Command("example", "every relation for one unit, on the paper's worked example by default",
-            _setup_example, _example),
+            _setup_example, _example, 'example --lever-arm "0.2 m" --convention exact'),
     Command("region", "effective region (5)-(6): Ω_minmin and Δω** for a lever arm and "
-                      "accelerometer error", _setup_region, _region),
+                      "accelerometer error", _setup_region, _region,
+            'region --lever-arm "0.1 m" --accel-error "0.1 mg" --curve "0.1 deg/s:100 deg/s:50"'),
     Command("budget", "required accelerometer accuracy (7) for ω*, Δω* and v",
-            _setup_budget, _budget),
+            _setup_budget, _budget,
+            'budget --omega-min "5 rev/s" --rate-error "0.5 deg/s" --lever-arm "10 mm"'),
     Command("installation", "coefficients of ε and η in the installation bound (10)",
-            _setup_installation, _installation),
+            _setup_installation, _installation,
+            'installation --specific-force "1 g" --omega-max "32 rad/s" --lever-arm "10 mm"'),
 )

@@ -144,7 +144,11 @@ def _setup_sweep(p):
 
 COMMANDS = (
     Command("requirements", "the full requirement derivation for one design point (budget "
-                            "split by a GP)", _setup_requirements, _requirements),
+                            "split by a GP)", _setup_requirements, _requirements,
+            'requirements --lever-arm "25 mm" --omega-min "10 rps" --omega-max "50 rps" '
+            '--specific-force "20 G" --rate-error "2 dps" --bound joint'),
     Command("sweep", "requirements over a grid of lever arm, ω*, Δω*, ω max, with the "
-                     "size–cost Pareto front", _setup_sweep, _sweep),
+                     "size–cost Pareto front", _setup_sweep, _sweep,
+            'sweep --lever-arm "5 mm:200 mm:40:log" --omega-min "1 rev/s:5 rev/s:5" '
+            '--out sweep.csv'),
 )

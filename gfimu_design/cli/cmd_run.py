@@ -49,5 +49,6 @@ def _setup_run(p):
 
 COMMANDS = (
     Command("run", "run a study file: report.html, one CSV per table and manifest.json in one "
-                   "folder", _setup_run, _run),
+                   "folder", _setup_run, _run,
+            "run studies/lever_arm_tradeoff.toml --out my_report"),
 )

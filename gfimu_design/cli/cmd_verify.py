@@ -100,5 +100,6 @@ def _setup_verify(p):
 
 COMMANDS = (
     Command("verify", "prove a requirement by simulation: imperfect units in motion, per "
-                      "bound grade", _setup_verify, _verify),
+                      "bound grade", _setup_verify, _verify,
+            'verify --layout nine --lever-arm "50 mm" --bounds paper,tight --units 100 --seed 1'),
 )

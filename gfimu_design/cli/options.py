@@ -28,6 +28,7 @@ class Command:
     help: str
     setup: Callable
     action: Callable
+    example: str  # one command line, shown under --help and parsed by the tests
 
 
 def option_name(name: str) -> str:
@@ -35,12 +36,22 @@ def option_name(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def field_option(parser, name: str, required: bool = False, default=None, axis=False):
-    """An option for the design field ``name`` (a quantity, or a sweep axis)."""
+def field_option(parser, name: str, required: bool = False, default=None, axis=False,
+                 shown: str | None = None):
+    """An option for the design field ``name`` (a quantity, or a sweep axis); its help names
+    the SI unit a bare number is in, examples with units, and the default (``shown`` where
+    the option's own default is None because a file or the code supplies it)."""
     item = FIELDS[name]
     shape = "Q or START:STOP:N[:lin|log]" if axis else "Q"
+    unit = item.kind.si_unit
+    bare = "a plain ratio" if unit == "1" else f"in {unit}"
+    text = f"{item.help}; a bare number is {bare}, or write e.g. {item.kind.examples}"
+    if required:
+        text += " (required)"
+    elif shown is not None:
+        text += f" (default: {shown})"
     parser.add_argument(option_name(name), dest=name, required=required, default=default,
-                        metavar=shape, help=f"{item.help} ({item.kind.si_unit})")
+                        metavar=shape, help=text.replace("%", "%%"))  # argparse formats it
 
 
 def value(args, name: str) -> float:

@@ -28,7 +28,8 @@ def add_request(p, axes: bool, bound: bool = True):
                    help="design, tolerances and lever-arm range from a TOML file (options "
                         "override it); schema in gfimu_design/io/design_input.py")
     for name in design_input.DESIGN_AXES + ("noise_bandwidth", "noise_sigmas"):
-        field_option(p, name, axis=axes and name in design_input.DESIGN_AXES)
+        field_option(p, name, axis=axes and name in design_input.DESIGN_AXES,
+                     shown=str(design_input.DEFAULT_DESIGN[name]))
     add_convention(p, default=None)
     if bound:
         add_bound(p, default=None)
@@ -52,7 +53,7 @@ def add_request(p, axes: bool, bound: bool = True):
 
 def add_purchase(p):
     """``--range-headroom`` and ``--temperature``: what the complete sheet is read over."""
-    field_option(p, "range_headroom")
+    field_option(p, "range_headroom", shown="0.25, i.e. 25 %")
     p.add_argument("--temperature", metavar="LOW:HIGH",
                    help="temperature range (°C) the residuals hold over (default -40:85); "
                         "a negative LOW needs '=': --temperature=-20:60")

@@ -34,7 +34,7 @@ class Field:
 FIELDS: dict[str, Field] = {
     "lever_arm": Field(LENGTH, positive, "lever arm v: distance of each accelerometer from O"),
     "accel_error": Field(ACCELERATION, positive, "total accelerometer error ΔA^max"),
-    "relative_error": Field(RATIO, positive, "relative-error limit r of (5), default 0.5"),
+    "relative_error": Field(RATIO, positive, "relative-error limit r of (5)"),
     "omega_min": Field(ANGULAR_RATE, positive,
                        "smallest rate ω* at which the accuracy must hold"),
     "rate_error": Field(ANGULAR_RATE, positive, "rate tolerance Δω* (Δω*^max)"),
@@ -46,7 +46,7 @@ FIELDS: dict[str, Field] = {
     "noise_bandwidth": Field(FREQUENCY, positive, "noise bandwidth B of the rate estimate"),
     "noise_sigmas": Field(RATIO, positive, "noise multiple k (k·σ)"),
     "range_headroom": Field(RATIO, non_negative, "headroom of the measurement range above "
-                                                 "the largest F∥, default 25 %"),
+                                                 "the largest F∥"),
 }
 
 CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS)}
