@@ -34,14 +34,21 @@ def _setup_requirements(p):
     p.add_argument("--no-joint-sheet", dest="joint_sheet", action="store_false",
                    help="do not put the joint grade's sheet beside this one (it is searched "
                         "for, at most a few seconds on most envelopes)")
+    p.add_argument("--out", metavar="FILE.xlsx",
+                   help="also write the sheet as a workbook a buyer can forward (new, empty, "
+                        "or a workbook this tool wrote: nothing else is replaced)")
 
 
 def _requirements(args):
     from ..derivation.requirement import complete, derive
     from ..derivation.tolerances import resolve
 
+    from ..io.output_paths import check_workbook_file
+
     grid, tolerances, lever_arm = request(args, False)
     terms = purchase_terms(args)
+    if args.out is not None:  # before any work
+        check_workbook_file(args.out)
     if lever_arm is None:
         if grid.settings["bound"] == "joint":
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
@@ -55,12 +62,23 @@ def _requirements(args):
     row = {key: plain(value) for key, value in record.items()}
     if witness is not None:
         row["witness"] = witness
-    status = row["status"]
+    return _answer(row, args.out)
+
+
+def _answer(row: dict, out: str | None) -> Output:
+    """The Output of a requirement record, its workbook written to ``out`` (if given) unless
+    the solver failed (values not to be trusted are not forwarded)."""
+    status, wrote = row["status"], ""
+    if out is not None and status in ("optimal", "optimal_inaccurate", "infeasible"):
+        from ..reporting.workbook import write_workbook
+
+        wrote = f"; the sheet is in {write_workbook(row, out)}"
     if status == "infeasible":
-        return Output(row, exit_status=EXIT_INFEASIBLE, message=f"infeasible: {row['reason']}")
+        return Output(row, exit_status=EXIT_INFEASIBLE,
+                      message=f"infeasible: {row['reason']}{wrote}")
     if status not in ("optimal", "optimal_inaccurate"):
         return Output(row, exit_status=EXIT_SOLVER_FAILED, message=f"{status}: {row['reason']}")
-    return Output(row)
+    return Output(row, message=wrote[2:])
 
 
 SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega_max_rad_s",

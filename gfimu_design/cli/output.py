@@ -12,10 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..derivation.purchase import PURCHASE_KEYS
-from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_OK
-from ..io.columns import COLUMNS
+from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
 from ..io.units import datasheet
 
 PROG = "gfimu-design"
@@ -98,48 +96,8 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
                      for line in [header, *cells])
 
 
-REQUIREMENT_SECTIONS = (
-    ("Design point", ("convention", "bound", "combination", "lever_arm_m", "omega_min_rad_s",
-                      "rate_error_rad_s", "specific_force_m_s2", "omega_max_rad_s",
-                      "angular_accel_rad_s2")),
-    ("Budget (7) and the motion at the accelerometers",
-     ("accel_error_budget_m_s2", "accel_error_budget_first_order_m_s2",
-      "force_parallel_m_s2", "force_orthogonal_m_s2",
-      "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
-    ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
-    ("What it stands on", PURCHASE_KEYS),
-    ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
-                "budget_used")),
-    ("Optimum", ("status", "path", "reason", "cost", "size_cost",
-                 "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
-                 "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
-    ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
-                                      "exchange_iterations", "search_nodes")),
-    ("The joint grade's sheet beside it (--bound joint: certified, the sheet to procure "
-     "against)", ("joint_status", "joint_reason",
-                  *(f"joint_{part}" for name in TOLERANCES
-                    for part in (TOLERANCE_KEYS[name], f"looser_{name}")),
-                  "joint_cost", "joint_cost_ratio")),
-)
-
-
 LISTS = ("sheet", "witness", "remedies")
 """Keys whose values are lists or objects: in JSON, not in a CSV row."""
-
-COMPARISONS = {"accel_error_budget_first_order_m_s2": "accel_error_budget_m_s2"}
-"""Lines shown only where they differ from the line they compare with."""
-USUAL = {"budget_used": 1.0}
-"""Lines shown only where they differ from their usual value (a binding budget is used
-whole)."""
-
-
-def _redundant(key: str, record: dict) -> bool:
-    """Whether line ``key`` only repeats another line or its usual value."""
-    value = record[key]
-    if key in COMPARISONS:
-        return value == record.get(COMPARISONS[key])
-    return key in USUAL and value is not None and abs(value - USUAL[key]) <= 1e-9
-
 
 def _sheet_lines(lines: list[dict]) -> str:
     """The complete sheet for people: each line's value, what it means, what to read it
@@ -167,7 +125,7 @@ def _requirements_table(record: dict) -> str:
     parts = [f"{PROG} requirements"]
     for title, keys in REQUIREMENT_SECTIONS:
         present = {key: record[key] for key in keys
-                   if record.get(key) is not None and not _redundant(key, record)}
+                   if record.get(key) is not None and not redundant(key, record)}
         if any(value not in (None, "") for value in present.values()):
             parts.append(_table(f"\n{title}", present))
         if title == "What it stands on" and record.get("sheet"):

@@ -7,16 +7,19 @@ bad value is reported there.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..derivation.design_points import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..io import design_input
-from ..io.fields import temperature_range
+from ..io.fields import quantity, temperature_range
 from ..io.toml_files import key_line, load_toml
-from . import options
 from .options import add_array, add_bound, add_convention, field_option, option_name
 
-CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range")
+CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
+PURCHASE_FIELDS = ("range_headroom", "temperature_range")
+"""Keys of a config file's ``[purchase]`` section (read by ``requirements`` and ``parts``)."""
 DESIGN_OPTIONS = (*design_input.DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
                   "bound", "combination", "layout", "array")
 
@@ -60,24 +63,42 @@ def add_purchase(p):
 
 
 def purchase_terms(args):
-    """The PurchaseTerms of ``--range-headroom`` and ``--temperature`` (defaults where not
-    given)."""
+    """The PurchaseTerms of ``--range-headroom`` and ``--temperature`` over the ``[purchase]``
+    section of ``--config`` (keys ``range_headroom``, ``temperature_range``), defaults where
+    neither gives one."""
     from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
         PurchaseTerms
 
-    headroom = DEFAULT_RANGE_HEADROOM
+    given = _purchase_section(args.config) if args.config else {}
     if args.range_headroom is not None:
-        headroom = options.value(args, "range_headroom")
-    low, high = DEFAULT_TEMPERATURE_RANGE_C
+        given["range_headroom"] = (args.range_headroom, "--range-headroom")
     if args.temperature is not None:
-        try:
-            low, high = temperature_range(args.temperature)
-        except InputError as err:
-            raise err.at("--temperature") from None
+        given["temperature_range"] = (args.temperature, "--temperature")
+    headroom, (low, high) = DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C
     try:
+        if "range_headroom" in given:
+            headroom = quantity(given["range_headroom"][0], "range_headroom")
+        if "temperature_range" in given:
+            low, high = temperature_range(given["temperature_range"][0])
         return PurchaseTerms(headroom, low, high)
     except InputError as err:
-        raise err.at(option_name(err.field)) from None
+        where = given.get(err.field, (None, "--temperature" if err.field == "temperature_range"
+                                      else option_name(err.field)))[1]
+        raise err.at(where) from None
+
+
+def _purchase_section(path: str) -> dict:
+    """The ``[purchase]`` keys of a config file: raw value and where it is, by key."""
+    section = load_toml(path).get("purchase", {})
+    found = {}
+    for key, raw in section.items():
+        if key not in PURCHASE_FIELDS:
+            raise InputError(f"purchase.{key}", f"a key among {', '.join(PURCHASE_FIELDS)}",
+                             where=f"{path}: purchase.{key}")
+        line = key_line(path, f"purchase.{key}")
+        found[key] = (raw, f"{path}:{line}: purchase.{key}" if line else f"{path}: "
+                                                                         f"purchase.{key}")
+    return found
 
 
 def _pairs(items, option: str) -> list[tuple[str, str]]:
@@ -95,6 +116,9 @@ def _pairs(items, option: str) -> list[tuple[str, str]]:
 def _config(path: str) -> tuple[dict, dict]:
     """A requirements TOML file: its sections, and where each field came from."""
     config = load_toml(path)
+    design = config.get("design")
+    if isinstance(design, dict) and isinstance(design.get("array"), str):
+        design["array"] = str(Path(path).parent / design["array"])  # relative to the file
     origins = {}
     for section, fields in config.items():
         if section not in CONFIG_SECTIONS or not isinstance(fields, dict):

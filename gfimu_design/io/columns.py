@@ -8,7 +8,8 @@ words and plain numbers).
 
 from __future__ import annotations
 
-from ..derivation.tolerances import TOLERANCE_KEYS
+from ..derivation.purchase import PURCHASE_KEYS
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from .units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH,
                     NOISE_DENSITY, RATIO, Kind)
 
@@ -151,3 +152,41 @@ for _name, _key in TOLERANCE_KEYS.items():
     COLUMNS[f"joint_{_key}"] = (f"{COLUMNS[_key][0]}, joint sheet", COLUMNS[_key][1])
     COLUMNS[f"joint_looser_{_name}"] = ("  looser than this sheet by (×)", None)
 
+REQUIREMENT_SECTIONS = (
+    ("Design point", ("convention", "bound", "combination", "lever_arm_m", "omega_min_rad_s",
+                      "rate_error_rad_s", "specific_force_m_s2", "omega_max_rad_s",
+                      "angular_accel_rad_s2")),
+    ("Budget (7) and the motion at the accelerometers",
+     ("accel_error_budget_m_s2", "accel_error_budget_first_order_m_s2",
+      "force_parallel_m_s2", "force_orthogonal_m_s2",
+      "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
+    ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
+    ("What it stands on", PURCHASE_KEYS),
+    ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
+                "budget_used")),
+    ("Optimum", ("status", "path", "reason", "cost", "size_cost",
+                 "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
+                 "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
+    ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
+                                      "exchange_iterations", "search_nodes")),
+    ("The joint grade's sheet beside it (--bound joint: certified, the sheet to procure "
+     "against)", ("joint_status", "joint_reason",
+                  *(f"joint_{part}" for name in TOLERANCES
+                    for part in (TOLERANCE_KEYS[name], f"looser_{name}")),
+                  "joint_cost", "joint_cost_ratio")),
+)
+"""The sections of a requirement record, in the order people read them (terminal, workbook)."""
+
+COMPARISONS = {"accel_error_budget_first_order_m_s2": "accel_error_budget_m_s2"}
+"""Lines shown only where they differ from the line they compare with."""
+USUAL = {"budget_used": 1.0}
+"""Lines shown only where they differ from their usual value (a binding budget is used
+whole)."""
+
+
+def redundant(key: str, record: dict) -> bool:
+    """Whether line ``key`` only repeats another line or its usual value."""
+    value = record[key]
+    if key in COMPARISONS:
+        return value == record.get(COMPARISONS[key])
+    return key in USUAL and value is not None and abs(value - USUAL[key]) <= 1e-9

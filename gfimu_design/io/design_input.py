@@ -13,10 +13,11 @@ file)::
     omega_max = "5 rev/s"
     angular_accel = "0 rad/s^2"
     convention = "paper"           # paper | exact
-    bound = "paper"                # paper | tight | search
+    bound = "paper"                # paper | tight | search | joint
     combination = "worst"          # worst | rss
     layout = "six"                 # six | cube | nine | tetrahedron (physics.builtin_layouts),
-    # array = "unit.toml"          # or an array file (TOML or CSV); not both
+    # array = "unit.toml"          # or an array file (TOML or CSV; a relative path is
+                                   # relative to this file); not both
     noise_bandwidth = "100 Hz"
     noise_sigmas = 3
 
@@ -30,6 +31,10 @@ file)::
     upper = "200 mm"
     weight = 1.0                   # size cost weight·(v/reference)^exponent
     exponent = 1.0
+
+    [purchase]                     # requirements and parts only: what the sheet is read over
+    range_headroom = "25 %"        # of the measurement range above the largest F∥
+    temperature_range = "-40:85"   # °C, over which the residuals must hold
 """
 
 from __future__ import annotations

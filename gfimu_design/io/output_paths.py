@@ -10,6 +10,8 @@ The rules (README, "Output safety"):
 - A **table file** (``sweep --out FILE``) is written where the path is new, an empty file,
   or a file this tool wrote before (a CSV whose first line, or a Parquet file whose columns,
   begin as one of its tables does).
+- A **workbook** (``requirements --out FILE.xlsx``) likewise: new, empty, or an ``.xlsx``
+  whose author (``docProps/core.xml``) is ``gfimu-design``.
 - Anything else — a folder holding other files, a symbolic link, a device, a FIFO, a file of
   other content, an empty path — is refused with :class:`~gfimu_design.errors.InputError`
   before any work starts (exit 2): nothing is written, nothing removed.
@@ -31,6 +33,7 @@ import errno
 import json
 import os
 import secrets
+import re
 import shutil
 import stat
 from pathlib import Path
@@ -41,6 +44,7 @@ MANIFEST = "manifest.json"
 PACKAGE = "gfimu_design"
 TEMPORARY_TAG = ".gfimu-tmp-"
 PARQUET_MAGIC = b"PAR1"
+WORKBOOK_CREATOR = "gfimu-design"
 _RENAME_EXCHANGE = 2  # linux/fs.h
 _AT_FDCWD = -100
 
@@ -107,6 +111,36 @@ def check_table_file(path: str | Path, header_start: str, option: str = "--out")
                          f"{path} (a file gfimu-design did not write; it is left as it is)",
                          option)
     return path
+
+
+def check_workbook_file(path: str | Path, option: str = "--out") -> Path:
+    """``path`` if a workbook may be written there: a name ending in .xlsx that is new,
+    empty, or a workbook this tool wrote; else InputError."""
+    path = _nonempty(path, option)
+    if path.suffix.lower() != ".xlsx":
+        raise InputError("out", "a file name ending in .xlsx", str(path), option)
+    if not os.path.lexists(path):
+        return path
+    if not stat.S_ISREG(os.lstat(path).st_mode):
+        raise _refuse(path, "a workbook of gfimu-design (this is not a regular file)", option)
+    if os.path.getsize(path) and _workbook_creator(path) != WORKBOOK_CREATOR:
+        raise InputError("out", "a new path, an empty file or a workbook of gfimu-design",
+                         f"{path} (a file gfimu-design did not write; it is left as it is)",
+                         option)
+    return path
+
+
+def _workbook_creator(path: Path) -> str:
+    """The author an .xlsx file names ('?' where it cannot be read: then it is not ours)."""
+    import zipfile  # here: not at start-up
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            core = archive.read("docProps/core.xml").decode("utf-8", "replace")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return "?"
+    found = re.search(r"<dc:creator>([^<]*)</dc:creator>", core)
+    return found.group(1) if found else "?"
 
 
 def _parquet_columns(path: Path) -> str:

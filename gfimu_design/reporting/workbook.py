@@ -1,0 +1,105 @@
+"""The requirement sheet as an ``.xlsx`` workbook a buyer can forward (openpyxl).
+
+Three worksheets, each value in its datasheet unit beside its SI value (to 16 significant
+digits, as openpyxl writes numbers) and key (:mod:`gfimu_design.io.columns`), so that a
+reader and a tool read the same numbers:
+
+``Requirement``
+    The design point, then one row per line a purchase order carries (measurement range,
+    the six tolerances): the value, what it means and the datasheet figure to read it against.
+``All values``
+    Every line of the requirement record, by section, as the terminal prints it.
+``Ways out``
+    Only where the point is infeasible: each remedy with its number.
+
+The workbook's author is ``gfimu-design``: that is how a later run knows it may replace the
+file (:func:`gfimu_design.io.output_paths.check_workbook_file`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
+from ..io.output_paths import WORKBOOK_CREATOR, atomic_output, check_workbook_file
+from ..io.units import datasheet
+
+HEADER = ("line", "value", "SI value", "key")
+DESIGN_KEYS = REQUIREMENT_SECTIONS[0][1]
+WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60}
+
+
+def _shown(record: dict, key: str) -> bool:
+    """Whether line ``key`` is in the workbook: it has a value that says something."""
+    return record.get(key) not in (None, "") and not redundant(key, record)
+
+
+def _cells(key: str, value) -> tuple:
+    """(label, datasheet text, SI value, key) of one record line."""
+    label, kind = COLUMNS.get(key, (key, None))
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return label, str(value), None, key
+    shown = datasheet(value, kind) if kind is not None else ""
+    return label, shown or f"{value:.6g}", float(value), key
+
+
+def _sheet(book, title: str, header: tuple):
+    """A new worksheet with a bold, frozen header row and readable column widths."""
+    from openpyxl.styles import Font
+
+    sheet = book.create_sheet(title)
+    sheet.append(header)
+    for cell in sheet[1]:
+        cell.font = Font(bold=True)
+    sheet.freeze_panes = "A2"
+    for column, width in WIDTHS.items():
+        sheet.column_dimensions[column].width = width
+    return sheet
+
+
+def _requirement(book, record: dict) -> None:
+    sheet = _sheet(book, "Requirement", (*HEADER, "what it means", "read it against"))
+    for key in ("status", "reason", *DESIGN_KEYS):
+        if _shown(record, key):
+            sheet.append(_cells(key, record[key]))
+    for line in record.get("sheet") or ():
+        sheet.append((*_cells(line["key"], line["value_si"]), line["meaning"],
+                      line["read_against"]))
+
+
+def _all_values(book, record: dict) -> None:
+    sheet = _sheet(book, "All values", ("section", *HEADER))
+    for title, keys in REQUIREMENT_SECTIONS:
+        for key in keys:
+            if _shown(record, key):
+                sheet.append((title, *_cells(key, record[key])))
+
+
+def _ways_out(book, record: dict) -> None:
+    if not record.get("remedies"):
+        return
+    sheet = _sheet(book, "Ways out", (*HEADER, "how"))
+    for way in record["remedies"]:
+        sheet.append((*_cells(way["key"], way["value_si"]), way["text"]))
+
+
+def requirement_workbook(record: dict):
+    """The workbook (openpyxl) of one requirement record (the JSON of ``requirements``)."""
+    from openpyxl import Workbook
+
+    book = Workbook()
+    book.remove(book.active)
+    book.properties.creator = WORKBOOK_CREATOR
+    book.properties.title = "gfimu-design requirement sheet"
+    _requirement(book, record)
+    _all_values(book, record)
+    _ways_out(book, record)
+    return book
+
+
+def write_workbook(record: dict, path: str | Path) -> Path:
+    """Write the workbook of ``record`` to ``path`` atomically, where the rules allow."""
+    target = check_workbook_file(path)
+    with atomic_output(target, folder=False, recheck=check_workbook_file) as temporary:
+        requirement_workbook(record).save(temporary)
+    return target

@@ -1,0 +1,115 @@
+"""The requirement sheet as an .xlsx workbook (issue 12, item 1): the same numbers as the JSON,
+every purchase line with its meaning, the ways out of an infeasible point, and the output
+rules (nothing the tool did not write is replaced)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import openpyxl
+import pytest
+
+from gfimu_design.cli import main
+from gfimu_design.derivation.purchase import PURCHASE_KEYS
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+CONTRACT = ("measurement_range_m_s2", "noise_bandwidth_hz", "noise_sigmas", "accelerometers")
+
+
+def _written(capsys, tmp_path, *argv):
+    """(exit status, JSON record, workbook) of ``requirements --out book.xlsx``."""
+    book = tmp_path / "book.xlsx"
+    status = main(["requirements", *argv, "--no-joint-sheet", "--out", str(book),
+                   "--format", "json"])
+    out, err = capsys.readouterr()
+    return status, json.loads(out), openpyxl.load_workbook(book), err
+
+
+def _rows(sheet) -> dict[str, tuple]:
+    """The rows of a worksheet by their key column."""
+    header = [cell.value for cell in sheet[1]]
+    at = header.index("key")
+    return {row[at]: row for row in sheet.iter_rows(min_row=2, values_only=True)}
+
+
+def test_workbook_holds_the_json_values_with_meanings(capsys, tmp_path):
+    status, record, book, err = _written(capsys, tmp_path)
+    assert status == 0 and "the sheet is in" in err
+    assert book.sheetnames == ["Requirement", "All values"]
+    requirement = _rows(book["Requirement"])
+    for line in record["sheet"]:
+        row = requirement[line["key"]]
+        assert row[2] == pytest.approx(line["value_si"], rel=1e-15)  # openpyxl writes %.16g
+        assert row[4] == line["meaning"] and row[5] == line["read_against"]
+    everything = _rows(book["All values"])
+    for key in (*CONTRACT, *PURCHASE_KEYS):
+        assert everything[key][3] == pytest.approx(record[key], rel=1e-15), key
+    assert "budget_used" not in everything  # always 100 % where the budget binds: not shown
+    assert requirement["bias_m_s2"][1].endswith("µg")  # datasheet units beside SI
+    assert book.properties.creator == "gfimu-design"
+
+
+def test_infeasible_workbook_lists_the_ways_out(capsys, tmp_path):
+    status, record, book, _ = _written(capsys, tmp_path, "--config",
+                                       str(EXAMPLES / "unit.toml"))
+    assert status == 3 and record["status"] == "infeasible"
+    ways = list(book["Ways out"].iter_rows(min_row=2, values_only=True))
+    assert [row[3] for row in ways] == [way["key"] for way in record["remedies"]]
+    assert [row[4] for row in ways] == [way["text"] for way in record["remedies"]]
+    assert _rows(book["Requirement"])["reason"][1] == record["reason"]
+
+
+def test_a_file_the_tool_did_not_write_is_refused(capsys, tmp_path):
+    foreign = tmp_path / "theirs.xlsx"
+    openpyxl.Workbook().save(foreign)  # a workbook, but not one of ours
+    before = foreign.read_bytes()
+    status = main(["requirements", "--out", str(foreign)])
+    assert status == 2 and "did not write" in capsys.readouterr().err
+    assert foreign.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["theirs.xlsx"]  # no leftovers
+
+
+def test_its_own_workbook_is_replaced_and_other_names_refused(capsys, tmp_path):
+    ours = tmp_path / "ours.xlsx"
+    for lever_arm in ("0.1 m", "0.2 m"):
+        assert main(["requirements", "--lever-arm", lever_arm, "--no-joint-sheet",
+                     "--out", str(ours)]) == 0
+    assert _rows(openpyxl.load_workbook(ours)["Requirement"])["lever_arm_m"][2] == 0.2
+    assert main(["requirements", "--out", str(tmp_path / "sheet.xls")]) == 2
+    assert ".xlsx" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text, message", [
+    ('range_headroom = "-5 %"', "purchase.range_headroom: expected"),
+    ('temperature_range = "90:85"', "purchase.temperature_range: expected"),
+    ('temperature = "0:50"', "purchase.temperature: expected a key among"),
+])
+def test_config_purchase_section_errors_name_the_line(capsys, tmp_path, text, message):
+    config = tmp_path / "unit.toml"
+    config.write_text(f"[purchase]\n{text}\n")
+    assert main(["requirements", "--config", str(config)]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_config_purchase_section_and_options_over_it(capsys, tmp_path):
+    config = tmp_path / "unit.toml"
+    config.write_text('[purchase]\nrange_headroom = "50 %"\ntemperature_range = "0:50"\n')
+    argv = ["requirements", "--config", str(config), "--no-joint-sheet", "--format", "json"]
+    assert main(argv) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["range_headroom"] == 0.5
+    assert (record["temperature_low_c"], record["temperature_high_c"]) == (0.0, 50.0)
+    assert record["measurement_range_m_s2"] == pytest.approx(1.5 * record[
+        "force_parallel_m_s2"], rel=1e-15)
+    assert main([*argv, "--temperature=-10:10"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert (record["temperature_low_c"], record["temperature_high_c"]) == (-10.0, 10.0)
+
+
+def test_config_array_path_is_relative_to_the_file(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # not where examples/ is
+    status = main(["requirements", "--config", str(EXAMPLES / "unit.toml"), "--no-joint-sheet",
+                   "--format", "json"])
+    record = json.loads(capsys.readouterr().out)
+    assert status == 3 and record["accelerometers"] == 6
