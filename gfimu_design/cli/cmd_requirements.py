@@ -42,7 +42,6 @@ def _setup_requirements(p):
 def _requirements(args):
     from ..derivation.requirement import complete, derive
     from ..derivation.tolerances import resolve
-
     from ..io.output_paths import check_workbook_file
 
     grid, tolerances, lever_arm = request(args, False)
@@ -59,7 +58,7 @@ def _requirements(args):
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
                                    with_remedies=False), None
-    row = {key: plain(value) for key, value in record.items()}
+    row = {"layout": grid.layout_name, **{key: plain(value) for key, value in record.items()}}
     if witness is not None:
         row["witness"] = witness
     return _answer(row, args.out)
@@ -135,7 +134,8 @@ def _sweep(args):
         check_table_file(args.out, SWEEP_HEADER_START)
     else:
         check_in_memory(grid.count)
-    settings = {name: grid.settings[name] for name in ("convention", "bound", "combination")}
+    settings = {"layout": grid.layout_name,
+                **{name: grid.settings[name] for name in ("convention", "bound", "combination")}}
     with executor(args) as runner:
         runner = Progress(runner, "sweep")
         if args.out is not None:

@@ -95,6 +95,14 @@ def add_array(parser):
                        help="an array from a TOML or CSV file (gfimu_design/io/array_files.py)")
 
 
+def add_housing(parser):
+    """``--housing``: the lever arm as the largest at which the layout fits a housing."""
+    parser.add_argument("--housing", metavar="'Q cube'|'Q sphere'", default=None,
+                        help="instead of --lever-arm: the largest lever arm at which the layout's "
+                             "accelerometers fit a cube of this edge or a sphere of this "
+                             "radius centred on O, e.g. '60 mm cube', '30 mm sphere'")
+
+
 def add_executor(parser, study: bool = False):
     """``--executor``, ``--scheduler``, ``--workers``: where chunks of work run."""
     parser.add_argument("--executor", choices=EXECUTORS, default=None,

@@ -15,13 +15,14 @@ from ..errors import InputError
 from ..io import design_input
 from ..io.fields import quantity, temperature_range
 from ..io.toml_files import key_line, load_toml
-from .options import add_array, add_bound, add_convention, field_option, option_name
+from .options import (add_array, add_bound, add_convention, add_housing, field_option,
+                      option_name)
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
 PURCHASE_FIELDS = ("range_headroom", "temperature_range")
 """Keys of a config file's ``[purchase]`` section (read by ``requirements`` and ``parts``)."""
 DESIGN_OPTIONS = (*design_input.DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
-                  "bound", "combination", "layout", "array")
+                  "bound", "combination", "layout", "array", "housing")
 
 
 def add_request(p, axes: bool, bound: bool = True):
@@ -40,6 +41,7 @@ def add_request(p, axes: bool, bound: bool = True):
                    help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms "
                         "(statistical: a k-σ budget, not a bound)")
     add_array(p)
+    add_housing(p)
     p.add_argument("--fix", action="append", metavar="NAME=Q",
                    help=f"fix a tolerance (a chosen part), NAME one of {', '.join(TOLERANCES)}")
     p.add_argument("--limit", action="append", metavar="NAME=LOWER:UPPER",
@@ -195,6 +197,10 @@ def request(args, axes_allowed: bool):
             design[name], origins[name] = getattr(args, name), option_name(name)
     entries = _tolerance_entries(args, config, origins)
     lever_range = _lever_arm_fields(args, config, origins)
+    if lever_range and "housing" in design:
+        raise InputError("housing", "no housing with a lever-arm range (the lever arm is then "
+                                    "a design variable)", design["housing"],
+                         origins.get("housing"))
     try:
         grid = design_input.grid(design, axes_allowed)
         tolerances = design_input.tolerance_overrides(entries)

@@ -121,6 +121,9 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "seed": ("seed", None),
     # arrays
     "layout": ("layout", None),
+    "housing": ("housing the layout fits", None),
+    "layouts": ("layouts compared", None),
+    "cost_per_accelerometer": ("cost per accelerometer", None),
     "accelerometers": ("accelerometers", None),
     "accelerometer": ("accelerometer", None),
     "rank": ("rank of (1), of 12 unknowns", None),
@@ -153,8 +156,9 @@ for _name, _key in TOLERANCE_KEYS.items():
     COLUMNS[f"joint_looser_{_name}"] = ("  looser than this sheet by (×)", None)
 
 REQUIREMENT_SECTIONS = (
-    ("Design point", ("convention", "bound", "combination", "lever_arm_m", "omega_min_rad_s",
-                      "rate_error_rad_s", "specific_force_m_s2", "omega_max_rad_s",
+    ("Design point", ("layout", "convention", "bound", "combination", "lever_arm_m",
+                      "omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
+                      "omega_max_rad_s",
                       "angular_accel_rad_s2")),
     ("Budget (7) and the motion at the accelerometers",
      ("accel_error_budget_m_s2", "accel_error_budget_first_order_m_s2",

@@ -18,6 +18,8 @@ file)::
     layout = "six"                 # six | cube | nine | tetrahedron (physics.builtin_layouts),
     # array = "unit.toml"          # or an array file (TOML or CSV; a relative path is
                                    # relative to this file); not both
+    # housing = "60 mm cube"       # instead of lever_arm: the largest that fits a cube
+                                   # (edge) or a sphere ("30 mm sphere", radius)
     noise_bandwidth = "100 Hz"
     noise_sigmas = 3
 
@@ -49,14 +51,14 @@ from ..derivation.tolerances import (DEFAULT_TOLERANCES, TOLERANCES, LeverArmDes
                                      resolve)
 from ..errors import InputError
 from ..physics.accuracy import DEFAULT_CONVENTION
-from ..physics.array import is_six_unit
+from ..physics.array import SIX_UNIT_LAYOUT, is_six_unit
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.checks import positive
 from ..physics.installation import DEFAULT_BOUND
 from ..physics.observability import rate_estimator
 from ..physics.sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS, NoiseModel
 from .array_files import load_array
-from .fields import axis, choice, quantity
+from .fields import axis, choice, housing, quantity
 from .units import ACCELERATION, ANGLE, LENGTH, NOISE_DENSITY, RATIO
 
 DESIGN_AXES = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
@@ -68,7 +70,7 @@ DEFAULT_DESIGN = {
     "combination": DEFAULT_COMBINATION, "noise_bandwidth": f"{DEFAULT_NOISE_BANDWIDTH_HZ} Hz",
     "noise_sigmas": DEFAULT_NOISE_SIGMAS,
 }
-DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array")
+DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array", "housing")
 """Built-in design point: a body spinning at 2 to 5 rev/s under 1 g, whose rate must be known
 within 1 °/s, with accelerometers 0.1 m from its centre."""
 
@@ -128,8 +130,10 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
     merged = {**DEFAULT_DESIGN, **given}
     if array is not None and "lever_arm" not in given and "array" in given:
         merged["lever_arm"] = array.lever_arm  # a file's array keeps its own size
-    merged.pop("layout", None)
-    merged.pop("array", None)
+    if "housing" in given:
+        merged["lever_arm"] = _housed(given, array)
+    for key in ("layout", "array", "housing"):
+        merged.pop(key, None)
     unknown = set(merged) - set(DEFAULT_DESIGN)
     if unknown:
         field = sorted(unknown)[0]
@@ -144,9 +148,18 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
                 "combination": choice(merged["combination"], "combination"), "noise": noise,
                 **({"layout": array.layout()} if array is not None else {})}
     try:
-        return DesignGrid(axes, settings)  # every point checked, whatever the grid's size
+        return DesignGrid(axes, settings,  # every point checked, whatever the grid's size
+                          str(given.get("array", given.get("layout", "six"))))
     except InputError as err:
         raise _blamed(err, given) from None
+
+
+def _housed(given: dict, array) -> float:
+    """The lever arm at which the design's layout fits the ``housing`` it names."""
+    if "lever_arm" in given:
+        raise InputError("housing", "either lever_arm or housing (which sets the lever arm), "
+                                    "not both", given["housing"])
+    return housing(given["housing"]).lever_arm(array or SIX_UNIT_LAYOUT)
 
 
 def _check_size(axes: dict, lever_arm_raw) -> None:

@@ -15,6 +15,7 @@ from ..derivation.design_points import COMBINATIONS
 from ..errors import InputError
 from ..physics.accuracy import CONVENTIONS
 from ..physics.checks import non_negative, positive
+from ..physics.housing import SHAPES, Housing
 from ..physics.installation import BOUNDS
 from .units import (ACCELERATION, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH, RATIO, Kind,
                     parse_quantity)
@@ -86,6 +87,24 @@ def axis(raw, field: str) -> np.ndarray:
         raise InputError(field, expected, raw)
     spaced = np.geomspace if spacing == "log" else np.linspace
     return spaced(start, stop, int(parts[2]))
+
+
+def housing(raw, field: str = "housing") -> Housing:
+    """A :class:`~gfimu_design.physics.housing.Housing` from ``"60 mm cube"`` (its edge) or
+    ``"30 mm sphere"`` (its radius); the shape may come first."""
+    expected = ("a length and a shape: '60 mm cube' (the edge) or '30 mm sphere' (the "
+                "radius)")
+    words = str(raw).split()
+    if len(words) >= 2 and words[-1].lower() in SHAPES:
+        shape, size = words[-1], words[:-1]
+    elif len(words) >= 2 and words[0].lower() in SHAPES:
+        shape, size = words[0], words[1:]
+    else:
+        raise InputError(field, expected, raw)
+    try:
+        return Housing(shape.lower(), quantity(" ".join(size), field, LENGTH, positive))
+    except InputError:
+        raise InputError(field, expected, raw) from None
 
 
 TEMPERATURE_UNITS = ("degC", "°C", "C")

@@ -27,7 +27,11 @@ SHOWN = {"allocation": ALLOCATION_SHOWN,
                    "noise_density_margin", "bias_margin", "scale_factor_margin",
                    "reallocation_status", "reallocation_misalignment_tol_rad",
                    "reallocation_position_tol_m", "reallocation_cross_axis",
-                   "reallocation_reason")}
+                   "reallocation_reason"),
+         "layouts": ("layout", "accelerometers", "lever_arm_m", "convention",
+                     "rate_error_coefficient", "omega_minmin_rad_s", "accel_error_budget_m_s2",
+                     "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2", "status",
+                     "cost_per_accelerometer", "cost")}
 """The columns a report shows of a table of each kind (every column for other kinds; the CSV
 beside the report has them all)."""
 
@@ -64,7 +68,7 @@ def figures(kind: str, table: pd.DataFrame) -> list[str]:
     if kind == "budget":
         return [plots.budget_plot(table)]
     if kind == "layouts":
-        return [plots.arrays_plot(list(table.layout), float(table.lever_arm_m.iloc[0]))]
+        return [plots.arrays_plot(list(zip(table.layout, table.lever_arm_m)))]
     if kind == "verification" and table.max_rate_error_rad_s.notna().any():
         return [plots.verification_plot(table)]
     if kind == "allocation" and table.lever_arm_m.nunique() > 1:
@@ -156,13 +160,16 @@ def displayed_params(spec_params: dict) -> dict:
             noise = value.settings["noise"]
             shown["noise"] = f"{noise.sigmas:g}·σ over {noise.bandwidth_hz:g} Hz"
             if "layout" in value.settings:
-                shown["layout"] = f"{value.settings['layout'].size} accelerometers"
+                shown["layout"] = (f"{value.layout_name} "
+                                   f"({value.settings['layout'].size} accelerometers)")
         elif key == "tolerances":
             for name, tol in value.items():
                 fixed = "" if tol.fixed is None else f", fixed {tol.fixed:.4g}"
                 shown[f"tolerance {name}"] = (f"[{tol.lower:.4g}, {tol.upper:.4g}] SI, cost "
                                               f"{tol.weight:g}·({tol.reference:.4g}/t)^"
                                               f"{tol.exponent:g}{fixed}")
+        elif key == "housing" and value is not None:
+            shown[key] = str(value)
         elif value is not None:
             shown[key] = value
     return shown

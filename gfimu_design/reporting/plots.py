@@ -130,25 +130,35 @@ def pareto_plot(table: pd.DataFrame) -> str:
     return _svg(fig)
 
 
-def arrays_plot(names, lever_arm: float) -> str:
-    """Each layout drawn in 3-D projection: accelerometers as dots, sensing axes as arrows."""
+def arrays_plot(layouts) -> str:
+    """Each layout of ``layouts`` (name, lever arm in m) drawn in 3-D projection, two to a row:
+    accelerometers as dots, sensing axes as arrows, each numbered at its arrow's tip (so that
+    a triad's three at one point stay apart)."""
     fig, _ = _figure()
     fig.clf()
-    fig.set_size_inches(2.4 * len(names), 2.8)
-    for index, name in enumerate(names, 1):
+    columns = min(2, len(layouts))
+    rows = -(-len(layouts) // columns)
+    fig.set_size_inches(3.4 * columns, 3.3 * rows)
+    for index, (name, lever_arm) in enumerate(layouts, 1):
         array = layout(name, lever_arm)
-        ax = fig.add_subplot(1, len(names), index, projection="3d")
+        ax = fig.add_subplot(rows, columns, index, projection="3d")
         p, e = array.positions * 1e3, array.axes * lever_arm * 1e3 * 0.45
         ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=12, color="C0", depthshade=False)
         ax.quiver(p[:, 0], p[:, 1], p[:, 2], e[:, 0], e[:, 1], e[:, 2], color="C3",
                   linewidth=1.0, arrow_length_ratio=0.3)
+        for number, tip in enumerate(p + 1.25 * e, 1):
+            ax.text(*tip, str(number), fontsize=6, ha="center", va="center")
         ax.scatter([0], [0], [0], marker="+", color="k")
-        limit = lever_arm * 1e3 * 1.3
+        limit = lever_arm * 1e3 * 1.5
         ax.set(xlim=(-limit, limit), ylim=(-limit, limit), zlim=(-limit, limit),
-               title=f"{name} ({array.size})", xlabel="x, mm", ylabel="y, mm", zlabel="z, mm")
+               xlabel="x, mm", ylabel="y, mm", zlabel="z, mm")
+        ax.set_title(f"{name}: {array.size} accelerometers, v = {lever_arm * 1e3:.4g} mm",
+                     fontsize=8)
+        ax.set_box_aspect((1, 1, 1))
+        ax.locator_params(nbins=4)  # ticks that do not run into each other
         ax.tick_params(labelsize=6)
         ax.view_init(elev=22, azim=35)
-    fig.subplots_adjust(wspace=0.05)
+    fig.subplots_adjust(left=0.02, right=0.95, bottom=0.04, top=0.95, wspace=0.25, hspace=0.2)
     return _svg(fig)
 
 

@@ -50,8 +50,9 @@ Kinds and their keys (every key optional unless marked; quantities take units):
     sub-tables ``design``, ``tolerances``; ``temperature_range`` ("LOW:HIGH" in °C),
     ``range_headroom``, ``parts`` (a list of part names of the built-in catalogue; default
     every part).
-``layouts`` (built-in layouts compared at equal size)
-    ``layouts`` (a list; default all), ``lever_arm``, ``specific_force``, ``omega_max``,
+``layouts`` (built-in layouts compared like for like: gfimu_design.derivation.layout_comparison)
+    ``layouts`` (a list; default all), ``lever_arm`` or ``housing`` ("60 mm cube": each
+    layout at the largest lever arm that fits), ``specific_force``, ``omega_max``,
     ``accel_error``, ``omega_min``, ``rate_error`` (required), ``angular_accel``,
     ``relative_error``.
 
@@ -79,7 +80,7 @@ from ..errors import InputError
 from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..execution.executors import executor as make_executor
 from ..io import design_input
-from ..io.fields import axis, choice, quantity, temperature_range
+from ..io.fields import axis, choice, housing, quantity, temperature_range
 from ..io.parts_catalogue import load_catalogues
 from ..io.toml_files import find_line, load_toml
 from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_budget,
@@ -115,7 +116,8 @@ KINDS: dict[str, dict[str, tuple[str, bool]]] = {
     "parts": {"design": ("table", False), "tolerances": ("table", False),
               "temperature_range": ("text", False), "range_headroom": ("quantity", False),
               "parts": ("names", False)},
-    "layouts": {"layouts": ("layouts", False), "lever_arm": ("quantity", True),
+    "layouts": {"layouts": ("layouts", False), "lever_arm": ("quantity", False),
+                "housing": ("housing", False),
                 "specific_force": ("quantity", True), "omega_max": ("quantity", True),
                 "angular_accel": ("quantity", False), "accel_error": ("quantity", True),
                 "omega_min": ("quantity", True), "rate_error": ("quantity", True),
@@ -204,6 +206,8 @@ def _read(kind: str, key: str, how: str, raw):
         if not isinstance(raw, list) or not raw or not all(isinstance(n, str) for n in raw):
             raise InputError(key, "a non-empty list of names", raw)
         return list(raw)
+    if how == "housing":
+        return housing(raw, key)
     if how == "layouts":
         if not isinstance(raw, list) or not raw or any(name not in LAYOUTS for name in raw):
             raise InputError(key, f"a list of layouts among {', '.join(LAYOUTS)}", raw)
@@ -236,8 +240,10 @@ def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
     elif kind == "parts":
         params = _parts_params(params)
     elif kind == "layouts":
-        params = {"layouts": list(LAYOUTS), "angular_accel": 0.0,
-                  "relative_error": DEFAULT_RELATIVE_ERROR, **params}
+        if ("lever_arm" in params) == ("housing" in params):
+            raise InputError("lever_arm", "either lever_arm or housing (one of them)")
+        params = {"layouts": list(LAYOUTS), "angular_accel": 0.0, "lever_arm": None,
+                  "housing": None, "relative_error": DEFAULT_RELATIVE_ERROR, **params}
     else:
         params = {**{k: v for k, v in SETTING_DEFAULTS.items() if k in keys}, **params}
         if kind == "installation":
@@ -346,9 +352,10 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
         _, checked = check_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
         return pd.DataFrame([flat_row(c) for c in checked])
     if table.kind == "layouts":
-        return compare(p["layouts"], p["lever_arm"],
+        return compare(p["layouts"],
                        MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
-                       p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"])
+                       p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"],
+                       p["lever_arm"], p["housing"])
     if p["lever_arm_range"] is None:
         frame = sweep(p["grid"], p["tolerances"], p["method"], executor)
         if p["joint_beside"]:

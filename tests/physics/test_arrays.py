@@ -9,7 +9,7 @@ from scipy.optimize import linprog
 
 from gfimu_design.errors import InputError
 from gfimu_design.physics.array import AccelerometerArray, axes_from_angles, six_axis
-from gfimu_design.physics.builtin_layouts import LAYOUTS, layout
+from gfimu_design.physics.builtin_layouts import LAYOUTS, TETRAHEDRON_TRIAD, layout
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.estimator import (SQUARES, LeastSquaresEstimator, design_matrix,
                                             estimate_six)
@@ -146,3 +146,29 @@ def test_readings_are_the_design_rows_times_the_unknowns_of_1():
     rows = design_rows(batch, np.stack([array.axes, array.axes]))
     assert rows.shape == (2, array.size, 12)
     np.testing.assert_allclose(rows[0], design_rows(array.positions, array.axes))
+
+
+def _k(array) -> float:
+    return describe(array, ENVELOPE)[0]["rate_error_coefficient"]
+
+
+def test_tetrahedron_orientation_minimises_k():
+    """The built-in tetrahedron's triads (builtin_layouts docstring): k = 1.0347 equal on the
+    three components, against 3√3/4 for triads along X, Y, Z; no common rotation of the
+    triads, near it or drawn at random, lowers it (issue 12, item 4)."""
+    from scipy.spatial.transform import Rotation
+
+    tetrahedron = layout("tetrahedron", 1.0)
+    summary = describe(tetrahedron, ENVELOPE)[0]
+    gains = [summary[f"rate_error_gain_{c}_per_m"] for c in "xyz"]
+    assert gains == pytest.approx([1.0347396084] * 3, rel=1e-9)
+    along_xyz = AccelerometerArray(tetrahedron.positions, np.tile(np.eye(3), (4, 1)))
+    assert _k(along_xyz) == pytest.approx(3 * np.sqrt(3) / 4, rel=1e-12)
+    k = _k(tetrahedron)
+    rng = np.random.default_rng(12)
+    near = Rotation.from_rotvec(rng.normal(size=(100, 3)) * rng.uniform(1e-4, 0.1, (100, 1)))
+    drawn = Rotation.random(300, random_state=rng)
+    for rotation in [*near, *drawn]:
+        triad = rotation.apply(TETRAHEDRON_TRIAD)
+        rotated = AccelerometerArray(tetrahedron.positions, np.tile(triad, (4, 1)))
+        assert _k(rotated) >= k * (1 - 1e-9)

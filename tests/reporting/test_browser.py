@@ -37,7 +37,7 @@ def test_console_check_catches_an_error(tmp_path):
 
 
 @pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 4), ("fig3_region", 1),
-                                          ("procurement_spinner", 1), ("layouts_compared", 1)])
+                                          ("procurement_spinner", 1), ("layouts_compared", 2)])
 def test_report_renders_in_chromium(tmp_path, study, plots):
     page = ROOT / "reports" / study / "report.html"
     dom = chromium(page, tmp_path / "profile", "--dump-dom")
