@@ -11,6 +11,7 @@ The few functions a notebook needs, importable from here (loaded on first use, s
                              axes_allowed=True)                  # fields as people type them
     table = g.allocate(points)                                   # one row per design point
     g.verify(g.design_points({}))                                # proof by simulation
+    g.sweep(lever_arm="5 mm:200 mm:40:log", rate_error="1 dps")  # or fields, with units
     g.requirements(lever_arm="25 mm", rate_error="2 dps")       # one point, complete sheet
     g.parts(lever_arm="150 mm", specific_force="5 g")            # catalogue parts checked
 
@@ -34,8 +35,8 @@ _API = {
     "layout": "physics.builtin_layouts", "load_array": "io.array_files",
     "Designs": "derivation.design_points", "Tolerance": "derivation.tolerances",
     "design_points": "io.design_input", "allocate": "derivation.allocation",
-    "allocate_lever_arm": "derivation.allocation", "sweep": "derivation.sweep",
-    "verify": "simulation.verification", "load_study": "reporting.studies",
+    "allocate_lever_arm": "derivation.allocation", "sweep": "reporting.notebook",
+    "verify": "reporting.notebook", "load_study": "reporting.studies",
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",
     "requirements": "reporting.notebook", "parts": "reporting.notebook",

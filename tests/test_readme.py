@@ -17,6 +17,12 @@ def test_readme_python_example_runs():
     sheet, ways = namespace["sheet"], namespace["ways_out"]
     assert sheet.status[0] == "infeasible" and {w["remedy"] for w in ways} >= {"lever_arm"}
     assert len(namespace["catalogue"]) == 15 and "reallocation_status" in namespace["catalogue"]
+    grid, page = namespace["grid"], namespace["page"]
+    assert len(grid) == 36 and set(grid.omega_min_rad_s.round(6)) == {6.283185, 18.849556,
+                                                                      31.415927}
+    assert "<th>my_margin</th>" in page  # render_html shows a column of the user's own
+    proof = namespace["proof"]
+    assert set(proof.bound) == {"paper"} and (proof.draws == "all").any()
 
 
 def test_examples_run_as_the_tutorial_says(capsys, monkeypatch):

@@ -28,7 +28,7 @@ def _run(args):
             bar.update(1)
         tables = run_study(study, progress, Progress(runner, study.name, args.quiet))
         bar.set_postfix_str("report")
-        write_report(study, tables, out_dir)
+        write_report(study, tables, out_dir, runner.describe())
         bar.update(1)
     infeasible = sum(int((frame.status == "infeasible").sum()) for frame in tables.values()
                      if "status" in frame)

@@ -41,6 +41,11 @@ class Executor:
         one per worker, so that memory grows with the workers, not with the tasks)."""
         raise NotImplementedError
 
+    def describe(self) -> dict:
+        """What ran the tasks, for a manifest: ``executor`` and ``workers`` (and the Dask
+        ``scheduler``)."""
+        raise NotImplementedError
+
     def close(self):
         """Release workers or the cluster connection."""
 
@@ -61,6 +66,9 @@ class LocalExecutor(Executor):
         self.workers = check_workers(workers) or os.cpu_count() or 1
         self._pool = ProcessPoolExecutor(self.workers, initializer=_worker_start,
                                          initargs=(os.getpid(),)) if self.workers > 1 else None
+
+    def describe(self) -> dict:
+        return {"executor": "local", "workers": self.workers}
 
     def map(self, func, items, window: int | None = None):
         if self._pool is None:
@@ -122,6 +130,11 @@ class DaskExecutor(Executor):
                 self._cluster.close()
             raise InputError("scheduler", "the address of a reachable Dask scheduler",
                              f"{address} ({err})") from None
+
+    def describe(self) -> dict:
+        return {"executor": "dask", "scheduler": self._client.scheduler.address,
+                "workers": sum(self._client.nthreads().values()),
+                "cluster": "a LocalCluster of this run" if self._cluster else "given"}
 
     def map(self, func, items, window: int | None = None):
         submit = lambda function, item: self._client.submit(function, item, pure=False)  # noqa

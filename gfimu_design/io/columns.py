@@ -123,6 +123,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "layout": ("layout", None),
     "housing": ("housing the layout fits", None),
     "layouts": ("layouts compared", None),
+    "remedies": ("ways out (each alone)", None),
     "cost_per_accelerometer": ("cost per accelerometer", None),
     "accelerometers": ("accelerometers", None),
     "accelerometer": ("accelerometer", None),

@@ -174,14 +174,21 @@ _DATASHEET: dict[str, tuple[tuple[str, float], ...]] = {
 }
 
 
+def datasheet_unit(value: float, kind: Kind) -> tuple[str, float]:
+    """The datasheet unit (label, SI value of one unit) that suits ``value`` (SI): the largest
+    not above it, e.g. µg for 3.66e-4 m/s²; the SI unit itself where the kind has none."""
+    choices = _DATASHEET.get(kind.si_unit)
+    if not choices:
+        return kind.si_unit, 1.0
+    if value == 0.0 or not math.isfinite(value):
+        return choices[0]
+    return next(((label, unit) for label, unit in choices if abs(value) >= unit), choices[-1])
+
+
 def datasheet(value: float, kind: Kind, digits: int = 4) -> str:
     """``value`` (SI) in the datasheet unit that suits its size, e.g. ``3.66e-4`` -> ``37.3 µg``."""
-    choices = _DATASHEET.get(kind.si_unit)
-    if not choices or not math.isfinite(value):
+    if kind.si_unit not in _DATASHEET or not math.isfinite(value):
         return ""
-    if value == 0.0:
-        return f"0 {choices[0][0]}"
-    label, unit = next(((label, unit) for label, unit in choices if abs(value) >= unit),
-                       choices[-1])
-    return f"{value / unit:.{digits}g} {label}"
+    label, unit = datasheet_unit(value, kind)
+    return f"0 {label}" if value == 0.0 else f"{value / unit:.{digits}g} {label}"
 

@@ -4,6 +4,7 @@ network) made from DataFrames alone, so a notebook can report tables it computed
 from __future__ import annotations
 
 import math
+import re
 from datetime import UTC, datetime
 
 import jinja2
@@ -13,7 +14,7 @@ import pandas as pd
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..io.columns import COLUMNS
 from ..io.fields import FIELDS
-from ..io.units import RATIO, Kind, datasheet
+from ..io.units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, RATIO, Kind, datasheet
 from ..version import __version__
 from . import plots
 from .requirement_sheet import requirement_sheet
@@ -28,6 +29,9 @@ SHOWN = {"allocation": ALLOCATION_SHOWN,
                    "reallocation_status", "reallocation_misalignment_tol_rad",
                    "reallocation_position_tol_m", "reallocation_cross_axis",
                    "reallocation_reason"),
+         "verification": ("bound", "draws", "samples", "rate_error_rad_s",
+                          "max_rate_error_rad_s", "p999_rate_error_rad_s", "fraction_above",
+                          "margin", "verdict"),
          "layouts": ("layout", "accelerometers", "lever_arm_m", "convention",
                      "rate_error_coefficient", "omega_minmin_rad_s", "accel_error_budget_m_s2",
                      "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2", "status",
@@ -35,11 +39,25 @@ SHOWN = {"allocation": ALLOCATION_SHOWN,
 """The columns a report shows of a table of each kind (every column for other kinds; the CSV
 beside the report has them all)."""
 
+TRANSPOSE_COLUMNS = 6
+"""A one-row table of more columns than this is shown transposed: a line per column."""
+_SI_QUANTITY = re.compile(r"(?<![\w.])([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?) "
+                          r"(m/s\^2|rad/s|rad|m)(?![\w/^²])")
+_SI_KINDS = {"m/s^2": ACCELERATION, "rad/s": ANGULAR_RATE, "rad": ANGLE, "m": LENGTH}
+
+
+def in_datasheet_units(text: str) -> str:
+    """``text`` (a reason) with each SI quantity in it written in its datasheet unit, e.g.
+    ``0.00289 m/s^2`` -> ``294.7 µg``."""
+    return _SI_QUANTITY.sub(lambda m: datasheet(float(m.group(1)), _SI_KINDS[m.group(2)])
+                            or m.group(0), text)
+
+
 def _cell(value, kind: Kind | None) -> dict:
     if isinstance(value, (bool, np.bool_)):
         return {"value": "yes" if value else "", "text": True}
     if isinstance(value, str):
-        return {"value": value, "text": True,
+        return {"value": in_datasheet_units(value), "text": True,
                 "bad": value in ("infeasible", "unbounded", "solver_error")}
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return {"value": "", "text": False}
@@ -51,12 +69,66 @@ def _cell(value, kind: Kind | None) -> dict:
 
 def _table_view(name: str, kind: str, table: pd.DataFrame) -> dict:
     keys = [k for k in SHOWN.get(kind, table.columns) if k in table.columns]
+    keys += [k for k in table.columns if k not in COLUMNS and k not in keys]  # a user's own
     shown = table.head(MAX_ROWS_SHOWN)
-    return {"name": name, "kind": kind, "rows": len(table),
-            "header": [COLUMNS[k][0] for k in keys],
-            "cells": [[_cell(row[k], COLUMNS[k][1]) for k in keys]
-                      for _, row in shown.iterrows()],
+    view = {"name": name, "kind": kind, "rows": len(table), "verdict": verdict(kind, table),
             "truncated": len(table) > MAX_ROWS_SHOWN, "figures": figures(kind, table)}
+    if len(table) == 1 and len(keys) > TRANSPOSE_COLUMNS:  # a line per column
+        row = table.iloc[0]
+        view["lines"] = [(_label(k), _cell(row[k], _kind(k))) for k in keys
+                         if _cell(row[k], _kind(k))["value"] != ""]
+        return view
+    view["header"] = [_label(k) for k in keys]
+    view["cells"] = [[_cell(row[k], _kind(k)) for k in keys] for _, row in shown.iterrows()]
+    return view
+
+
+def _label(key: str) -> str:
+    """The label people read for column ``key`` (a column of the user's own: its name)."""
+    return COLUMNS[key][0] if key in COLUMNS else key
+
+
+def _kind(key: str) -> Kind | None:
+    """The kind of column ``key``, None for a column of the user's own."""
+    return COLUMNS[key][1] if key in COLUMNS else None
+
+
+def verdict(kind: str, table: pd.DataFrame) -> str:
+    """One line on what a table says, in datasheet units: a requirement's status, a
+    proof's verdicts, how many parts meet the sheet, the layouts' k."""
+    if kind == "allocation":
+        return _allocation_verdict(table)
+    if kind == "verification":
+        return "; ".join(f"{r.bound}: {r.verdict}" for r in table.itertuples()
+                         if r.draws in ("all", "none"))
+    if kind == "parts":
+        meets = list(table.part[table.meets])
+        around = list(table.part[table.reallocation_status.isin(["optimal",
+                                                                 "optimal_inaccurate"])])
+        return (f"{len(meets)} of {len(table)} parts meet the sheet"
+                + (f": {', '.join(meets)}" if meets else "")
+                + (f"; the allocation re-solved around {', '.join(around)} is feasible"
+                   if around else "; no part's re-allocation is feasible"))
+    if kind == "layouts":
+        observed = table[table.observes_rate]
+        cheapest = observed.loc[observed.cost.idxmin()] if observed.cost.notna().any() else None
+        return (", ".join(f"{r.layout} k = {r.rate_error_coefficient:.4g}"
+                          for r in observed.itertuples())
+                + (f"; least cost: {cheapest.layout}" if cheapest is not None else ""))
+    return f"{len(table)} rows"
+
+
+def _allocation_verdict(table: pd.DataFrame) -> str:
+    feasible = table.status.isin(["optimal", "optimal_inaccurate"])
+    if len(table) == 1:
+        row = table.iloc[0]
+        return (f"{row.status}, cost {row.cost:.4g}" if feasible.iloc[0] else
+                f"{row.status}: {in_datasheet_units(str(row.reason))}")
+    text = f"{int(feasible.sum())} of {len(table)} points feasible"
+    if feasible.any() and table.lever_arm_m.nunique() > 1:
+        text += (f"; the smallest feasible lever arm "
+                 f"{datasheet(float(table.lever_arm_m[feasible].min()), LENGTH)}")
+    return text
 
 
 def figures(kind: str, table: pd.DataFrame) -> list[str]:
@@ -75,6 +147,8 @@ def figures(kind: str, table: pd.DataFrame) -> list[str]:
         found = [plots.budget_split_plot(table)]
         if table.pareto.any():
             found.append(plots.pareto_plot(table))
+        if len(plots.varying(table)) == 1:
+            found.append(plots.feasibility_map(table, plots.varying(table)[0]))
         return found
     return []
 
@@ -91,16 +165,27 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
                f"{row.convention} convention, {row.bound} installation bound, "
                f"{row.combination} combination; status {row.status}.")
     if row.status not in ("optimal", "optimal_inaccurate"):
-        return {"name": name, "summary": summary, "reason": row.reason, "entries": []}
+        ways = row.get("remedies")
+        return {"name": name, "summary": summary, "reason": in_datasheet_units(str(row.reason)),
+                "entries": [], "ways": ways.split("; ") if isinstance(ways, str) else []}
     sheet = requirement_sheet(row, tolerances)
+    joint = row.get("joint_status") in ("optimal", "optimal_inaccurate")
     items = [{"item": r.item, "datasheet": r.requirement,
               "si": f"{r.requirement_si:.4g} {r.si_unit}",
               "share": datasheet(r.share_of_budget, RATIO),
               "best": datasheet(r.best_achievable_si, COLUMNS[r.key][1]),
-              "margin": f"×{r.margin_to_best:.3g}"} for r in sheet.itertuples()]
+              "margin": f"×{r.margin_to_best:.3g}",
+              "joint": datasheet(float(row[f"joint_{r.key}"]), COLUMNS[r.key][1]) if joint
+              else "",
+              "looser": f"×{row[f'joint_looser_{name}']:.3g}" if joint else ""}
+             for name, r in zip(TOLERANCES, sheet.itertuples())]
     summary += (f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
                 f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
-    return {"name": name, "summary": summary, "reason": "", "entries": items}
+    if joint:
+        summary += (f" Beside it, the joint grade's sheet (certified against the joint worst "
+                    f"case: the one to procure against) costs ×{1 / row.joint_cost_ratio:.3g} "
+                    "as much.")
+    return {"name": name, "summary": summary, "reason": "", "entries": items, "joint": joint}
 
 
 def _param_text(key: str, value) -> str:
@@ -114,7 +199,9 @@ def _param_text(key: str, value) -> str:
         unit = "" if kind.si_unit == "1" else f" {kind.si_unit}"
         return f"{x:.6g}{unit}" + (f" ({shown})" if shown else "")
 
-    if isinstance(value, (float, int, np.floating)) and not isinstance(value, bool):
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
+        return str(value)  # a seed or a count: every digit
+    if isinstance(value, (float, np.floating)):
         return one(value)
     if isinstance(value, np.ndarray):
         shown = ", ".join(one(x) for x in value[:6])
@@ -170,6 +257,8 @@ def displayed_params(spec_params: dict) -> dict:
                                               f"{tol.exponent:g}{fixed}")
         elif key == "housing" and value is not None:
             shown[key] = str(value)
+        elif key == "parts":
+            shown[key] = ", ".join(part.name for part in value)
         elif value is not None:
             shown[key] = value
     return shown

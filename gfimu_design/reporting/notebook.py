@@ -1,6 +1,6 @@
 """The notebook API of a design request: fields as people type them (``"25 mm"``, ``"2 dps"``)
 or SI floats in, DataFrames out — the same answers as ``gfimu-design requirements`` and
-``gfimu-design parts``.
+``gfimu-design parts``, ``sweep`` and ``verify``.
 
 ::
 
@@ -9,6 +9,12 @@ or SI floats in, DataFrames out — the same answers as ``gfimu-design requireme
                            specific_force="20 G", rate_error="2 dps")
     sheet.status[0], sheet.remedies[0]          # 'infeasible', the ways out
     g.parts(lever_arm="150 mm", specific_force="5 g", bound="joint")
+    g.sweep(lever_arm="5 mm:200 mm:40:log", omega_min="1 rps:5 rps:5")
+    g.verify(lever_arm="50 mm", bounds=["paper", "tight"], units=50)
+
+``sweep`` and ``verify`` also take design points made beforehand (``g.design_points``), and
+every ``tolerances`` argument either a ``[tolerances]`` table of fields as typed or
+:class:`~gfimu_design.derivation.tolerances.Tolerance` objects.
 """
 
 from __future__ import annotations
@@ -16,11 +22,16 @@ from __future__ import annotations
 import pandas as pd
 
 from ..derivation.parts import check_parts, flat_row
+from ..derivation.sweep import sweep as sweep_points
+from ..derivation.tolerances import Tolerance
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.requirement import derive
 from ..io import design_input
 from ..io.fields import quantity, temperature_range
 from ..io.parts_catalogue import load_catalogues
+from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
+                                          DEFAULT_UNITS)
+from ..simulation.verification import verify as verify_points
 
 
 def _terms(range_headroom, temperature) -> PurchaseTerms:
@@ -29,6 +40,36 @@ def _terms(range_headroom, temperature) -> PurchaseTerms:
     low, high = (DEFAULT_TEMPERATURE_RANGE_C if temperature is None
                  else temperature_range(temperature))
     return PurchaseTerms(headroom, low, high)
+
+
+def _tolerances(tolerances) -> dict[str, Tolerance]:
+    """Tolerance objects as given, or those of a ``[tolerances]`` table of typed fields."""
+    if tolerances and all(isinstance(t, Tolerance) for t in tolerances.values()):
+        return dict(tolerances)
+    return design_input.tolerance_overrides(tolerances or {})
+
+
+def sweep(points=None, tolerances: dict | None = None, method: str = "auto", executor=None,
+          **design) -> pd.DataFrame:
+    """The allocation of every point of a grid: ``points`` (from ``design_points``) or the
+    fields ``design``, each a quantity or an axis ``"5 mm:200 mm:40:log"``; one row per
+    point with its ``pareto`` column (:func:`gfimu_design.derivation.sweep.sweep`)."""
+    if points is None:
+        points = design_input.grid(design, axes_allowed=True)
+    return sweep_points(points, _tolerances(tolerances), method, executor)
+
+
+def verify(points=None, tolerances: dict | None = None, bounds=("paper", "tight", "search"),
+           units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
+           adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED, executor=None,
+           **design) -> pd.DataFrame:
+    """One design point (``points`` or the fields ``design``) allocated in each grade of
+    ``bounds`` and proved by simulation
+    (:func:`gfimu_design.simulation.verification.verify`)."""
+    if points is None:
+        points = design_input.designs(design)
+    return verify_points(points, _tolerances(tolerances), tuple(bounds), units, states,
+                         adversarial, seed, executor)
 
 
 def requirements(tolerances: dict | None = None, range_headroom=None, temperature=None,
@@ -40,7 +81,7 @@ def requirements(tolerances: dict | None = None, range_headroom=None, temperatur
     (``joint_*``, unless ``joint_sheet`` is false) and, where infeasible, ``remedies``
     (:func:`gfimu_design.derivation.requirement.derive`)."""
     designs = design_input.designs(design)
-    overrides = design_input.tolerance_overrides(tolerances or {})
+    overrides = _tolerances(tolerances)
     record, witness = derive(designs, overrides, _terms(range_headroom, temperature),
                              joint_sheet=joint_sheet)
     return pd.DataFrame([{**record, "witness": witness}])
@@ -51,7 +92,7 @@ def parts(tolerances: dict | None = None, range_headroom=None, temperature=None,
     """Every catalogue part (the built-in one and the files ``catalogues``) checked against
     the sheet of one design point, ranked, with its re-allocation: one row per part."""
     designs = design_input.designs(design)
-    overrides = design_input.tolerance_overrides(tolerances or {})
+    overrides = _tolerances(tolerances)
     _, checked = check_parts(designs, overrides, _terms(range_headroom, temperature),
                              load_catalogues(catalogues))
     return pd.DataFrame([flat_row(c) for c in checked])

@@ -2,7 +2,9 @@
 
 One function per picture a reader would rather look at than read: the effective region
 (Fig. 3), Ω_minmin against ΔA^max (Fig. 4), the budget against Δω* (Fig. 5), the budget split
-per lever arm, and the size–cost Pareto front. Each takes the study table it draws.
+per lever arm, the size–cost Pareto front and the feasibility map of a two-quantity sweep.
+Each takes the study table it draws, and draws in the datasheet units its table shows (°/s,
+mm, and g, mg or µg as the values' size asks).
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ import pandas as pd
 from ..derivation.allocation import contributions
 from ..derivation.sweep import GROUP_COLUMNS
 from ..derivation.tolerances import TOLERANCES
+from ..io.columns import COLUMNS
+from ..io.units import ACCELERATION, Kind, datasheet, datasheet_unit
 from ..physics.builtin_layouts import layout
-from ..physics.constants import DEG_TO_RAD, STANDARD_GRAVITY_M_S2
+from ..physics.constants import DEG_TO_RAD
 
 _salt = itertools.count()
 _METADATA = re.compile(r"\s*<metadata>.*?</metadata>", re.DOTALL)
@@ -48,12 +52,21 @@ def _svg(fig) -> str:
     return _METADATA.sub("", text[text.index("<svg"):])
 
 
+def _unit(values, kind: Kind) -> tuple[str, float]:
+    """The datasheet unit (label, SI value of one) in which the tables show most ``values``."""
+    values = np.abs(np.asarray(values, dtype=float))
+    values = values[np.isfinite(values) & (values > 0)]
+    return datasheet_unit(float(np.median(values)) if values.size else 0.0, kind)
+
+
 def omega_minmin_plot(table: pd.DataFrame) -> str:
-    """Fig. 4: Ω_minmin (rad/s) against ΔA^max (m/s²)."""
+    """Fig. 4: Ω_minmin against ΔA^max."""
     fig, ax = _figure()
-    ax.plot(table.accel_error_m_s2, table.omega_minmin_rad_s, marker="o", markersize=3)
-    ax.set(xlabel="accelerometer error ΔA^max, m/s²", ylabel="Ω_minmin, rad/s",
-           title=f"Lowest measurable rate (6), v = {table.lever_arm_m.iloc[0]:g} m, "
+    accel, per = _unit(table.accel_error_m_s2, ACCELERATION)
+    ax.plot(table.accel_error_m_s2 / per, table.omega_minmin_rad_s / DEG_TO_RAD, marker="o",
+            markersize=3)
+    ax.set(xlabel=f"accelerometer error ΔA^max, {accel}", ylabel="Ω_minmin, °/s",
+           title=f"Lowest measurable rate (6), v = {table.lever_arm_m.iloc[0] * 1e3:g} mm, "
                  f"{table.convention.iloc[0]} convention")
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
@@ -64,9 +77,10 @@ def region_plot(table: pd.DataFrame) -> str:
     """Fig. 3: the effective region above Ω'(Δω*) of (5), shaded, one curve per ΔA^max."""
     fig, ax = _figure()
     top = table.omega_lower_rad_s.max() * 3
+    accel_unit, per = _unit(table.accel_error_m_s2, ACCELERATION)
     for accel, group in table.groupby("accel_error_m_s2", sort=True):
         x, y = group.rate_error_rad_s / DEG_TO_RAD, group.omega_lower_rad_s / DEG_TO_RAD
-        line, = ax.plot(x, y, label=f"ΔA^max = {accel / STANDARD_GRAVITY_M_S2 * 1e6:.4g} µg")
+        line, = ax.plot(x, y, label=f"ΔA^max = {accel / per:.4g} {accel_unit}")
         ax.fill_between(x, y, top / DEG_TO_RAD, color=line.get_color(), alpha=0.12)
     ax.set(xscale="log", yscale="log", xlabel="rate tolerance Δω*, °/s",
            ylabel="rate ω, °/s", ylim=(table.omega_lower_rad_s.min() / DEG_TO_RAD / 1.5,
@@ -77,14 +91,16 @@ def region_plot(table: pd.DataFrame) -> str:
 
 
 def budget_plot(table: pd.DataFrame) -> str:
-    """Fig. 5: ΔA^maxmax (m/s²) against Δω*^max (rad/s) on log–log axes, one line per ω*."""
+    """Fig. 5: ΔA^maxmax against Δω*^max on log–log axes, one line per ω*."""
     fig, ax = _figure()
+    accel, per = _unit(table.accel_error_budget_m_s2, ACCELERATION)
     for omega, group in table.groupby("omega_min_rad_s", sort=True):
-        ax.plot(group.rate_error_rad_s, group.accel_error_budget_m_s2,
-                label=f"ω* = {omega:.4g} rad/s")
-    ax.set(xscale="log", yscale="log", xlabel="rate tolerance Δω*^max, rad/s",
-           ylabel="ΔA^maxmax, m/s²",
-           title=f"Required accelerometer accuracy (7), v = {table.lever_arm_m.iloc[0]:g} m")
+        ax.plot(group.rate_error_rad_s / DEG_TO_RAD, group.accel_error_budget_m_s2 / per,
+                label=f"ω* = {omega / DEG_TO_RAD:.4g} °/s")
+    ax.set(xscale="log", yscale="log", xlabel="rate tolerance Δω*^max, °/s",
+           ylabel=f"ΔA^maxmax, {accel}",
+           title=f"Required accelerometer accuracy (7), v = {table.lever_arm_m.iloc[0] * 1e3:g}"
+                 " mm")
     ax.legend()
     return _svg(fig)
 
@@ -101,32 +117,75 @@ def budget_split_plot(table: pd.DataFrame) -> str:
     series = _first_group(table)
     fig, ax = _figure()
     labels = [f"{v * 1e3:.3g}" for v in series.lever_arm_m]
-    parts = contributions(series).fillna(0.0)
+    accel, per = _unit(series.accel_error_budget_m_s2, ACCELERATION)
+    parts = contributions(series).fillna(0.0) / per
     bottom = np.zeros(len(series))
     for name in TOLERANCES:
         ax.bar(labels, parts[name], bottom=bottom, label=name.replace("_", " "))
         bottom += parts[name].to_numpy()
-    ax.plot(labels, series.accel_error_budget_m_s2, "k_", markersize=14, label="budget (7)")
+    ax.plot(labels, series.accel_error_budget_m_s2 / per, "k_", markersize=14,
+            label="budget (7)")
     infeasible = series.status != "optimal"
-    ax.plot(np.array(labels)[infeasible], series.accel_error_budget_m_s2[infeasible], "rx",
-            label="infeasible")
-    ax.set(yscale="log", xlabel="lever arm v, mm", ylabel="error term, m/s²",
+    ax.plot(np.array(labels)[infeasible], series.accel_error_budget_m_s2[infeasible] / per,
+            "rx", label="infeasible")
+    ax.set(yscale="log", xlabel="lever arm v, mm", ylabel=f"error term, {accel}",
            title=f"Budget split per lever arm ({series.combination.iloc[0]} combination)")
     ax.tick_params(axis="x", labelrotation=60)
     ax.legend(fontsize=7, ncol=2)
     return _svg(fig)
 
 
+MAX_CURVES = 8  # Pareto fronts drawn in one plot; more groups are thinned evenly
+
+
+def varying(table: pd.DataFrame) -> list[str]:
+    """The group columns (ω*, Δω*, the envelope) that vary across a sweep ``table``."""
+    return [column for column in GROUP_COLUMNS if table[column].nunique() > 1]
+
+
+def _group_label(row: pd.Series, columns: list[str]) -> str:
+    """E.g. ``ω* = 720 °/s``: each varying column of a group by its symbol, in datasheet units."""
+    return ", ".join(f"{COLUMNS[c][0].split()[-1]} = {datasheet(float(row[c]), COLUMNS[c][1])}"
+                     for c in columns)
+
+
 def pareto_plot(table: pd.DataFrame) -> str:
-    """Size against cost: every feasible point, the Pareto front highlighted."""
+    """Size against cost: every feasible point in grey and, for each group of equal ω*, Δω*
+    and envelope, its own Pareto front (at most MAX_CURVES of them, evenly chosen)."""
     fig, ax = _figure()
     ok = table[np.isfinite(table.cost)]
-    ax.scatter(ok.lever_arm_m * 1e3, ok.cost, s=10, color="0.6", label="feasible points")
-    front = ok[ok.pareto].sort_values("lever_arm_m")
-    ax.plot(front.lever_arm_m * 1e3, front.cost, "o-", markersize=4, label="Pareto front")
+    ax.scatter(ok.lever_arm_m * 1e3, ok.cost, s=8, color="0.75", label="feasible points")
+    columns = varying(ok)
+    groups = list(ok.groupby(columns, sort=True)) if columns else [(None, ok)]
+    chosen = np.unique(np.linspace(0, len(groups) - 1, min(len(groups), MAX_CURVES)).round())
+    for index in chosen.astype(int):
+        group = groups[index][1]
+        front = group[group.pareto].sort_values("lever_arm_m")
+        ax.plot(front.lever_arm_m * 1e3, front.cost, "o-", markersize=3,
+                label=_group_label(group.iloc[0], columns) if columns else "Pareto front")
+    shown = "" if len(chosen) == len(groups) else f" ({len(chosen)} of {len(groups)} groups)"
     ax.set(xscale="log", yscale="log", xlabel="lever arm v, mm", ylabel="cost",
-           title="Size against cost")
-    ax.legend()
+           title=f"Size against cost: the Pareto front of each group{shown}")
+    ax.legend(fontsize=7)
+    return _svg(fig)
+
+
+def feasibility_map(table: pd.DataFrame, column: str) -> str:
+    """A two-quantity sweep (the lever arm and ``column``): where the requirement is
+    feasible, and the smallest feasible lever arm for each value of ``column``."""
+    fig, ax = _figure()
+    label, kind = COLUMNS[column]
+    unit, per = _unit(table[column], kind)
+    feasible = table.status.isin(["optimal", "optimal_inaccurate"]).to_numpy()
+    x, y = table.lever_arm_m * 1e3, table[column] / per
+    ax.scatter(x[feasible], y[feasible], s=10, marker="o", color="C2", label="feasible")
+    ax.scatter(x[~feasible], y[~feasible], s=12, marker="x", color="C3", label="infeasible")
+    smallest = table[feasible].groupby(column).lever_arm_m.min()
+    ax.plot(smallest.to_numpy() * 1e3, smallest.index / per, "k-", linewidth=1,
+            label="smallest feasible lever arm")
+    ax.set(xscale="log", xlabel="lever arm v, mm", ylabel=f"{label}, {unit}",
+           title=f"Feasibility over lever arm and {label}")
+    ax.legend(fontsize=7)
     return _svg(fig)
 
 

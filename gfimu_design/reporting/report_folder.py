@@ -17,18 +17,29 @@ from .html_page import displayed_params, render_html
 from .requirement_sheet import requirement_sheet
 
 
-def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path) -> Path:
+def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path,
+                 executor: dict | None = None) -> Path:
     """Write ``out_dir`` for a study: report.html, NAME.csv per table (NAME_sheet.csv per
-    requirement sheet), manifest.json. ``out_dir`` must be new, empty or a previous report
+    requirement sheet), manifest.json (with every seed used and ``executor``, what ran the
+    tasks: Executor.describe()). ``out_dir`` must be new, empty or a previous report
     (:mod:`gfimu_design.io.output_paths`); everything is written into a temporary folder
     beside it and swapped in atomically, so that on any failure the old folder stays whole."""
     out_dir = check_report_folder(out_dir)
     with atomic_output(out_dir, folder=True) as folder:
-        _write_files(folder, study, tables)
+        _write_files(folder, study, tables, executor)
     return out_dir
 
 
-def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame]) -> None:
+def _seeds(study) -> dict[str, int]:
+    """Every seed a run of ``study`` used: the installation search's, and each verification
+    table's."""
+    seeds = {"installation_search": SEARCH_SEED}
+    seeds.update({f"{t.name}.seed": t.params["seed"] for t in study.tables
+                  if t.kind == "verification"})
+    return seeds
+
+
+def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor) -> None:
     """Every file of the report of ``study`` into ``folder``."""
     kinds = {t.name: t.kind for t in study.tables}
     specs = {t.name: t.params for t in study.tables}
@@ -53,6 +64,6 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame]) -> None:
                                        if "convention" in f}),
                 "bounds": sorted({str(b) for f in tables.values() if "bound" in f
                                   for b in f.bound.unique()}),
-                "seeds": {"installation_search": SEARCH_SEED}}
+                "seeds": _seeds(study), "executor": executor}
     (folder / MANIFEST).write_text(json.dumps(manifest, indent=2, default=str),
                                    encoding="utf-8")

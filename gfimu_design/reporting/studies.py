@@ -72,6 +72,7 @@ from ..derivation.allocation import allocate_lever_arm, beside_joint
 from ..derivation.design_points import METHODS
 from ..derivation.layout_comparison import compare
 from ..derivation.parts import check_parts, flat_row
+from ..derivation.remedies import remedies
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
     PurchaseTerms
 from ..derivation.sweep import pareto_front, sweep
@@ -82,7 +83,9 @@ from ..execution.executors import executor as make_executor
 from ..io import design_input
 from ..io.fields import axis, choice, housing, quantity, temperature_range
 from ..io.parts_catalogue import load_catalogues
+from ..io.columns import COLUMNS
 from ..io.toml_files import find_line, load_toml
+from ..io.units import datasheet
 from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_budget,
                                 omega_minmin, optimal_rate_error, region_lower_boundary)
 from ..physics.builtin_layouts import LAYOUTS
@@ -360,10 +363,27 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
         frame = sweep(p["grid"], p["tolerances"], p["method"], executor)
         if p["joint_beside"]:
             frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
+        if len(frame) == 1 and frame.status.iloc[0] == "infeasible":
+            frame["remedies"] = remedies_text(remedies(frame.iloc[0], p["grid"].designs(),
+                                                       p["tolerances"]))
         return frame
     frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
     frame["pareto"] = pareto_front(frame)
     return frame
+
+
+def remedies_text(ways: list[dict]) -> str:
+    """The ways out of an infeasible point as one line of a table (those that exist), e.g.
+    ``lever arm v 18.25 mm: a lever arm of this works …; …``."""
+    found = []
+    for way in ways:
+        if way["value_si"] is None and way["remedy"] != "bound":
+            continue
+        label, kind = COLUMNS[way["key"]]
+        value = "" if way["value_si"] is None else (
+            datasheet(way["value_si"], kind) or f"{way['value_si']:.4g}")
+        found.append(f"{label} {value}: {way['text']}".replace(" :", ":"))
+    return "; ".join(found) or "none found"
 
 
 def run_study(study: Study, progress=None, executor=None) -> dict[str, pd.DataFrame]:

@@ -1,5 +1,7 @@
 """The HTML report in a real browser: headless Chromium (Debian's `chromium`) renders it with
-its plots and no console messages, and a screenshot is kept under the test's folder."""
+its plots and no console messages, a screenshot at 1280 px and a printed A4 PDF are made, and
+no element overflows its container, on screen at 1280 px or in the print layout at A4's
+printable width (issue 12, item 5)."""
 
 import os
 import shutil
@@ -36,7 +38,61 @@ def test_console_check_catches_an_error(tmp_path):
     assert any("marker-42" in line for line in console_messages(result.stderr))
 
 
-@pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 4), ("fig3_region", 1),
+STUDIES = sorted(path.name for path in (ROOT / "reports").iterdir() if path.is_dir())
+A4_PRINTABLE_PX = 703  # 210 mm less the 12 mm margins of the page's @page rule, at 96 px/in
+OVERFLOW_CHECK = """<script>
+window.addEventListener('load', () => {
+  const found = [];
+  for (const el of document.body.querySelectorAll('*')) {
+    if (el.closest('svg') && el.tagName.toLowerCase() !== 'svg') continue;
+    const box = el.getBoundingClientRect(), outer = el.parentElement.getBoundingClientRect();
+    const scrolls = el.clientWidth > 0 && el.scrollWidth > el.clientWidth + 1
+                    && getComputedStyle(el).overflowX !== 'visible';
+    if (scrolls || box.right > outer.right + 1)
+      found.push(el.tagName + '.' + el.className + ' ' + Math.round(box.width) + 'px in '
+                 + el.parentElement.tagName + ' ' + Math.round(outer.width) + 'px');
+  }
+  document.body.setAttribute('data-overflow', found.length ? found.join(' | ') : 'none');
+});
+</script>"""
+
+
+def overflowing(page: Path, tmp_path: Path, width: int, print_layout: bool) -> str:
+    """'none', or the elements of ``page`` that overflow their container at ``width`` px (in
+    the print layout: its @media print rules applied on screen)."""
+    html = page.read_text(encoding="utf-8")
+    if print_layout:
+        html = html.replace("@media print", "@media all")
+    probe = tmp_path / f"probe-{width}-{print_layout}.html"
+    probe.write_text(html.replace("</body>", OVERFLOW_CHECK + "</body>"), encoding="utf-8")
+    dom = chromium(probe, tmp_path / "profile-probe", "--dump-dom", f"--window-size={width},900")
+    assert dom.returncode == 0
+    marker = 'data-overflow="'
+    start = dom.stdout.index(marker) + len(marker)
+    return dom.stdout[start:dom.stdout.index('"', start)]
+
+
+def test_overflow_check_catches_a_wide_table(tmp_path):
+    """The overflow check can fail: a report read on a 600 px screen scrolls its tables."""
+    page = ROOT / "reports" / "procurement_spinner" / "report.html"
+    assert "DIV.scroll" in overflowing(page, tmp_path, 600, print_layout=False)
+
+
+@pytest.mark.parametrize("study", STUDIES)
+def test_nothing_overflows_at_1280_px_or_on_a4(tmp_path, study):
+    page = ROOT / "reports" / study / "report.html"
+    assert overflowing(page, tmp_path, 1280, print_layout=False) == "none"
+    assert overflowing(page, tmp_path, A4_PRINTABLE_PX + 15, print_layout=True) == "none"
+    pdf = tmp_path / f"{study}.pdf"
+    result = chromium(page, tmp_path / "profile-pdf", f"--print-to-pdf={pdf}",
+                      "--no-pdf-header-footer")
+    assert result.returncode == 0
+    data = pdf.read_bytes()
+    assert data[:5] == b"%PDF-" and data.count(b"/Type /Page") >= 1
+    assert b"/MediaBox [0 0 594.9" in data and b" 841.9" in data  # A4: 210 × 297 mm in pt
+
+
+@pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 7), ("fig3_region", 1),
                                           ("procurement_spinner", 1), ("layouts_compared", 2)])
 def test_report_renders_in_chromium(tmp_path, study, plots):
     page = ROOT / "reports" / study / "report.html"
@@ -47,7 +103,7 @@ def test_report_renders_in_chromium(tmp_path, study, plots):
     assert console_messages(dom.stderr) == []
     shot = tmp_path / f"{study}.png"
     result = chromium(page, tmp_path / "profile2", f"--screenshot={shot}",
-                      "--window-size=1200,2400", "--hide-scrollbars")
+                      "--window-size=1280,2400", "--hide-scrollbars")
     assert result.returncode == 0 and console_messages(result.stderr) == []
     data = shot.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000  # a page, not a blank
