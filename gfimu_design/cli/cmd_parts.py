@@ -29,7 +29,7 @@ def _parts(args):
     catalogue = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
     designs, terms = grid.designs(), purchase_terms(args)
     sheet, checked = check_parts(designs, tolerances, terms, catalogue)
-    record = {key: plain(sheet[key]) for key in SHEET_KEYS}
+    record = {"layout": grid.layout_name, **{key: plain(sheet[key]) for key in SHEET_KEYS}}
     record.update(purchase_record(sheet, designs, terms))
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum((c["reallocation"] or {}).get("status") in ACCEPTED

@@ -71,7 +71,8 @@ def _verify(args):
                        args.seed, Progress(runner, "verify"))
     guaranteed = table[(table.draws == "all") & (designs.combination == "worst")]
     failed = bool(guaranteed.verdict.str.startswith("exceeded").any())
-    summary = {"convention": designs.convention, "combination": designs.combination,
+    summary = {"layout": grid.layout_name, "convention": designs.convention,
+               "combination": designs.combination,
                "lever_arm_m": float(designs.lever_arm[0]),
                "omega_min_rad_s": float(designs.omega_min[0]),
                "rate_error_rad_s": float(designs.rate_error[0]), "seed": args.seed}

@@ -11,6 +11,7 @@ import jinja2
 import numpy as np
 import pandas as pd
 
+from ..derivation.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..io.columns import COLUMNS
 from ..io.fields import FIELDS
@@ -181,11 +182,37 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
              for name, r in zip(TOLERANCES, sheet.itertuples())]
     summary += (f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
                 f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
+    stands_on, readings = _purchase_view(row)
+    for item, tolerance in zip(items, TOLERANCES):
+        item.update(readings.get(tolerance, {}))
     if joint:
         summary += (f" Beside it, the joint grade's sheet (certified against the joint worst "
                     f"case: the one to procure against) costs ×{1 / row.joint_cost_ratio:.3g} "
                     "as much.")
-    return {"name": name, "summary": summary, "reason": "", "entries": items, "joint": joint}
+    return {"name": name, "summary": summary, "reason": "", "entries": items, "joint": joint,
+            "stands_on": stands_on, "read": bool(readings)}
+
+
+PURCHASE_SHOWN = ("accelerometers", "accelerometer_sites", "measurement_range_m_s2",
+                  "noise_bandwidth_hz", "noise_sigmas", "noise_k_sigma_m_s2")
+
+
+def _purchase_view(row: pd.Series) -> tuple[list[tuple[str, str]], dict]:
+    """What a single point's sheet stands on (the count, the measurement range, the noise
+    line) and, per tolerance, what it means and the datasheet figure to read it against —
+    where the table carries the complete sheet (:mod:`gfimu_design.derivation.purchase`)."""
+    if "measurement_range_m_s2" not in row:
+        return [], {}
+    terms = PurchaseTerms(float(row.range_headroom), float(row.temperature_low_c),
+                          float(row.temperature_high_c))
+    record = row.to_dict()
+    meaning = meanings(terms, record)
+    lines = [(_label(k), _cell(row[k], _kind(k))["value"]) for k in PURCHASE_SHOWN]
+    lines.append(("measurement range means", meaning["measurement_range"]))
+    readings = {name: {"means": meaning[name],
+                       "against": read_against(name, row.combination, float(row.noise_sigmas))}
+                for name in TOLERANCES}
+    return lines, readings
 
 
 def _param_text(key: str, value) -> str:

@@ -42,7 +42,11 @@ Kinds and their keys (every key optional unless marked; quantities take units):
 ``allocation`` (requirements, sweeps, trade-offs)
     sub-tables ``design``, ``tolerances``, ``lever_arm_range`` as in gfimu_design.io.design_input;
     ``method``; ``joint_beside = true`` puts the ``joint`` grade's sheet beside each row
-    (its tolerances ``joint_*``, how many times looser ``joint_looser_*``, the cost ratio).
+    (its tolerances ``joint_*``, how many times looser ``joint_looser_*``, the cost ratio);
+    ``temperature_range`` and ``range_headroom`` (as for ``parts``): what a single point's
+    complete sheet (its measurement range, noise line, count; each line's meaning) is read
+    over. A single point's table carries that sheet, and where infeasible its ways out
+    (``remedies``).
 ``verification`` (proof by simulation of one design point, in each bound grade)
     sub-tables ``design``, ``tolerances``; ``bounds``, ``units``, ``states``,
     ``adversarial``, ``seed`` (whole numbers).
@@ -74,7 +78,7 @@ from ..derivation.layout_comparison import compare
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.remedies import remedies
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
-    PurchaseTerms
+    PurchaseTerms, purchase_record
 from ..derivation.sweep import pareto_front, sweep
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
@@ -111,7 +115,8 @@ KINDS: dict[str, dict[str, tuple[str, bool]]] = {
                      "bounds": ("bounds", False)},
     "allocation": {"design": ("table", False), "tolerances": ("table", False),
                    "lever_arm_range": ("table", False), "method": ("method", False),
-                   "joint_beside": ("flag", False)},
+                   "joint_beside": ("flag", False), "temperature_range": ("text", False),
+                   "range_headroom": ("quantity", False)},
     "verification": {"design": ("table", False), "tolerances": ("table", False),
                      "bounds": ("bounds", False), "units": ("count", False),
                      "states": ("count", False), "adversarial": ("count", False),
@@ -271,7 +276,15 @@ def _allocation_params(params: dict) -> dict:
         "lever_arm_range": design_input.lever_arm_range(lever_range) if lever_range else None,
         "method": params.get("method", "auto"),
         "joint_beside": params.get("joint_beside", False),
+        "terms": _terms(params),
     }
+
+
+def _terms(params: dict) -> PurchaseTerms:
+    """What a table's sheet is read over: ``temperature_range`` and ``range_headroom``."""
+    low, high = temperature_range(params.get("temperature_range", "{}:{}".format(
+        *DEFAULT_TEMPERATURE_RANGE_C)))
+    return PurchaseTerms(params.get("range_headroom", DEFAULT_RANGE_HEADROOM), low, high)
 
 
 def _verification_params(params: dict) -> dict:
@@ -292,9 +305,7 @@ def _parts_params(params: dict) -> dict:
                                      if k in ("design", "tolerances")})
     if allocation["grid"].count != 1:
         raise InputError("design", "a single design point to check parts against (no axes)")
-    low, high = temperature_range(params.get("temperature_range", "{}:{}".format(
-        *DEFAULT_TEMPERATURE_RANGE_C)))
-    terms = PurchaseTerms(params.get("range_headroom", DEFAULT_RANGE_HEADROOM), low, high)
+    terms = _terms(params)
     catalogue = load_catalogues()
     names = params.get("parts", [part.name for part in catalogue])
     known = {part.name: part for part in catalogue}
@@ -363,9 +374,13 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
         frame = sweep(p["grid"], p["tolerances"], p["method"], executor)
         if p["joint_beside"]:
             frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
-        if len(frame) == 1 and frame.status.iloc[0] == "infeasible":
-            frame["remedies"] = remedies_text(remedies(frame.iloc[0], p["grid"].designs(),
-                                                       p["tolerances"]))
+        if len(frame) == 1:  # a requirement: its complete sheet, and the ways out
+            designs = p["grid"].designs()
+            for key, value in purchase_record(frame.iloc[0], designs, p["terms"]).items():
+                frame[key] = value
+            if frame.status.iloc[0] == "infeasible":
+                frame["remedies"] = remedies_text(remedies(frame.iloc[0], designs,
+                                                           p["tolerances"]))
         return frame
     frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
     frame["pareto"] = pareto_front(frame)

@@ -69,6 +69,12 @@ def test_requirements_and_sweep_name_the_layout_and_take_a_housing(capsys):
     assert {row["lever_arm_m"] for row in data["points"]} == {0.03}
     status, data, _ = _json(capsys, "array", "--layout", "nine", "--housing", "60 mm cube")
     assert data["layout"] == "nine" and data["lever_arm_m"] == pytest.approx(0.03)
+    status, data, _ = _json(capsys, "verify", "--layout", "nine", "--bounds", "paper",
+                            "--units", "2", "--states", "5", "--adversarial", "10")
+    assert status == 0 and data["layout"] == "nine"
+    status, data, _ = _json(capsys, "parts", "--layout", "tetrahedron", "--housing",
+                            "60 mm cube")
+    assert status == 0 and data["layout"] == "tetrahedron"
     status, _, err = _json(capsys, "requirements", "--housing", "60 mm cube",
                            "--lever-arm", "0.1")
     assert status == 2 and "--housing: expected either lever_arm or housing" in err

@@ -103,3 +103,18 @@ def test_a_two_quantity_sweep_draws_a_front_per_group_and_a_feasibility_map(repo
     grid = page[page.index('<h3 id="grid">'):page.index('<h3 id="proof">')]
     assert grid.count("<svg") == 3  # budget split, Pareto fronts, feasibility map
     assert "error term, µg" in plots.budget_split_plot(table)  # datasheet units, not m/s²
+
+
+def test_a_single_points_sheet_in_the_report_is_complete():
+    """The committed procurement report's sheet: the count, the measurement range, the noise
+    line, and each line's meaning and the datasheet figure to read it against (item 1)."""
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[2] / "reports" / "procurement_spinner" /
+            "report.html").read_text(encoding="utf-8")
+    sheet = page[page.index('id="sheet-requirements"'):page.index("<h2>Inputs")]
+    for text in ("<th>accelerometers</th><td class=\"text\">6</td>",
+                 "<th>measurement range, each accelerometer</th><td class=\"text\">33.42 g",
+                 "<th>noise taken as k·σ</th>", "<th>read it against</th>",
+                 "over -40 … 85 °C", "max (a guaranteed limit", "<th>joint sheet</th>"):
+        assert text in sheet, text
