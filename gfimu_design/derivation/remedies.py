@@ -41,6 +41,12 @@ JOINT_GRID = (6, 3)
 """Grid points per refinement and refinements: 48 twice (to 0.3 %), the joint grade's 6
 three times (to 6 %: each point costs a certified search)."""
 JOINT_NODES = 20_000
+GUIDE_SPAN = 8.0
+SEARCH_GRID = (12, 3)
+"""The smallest lever arm of a feasible point in the search and joint grades is bracketed
+below the tight grade's closed-form one (these grades are looser), within GUIDE_SPAN of it
+(widened while its low end is feasible), and refined on SEARCH_GRID (to 0.05 %; the search
+grade's allocations are slow) or JOINT_GRID (to 1.7 %)."""
 
 
 def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
@@ -52,16 +58,17 @@ def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
     for row in range(designs.count):
         aim = float(designs.rate_error[row]) * (1.0 - TARGET_MARGIN)
         worst = search(model_of(designs, row), best, rtol=1e-2, stop_above=aim,
-                       max_nodes=JOINT_NODES)
+                       certify_at=aim, max_nodes=JOINT_NODES)  # decided, not maximised
         found.append(worst.value <= aim)
     return np.array(found)
 
 
-def _smallest(designs: Designs, tolerances, name: str, low: float, high: float):
+def _smallest(designs: Designs, tolerances, name: str, low: float, high: float, grid=None):
     """The smallest value of design field ``name`` in [low, high] that is feasible (the
-    others held) on a refined geometric grid, and how far beyond the limit it may be (a
-    fraction); (None, None) where ``high`` is not feasible."""
-    count, refinements = JOINT_GRID if designs.bound == "joint" else GRID
+    others held) on a refined geometric ``grid`` (points, refinements; default by grade),
+    and how far beyond the limit it may be (a fraction); (None, None) where ``high`` is not
+    feasible."""
+    count, refinements = grid or (JOINT_GRID if designs.bound == "joint" else GRID)
     for _ in range(refinements):
         grid = np.geomspace(low, high, count)
         ok = _feasible(replace(designs, **{name: grid}), tolerances)
@@ -72,6 +79,26 @@ def _smallest(designs: Designs, tolerances, name: str, low: float, high: float):
             return float(grid[0]), 0.0
         low, high = float(grid[first - 1]), float(grid[first])
     return high, high / low - 1.0
+
+
+def smallest_lever_arm(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
+                       feasible: bool = True) -> tuple[float | None, float | None]:
+    """The smallest feasible lever arm of the one point ``designs`` (the others held) and how
+    far beyond the limit it may be: for a ``feasible`` point searched down to
+    1/LEVER_ARM_REACH of its lever arm, for an infeasible one up to LEVER_ARM_REACH times it
+    — for the grades without a closed form (``search``, ``joint``)."""
+    v, tolerances = float(designs.lever_arm[0]), resolve(tolerances)
+    if not feasible:
+        return _smallest(designs, tolerances, "lever_arm", v, v * LEVER_ARM_REACH)
+    tight = allocate(replace(designs, bound="tight"), tolerances).iloc[0]
+    guide = float(tight.lever_arm_min_feasible_m)  # the search and joint grades are looser
+    high = min(v, guide) if np.isfinite(guide) else v
+    low = high / GUIDE_SPAN
+    while low > v / LEVER_ARM_REACH and _feasible(replace(designs, lever_arm=low),
+                                                  tolerances)[0]:
+        high, low = low, low / GUIDE_SPAN
+    return _smallest(designs, tolerances, "lever_arm", low, high,
+                     None if designs.bound == "joint" else SEARCH_GRID)
 
 
 def _design_remedies(designs: Designs, tolerances) -> list[dict]:
@@ -88,7 +115,8 @@ def _design_remedies(designs: Designs, tolerances) -> list[dict]:
                          else (None, None))
         text = (f"none: not {what} {reach}" if value is None else
                 f"{what} of this works (the smallest, to within {beyond:.1%})")
-        found.append({"remedy": name, "key": key, "value_si": value, "text": text})
+        found.append({"remedy": name, "key": key, "value_si": value, "text": text,
+                      "rtol": beyond})
     return found
 
 

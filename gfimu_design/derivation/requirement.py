@@ -5,10 +5,12 @@ infeasible, the ways out (:mod:`.remedies`) — what ``gfimu-design requirements
 
 from __future__ import annotations
 
+import numpy as np
+
 from .allocation import ACCEPTED, allocate, allocate_joint, beside_joint
 from .design_points import Designs
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
-from .remedies import remedies
+from .remedies import remedies, smallest_lever_arm
 from .tolerances import Tolerance, resolve
 
 
@@ -38,8 +40,22 @@ def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: Pur
         record["sheet"] = sheet_lines(row, designs, terms)
     if row["status"] == "infeasible" and with_remedies:
         record["remedies"] = remedies(row, designs, tolerances)
+    if with_remedies and row["status"] in (*ACCEPTED, "infeasible") \
+            and not np.isfinite(record.get("lever_arm_min_feasible_m", np.nan)):
+        record["lever_arm_min_feasible_m"], record["lever_arm_min_feasible_rtol"] = \
+            _smallest_lever_arm(record, designs, tolerances)
         if record.get("joint_status") == "optimal":
             record["remedies"].append({"remedy": "bound", "key": "bound", "value_si": None,
                                        "text": "the joint grade (--bound joint) is feasible "
                                                "here"})
     return record
+
+
+def _smallest_lever_arm(record: dict, designs: Designs, tolerances) -> tuple:
+    """The smallest feasible lever arm in a grade without its closed form (``search``,
+    ``joint``), and how far beyond the limit it may be: the lever-arm remedy where the point
+    is infeasible, else searched below the given lever arm (:mod:`.remedies`)."""
+    for way in record.get("remedies", ()):
+        if way["remedy"] == "lever_arm":
+            return way["value_si"], way["rtol"]
+    return smallest_lever_arm(designs, tolerances, record["status"] in ACCEPTED)

@@ -67,6 +67,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "force_orthogonal_m_s2": ("largest specific force across the axis F⊥", ACCELERATION),
     "noise_gain_rthz": ("noise gain k·√B (√Hz)", None),
     "lever_arm_min_feasible_m": ("smallest feasible lever arm", LENGTH),
+    "lever_arm_min_feasible_rtol": ("  found to within (a grid, no closed form)", RATIO),
     "rate_error_min_feasible_rad_s": ("smallest feasible Δω*", ANGULAR_RATE),
     "pareto": ("on the size–cost Pareto front", None),
     # the complete sheet (derivation.purchase)
@@ -171,7 +172,8 @@ REQUIREMENT_SECTIONS = (
                 "budget_used")),
     ("Optimum", ("status", "path", "reason", "cost", "size_cost",
                  "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
-                 "lever_arm_min_feasible_m", "rate_error_min_feasible_rad_s")),
+                 "lever_arm_min_feasible_m", "lever_arm_min_feasible_rtol",
+                 "rate_error_min_feasible_rad_s")),
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
                                       "exchange_iterations", "search_nodes")),
     ("The joint grade's sheet beside it (--bound joint: certified, the sheet to procure "

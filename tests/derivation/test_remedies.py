@@ -81,3 +81,22 @@ def test_joint_remedies_work():
     again, _ = allocate_joint(replace(designs, lever_arm=lever_arm), resolve())
     assert again.status[0] == "optimal"
     assert ways["rate_error"]["value_si"] > row.rate_error_min_feasible_rad_s
+
+
+@pytest.mark.parametrize("bound", ["search", "joint"])
+def test_smallest_lever_arm_is_reported_in_the_grades_without_a_closed_form(capsys, bound):
+    """Issue 11, item 5: `requirements` reports the smallest feasible lever arm in the search
+    and joint grades too (a grid below the tight grade's closed form): the allocation at it
+    is feasible, and just below its stated precision it is not."""
+    assert main(["requirements", "--bound", bound, "--no-joint-sheet", "--format",
+                 "json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    value, rtol = record["lever_arm_min_feasible_m"], record["lever_arm_min_feasible_rtol"]
+    assert value is not None and 0 < rtol < (0.02 if bound == "joint" else 2e-3)
+    designs = make_designs({"bound": bound})
+    tight = allocate(replace(designs, bound="tight")).iloc[0].lever_arm_min_feasible_m
+    assert value <= tight * (1 + 1e-12)  # a looser grade than the tight one
+    status = (lambda d: allocate_joint(d, resolve())[0].status[0]) if bound == "joint" \
+        else _status
+    assert status(replace(designs, lever_arm=value)) == "optimal"
+    assert status(replace(designs, lever_arm=value / (1 + rtol) / 1.001)) == "infeasible"
