@@ -9,6 +9,7 @@ from ..io.array_files import load_array
 from ..io.fields import housing
 from ..physics.array import AccelerometerArray
 from ..physics.builtin_layouts import LAYOUTS, layout
+from ..physics.housing import Housing
 from ..physics.observability import describe
 from .options import (Command, add_array, add_housing, add_relative_error, envelope,
                       field_option, value)
@@ -24,25 +25,26 @@ LAYOUTS_TABLE_KEYS = ["layout", "accelerometers", "lever_arm_m", "rate_error_coe
                       "cost_per_accelerometer", "cost"]
 
 
-def _lever_arm(args) -> float | None:
-    """The lever arm of ``--lever-arm`` or ``--housing`` (not both), or None."""
+def _size(args) -> tuple[float | None, Housing | None]:
+    """(lever arm, housing) of ``--lever-arm`` or ``--housing`` (not both), each None where
+    not given."""
     if args.housing is not None and args.lever_arm is not None:
         raise InputError("housing", "either --lever-arm or --housing, not both", args.housing,
                          "--housing")
-    if args.housing is not None:
-        try:
-            return housing(args.housing)
-        except InputError as err:
-            raise err.at("--housing") from None
-    return value(args, "lever_arm") if args.lever_arm is not None else None
+    if args.housing is None:
+        return (value(args, "lever_arm") if args.lever_arm is not None else None), None
+    try:
+        return None, housing(args.housing)
+    except InputError as err:
+        raise err.at("--housing") from None
 
 
 def _array(args):
-    v = _lever_arm(args)
+    v, box = _size(args)
     array = load_array(args.array) if args.array else layout(args.layout or "six")
-    if v is not None and not isinstance(v, float):  # a housing
-        v = v.lever_arm(array)
-    if v is not None or not args.array:
+    if box is not None:
+        v = box.lever_arm(array)
+    if v is not None or not args.array:  # a file's array keeps its own size
         array = AccelerometerArray(array.layout().positions * (v or 0.1), array.layout().axes)
     summary, rows = describe(array, envelope(args), args.bound)
     summary = {"layout": args.array or args.layout or "six", **summary}
@@ -54,18 +56,15 @@ def _layouts(args):
     from ..derivation.layout_comparison import BOUND, CONVENTION, compare
 
     names = [name.strip() for name in args.layouts.split(",")]
-    unknown = [name for name in names if name not in LAYOUTS]
-    if unknown or not names:
+    if any(name not in LAYOUTS for name in names):
         raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)}",
                          args.layouts, "--layouts")
-    v = _lever_arm(args)
-    fitted = v is not None and not isinstance(v, float)
+    v, box = _size(args)
     table = compare(names, envelope(args), value(args, "accel_error"),
                     value(args, "omega_min"), value(args, "rate_error"),
-                    value(args, "relative_error"), None if fitted else (v or 0.1),
-                    v if fitted else None)
+                    value(args, "relative_error"), None if box else (v or 0.1), box)
     record = {"layouts": len(names), "convention": CONVENTION, "bound": BOUND,
-              **({"housing": table.housing.iloc[0]} if fitted else {})}
+              **({"housing": str(box)} if box else {})}
     return Output(record, plain_rows(table), "layouts_table", row_keys=LAYOUTS_TABLE_KEYS)
 
 

@@ -190,7 +190,7 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
                     f"case: the one to procure against) costs ×{1 / row.joint_cost_ratio:.3g} "
                     "as much.")
     return {"name": name, "summary": summary, "reason": "", "entries": items, "joint": joint,
-            "stands_on": stands_on, "read": bool(readings)}
+            "stands_on": stands_on}
 
 
 PURCHASE_SHOWN = ("accelerometers", "accelerometer_sites", "measurement_range_m_s2",
