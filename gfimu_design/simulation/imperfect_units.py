@@ -18,7 +18,9 @@ Draws, seeded and vectorised:
     Per sample, the worst corner of the error box for one rate component: every error term of
     every accelerometer at its tolerance, signed like the estimator's gain for that component
     and like the term's first-order sensitivity in that motion state; motion on the envelope's
-    boundary with the component at exactly ω*, where (3) is largest.
+    boundary, half of it with the component at exactly ω* (where (3) is largest), half at
+    every rate from ω* to the envelope's largest (log-uniform: the nonlinear estimator's
+    worst need not be at ω*).
 """
 
 from __future__ import annotations
@@ -79,7 +81,8 @@ def _unit(vectors):
 
 def _sample_motion(rng, envelope, count, omega_min, component=None):
     """Motion states: uniform in the envelope, half on its boundary; or, for an adversarial
-    draw of ``component``, on the boundary with that component at ±ω*."""
+    draw of ``component``, on the boundary with that component at ±ω* (half of them) or at a
+    larger rate up to the largest (the other half)."""
     if component is None:
         inside = envelope.sample(rng, count // 2)
         edge = envelope.sample(rng, count - count // 2, on_boundary=True)
@@ -87,12 +90,16 @@ def _sample_motion(rng, envelope, count, omega_min, component=None):
                         for f in ("specific_force", "omega", "angular_accel")))
     motion = envelope.sample(rng, count, on_boundary=True)
     omega = motion.omega
-    rest = np.sqrt(max(envelope.omega_max**2 - omega_min**2, 0.0))
     others = [j for j in range(3) if j != component]
     direction = _unit(omega[:, others] + 1e-300)
+    signs = rng.choice([-1.0, 1.0], count)
+    magnitude = np.full(count, float(omega_min))
+    spread = count // 2  # the second half at every rate from ω* to the largest, log-uniform
+    magnitude[count - spread:] *= (envelope.omega_max / omega_min) ** rng.uniform(0, 1, spread)
     omega = np.zeros_like(omega)
-    omega[:, component] = rng.choice([-1.0, 1.0], count) * omega_min
-    omega[:, others] = rest * direction
+    omega[:, component] = signs * magnitude
+    omega[:, others] = np.sqrt(np.maximum(envelope.omega_max**2 - magnitude**2, 0.0))[:, None] \
+        * direction
     return Motion(motion.specific_force, omega, motion.angular_accel)
 
 

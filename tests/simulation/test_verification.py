@@ -211,3 +211,20 @@ def test_per_unit_geometry_equals_the_per_sample_reading_model(layout):
     scale = float(designs.omega_max[0]) ** 2
     np.testing.assert_allclose(fast.reshape(-1, 3) ** 2, slow ** 2, rtol=1e-12,
                                atol=1e-12 * scale)
+
+
+def test_adversarial_draws_search_every_rate_magnitude():
+    """Issue 11, item 5: half the adversarial draws hold the component at ±ω* (where (3) is
+    largest), the other half spread it over every rate up to the envelope's largest; every
+    draw stays on the envelope's boundary |ω| = ω max."""
+    designs = design_input.designs({})
+    allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
+    _, omega = simulate(allocated, 1, 1, 3000, seed=3, chunk=3000)["adversarial"]
+    omega_min, omega_max = float(designs.omega_min[0]), float(designs.omega_max[0])
+    assert np.linalg.norm(omega, axis=1) == pytest.approx(omega_max, rel=1e-12)
+    drawn = np.abs(omega[:, 0])  # one chunk: every draw is of component 0
+    at_omega_min = np.isclose(drawn, omega_min, rtol=1e-12)
+    assert at_omega_min.mean() == pytest.approx(0.5, abs=1e-3)
+    spread = np.sort(drawn[~at_omega_min])
+    assert spread[0] >= omega_min and spread[-1] > 0.99 * omega_max
+    assert np.median(spread) == pytest.approx(np.sqrt(omega_min * omega_max), rel=0.1)
