@@ -2,6 +2,7 @@
 circles (function-level imports included); module names a reader can tell apart; a thin CLI;
 a light public API; tests that mirror the layers (docs/architecture.md)."""
 
+import argparse
 import ast
 import importlib
 import itertools
@@ -157,6 +158,32 @@ def test_start_up_imports_no_heavy_module(code):
     """``import gfimu_design``, building the parser (every ``--help``) and ``region`` load
     none of pandas, cvxpy, matplotlib, scipy, dask, multiprocessing."""
     assert _heavy_after(code) == []
+
+
+START_UP_FREE = ("gfimu_design.derivation.design_points", "gfimu_design.io.design_input",
+                 "gfimu_design.physics.observability", "gfimu_design.physics.installation",
+                 "gfimu_design.simulation.imperfect_units", "gfimu_design.io.array_files")
+"""The package's own heavier modules, which ``--help`` and ``region`` need not load (issue 13,
+goal 1: the option names live in light modules; each command imports the rest itself)."""
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["region", "--lever-arm", "0.1 m",
+                                               "--accel-error", "1e-3"]])
+def test_start_up_loads_only_what_it_parses(argv):
+    """``--help`` and ``region`` load none of START_UP_FREE, and build only the subcommand
+    run (the full parser, for tests and tools, still builds every one)."""
+    code = (f"import sys; from gfimu_design.cli import main; main({argv!r}); "
+            f"sys.stderr.write(' '.join(m for m in {START_UP_FREE!r} if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0 and result.stderr.split() == []
+    import gfimu_design.cli as cli
+
+    sub = next(a for a in cli.build_parser("region")._actions
+               if isinstance(a, argparse._SubParsersAction))
+    assert list(sub.choices) == ["region"]
+    full = next(a for a in cli.build_parser()._actions
+                if isinstance(a, argparse._SubParsersAction))
+    assert list(full.choices) == [command.name for command in cli.COMMANDS]
 
 
 def test_tests_mirror_the_layers():

@@ -94,22 +94,34 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return text
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser: one subcommand per entry of :data:`COMMANDS`."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser: one subcommand per entry of :data:`COMMANDS`, each with its
+    options. Start-up builds only what it parses: given ``only``, the command being run,
+    that subcommand alone; given "" (no command named: ``--help``, a typo), every
+    subcommand's name and help but no options."""
     parser = _Parser(prog=PROG, allow_abbrev=False,
                      description="Requirements for gyro-free (accelerometer-only) inertial "
                                  "measurement units.")
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
+        if only not in (None, "", command.name):
+            continue
         p = sub.add_parser(command.name, help=command.help, description=command.help,
                            allow_abbrev=False, formatter_class=_HelpFormatter,
                            epilog=f"example:\n  {PROG} {command.example}")
-        command.setup(p)
-        p.add_argument("--format", choices=("table", "json", "csv"), default="table",
-                       help="output: table for people (default), json or csv for tools")
+        if only in (None, command.name):
+            command.setup(p)
+            p.add_argument("--format", choices=("table", "json", "csv"), default="table",
+                           help="output: table for people (default), json or csv for tools")
         p.set_defaults(action=command.action)
     return parser
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The command ``argv`` runs, if it names one (its first word that is not an option)."""
+    word = next((word for word in argv if not word.startswith("-")), None)
+    return word if word in {command.name for command in COMMANDS} else None
 
 
 def _terminated(signum, frame):
@@ -118,8 +130,9 @@ def _terminated(signum, frame):
 
 def main(argv=None) -> int:
     """Run the CLI; returns the exit status (see the module docstring)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(_command_of(argv) or "").parse_args(argv)  # "": none built
     except SystemExit as done:  # usage error (2), or --help / --version (0)
         return done.code
     if threading.current_thread() is threading.main_thread():

@@ -1,16 +1,15 @@
 """The ``array`` command (what an accelerometer array observes, its rate-error gains and each
 accelerometer's force projections and installation coefficients) and ``layouts`` (the
-built-in layouts compared like for like, :mod:`gfimu_design.derivation.layout_comparison`)."""
+built-in layouts compared like for like, :mod:`gfimu_design.derivation.layout_comparison`).
+What only the commands need is imported in them: building the options stays light."""
 
 from __future__ import annotations
 
 from ..errors import InputError
-from ..io.array_files import load_array
 from ..io.fields import housing
 from ..physics.array import AccelerometerArray
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.housing import Housing
-from ..physics.observability import describe
 from .options import (Command, add_array, add_housing, add_relative_error, envelope,
                       field_option, value)
 from .output import Output, plain, plain_rows
@@ -40,6 +39,9 @@ def _size(args) -> tuple[float | None, Housing | None]:
 
 
 def _array(args):
+    from ..io.array_files import load_array
+    from ..physics.observability import describe
+
     v, box = _size(args)
     array = load_array(args.array) if args.array else layout(args.layout or "six")
     if box is not None:

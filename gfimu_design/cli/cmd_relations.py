@@ -1,20 +1,21 @@
 """Commands of the paper's relations: ``example`` (every relation for one unit), ``region``
-(5)–(6), ``budget`` (7) and ``installation`` (10)."""
+(5)–(6), ``budget`` (7) and ``installation`` (10). The worked example and the installation
+bound are imported by the commands that use them: ``region`` starts without them."""
 
 from __future__ import annotations
 
-from ..derivation.worked_example import WORKED_EXAMPLE, design_summary
 from ..errors import InputError
 from ..io.fields import axis
 from ..physics.accuracy import (accel_error_budget, omega_minmin, optimal_rate_error,
                                 region_lower_boundary)
-from ..physics.installation import installation_coefficients
 from .options import (Command, add_bound, add_convention, add_relative_error, envelope,
                       field_option, value)
 from .output import Output
 
 
 def _example(args):
+    from ..derivation.worked_example import design_summary
+
     return Output(design_summary(
         lever_arm=value(args, "lever_arm"), omega_min=value(args, "omega_min"),
         rate_error=value(args, "rate_error"), envelope=envelope(args),
@@ -23,6 +24,8 @@ def _example(args):
 
 
 def _setup_example(p):
+    from ..derivation.worked_example import WORKED_EXAMPLE
+
     motion = WORKED_EXAMPLE["envelope"]
     defaults = {"lever_arm": WORKED_EXAMPLE["lever_arm"],
                 "omega_min": WORKED_EXAMPLE["omega_min"],
@@ -84,6 +87,8 @@ def _setup_budget(p):
 
 
 def _installation(args):
+    from ..physics.installation import installation_coefficients
+
     motion, v = envelope(args), value(args, "lever_arm")
     coeffs = installation_coefficients(motion, v, args.bound)
     return Output({

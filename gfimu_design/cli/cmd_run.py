@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from .options import Command, add_executor
 from .output import Output
@@ -11,6 +10,8 @@ from .progress import Progress
 
 
 def _run(args):
+    from pathlib import Path
+
     from tqdm import tqdm
 
     from ..io.output_paths import check_report_folder

@@ -4,9 +4,9 @@ simulation (exit status 5 when a worst-case budget is exceeded)."""
 from __future__ import annotations
 
 from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
-from ..physics.installation import BOUNDS, SEPARATE_BOUNDS
-from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
-                                          DEFAULT_UNITS)
+from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
+from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
+                                    DEFAULT_UNITS)
 from .request_options import add_request, request
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows

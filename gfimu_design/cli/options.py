@@ -17,7 +17,7 @@ from ..io.fields import FIELDS, quantity
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.installation import BOUNDS, DEFAULT_BOUND
+from ..physics.grades import BOUNDS, DEFAULT_BOUND
 
 
 @dataclass(frozen=True)

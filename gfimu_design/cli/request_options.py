@@ -7,21 +7,19 @@ bad value is reported there.
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 
-from ..derivation.design_points import COMBINATIONS, METHODS
+from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..io import design_input
-from ..io.fields import quantity, temperature_range
-from ..io.toml_files import key_line, load_toml
+from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES, quantity, temperature_range
 from .options import (add_array, add_bound, add_convention, add_housing, field_option,
                       option_name)
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
 PURCHASE_FIELDS = ("range_headroom", "temperature_range")
 """Keys of a config file's ``[purchase]`` section (read by ``requirements`` and ``parts``)."""
-DESIGN_OPTIONS = (*design_input.DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
+DESIGN_OPTIONS = (*DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
                   "bound", "combination", "layout", "array", "housing")
 
 
@@ -31,9 +29,8 @@ def add_request(p, axes: bool, bound: bool = True):
     p.add_argument("--config", metavar="FILE.toml",
                    help="design, tolerances and lever-arm range from a TOML file (options "
                         "override it); schema in gfimu_design/io/design_input.py")
-    for name in design_input.DESIGN_AXES + ("noise_bandwidth", "noise_sigmas"):
-        field_option(p, name, axis=axes and name in design_input.DESIGN_AXES,
-                     shown=str(design_input.DEFAULT_DESIGN[name]))
+    for name in DESIGN_AXES + ("noise_bandwidth", "noise_sigmas"):
+        field_option(p, name, axis=axes and name in DESIGN_AXES, shown=str(DEFAULT_DESIGN[name]))
     add_convention(p, default=None)
     if bound:
         add_bound(p, default=None)
@@ -91,6 +88,8 @@ def purchase_terms(args):
 
 def _purchase_section(path: str) -> dict:
     """The ``[purchase]`` keys of a config file: raw value and where it is, by key."""
+    from ..io.toml_files import key_line, load_toml
+
     section = load_toml(path).get("purchase", {})
     found = {}
     for key, raw in section.items():
@@ -117,10 +116,12 @@ def _pairs(items, option: str) -> list[tuple[str, str]]:
 
 def _config(path: str) -> tuple[dict, dict]:
     """A requirements TOML file: its sections, and where each field came from."""
+    from ..io.toml_files import key_line, load_toml  # here: not when the options are built
+
     config = load_toml(path)
     design = config.get("design")
     if isinstance(design, dict) and isinstance(design.get("array"), str):
-        design["array"] = str(Path(path).parent / design["array"])  # relative to the file
+        design["array"] = os.path.join(os.path.dirname(path), design["array"])  # the file's
     origins = {}
     for section, fields in config.items():
         if section not in CONFIG_SECTIONS or not isinstance(fields, dict):
@@ -190,6 +191,8 @@ def _lever_arm_fields(args, config: dict, origins: dict) -> dict:
 
 def request(args, axes_allowed: bool):
     """Design points (a DesignGrid), tolerances and the optional lever-arm range."""
+    from ..io import design_input
+
     config, origins = _config(args.config) if args.config else ({}, {})
     design = dict(config.get("design", {}))
     for name in DESIGN_OPTIONS:

@@ -48,7 +48,8 @@ from ..errors import InputError
 from ..physics.joint_worst_case import MAX_NODES
 from ..physics.sensor import Affine
 from .conic_gp import solve_point
-from .design_points import METHODS, Designs
+from .choices import METHODS
+from .design_points import Designs
 from .joint_allocation import TARGET_MARGIN, allocate_point, model_of, saving
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
                          Tolerance, resolve)

@@ -17,9 +17,11 @@ from ..physics.accuracy import DEFAULT_CONVENTION, rate_error_coefficient, squar
 from ..physics.array import SIX_UNIT_LAYOUT, AccelerometerArray, is_six_unit
 from ..physics.checks import below, non_negative, not_below, positive
 from ..physics.envelope import MotionEnvelope
-from ..physics.installation import DEFAULT_BOUND, check_bound, installation_terms
+from ..physics.grades import DEFAULT_BOUND
+from ..physics.installation import check_bound, installation_terms
 from ..physics.observability import rate_estimator
 from ..physics.sensor import Affine, NoiseModel, sensor_terms
+from .choices import COMBINATIONS, DEFAULT_COMBINATION
 from .tolerances import TOLERANCES
 
 
@@ -37,18 +39,6 @@ def _rate_error_coefficient(layout: AccelerometerArray, convention: str) -> floa
                          convention)
     return float(np.max(rate_estimator(layout).rate_error_gains()))
 
-
-COMBINATIONS = {"worst": 1, "rss": 2}
-"""How the error terms add: ``worst`` the sum of worst cases (guaranteed); ``rss`` the root of
-the sum of squares of the k-σ terms (statistical: independent terms, each a k-σ bound)."""
-
-DEFAULT_COMBINATION = "worst"
-
-METHODS = ("auto", "closed_form", "clarabel", "cvxpy", "cvxpy_rebuild")
-"""Solution paths of :func:`gfimu_design.derivation.allocation.allocate`: ``auto`` and
-``closed_form`` the vectorised KKT solution, ``clarabel`` the exponential-cone program
-handed to Clarabel directly, ``cvxpy`` DPP re-solves, ``cvxpy_rebuild`` a new problem per
-point."""
 
 
 @dataclass(frozen=True)

@@ -17,12 +17,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
-from .design_points import Designs
 from .tolerances import TOLERANCE_KEYS, TOLERANCES
+
+if TYPE_CHECKING:  # annotations only: this module stays light for the command line
+    from .design_points import Designs
 
 DEFAULT_RANGE_HEADROOM = 0.25
 """Default headroom of the measurement range above F∥: 25 %, room for shocks and vibration

@@ -14,7 +14,8 @@ from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, acce
 from ..physics.checks import not_below, positive
 from ..physics.constants import DEG_TO_RAD, REV_TO_RAD
 from ..physics.envelope import MotionEnvelope
-from ..physics.installation import DEFAULT_BOUND, installation_coefficients
+from ..physics.grades import DEFAULT_BOUND
+from ..physics.installation import installation_coefficients
 
 WORKED_EXAMPLE = {
     "lever_arm": 0.01,

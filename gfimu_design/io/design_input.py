@@ -5,7 +5,7 @@ points, tolerances and a lever-arm range in SI.
 A TOML file for ``gfimu-design requirements --config`` (and the design part of a study
 file)::
 
-    [design]                       # every key optional; defaults: DEFAULT_DESIGN
+    [design]                       # every key optional; defaults: fields.DEFAULT_DESIGN
     lever_arm = "0.1 m"            # or an axis "5 mm:200 mm:40:log" (sweeps)
     omega_min = "2 rev/s"
     rate_error = "1 deg/s"
@@ -46,33 +46,20 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..derivation.design_points import DEFAULT_COMBINATION, DesignGrid, Designs
+from ..derivation.design_points import DesignGrid, Designs
 from ..derivation.tolerances import (DEFAULT_TOLERANCES, TOLERANCES, LeverArmDesign, Tolerance,
                                      resolve)
 from ..errors import InputError
-from ..physics.accuracy import DEFAULT_CONVENTION
 from ..physics.array import SIX_UNIT_LAYOUT, is_six_unit
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.checks import positive
-from ..physics.installation import DEFAULT_BOUND
 from ..physics.observability import rate_estimator
-from ..physics.sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS, NoiseModel
+from ..physics.sensor import NoiseModel
 from .array_files import load_array
-from .fields import axis, choice, housing, quantity
+from .fields import DEFAULT_DESIGN, DESIGN_AXES, axis, choice, housing, quantity
 from .units import ACCELERATION, ANGLE, LENGTH, NOISE_DENSITY, RATIO
 
-DESIGN_AXES = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
-               "angular_accel")
-DEFAULT_DESIGN = {
-    "lever_arm": "0.1 m", "omega_min": "2 rev/s", "rate_error": "1 deg/s",
-    "specific_force": "1 g", "omega_max": "5 rev/s", "angular_accel": "0 rad/s^2",
-    "convention": DEFAULT_CONVENTION, "bound": DEFAULT_BOUND,
-    "combination": DEFAULT_COMBINATION, "noise_bandwidth": f"{DEFAULT_NOISE_BANDWIDTH_HZ} Hz",
-    "noise_sigmas": DEFAULT_NOISE_SIGMAS,
-}
 DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array", "housing")
-"""Built-in design point: a body spinning at 2 to 5 rev/s under 1 g, whose rate must be known
-within 1 °/s, with accelerometers 0.1 m from its centre."""
 
 TOLERANCE_KINDS = {"bias": ACCELERATION, "scale_factor": RATIO, "cross_axis": RATIO,
                    "noise_density": NOISE_DENSITY, "misalignment": ANGLE, "position": LENGTH}

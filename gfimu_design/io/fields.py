@@ -11,12 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..derivation.design_points import COMBINATIONS
+from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION
 from ..errors import InputError
-from ..physics.accuracy import CONVENTIONS
+from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION
 from ..physics.checks import non_negative, positive
 from ..physics.housing import SHAPES, Housing
-from ..physics.installation import BOUNDS
+from ..physics.sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS
+from ..physics.grades import BOUNDS, DEFAULT_BOUND
 from .units import (ACCELERATION, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH, RATIO, Kind,
                     parse_quantity)
 
@@ -51,6 +52,20 @@ FIELDS: dict[str, Field] = {
 }
 
 CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS)}
+
+DESIGN_AXES = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+               "angular_accel")
+"""The fields of a design point that a sweep may vary."""
+DEFAULT_DESIGN = {
+    "lever_arm": "0.1 m", "omega_min": "2 rev/s", "rate_error": "1 deg/s",
+    "specific_force": "1 g", "omega_max": "5 rev/s", "angular_accel": "0 rad/s^2",
+    "convention": DEFAULT_CONVENTION, "bound": DEFAULT_BOUND,
+    "combination": DEFAULT_COMBINATION, "noise_bandwidth": f"{DEFAULT_NOISE_BANDWIDTH_HZ} Hz",
+    "noise_sigmas": DEFAULT_NOISE_SIGMAS,
+}
+"""Built-in design point: a body spinning at 2 to 5 rev/s under 1 g, whose rate must be known
+within 1 °/s, with accelerometers 0.1 m from its centre (:mod:`.design_input` reads a request
+over it)."""
 
 _AXIS_SPACINGS = ("lin", "log")
 MAX_AXIS_POINTS = 10**7  # points of one sweep axis; a grid is bounded apart (design_input)

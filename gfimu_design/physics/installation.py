@@ -59,16 +59,10 @@ from ..errors import InputError
 from .readings import Motion
 from .sensor import Affine, force_projections
 from .checks import non_negative, positive
+from .grades import BOUNDS, DEFAULT_BOUND
 
 SQRT2 = float(np.sqrt(2.0))
 
-BOUNDS = ("paper", "tight", "search", "joint")
-"""Installation-bound grades (module docstring; ``joint`` is the joint worst case of
-:mod:`gfimu_design.physics.joint_worst_case`, whose separate-maxima figures are ``tight``'s)."""
-SEPARATE_BOUNDS = ("paper", "tight", "search")
-"""The grades that bound each term of the reading error by its own maximum."""
-
-DEFAULT_BOUND = "paper"
 SEARCH_SAMPLES = 2048
 SEARCH_ROUNDS = 40
 SEARCH_SEED = 20260101

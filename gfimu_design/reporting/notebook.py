@@ -29,8 +29,8 @@ from ..derivation.requirement import derive
 from ..io import design_input
 from ..io.fields import quantity, temperature_range
 from ..io.parts_catalogue import load_catalogues
-from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
-                                          DEFAULT_UNITS)
+from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
+                                    DEFAULT_UNITS)
 from ..simulation.verification import verify as verify_points
 
 

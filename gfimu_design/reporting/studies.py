@@ -73,7 +73,7 @@ import numpy as np
 import pandas as pd
 
 from ..derivation.allocation import allocate_lever_arm, beside_joint
-from ..derivation.design_points import METHODS
+from ..derivation.choices import METHODS
 from ..derivation.layout_comparison import compare
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.remedies import remedies
@@ -94,9 +94,10 @@ from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, acce
                                 omega_minmin, optimal_rate_error, region_lower_boundary)
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.installation import BOUNDS, SEPARATE_BOUNDS, installation_coefficients
-from ..simulation.imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
-                                          DEFAULT_UNITS)
+from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
+from ..physics.installation import installation_coefficients
+from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
+                                    DEFAULT_UNITS)
 from ..simulation.verification import verify
 
 SETTING_DEFAULTS = {"convention": DEFAULT_CONVENTION, "relative_error": DEFAULT_RELATIVE_ERROR}

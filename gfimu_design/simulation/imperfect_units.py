@@ -38,12 +38,9 @@ from ..physics.envelope import MotionEnvelope
 from ..physics.estimator import SQUARES, LeastSquaresEstimator, design_rows, unknowns
 from ..physics.readings import Motion
 from ..physics.witness import corner_errors, imperfect_readings
+from .defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 
 CHUNK_SAMPLES = 1 << 15
-DEFAULT_UNITS = 200
-DEFAULT_STATES = 500
-DEFAULT_ADVERSARIAL = 20000
-DEFAULT_SEED = 20261212
 MAX_SAMPLES = 10**9  # per bound grade: about 20 min on 2 cores, statistics of 24 MB
 BLOCK_KEY = 2**31  # spawn-key mark of a derived block seed (spawned children use 0, 1, …)
 

@@ -20,8 +20,8 @@ from ..derivation.design_points import Designs
 from ..derivation.joint_allocation import worst_case_of
 from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance, resolve
 from ..errors import InputError
-from .imperfect_units import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS,
-                              Allocated, check_sampling, chunks, run_chunk)
+from .defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
+from .imperfect_units import Allocated, check_sampling, chunks, run_chunk
 from .statistics import PERCENTILE, RateErrorStats, promised_fraction, verdict
 
 VERIFY_COLUMNS = ("bound", "status", "draws", "samples", "components", "rate_error_rad_s",

@@ -1,0 +1,17 @@
+"""The named choices of a design request besides its quantities: how the error terms add and
+which path solves the allocation — names only, so that building the command line's options
+imports nothing else (:mod:`.design_points` and :mod:`.allocation` act on them)."""
+
+from __future__ import annotations
+
+COMBINATIONS = {"worst": 1, "rss": 2}
+"""How the error terms add: ``worst`` the sum of worst cases (guaranteed); ``rss`` the root of
+the sum of squares of the k-σ terms (statistical: independent terms, each a k-σ bound)."""
+
+DEFAULT_COMBINATION = "worst"
+
+METHODS = ("auto", "closed_form", "clarabel", "cvxpy", "cvxpy_rebuild")
+"""Solution paths of :func:`gfimu_design.derivation.allocation.allocate`: ``auto`` and
+``closed_form`` the vectorised KKT solution, ``clarabel`` the exponential-cone program
+handed to Clarabel directly, ``cvxpy`` DPP re-solves, ``cvxpy_rebuild`` a new problem per
+point."""
