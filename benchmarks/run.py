@@ -180,14 +180,33 @@ def _command_time(argv, repeats=5) -> float:
     return best_of(lambda: subprocess.run(argv, check=True, capture_output=True), repeats)
 
 
+START_UP_ROUNDS = 15
+"""Start-ups are short, and a shared machine's noise is as large as the gap measured: each
+command runs this many times, interleaved with the others, and its best is kept."""
+
+
+def _interleaved_times(commands: dict, rounds: int = START_UP_ROUNDS) -> dict:
+    """The best wall time of each command (name -> argv), the commands taking turns."""
+    best = dict.fromkeys(commands, float("inf"))
+    for _ in range(rounds):
+        for name, argv in commands.items():
+            start = time.perf_counter()
+            subprocess.run(argv, check=True, capture_output=True)
+            best[name] = min(best[name], time.perf_counter() - start)
+    return best
+
+
 def bench_startup(rng):
     cli = [str(Path(sys.executable).with_name("gfimu-design"))]
-    numpy_floor = _command_time([sys.executable, "-c", "import numpy"])
+    runs = {"numpy": [sys.executable, "-c", "import numpy"], "--help": cli + ["--help"],
+            "region": cli + ["region", "--lever-arm", "0.1 m", "--accel-error", "0.1 mg"]}
+    times = _interleaved_times(runs)
+    numpy_floor = times["numpy"]
     eager = _command_time([sys.executable, "-c", "import gfimu_design.cli, cvxpy, pandas, "
                                                  "matplotlib.pyplot"])
     rows = []
-    for args in (["--help"], ["region", "--lever-arm", "0.1 m", "--accel-error", "0.1 mg"]):
-        took = _command_time(cli + args)
+    for args in (["--help"], ["region"]):
+        took = times[args[0]]
         rows.append((f"start-up: gfimu-design {' '.join(args[:1])} ({took / numpy_floor:.2f}× "
                      "import numpy)", took, "importing cvxpy, pandas, matplotlib too", eager,
                      "<= 1.5× import numpy", took <= 1.5 * numpy_floor))

@@ -69,7 +69,7 @@ def _answer(row: dict, out: str | None) -> Output:
     the solver failed (values not to be trusted are not forwarded)."""
     status, wrote = row["status"], ""
     if out is not None and status in ("optimal", "optimal_inaccurate", "infeasible"):
-        from ..reporting.workbook import write_workbook
+        from ..io.workbook import write_workbook
 
         wrote = f"; the sheet is in {write_workbook(row, out)}"
     if status == "infeasible":

@@ -4,9 +4,6 @@ for people (datasheet units beside SI), JSON or CSV (SI values, keys of
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import math
 from dataclasses import dataclass, field
 
@@ -50,6 +47,9 @@ def plain_rows(table) -> list[dict]:
 
 
 def _csv(rows: list[dict]) -> str:
+    import csv  # here, as json below: only the format asked for is loaded
+    import io
+
     out = io.StringIO()
     writer = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()
@@ -144,6 +144,8 @@ def render(command: str, output: Output, fmt: str) -> str:
         data = {k: plain(v) for k, v in record.items()}
         if rows is not None:
             data[output.rows_name] = [{k: plain(v) for k, v in row.items()} for row in rows]
+        import json
+
         return json.dumps(data, indent=2)
     if fmt == "csv":
         if rows and output.rows_name != "curve":

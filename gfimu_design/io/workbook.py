@@ -20,9 +20,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
-from ..io.output_paths import WORKBOOK_CREATOR, atomic_output, check_workbook_file
-from ..io.units import datasheet
+from .columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
+from .output_paths import WORKBOOK_CREATOR, atomic_output, check_workbook_file
+from .units import datasheet
 
 HEADER = ("line", "value", "SI value", "key")
 DESIGN_KEYS = REQUIREMENT_SECTIONS[0][1]
