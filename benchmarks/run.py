@@ -348,7 +348,8 @@ def write(rows, memory, path=PERFORMANCE_MD):
         "",
         f"Machine: {machine()}.",
         f"Written by `benchmarks/run.py` on {time.strftime('%Y-%m-%d')}; best of "
-        f"{REPEATS} runs (3 for the allocation). A per-point loop is timed on "
+        f"{REPEATS} runs (3 for the allocation; start-ups best of {START_UP_ROUNDS}, "
+        "interleaved with the floor). A per-point loop is timed on "
         f"{LOOP_POINTS:,} points and scaled.",
         "",
         "## Speed",
