@@ -119,9 +119,14 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def _command_of(argv: list[str]) -> str | None:
-    """The command ``argv`` runs, if it names one (its first word that is not an option)."""
-    word = next((word for word in argv if not word.startswith("-")), None)
-    return word if word in {command.name for command in COMMANDS} else None
+    """The command ``argv`` runs, if it names one (its first word that is not an option;
+    None where the top-level help comes first: it lists every command)."""
+    for word in argv:
+        if word in ("-h", "--help"):
+            return None
+        if not word.startswith("-"):
+            return word if word in {command.name for command in COMMANDS} else None
+    return None
 
 
 def _terminated(signum, frame):

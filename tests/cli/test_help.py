@@ -57,3 +57,11 @@ def test_quick_examples_run(name, capsys):
     command = next(c for c in COMMANDS if c.name == name)
     assert main(shlex.split(command.example)) == 0
     assert capsys.readouterr().out.strip()
+
+
+def test_top_level_help_lists_every_command_whatever_follows(capsys):
+    """Start-up builds only the command run, but the top-level help, even with a command
+    after it, lists them all."""
+    assert main(["--help", "region"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"    {name}" in out for name in NAMES)
