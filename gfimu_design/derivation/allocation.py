@@ -376,13 +376,13 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
         "lever_arm_min_feasible_m": min_lever_arm,
         "rate_error_min_feasible_rad_s": min_rate_error,
     }
-    frame = pd.DataFrame({key: np.full(designs.count, value) if np.ndim(value) == 0 else value
-                          for key, value in data.items()})
-    numeric_results = ["sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
+    numeric_results = ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
                        "budget_used", "cost", "budget_marginal_cost_per_m_s2",
-                       "budget_elasticity", *(TOLERANCE_KEYS[n] for n in TOLERANCES)]
-    frame.loc[failed, numeric_results] = np.nan
-    return frame[list(ALLOCATION_COLUMNS)]
+                       "budget_elasticity", *(TOLERANCE_KEYS[n] for n in TOLERANCES))
+    for key in numeric_results:  # no values for a failed point (in numpy: pandas' .loc is slow)
+        data[key] = np.where(failed, np.nan, data[key])
+    return pd.DataFrame({key: np.full(designs.count, data[key]) if np.ndim(data[key]) == 0
+                         else data[key] for key in ALLOCATION_COLUMNS})
 
 
 # -- the lever arm as a design variable -------------------------------------------------------
