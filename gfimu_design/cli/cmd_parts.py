@@ -17,7 +17,7 @@ SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_er
 
 
 def _parts(args):
-    from ..derivation.allocation import ACCEPTED
+    from ..derivation.choices import ACCEPTED
     from ..derivation.parts import check_parts, flat_row
     from ..derivation.purchase import purchase_record
     from ..io.parts_catalogue import load_catalogues

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 
+from ..derivation.choices import ACCEPTED
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from .options import Command, add_executor, executor, option_name, refuse_unused
@@ -68,14 +69,14 @@ def _answer(row: dict, out: str | None) -> Output:
     """The Output of a requirement record, its workbook written to ``out`` (if given) unless
     the solver failed (values not to be trusted are not forwarded)."""
     status, wrote = row["status"], ""
-    if out is not None and status in ("optimal", "optimal_inaccurate", "infeasible"):
+    if out is not None and status in (*ACCEPTED, "infeasible"):
         from ..io.workbook import write_workbook
 
         wrote = f"; the sheet is in {write_workbook(row, out)}"
     if status == "infeasible":
         return Output(row, exit_status=EXIT_INFEASIBLE,
                       message=f"infeasible: {row['reason']}{wrote}")
-    if status not in ("optimal", "optimal_inaccurate"):
+    if status not in ACCEPTED:
         return Output(row, exit_status=EXIT_SOLVER_FAILED, message=f"{status}: {row['reason']}")
     return Output(row, message=wrote[2:])
 

@@ -12,7 +12,7 @@ import os
 from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES, quantity, temperature_range
+from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES
 from .options import (add_array, add_bound, add_convention, add_housing, field_option,
                       option_name)
 
@@ -65,21 +65,15 @@ def purchase_terms(args):
     """The PurchaseTerms of ``--range-headroom`` and ``--temperature`` over the ``[purchase]``
     section of ``--config`` (keys ``range_headroom``, ``temperature_range``), defaults where
     neither gives one."""
-    from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
-        PurchaseTerms
+    from ..io import design_input
 
     given = _purchase_section(args.config) if args.config else {}
     if args.range_headroom is not None:
         given["range_headroom"] = (args.range_headroom, "--range-headroom")
     if args.temperature is not None:
         given["temperature_range"] = (args.temperature, "--temperature")
-    headroom, (low, high) = DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C
     try:
-        if "range_headroom" in given:
-            headroom = quantity(given["range_headroom"][0], "range_headroom")
-        if "temperature_range" in given:
-            low, high = temperature_range(given["temperature_range"][0])
-        return PurchaseTerms(headroom, low, high)
+        return design_input.purchase_terms({key: raw for key, (raw, _) in given.items()})
     except InputError as err:
         where = given.get(err.field, (None, "--temperature" if err.field == "temperature_range"
                                       else option_name(err.field)))[1]

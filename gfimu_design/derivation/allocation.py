@@ -48,7 +48,7 @@ from ..errors import InputError
 from ..physics.joint_worst_case import MAX_NODES
 from ..physics.sensor import Affine
 from .conic_gp import solve_point
-from .choices import METHODS
+from .choices import ACCEPTED, METHODS
 from .design_points import Designs
 from .joint_allocation import TARGET_MARGIN, allocate_point, model_of, saving
 from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
@@ -83,7 +83,6 @@ BUDGET_RTOL = 1e-14
 FEASIBILITY_RTOL = 1e-12
 BINDING_RTOL = 1e-6
 SOLUTION_CHECK_RTOL = 1e-6  # a solved row's total error may exceed its budget by this much
-ACCEPTED = ("optimal", "optimal_inaccurate")
 CLARABEL_SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 """Tighter than Clarabel's 1e-8 defaults: the optimum is flat (a cost error δ moves the
 tolerances by about sqrt(δ)), and the tolerances are what the tool reports."""

@@ -1,6 +1,7 @@
-"""The named choices of a design request besides its quantities: how the error terms add and
-which path solves the allocation — names only, so that building the command line's options
-imports nothing else (:mod:`.design_points` and :mod:`.allocation` act on them)."""
+"""The named choices of a design request besides its quantities (how the error terms add,
+which path solves the allocation) and the statuses that count as solved — names only, so
+that building the command line's options imports nothing else (:mod:`.design_points` and
+:mod:`.allocation` act on them)."""
 
 from __future__ import annotations
 
@@ -15,3 +16,7 @@ METHODS = ("auto", "closed_form", "clarabel", "cvxpy", "cvxpy_rebuild")
 ``closed_form`` the vectorised KKT solution, ``clarabel`` the exponential-cone program
 handed to Clarabel directly, ``cvxpy`` DPP re-solves, ``cvxpy_rebuild`` a new problem per
 point."""
+
+ACCEPTED = ("optimal", "optimal_inaccurate")
+"""The statuses of a solved allocation (``optimal_inaccurate``: the solver's "almost
+solved"); every other is infeasible, unbounded or a failure, with its reason."""

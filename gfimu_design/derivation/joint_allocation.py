@@ -29,6 +29,7 @@ from ..physics.envelope import MotionEnvelope
 from ..physics.joint_worst_case import (GAIN_NAMES, MAX_NODES, PRODUCTS, JointModel,
                                         WorstState, search, state_gains)
 from ..physics.witness import make_witness
+from .choices import ACCEPTED
 from .conic_gp import solve_posynomial
 from .tolerances import TOLERANCE_KEYS
 
@@ -119,7 +120,7 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
     for exchange in range(1, MAX_EXCHANGES + 1):
         status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states],
                                      low, high)
-        if status not in ("optimal", "optimal_inaccurate"):
+        if status not in ACCEPTED:
             return JointResult(status, t, None, None, exchange, nodes,
                                f"the exchange's GP did not solve ({status})", worst.upper)
         found = search(model, t, stop_above=aim * (1.0 + TARGET_MARGIN / 2),

@@ -37,7 +37,7 @@ def compare(names, envelope, accel_error: float, omega_min: float, rate_error: f
     for name in names:
         v = lever_arm if housing is None else housing.lever_arm(layout(name))
         row = {"layout": name, "lever_arm_m": v, "convention": CONVENTION, "bound": BOUND,
-               "housing": "" if housing is None else housing.describe()}
+               "housing": "" if housing is None else str(housing)}
         row.update(_layout_row(layout(name, v), envelope, accel_error, omega_min, rate_error,
                                relative_error))
         rows.append(row)

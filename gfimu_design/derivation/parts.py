@@ -36,6 +36,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from .allocation import allocate, allocate_joint
+from .choices import ACCEPTED
 from .design_points import Designs
 from .purchase import PurchaseTerms, measurement_range
 from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
@@ -193,7 +194,7 @@ def rank_key(checked: dict):
     re-solved; then the rest — within each, those whose datasheet gives the most lines
     first, by cost, by name."""
     again = checked.get("reallocation") or {}
-    feasible = again.get("status") in ("optimal", "optimal_inaccurate")
+    feasible = again.get("status") in ACCEPTED
     return (not checked["meets"], not feasible, not again, len(checked["not_given"]),
             again.get("cost") or math.inf, checked["part"])
 
@@ -225,7 +226,7 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
     that fits with its re-allocation (``reallocation``: status, reason, tolerances, cost)."""
     tolerances = resolve(tolerances)
     sheet = _allocated(designs, tolerances)
-    solved = sheet["status"] in ("optimal", "optimal_inaccurate")
+    solved = sheet["status"] in ACCEPTED
     results = []
     for part in parts:
         checked = check(part, sheet, designs, terms)

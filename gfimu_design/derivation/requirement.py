@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .allocation import ACCEPTED, allocate, allocate_joint, beside_joint
+from .allocation import allocate, allocate_joint, beside_joint
+from .choices import ACCEPTED
 from .design_points import Designs
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
 from .remedies import remedies, smallest_lever_arm

@@ -47,6 +47,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..derivation.design_points import DesignGrid, Designs
+from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.tolerances import (DEFAULT_TOLERANCES, TOLERANCES, LeverArmDesign, Tolerance,
                                      resolve)
 from ..errors import InputError
@@ -56,7 +57,8 @@ from ..physics.checks import positive
 from ..physics.observability import rate_estimator
 from ..physics.sensor import NoiseModel
 from .array_files import load_array
-from .fields import DEFAULT_DESIGN, DESIGN_AXES, axis, choice, housing, quantity
+from .fields import (DEFAULT_DESIGN, DESIGN_AXES, axis, choice, housing, quantity,
+                     temperature_range)
 from .units import ACCELERATION, ANGLE, LENGTH, NOISE_DENSITY, RATIO
 
 DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array", "housing")
@@ -67,6 +69,18 @@ TOLERANCE_FIELDS = ("lower", "upper", "reference", "weight", "exponent", "fixed"
 LEVER_ARM_RANGE_FIELDS = ("lower", "upper", "weight", "exponent", "reference")
 MAX_GRID_POINTS = 10**10  # about a day streamed to a file on two cores
 MAX_LEVER_ARMS = 1 << 16  # one chunk of a sweep (derivation.sweep.DEFAULT_CHUNK)
+
+
+def purchase_terms(fields: dict) -> PurchaseTerms:
+    """What a sheet is read over, from the fields as typed (``range_headroom``,
+    ``temperature_range`` "LOW:HIGH" in °C; the defaults of
+    :class:`~gfimu_design.derivation.purchase.PurchaseTerms` where a key is missing)."""
+    headroom, (low, high) = DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C
+    if fields.get("range_headroom") is not None:
+        headroom = quantity(fields["range_headroom"], "range_headroom")
+    if fields.get("temperature_range") is not None:
+        low, high = temperature_range(fields["temperature_range"])
+    return PurchaseTerms(headroom, low, high)
 
 
 def tolerance_overrides(entries: dict[str, dict]) -> dict[str, Tolerance]:

@@ -40,9 +40,6 @@ class Housing:
         return 0.5 * self.size_m / float(np.max(np.abs(points)))
 
     def __str__(self) -> str:
-        return self.describe()
-
-    def describe(self) -> str:
         """E.g. ``cube of edge 60 mm``."""
         size = f"{self.size_m * 1e3:.6g} mm"
         return f"cube of edge {size}" if self.shape == "cube" else f"sphere of radius {size}"

@@ -11,6 +11,7 @@ import jinja2
 import numpy as np
 import pandas as pd
 
+from ..derivation.choices import ACCEPTED
 from ..derivation.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..io.columns import COLUMNS
@@ -104,8 +105,7 @@ def verdict(kind: str, table: pd.DataFrame) -> str:
                          if r.draws in ("all", "none"))
     if kind == "parts":
         meets = list(table.part[table.meets])
-        around = list(table.part[table.reallocation_status.isin(["optimal",
-                                                                 "optimal_inaccurate"])])
+        around = list(table.part[table.reallocation_status.isin(ACCEPTED)])
         return (f"{len(meets)} of {len(table)} parts meet the sheet"
                 + (f": {', '.join(meets)}" if meets else "")
                 + (f"; the allocation re-solved around {', '.join(around)} is feasible"
@@ -120,7 +120,7 @@ def verdict(kind: str, table: pd.DataFrame) -> str:
 
 
 def _allocation_verdict(table: pd.DataFrame) -> str:
-    feasible = table.status.isin(["optimal", "optimal_inaccurate"])
+    feasible = table.status.isin(ACCEPTED)
     if len(table) == 1:
         row = table.iloc[0]
         return (f"{row.status}, cost {row.cost:.4g}" if feasible.iloc[0] else
@@ -165,12 +165,12 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
                f"{_shown(row, 'rate_error_rad_s')}; "
                f"{row.convention} convention, {row.bound} installation bound, "
                f"{row.combination} combination; status {row.status}.")
-    if row.status not in ("optimal", "optimal_inaccurate"):
+    if row.status not in ACCEPTED:
         ways = row.get("remedies")
         return {"name": name, "summary": summary, "reason": in_datasheet_units(str(row.reason)),
                 "entries": [], "ways": ways.split("; ") if isinstance(ways, str) else []}
     sheet = requirement_sheet(row, tolerances)
-    joint = row.get("joint_status") in ("optimal", "optimal_inaccurate")
+    joint = row.get("joint_status") in ACCEPTED
     items = [{"item": r.item, "datasheet": r.requirement,
               "si": f"{r.requirement_si:.4g} {r.si_unit}",
               "share": datasheet(r.share_of_budget, RATIO),

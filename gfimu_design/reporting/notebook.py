@@ -24,22 +24,12 @@ import pandas as pd
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.sweep import sweep as sweep_points
 from ..derivation.tolerances import Tolerance
-from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.requirement import derive
 from ..io import design_input
-from ..io.fields import quantity, temperature_range
 from ..io.parts_catalogue import load_catalogues
 from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
                                     DEFAULT_UNITS)
 from ..simulation.verification import verify as verify_points
-
-
-def _terms(range_headroom, temperature) -> PurchaseTerms:
-    headroom = (DEFAULT_RANGE_HEADROOM if range_headroom is None
-                else quantity(range_headroom, "range_headroom"))
-    low, high = (DEFAULT_TEMPERATURE_RANGE_C if temperature is None
-                 else temperature_range(temperature))
-    return PurchaseTerms(headroom, low, high)
 
 
 def _tolerances(tolerances) -> dict[str, Tolerance]:
@@ -82,8 +72,9 @@ def requirements(tolerances: dict | None = None, range_headroom=None, temperatur
     (:func:`gfimu_design.derivation.requirement.derive`)."""
     designs = design_input.designs(design)
     overrides = _tolerances(tolerances)
-    record, witness = derive(designs, overrides, _terms(range_headroom, temperature),
-                             joint_sheet=joint_sheet)
+    terms = design_input.purchase_terms({"range_headroom": range_headroom,
+                                         "temperature_range": temperature})
+    record, witness = derive(designs, overrides, terms, joint_sheet=joint_sheet)
     return pd.DataFrame([{**record, "witness": witness}])
 
 
@@ -93,6 +84,7 @@ def parts(tolerances: dict | None = None, range_headroom=None, temperature=None,
     the sheet of one design point, ranked, with its re-allocation: one row per part."""
     designs = design_input.designs(design)
     overrides = _tolerances(tolerances)
-    _, checked = check_parts(designs, overrides, _terms(range_headroom, temperature),
-                             load_catalogues(catalogues))
+    terms = design_input.purchase_terms({"range_headroom": range_headroom,
+                                         "temperature_range": temperature})
+    _, checked = check_parts(designs, overrides, terms, load_catalogues(catalogues))
     return pd.DataFrame([flat_row(c) for c in checked])

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..derivation.allocation import contributions
+from ..derivation.choices import ACCEPTED
 from ..derivation.sweep import GROUP_COLUMNS
 from ..derivation.tolerances import TOLERANCES
 from ..io.columns import COLUMNS
@@ -176,7 +177,7 @@ def feasibility_map(table: pd.DataFrame, column: str) -> str:
     fig, ax = _figure()
     label, kind = COLUMNS[column]
     unit, per = _unit(table[column], kind)
-    feasible = table.status.isin(["optimal", "optimal_inaccurate"]).to_numpy()
+    feasible = table.status.isin(ACCEPTED).to_numpy()
     x, y = table.lever_arm_m * 1e3, table[column] / per
     ax.scatter(x[feasible], y[feasible], s=10, marker="o", color="C2", label="feasible")
     ax.scatter(x[~feasible], y[~feasible], s=12, marker="x", color="C3", label="infeasible")

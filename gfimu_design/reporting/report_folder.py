@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..derivation.choices import ACCEPTED
 from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
 from ..physics.installation import SEARCH_SEED
 from ..version import __version__
@@ -48,7 +49,7 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
         frame.to_csv(folder / f"{name}.csv", index=False)
         manifest_tables[name] = {"kind": kinds[name], "rows": len(frame), "csv": f"{name}.csv"}
         if kinds[name] == "allocation" and len(frame) == 1 and \
-                frame.status.iloc[0] in ("optimal", "optimal_inaccurate"):
+                frame.status.iloc[0] in ACCEPTED:
             requirement_sheet(frame.iloc[0], specs[name]["tolerances"]).to_csv(
                 folder / f"{name}_sheet.csv", index=False)
             manifest_tables[name]["sheet_csv"] = f"{name}_sheet.csv"

@@ -77,15 +77,14 @@ from ..derivation.choices import METHODS
 from ..derivation.layout_comparison import compare
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.remedies import remedies
-from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, \
-    PurchaseTerms, purchase_record
+from ..derivation.purchase import purchase_record
 from ..derivation.sweep import pareto_front, sweep
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..execution.executors import executor as make_executor
 from ..io import design_input
-from ..io.fields import axis, choice, housing, quantity, temperature_range
+from ..io.fields import axis, choice, housing, quantity
 from ..io.parts_catalogue import load_catalogues
 from ..io.columns import COLUMNS
 from ..io.toml_files import find_line, load_toml
@@ -277,15 +276,8 @@ def _allocation_params(params: dict) -> dict:
         "lever_arm_range": design_input.lever_arm_range(lever_range) if lever_range else None,
         "method": params.get("method", "auto"),
         "joint_beside": params.get("joint_beside", False),
-        "terms": _terms(params),
+        "terms": design_input.purchase_terms(params),
     }
-
-
-def _terms(params: dict) -> PurchaseTerms:
-    """What a table's sheet is read over: ``temperature_range`` and ``range_headroom``."""
-    low, high = temperature_range(params.get("temperature_range", "{}:{}".format(
-        *DEFAULT_TEMPERATURE_RANGE_C)))
-    return PurchaseTerms(params.get("range_headroom", DEFAULT_RANGE_HEADROOM), low, high)
 
 
 def _verification_params(params: dict) -> dict:
@@ -306,7 +298,7 @@ def _parts_params(params: dict) -> dict:
                                      if k in ("design", "tolerances")})
     if allocation["grid"].count != 1:
         raise InputError("design", "a single design point to check parts against (no axes)")
-    terms = _terms(params)
+    terms = design_input.purchase_terms(params)
     catalogue = load_catalogues()
     names = params.get("parts", [part.name for part in catalogue])
     known = {part.name: part for part in catalogue}

@@ -16,6 +16,7 @@ from dataclasses import replace
 import pandas as pd
 
 from ..derivation.allocation import allocate, allocate_joint
+from ..derivation.choices import ACCEPTED
 from ..derivation.design_points import Designs
 from ..derivation.joint_allocation import worst_case_of
 from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance, resolve
@@ -79,7 +80,7 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
                 "lever_arm_m": row.lever_arm_m, "total_error_m_s2": row.total_error_m_s2,
                 "accel_error_budget_m_s2": row.accel_error_budget_m_s2,
                 **{key: row[key] for key in TOLERANCE_KEYS.values()}}
-        if row.status not in ("optimal", "optimal_inaccurate"):
+        if row.status not in ACCEPTED:
             rows.append({**base, "draws": "none", "samples": 0, "verdict": row.reason})
             continue
         allocated = Allocated.from_row(graded, row)
