@@ -18,8 +18,9 @@ Three ways to solve it, which agree to 1e-6 relative (tests/derivation/test_allo
     The cost is separable and there is one budget and box bounds, so by the KKT conditions
     ``t_j(λ) = clip((k_j c_j / (λ q g_j^q))^(1/(k_j+q)), lower_j, upper_j)`` and the
     multiplier λ makes the budget hold with equality (or λ = 0 when every tolerance at its
-    upper bound fits). λ is found for all points at once: Newton's method on log λ, kept
-    inside a bisection bracket.
+    upper bound fits). λ is found for all points at once
+    (:mod:`gfimu_design.derivation.closed_form`): exactly where the cost exponents are
+    equal, by Newton's method otherwise.
 ``clarabel``
     The same GP as an exponential-cone program handed to Clarabel directly, one point at a
     time (:mod:`gfimu_design.derivation.conic_gp`).
@@ -47,6 +48,7 @@ import pandas as pd
 from ..errors import InputError
 from ..physics.joint_worst_case import MAX_NODES
 from ..physics.sensor import Affine
+from .closed_form import kkt_solve
 from .conic_gp import solve_point
 from .choices import ACCEPTED, METHODS
 from .design_points import Designs
@@ -78,56 +80,12 @@ JOINT_COLUMNS = ("witness_rate_error_rad_s", "certified_upper_rad_s", "exchange_
 """Columns a ``joint`` allocation adds: the rate error its witness attains, the certified
 upper bound over every state, and the work of the exchange method."""
 
-NEWTON_STEPS = 100
-BUDGET_RTOL = 1e-14
 FEASIBILITY_RTOL = 1e-12
 BINDING_RTOL = 1e-6
 SOLUTION_CHECK_RTOL = 1e-6  # a solved row's total error may exceed its budget by this much
 CLARABEL_SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 """Tighter than Clarabel's 1e-8 defaults: the optimum is flat (a cost error δ moves the
 tolerances by about sqrt(δ)), and the tolerances are what the tool reports."""
-
-
-# -- the closed-form (KKT) path --------------------------------------------------------------
-
-def _kkt_solve(g, c, k, lower, upper, q):
-    """Vectorised KKT solution of min Σ c t^-k s.t. Σ (g t)^q ≤ 1, lower ≤ t ≤ upper.
-
-    ``g`` is (P, m), the others (m,); rows must be feasible (Σ (g·lower)^q ≤ 1). Returns the
-    tolerances (P, m) and the multiplier λ (P,) of the normalised budget. In μ = log λ,
-    ``log t_j = A_j − μ/(k_j + q)`` with ``A_j = log(k_j c_j / (q g_j^q))/(k_j + q)``; the
-    budget is monotone in μ, solved by Newton's method kept inside a bisection bracket.
-    """
-    slope = 1.0 / (k + q)
-    offset = np.log(k * c / (q * g**q)) * slope
-    log_lower, log_upper = np.log(lower), np.log(upper)
-
-    def budget_at(mu):
-        log_t = np.clip(offset - mu[:, None] * slope, log_lower, log_upper)
-        share = (g * np.exp(log_t)) ** q
-        inside = (log_t > log_lower) & (log_t < log_upper)
-        return np.exp(log_t), share.sum(axis=1) - 1.0, -(share * inside * slope).sum(axis=1)
-
-    all_upper = np.sum((g * upper) ** q, axis=1) <= 1.0
-    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        # μ where every unclipped t_j is at most min(upper_j, 1/g_j): the budget is exceeded
-        mu_lo = np.min((offset - np.minimum(log_upper, -np.log(g))) / slope, axis=1)
-    mu_hi = np.max((offset - log_lower) / slope, axis=1)  # every t_j at its lower bound
-    mu_lo = np.where(all_upper, mu_hi, mu_lo)
-    mu = 0.5 * (mu_lo + mu_hi)
-    for _ in range(NEWTON_STEPS):
-        _, excess, derivative = budget_at(mu)
-        done = (np.abs(excess) < BUDGET_RTOL) | all_upper | (mu_hi - mu_lo < BUDGET_RTOL)
-        if np.all(done):
-            break
-        mu_lo, mu_hi = np.where(excess > 0, mu, mu_lo), np.where(excess > 0, mu_hi, mu)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            newton = mu - excess / (q * derivative)
-        step = np.where((newton > mu_lo) & (newton < mu_hi), newton, 0.5 * (mu_lo + mu_hi))
-        mu = np.where(done, mu, step)
-    t, _, _ = budget_at(mu)
-    lam = np.where(all_upper, 0.0, np.exp(mu))
-    return np.where(all_upper[:, None], upper, t), lam
 
 
 # -- the cvxpy path ---------------------------------------------------------------------------
@@ -232,7 +190,7 @@ def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
     path = PATHS[method]
     rows = np.flatnonzero(feasible)
     if path == "closed_form" and rows.size:
-        t_free, lam[rows] = _kkt_solve(g[rows], c[free], k[free], lower[free], upper[free], q)
+        t_free, lam[rows] = kkt_solve(g[rows], c[free], k[free], lower[free], upper[free], q)
         t[np.ix_(rows, free)] = t_free
     elif path == "clarabel":
         for row in rows:
@@ -274,30 +232,37 @@ def _checked_status(status, t, cost, total, budget) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         sound = (np.all(np.isfinite(t), axis=1) & np.isfinite(cost)
                  & (total <= budget * (1.0 + SOLUTION_CHECK_RTOL)))
-    solved = np.isin(status.astype(str), ACCEPTED)
+    solved = _solved(status)
     return np.where(solved & ~sound, "numerical_error", status).astype(object)
 
 
 def _reasons(status, need_share: np.ndarray, budget, remaining_q, q) -> np.ndarray:
     """Why each failed row failed (empty for solved rows): what the best achievable (and
-    fixed) tolerances need, or the solver's status."""
+    fixed) tolerances need, or the solver's status. Computed for all rows at once; only
+    the text is made row by row."""
     reasons = np.full(status.shape, "", dtype=object)
-    for row in np.flatnonzero(~np.isin(status.astype(str), ACCEPTED)):
-        if status[row] == "numerical_error":
-            reasons[row] = ("the solution failed its own check (a tolerance or the cost not "
-                            "finite, or the budget exceeded): weights or exponents too extreme")
-            continue
-        if status[row] != "infeasible":
-            reasons[row] = f"the solver did not find an optimum ({status[row]})"
-            continue
-        share = need_share[row]
-        needed = _combine(share, q)
-        what = ("the fixed tolerances alone" if remaining_q[row] <= 0 else
-                "the best achievable tolerances")
-        reasons[row] = (f"{what} need {needed:.4g} m/s^2 against a budget of {budget[row]:.4g}"
-                        f" m/s^2 (largest share: {TOLERANCES[int(np.argmax(share))]}, "
-                        f"{share.max()**q / needed**q:.0%})")
+    for row in np.flatnonzero(~_solved(status) & (status != "infeasible")):
+        reasons[row] = (f"the solver did not find an optimum ({status[row]})"
+                        if status[row] != "numerical_error" else
+                        "the solution failed its own check (a tolerance or the cost not "
+                        "finite, or the budget exceeded): weights or exponents too extreme")
+    rows = np.flatnonzero(status == "infeasible")
+    share = need_share[rows]
+    needed = _combine(share, q)
+    largest = np.argmax(share, axis=1)
+    fraction = (share[np.arange(rows.size), largest] / needed) ** q
+    what = np.where(remaining_q[rows] <= 0, "the fixed tolerances alone",
+                    "the best achievable tolerances")
+    reasons[rows] = [f"{w} need {n:.4g} m/s^2 against a budget of {b:.4g} m/s^2 (largest "
+                     f"share: {TOLERANCES[j]}, {f:.0%})" for w, n, b, j, f in zip(
+                         what.tolist(), needed.tolist(), budget[rows].tolist(),
+                         largest.tolist(), fraction.tolist())]
     return reasons
+
+
+def _solved(status: np.ndarray) -> np.ndarray:
+    """True where a status (an object array) is one whose values are kept (ACCEPTED)."""
+    return np.logical_or.reduce([status == accepted for accepted in ACCEPTED])
 
 
 def _feasibility_limits(designs: Designs, terms: dict[str, Affine], lower, fixed):
@@ -342,7 +307,7 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
     if size_cost is not None:
         cost = cost + size_cost
     status = _checked_status(status, t, cost, total, budget if checked_budget else np.inf)
-    failed = ~np.isin(status.astype(str), ACCEPTED)
+    failed = ~_solved(status)
     with np.errstate(divide="ignore", invalid="ignore"):
         remaining = np.sqrt(np.maximum(remaining_q, 0.0)) ** (2.0 / q)
         marginal = -lam * q / remaining * (budget / remaining) ** (q - 1)
@@ -483,8 +448,7 @@ def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
                    solved.budget() ** q, size_cost=lever_arm.cost(v_best))
     frame.insert(frame.columns.get_loc("cost") + 1, "size_cost", lever_arm.cost(v_best))
     for side, value in (("lower", lever_arm.lower), ("upper", lever_arm.upper)):
-        at_bound = np.isin(status.astype(str), ACCEPTED) & np.isclose(v_best, value,
-                                                                     rtol=BINDING_RTOL)
+        at_bound = _solved(status) & np.isclose(v_best, value, rtol=BINDING_RTOL)
         frame.loc[at_bound, "binding"] = frame.loc[at_bound, "binding"].map(
             lambda text, side=side: "; ".join(filter(None, [text, f"lever_arm at {side}"])))
     return frame

@@ -53,15 +53,20 @@ def available_memory() -> int:
 
 def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "cost") -> np.ndarray:
     """True for rows on the Pareto front of ``size`` against ``cost`` (both minimised),
-    within each group of GROUP_COLUMNS; failed points (NaN cost) are never on it."""
+    within each group of GROUP_COLUMNS; failed points (NaN cost) are never on it.
+
+    All groups at once: the finite rows sorted by group, size, cost; a row is on the front
+    where it is its group's first or costs less than every row before it in the group."""
     front = np.zeros(len(table), dtype=bool)
-    for _, group in table.groupby(list(GROUP_COLUMNS), sort=False):
-        group = group[np.isfinite(group[cost])].sort_values([size, cost])
-        if group.empty:
-            continue
-        best = np.minimum.accumulate(group[cost].to_numpy())
-        strictly_better = np.concatenate([[True], group[cost].to_numpy()[1:] < best[:-1]])
-        front[table.index.get_indexer(group.index[strictly_better])] = True
+    group = table.groupby(list(GROUP_COLUMNS), sort=False).ngroup().to_numpy()
+    rows = np.flatnonzero(np.isfinite(table[cost].to_numpy()) & (group >= 0))
+    group = group[rows]
+    values = table[cost].to_numpy()[rows]
+    order = np.lexsort((values, table[size].to_numpy()[rows], group))
+    group, values = group[order], values[order]
+    best = pd.Series(values).groupby(group).cummin().to_numpy()
+    first = np.concatenate([[True], group[1:] != group[:-1]])
+    front[rows[order]] = first | (values < np.concatenate([[np.inf], best[:-1]]))
     return front
 
 

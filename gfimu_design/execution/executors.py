@@ -17,6 +17,7 @@ so that memory stays bounded however many tasks there are.
 from __future__ import annotations
 
 import collections
+import itertools
 import os
 import re
 import signal
@@ -149,14 +150,15 @@ class DaskExecutor(Executor):
 
 
 def _windowed(submit, result, func, items, window: int):
-    """Submit ``func(item)`` for each item, at most ``window`` ahead; yield results in order."""
-    pending = collections.deque()
-    for item in items:
-        pending.append(submit(func, item))
-        if len(pending) >= window:
-            yield result(pending.popleft())
+    """Submit ``func(item)`` for each item, at most ``window`` ahead; yield results in order.
+    The next task is submitted before a result is handed on, so that no worker waits while
+    the caller uses it (writes it, say)."""
+    items = iter(items)
+    pending = collections.deque(submit(func, item) for item in itertools.islice(items, window))
     while pending:
-        yield result(pending.popleft())
+        done = result(pending.popleft())
+        pending.extend(submit(func, item) for item in itertools.islice(items, 1))
+        yield done
 
 
 def check_workers(workers):

@@ -16,8 +16,9 @@ SPINNER = dict(omega_min=4 * math.pi, rate_error=math.radians(1.0), specific_for
                omega_max=10 * math.pi)
 
 
-def random_instance(rng, count=20, combination="worst"):
-    """Random design points, tolerances with random bounds, weights, exponents, one fixed."""
+def random_instance(rng, count=20, combination="worst", exponents="mixed"):
+    """Random design points, tolerances with random bounds, weights, exponents (one for all
+    where ``exponents`` is ``equal``: the closed form's exact path), one fixed."""
     designs = Designs(lever_arm=rng.uniform(0.05, 0.3, count),
                       omega_min=rng.uniform(5.0, 20.0, count),
                       rate_error=rng.uniform(0.005, 0.05, count),
@@ -26,10 +27,11 @@ def random_instance(rng, count=20, combination="worst"):
                       angular_accel=rng.uniform(0.0, 100.0, count),
                       combination=combination, bound=rng.choice(["paper", "tight"]))
     tolerances = {}
+    common = rng.uniform(0.5, 2.0) if exponents == "equal" else None
     for name, base in DEFAULT_TOLERANCES.items():
         tolerances[name] = Tolerance(lower=base.lower, upper=base.upper * rng.uniform(0.1, 1.0),
                                      reference=base.reference, weight=rng.uniform(0.2, 5.0),
-                                     exponent=rng.uniform(0.5, 2.0))
+                                     exponent=common or rng.uniform(0.5, 2.0))
     fixed_name = rng.choice(TOLERANCES)
     tol = tolerances[fixed_name]
     tolerances[fixed_name] = Tolerance(tol.lower, tol.upper, tol.reference, tol.weight,
@@ -40,12 +42,14 @@ def random_instance(rng, count=20, combination="worst"):
 @pytest.mark.parametrize("method, path", [("cvxpy", "cvxpy_dpp"), ("clarabel", "clarabel")])
 @pytest.mark.parametrize("combination", ["worst", "rss"])
 @pytest.mark.parametrize("seed", range(4))
-def test_closed_form_agrees_with_clarabel(combination, seed, method, path):
+@pytest.mark.parametrize("exponents", ["equal", "mixed"])
+def test_closed_form_agrees_with_clarabel(combination, seed, method, path, exponents):
     """On random instances the vectorised KKT path and the GP in Clarabel (through cvxpy's
     DPP, or as an exponential-cone program handed to it directly) agree: the cost to 1e-6
     relative; the tolerances to 1e-4, since near a flat optimum an interior-point solver
     stopping at a cost error δ leaves the tolerances off by about sqrt(δ)."""
-    designs, tolerances = random_instance(np.random.default_rng(seed), combination=combination)
+    designs, tolerances = random_instance(np.random.default_rng(seed), combination=combination,
+                                          exponents=exponents)
     closed = allocate(designs, tolerances, method="closed_form")
     solver = allocate(designs, tolerances, method=method)
     assert (closed.status == solver.status).all()
@@ -63,10 +67,12 @@ def test_closed_form_agrees_with_clarabel(combination, seed, method, path):
 
 
 @pytest.mark.parametrize("combination", ["worst", "rss"])
-def test_certificates(combination):
+@pytest.mark.parametrize("exponents", ["equal", "mixed"])
+def test_certificates(combination, exponents):
     """Solved allocations: total within the budget to 1e-9, every bound respected, and the
     KKT conditions hold (stationarity for interior tolerances, complementarity for λ)."""
-    designs, tolerances = random_instance(np.random.default_rng(42), 200, combination)
+    designs, tolerances = random_instance(np.random.default_rng(42), 200, combination,
+                                          exponents)
     table = allocate(designs, tolerances)
     ok = table.status == "optimal"
     assert ok.sum() > 50
@@ -227,13 +233,13 @@ def test_a_solution_that_fails_its_own_check_is_never_optimal(monkeypatch, capsy
     from gfimu_design.cli import main
     from gfimu_design.derivation import allocation
 
-    real = allocation._kkt_solve
+    real = allocation.kkt_solve
 
     def faulty(*args):
         t, lam = real(*args)
         return (np.full_like(t, np.nan) if broken == "nan" else t * 10.0), lam
 
-    monkeypatch.setattr(allocation, "_kkt_solve", faulty)
+    monkeypatch.setattr(allocation, "kkt_solve", faulty)
     row = allocate(Designs(0.1, **SPINNER)).iloc[0]
     assert row.status == "numerical_error" and "failed its own check" in row.reason
     assert math.isnan(row.cost)

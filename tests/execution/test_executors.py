@@ -8,6 +8,7 @@ import pytest
 from gfimu_design.io import design_input
 from gfimu_design.cli import main
 from gfimu_design.errors import GfimuError, InputError
+from gfimu_design.execution import executors
 from gfimu_design.execution.executors import LocalExecutor, executor
 from gfimu_design.derivation.sweep import sweep
 from gfimu_design.simulation.verification import verify
@@ -47,6 +48,22 @@ def test_dask_local_cluster_gives_identical_results():
 def test_windowed_map_keeps_order():
     with LocalExecutor(2) as local:
         assert list(local.map(np.square, range(20), window=3)) == [i * i for i in range(20)]
+
+
+def test_window_is_full_while_a_result_is_used():
+    """At most ``window`` tasks are submitted and not yet handed on, and while the caller
+    holds a result the next task has already been submitted (no worker waits on it)."""
+    submitted = []
+
+    def submit(func, item):
+        submitted.append(item)
+        return item
+
+    handed = []
+    for value in executors._windowed(submit, lambda future: future, None, range(10), 3):
+        handed.append(value)
+        assert len(submitted) - len(handed) == min(3, 10 - len(handed))
+    assert handed == list(range(10))
 
 
 @pytest.mark.parametrize("args, message", [
