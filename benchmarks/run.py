@@ -20,7 +20,9 @@ import numpy as np
 
 from gfimu_design.io import design_input
 from gfimu_design.physics import accuracy
+from gfimu_design.derivation import allocation, closed_form
 from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.physics.array import six_axis
 from gfimu_design.derivation.design_points import Designs
 from gfimu_design.physics.envelope import MotionEnvelope
@@ -102,14 +104,30 @@ def bench_allocation(rng):
                  "DPP re-solve through cvxpy", dpp, ">= 5× faster", dpp / direct >= 5))
     many = random_designs(rng, 10**5)
     closed = best_of(lambda: allocate(many), 3)
-    rows.append(("allocation, closed form, 10^5 points", closed, "DPP re-solves (scaled)",
-                 dpp * many.count, ">= 10^5 points/s", many.count / closed >= 1e5))
+    rows.append(("allocation, closed form, 10^5 points, the whole table", closed,
+                 "DPP re-solves (scaled)", dpp * many.count, ">= 10^5 points/s",
+                 many.count / closed >= 1e5))
+    rows.append(bench_kkt(many))
     grid = design_input.designs({"lever_arm": "5 mm:200 mm:100:log",
                          "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
     swept = best_of(lambda: sweep(grid), 3)
     rows.append(("sweep, 100 lever arms × 100 rates (10^4 points)", swept,
                  "DPP re-solves (scaled)", dpp * grid.count, "< 2 s", swept < 2.0))
     return rows
+
+
+def bench_kkt(designs):
+    """The closed form's solve alone (the tolerances and multiplier of every feasible point,
+    on one core): the exact piecewise solution beside Newton's method, the old path."""
+    lower, upper, c, k, _ = allocation._tolerance_table(resolve(None))
+    g = allocation._at(designs.terms(), designs.lever_arm, designs.count) / designs.budget()[
+        :, None]
+    g = g[np.sum(g * lower, axis=1) <= 1.0]
+    exact = best_of(lambda: closed_form.kkt_solve(g, c, k, lower, upper, 1))
+    newton = best_of(lambda: closed_form._newton(g, c, k, lower, upper, 1))
+    rate = g.shape[0] / exact
+    return (f"closed-form solve, {g.shape[0]:,} feasible points ({rate:,.3g} points/s)", exact,
+            "Newton's method (the old path)", newton, ">= 3e6 points/s", rate >= 3e6)
 
 
 def bench_joint(rng):

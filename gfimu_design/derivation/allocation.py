@@ -214,7 +214,17 @@ def _combine(terms: np.ndarray, q: int) -> np.ndarray:
     return np.sum(terms**q, axis=-1) ** (1.0 / q)
 
 
-def _binding(t, lower, upper, used, accepted) -> np.ndarray:
+def _text_column(texts, codes: np.ndarray):
+    """A text column given as its distinct ``texts`` and each row's index into them: the
+    Arrow-backed strings pandas makes of text, without a Python string per row (a sixth of a
+    sweep chunk's table went to converting them)."""
+    import pyarrow as pa
+
+    return pd.array(pa.array(list(texts), pa.large_string()).take(codes),
+                    dtype=pd.StringDtype("pyarrow", na_value=np.nan))
+
+
+def _binding(t, lower, upper, used, accepted):
     """Per row, which bounds hold with equality, e.g. ``budget; position at lower``."""
     flags = np.column_stack([used >= 1.0 - BINDING_RTOL, t <= lower * (1.0 + BINDING_RTOL),
                              t >= upper * (1.0 - BINDING_RTOL)]) & accepted[:, None]
@@ -222,8 +232,7 @@ def _binding(t, lower, upper, used, accepted) -> np.ndarray:
                       + [f"{n} at upper" for n in TOLERANCES])
     bits = 1 << np.arange(labels.size)
     codes, which = np.unique(flags @ bits, return_inverse=True)
-    texts = np.array(["; ".join(labels[(code & bits) > 0]) for code in codes], dtype=object)
-    return texts[which.ravel()]
+    return _text_column(["; ".join(labels[(code & bits) > 0]) for code in codes], which.ravel())
 
 
 def _checked_status(status, t, cost, total, budget) -> np.ndarray:
@@ -315,11 +324,12 @@ def _table(designs, terms, tolerances, t, lam, status, path, remaining_q, size_c
     need_share = a * np.where(np.isnan(fixed), lower, fixed)
     parallel, orthogonal = (terms[name].at(designs.lever_arm)
                             for name in ("scale_factor", "cross_axis"))
+    same = np.zeros(designs.count, dtype=np.intp)
     data = {
-        "status": status, "path": path,
+        "status": status, "path": _text_column([path], same),
         "reason": _reasons(status, need_share, budget, remaining_q, q),
-        "convention": designs.convention, "bound": designs.bound,
-        "combination": designs.combination,
+        **{key: _text_column([getattr(designs, key)], same)
+           for key in ("convention", "bound", "combination")},
         "lever_arm_m": designs.lever_arm, "omega_min_rad_s": designs.omega_min,
         "rate_error_rad_s": designs.rate_error, "specific_force_m_s2": designs.specific_force,
         "omega_max_rad_s": designs.omega_max, "angular_accel_rad_s2": designs.angular_accel,
@@ -476,7 +486,7 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
     frame.loc[~solved, "reason"] = [r.reason for r in results if r.witness is None]
     worst = np.array([r.worst.value if r.witness else 0.0 for r in results])
     frame["binding"] = _binding(t, lower, upper, worst / designs.rate_error / (
-        1.0 - 2 * TARGET_MARGIN), solved).astype(object)
+        1.0 - 2 * TARGET_MARGIN), solved)
     frame["binding"] = frame["binding"].str.replace("budget", "joint worst case")
     frame["rate_error_min_feasible_rad_s"] = [r.best_possible for r in results]
     frame["lever_arm_min_feasible_m"] = np.nan

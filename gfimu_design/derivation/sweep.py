@@ -25,7 +25,10 @@ from .tolerances import Tolerance
 
 GROUP_COLUMNS = ("omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
                  "omega_max_rad_s", "angular_accel_rad_s2")
-DEFAULT_CHUNK = 1 << 16
+DEFAULT_CHUNK = 1 << 13
+"""Points per task (rounded to whole lever-arm series): small enough that two workers and
+their chunks in flight stay within 250 MiB (a 10^6-point sweep to CSV peaked at 553 MiB with
+chunks of 2^16 points, 229 MiB with 2^13, taking 6 % longer; benchmarks/run.py)."""
 ROW_BYTES = 4096  # a table row in memory, with its copies on the way to the screen or a file
 
 
@@ -53,20 +56,21 @@ def available_memory() -> int:
 
 def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "cost") -> np.ndarray:
     """True for rows on the Pareto front of ``size`` against ``cost`` (both minimised),
-    within each group of GROUP_COLUMNS; failed points (NaN cost) are never on it.
+    within each group of GROUP_COLUMNS; failed points (NaN cost), and points of no group
+    (a NaN in GROUP_COLUMNS), are never on it.
 
-    All groups at once: the finite rows sorted by group, size, cost; a row is on the front
-    where it is its group's first or costs less than every row before it in the group."""
+    All groups at once: the rows sorted by group, size, cost; a row is on the front where it
+    is its group's first or costs less than every row before it in the group."""
+    keys = np.stack([table[name].to_numpy(dtype=float) for name in GROUP_COLUMNS])
+    values, sizes = table[cost].to_numpy(dtype=float), table[size].to_numpy(dtype=float)
+    rows = np.flatnonzero(np.isfinite(values) & ~np.isnan(keys).any(axis=0))
+    order = rows[np.lexsort((values[rows], sizes[rows], *keys[:, rows]))]
+    keys, values = keys[:, order], values[order]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = (keys[:, 1:] != keys[:, :-1]).any(axis=0)
+    best = pd.Series(values).groupby(np.cumsum(first)).cummin().to_numpy()
     front = np.zeros(len(table), dtype=bool)
-    group = table.groupby(list(GROUP_COLUMNS), sort=False).ngroup().to_numpy()
-    rows = np.flatnonzero(np.isfinite(table[cost].to_numpy()) & (group >= 0))
-    group = group[rows]
-    values = table[cost].to_numpy()[rows]
-    order = np.lexsort((values, table[size].to_numpy()[rows], group))
-    group, values = group[order], values[order]
-    best = pd.Series(values).groupby(group).cummin().to_numpy()
-    first = np.concatenate([[True], group[1:] != group[:-1]])
-    front[rows[order]] = first | (values < np.concatenate([[np.inf], best[:-1]]))
+    front[order] = first | (values < np.concatenate([[np.inf], best])[:-1])
     return front
 
 

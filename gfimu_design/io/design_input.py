@@ -68,7 +68,7 @@ TOLERANCE_KINDS = {"bias": ACCELERATION, "scale_factor": RATIO, "cross_axis": RA
 TOLERANCE_FIELDS = ("lower", "upper", "reference", "weight", "exponent", "fixed")
 LEVER_ARM_RANGE_FIELDS = ("lower", "upper", "weight", "exponent", "reference")
 MAX_GRID_POINTS = 10**10  # about a day streamed to a file on two cores
-MAX_LEVER_ARMS = 1 << 16  # one chunk of a sweep (derivation.sweep.DEFAULT_CHUNK)
+MAX_LEVER_ARMS = 1 << 16  # a sweep's largest chunk: one whole lever-arm series
 
 
 def purchase_terms(fields: dict) -> PurchaseTerms:

@@ -47,7 +47,7 @@ def encode(table: pd.DataFrame, fmt: str) -> Encoded:
     import pyarrow as pa
 
     pa.set_memory_pool(_memory_pool())  # in the process that encodes (a worker)
-    arrow = pa.Table.from_pandas(table, preserve_index=False)
+    arrow = pa.Table.from_pandas(table, preserve_index=False, nthreads=1)  # one per worker
     if fmt == "parquet":
         return Encoded(tuple(table.columns), len(table), arrow)
     import pyarrow.csv as arrow_csv
@@ -93,6 +93,15 @@ def _write_csv(chunks: Iterable[Encoded], file: Path) -> int:
     return rows
 
 
+def _text_columns(arrow) -> list[str]:
+    """The columns worth a dictionary in Parquet: the text ones (a status repeats; a float
+    rarely does, and its dictionary cost the parent more than half its time)."""
+    import pyarrow as pa
+
+    return [field.name for field in arrow.schema
+            if pa.types.is_string(field.type) or pa.types.is_large_string(field.type)]
+
+
 def _write_parquet(chunks: Iterable[Encoded], file: Path) -> int:
     import pyarrow.parquet as parquet
 
@@ -100,7 +109,8 @@ def _write_parquet(chunks: Iterable[Encoded], file: Path) -> int:
     try:
         for chunk in chunks:
             if writer is None:
-                writer = parquet.ParquetWriter(file, chunk.payload.schema)
+                writer = parquet.ParquetWriter(file, chunk.payload.schema,
+                                               use_dictionary=_text_columns(chunk.payload))
             writer.write_table(chunk.payload.cast(writer.schema))  # a row group per chunk
             rows += chunk.rows
     finally:

@@ -19,16 +19,19 @@ def dominated(table, row):
 
 
 def test_pareto_front_is_the_non_dominated_rows():
-    """Random tables with ties, failed rows (NaN cost) and up to 27 groups: a row is on the
-    front exactly when its cost is finite and no row of its group dominates it."""
+    """Random tables with ties, failed rows (NaN cost), rows of no group (a NaN key) and up
+    to 27 groups: a row is on the front exactly when its cost is finite, its group known and
+    no row of its group dominates it."""
     rng = np.random.default_rng(0)
     for _ in range(150):
         count = int(rng.integers(0, 50))
         table = pd.DataFrame({name: rng.integers(0, 3, count).astype(float)
                               for name in GROUP_COLUMNS})
+        table.loc[rng.random(count) < 0.05, GROUP_COLUMNS[0]] = np.nan
         table["lever_arm_m"] = rng.integers(0, 5, count) * 0.01
         table["cost"] = np.where(rng.random(count) < 0.2, np.nan,
                                  rng.integers(0, 6, count).astype(float))
-        expected = [np.isfinite(table.at[row, "cost"]) and not dominated(table, row)
-                    for row in table.index]
+        expected = [np.isfinite(table.at[row, "cost"])
+                    and table.loc[row, list(GROUP_COLUMNS)].notna().all()
+                    and not dominated(table, row) for row in table.index]
         assert pareto_front(table).tolist() == expected
