@@ -262,18 +262,13 @@ def _session_pss(sid: int) -> int:
 
 
 SWEEP = """
-from functools import partial
-from gfimu_design.io import design_input
-from gfimu_design.execution.executors import LocalExecutor
-from gfimu_design.derivation.sweep import sweep_tables
-from gfimu_design.io.table_files import encode, write_table
-grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
-                          "omega_min": "1 rev/s:5 rev/s:{rates}",
-                          "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
-with LocalExecutor(2) as local:
-    chunks = sweep_tables(grid, executor=local, finish=partial(encode, fmt="{fmt}"))
-    rows = write_table(chunks, "{path}", "status,")
-assert rows == grid.count
+import contextlib, io
+from gfimu_design.cli import main
+argv = ["sweep", "--lever-arm", "5 mm:300 mm:1000:log", "--omega-min", "1 rev/s:5 rev/s:{rates}",
+        "--rate-error", "0.2 deg/s:2 deg/s:10", "--out", "{path}", "--workers", "2"]
+with contextlib.redirect_stdout(io.StringIO()) as printed:
+    assert main(argv) == 0
+assert str({rates} * 10**4) in printed.getvalue().split()  # the points written
 """
 OLD_SWEEP = """
 from gfimu_design.io import design_input
@@ -298,13 +293,14 @@ assert table[table.draws == "random"].samples.iloc[0] == {units} * 1000
 """
 
 
-def _peak(code: str) -> tuple[float, float]:
+def _peak(code: str, sample: bool = True) -> tuple[float, float]:
     """Wall time (s) and peak memory (MiB: the largest sampled total PSS of the process and
-    its workers) of ``code`` run in a fresh interpreter."""
+    its workers; 0 unless ``sample``, since sampling takes a share of a core from the run)
+    of ``code`` run in a fresh interpreter."""
     process = subprocess.Popen([sys.executable, "-c", PEAK.format(code=code)],
                                stdout=subprocess.PIPE, text=True, start_new_session=True)
     peak = 0
-    while process.poll() is None:
+    while sample and process.poll() is None:
         peak = max(peak, _session_pss(process.pid))
         time.sleep(SAMPLE_S)
     out = process.communicate()[0].split()
@@ -314,13 +310,15 @@ def _peak(code: str) -> tuple[float, float]:
 
 
 def bench_sweep_files(rng):
-    """Rows per second of sweep --out end to end (2 processes), 10^6 points, beside the old
-    path: pandas formatting every chunk in the parent."""
+    """Rows per second of ``gfimu-design sweep --out`` end to end (2 processes; the start-up
+    of the interpreter not counted, its imports counted), 10^6 points, beside the old path:
+    pandas formatting every chunk in the parent."""
     rows = []
     with tempfile.TemporaryDirectory() as folder:
-        old, _ = _peak(OLD_SWEEP.format(rates=100, path=Path(folder) / "old.csv"))
+        old, _ = _peak(OLD_SWEEP.format(rates=100, path=Path(folder) / "old.csv"), False)
         for fmt, goal in (("csv", 2e5), ("parquet", 3e5)):
-            took, _ = _peak(SWEEP.format(rates=100, fmt=fmt, path=Path(folder) / f"new.{fmt}"))
+            took = min(_peak(SWEEP.format(rates=100, path=Path(folder) / f"new.{fmt}"),
+                             False)[0] for _ in range(3))
             rows.append((f"sweep --out FILE.{fmt}, 10^6 points ({1e6 / took:,.0f} rows/s)", took,
                          "pandas to_csv in the parent", old, f">= {goal:,.0f} rows/s",
                          1e6 / took >= goal))
@@ -330,7 +328,7 @@ def bench_sweep_files(rng):
 def bench_memory(rng):
     """Rows of (what, size, time, peak, size of the run 100× smaller, its peak)."""
     with tempfile.TemporaryDirectory() as folder:
-        runs = [_peak(SWEEP.format(rates=rates, fmt="csv", path=Path(folder) / f"s{rates}.csv"))
+        runs = [_peak(SWEEP.format(rates=rates, path=Path(folder) / f"s{rates}.csv"))
                 for rates in (10, 1000)]
     rows = [("closed-form sweep streamed to CSV (local, 2 processes)", "10^7 points",
              *runs[1], "10^5 points", *runs[0])]

@@ -95,11 +95,12 @@ def _counts(table) -> dict:
             "pareto_points": int(table.pareto.sum())}
 
 
-def _encoded(table, fmt: str):
-    """A chunk's table encoded for the file, with its counts (run in the worker)."""
+def _encoded(table, fmt: str, folder=None):
+    """A chunk's table encoded for the file (put in ``folder`` where given), with its counts
+    (run in the worker)."""
     from ..io.table_files import encode
 
-    return encode(table, fmt), _counts(table)
+    return encode(table, fmt, folder), _counts(table)
 
 
 def _summed(pairs, counts: dict):
@@ -120,12 +121,18 @@ def _tables(args, grid, tolerances, lever_arm, runner, finish=None):
     return sweep_tables(grid, tolerances, args.method or "auto", runner, finish=finish)
 
 
+def _local_workers(runner) -> bool:
+    """True where ``runner`` runs its tasks in worker processes of this machine."""
+    described = runner.describe()
+    return described["executor"] == "local" and described["workers"] > 1
+
+
 def _sweep(args):
     import pandas as pd
 
     from ..derivation.sweep import check_in_memory
     from ..io.output_paths import check_table_file
-    from ..io.table_files import table_format, write_table
+    from ..io.table_files import chunk_folder, table_format, write_table
 
     grid, tolerances, lever_arm = request(args, True)
     if lever_arm is not None:
@@ -138,12 +145,14 @@ def _sweep(args):
     settings = {"layout": grid.layout_name,
                 **{name: grid.settings[name] for name in ("convention", "bound", "combination")}}
     with executor(args) as runner:
+        local_workers = _local_workers(runner)
         runner = Progress(runner, "sweep")
         if args.out is not None:
             counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
-            pairs = _tables(args, grid, tolerances, lever_arm, runner,
-                            functools.partial(_encoded, fmt=fmt))
-            write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)
+            with chunk_folder(args.out, local_workers) as folder:
+                pairs = _tables(args, grid, tolerances, lever_arm, runner,
+                                functools.partial(_encoded, fmt=fmt, folder=folder))
+                write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)
             return Output({**counts, **settings, "out": args.out})
         table = pd.concat(list(_tables(args, grid, tolerances, lever_arm, runner)),
                           ignore_index=True)

@@ -4,13 +4,19 @@ only where :mod:`gfimu_design.io.output_paths` allows.
 A chunk is encoded where it is made (:func:`encode`, in a worker) and the parent only
 appends the encoded chunks, in order, as they come: a 10^6-point sweep on 2 processes
 runs 4.3-4.8x faster end to end than with pandas formatting every chunk in the parent
-(benchmarks/run.py). Floats read back bit-identical from either format (shortest
+(benchmarks/run.py). Local workers put a CSV chunk in a file of a temporary folder beside
+the output (:func:`chunk_folder`), which the parent appends in the kernel
+(``os.copy_file_range``): the bytes are copied twice, not five times through a pipe. Floats read back bit-identical from either format (shortest
 round-trip digits in CSV). The CSV is Arrow's dialect: one header line of the column names,
 text values quoted, booleans ``true``/``false``, NaN as an empty field.
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shutil
+import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +24,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import InputError
-from .output_paths import atomic_output, check_table_file
+from .output_paths import atomic_output, check_table_file, discard, temporary_beside
 
 FORMATS = {".csv": "csv", ".parquet": "parquet"}
 
@@ -26,7 +32,7 @@ FORMATS = {".csv": "csv", ".parquet": "parquet"}
 @dataclass(frozen=True)
 class Encoded:
     """One chunk of a table ready to be appended: its columns, rows and payload (CSV bytes
-    without a header, or an Arrow table for Parquet)."""
+    without a header, or the path of a file holding them, or an Arrow table for Parquet)."""
 
     columns: tuple[str, ...]
     rows: int
@@ -42,8 +48,24 @@ def table_format(path: str | Path) -> str:
     return FORMATS[suffix]
 
 
-def encode(table: pd.DataFrame, fmt: str) -> Encoded:
-    """``table`` encoded for a file of format ``fmt`` (run where the table is made)."""
+@contextlib.contextmanager
+def chunk_folder(path: str | Path, local_workers: bool):
+    """A temporary folder beside the CSV ``path`` for :func:`encode` to put chunks in, where
+    the chunks are made by worker processes of this machine (``local_workers``), removed in
+    any case; None otherwise (Parquet, the chunks made here or on a cluster)."""
+    if not local_workers or table_format(path) != "csv":
+        yield None
+        return
+    folder = temporary_beside(Path(path), folder=True)
+    try:
+        yield folder
+    finally:
+        discard(folder)
+
+
+def encode(table: pd.DataFrame, fmt: str, folder: Path | None = None) -> Encoded:
+    """``table`` encoded for a file of format ``fmt`` (run where the table is made); a CSV
+    chunk is put in a new file of ``folder`` where one is given (:func:`chunk_folder`)."""
     import pyarrow as pa
 
     pa.set_memory_pool(_memory_pool())  # in the process that encodes (a worker)
@@ -54,7 +76,13 @@ def encode(table: pd.DataFrame, fmt: str) -> Encoded:
 
     sink = pa.BufferOutputStream()
     arrow_csv.write_csv(arrow, sink, arrow_csv.WriteOptions(include_header=False))
-    return Encoded(tuple(table.columns), len(table), sink.getvalue().to_pybytes())
+    data = sink.getvalue()
+    if folder is None:
+        return Encoded(tuple(table.columns), len(table), data.to_pybytes())
+    handle, name = tempfile.mkstemp(suffix=".csv", dir=folder)
+    with os.fdopen(handle, "wb") as part:
+        part.write(data)
+    return Encoded(tuple(table.columns), len(table), Path(name))
 
 
 def _memory_pool():
@@ -88,9 +116,31 @@ def _write_csv(chunks: Iterable[Encoded], file: Path) -> int:
         for index, chunk in enumerate(chunks):
             if index == 0:
                 handle.write((",".join(chunk.columns) + "\n").encode())
-            handle.write(chunk.payload)
+            if isinstance(chunk.payload, Path):
+                _append(handle, chunk.payload)
+            else:
+                handle.write(chunk.payload)
             rows += chunk.rows
     return rows
+
+
+def _append(handle, part: Path) -> None:
+    """Append the file ``part`` to the open file ``handle`` (in the kernel where it can) and
+    remove it."""
+    handle.flush()
+    with part.open("rb") as source:
+        try:
+            left = os.fstat(source.fileno()).st_size
+            while left > 0:
+                copied = os.copy_file_range(source.fileno(), handle.fileno(), left)
+                if copied == 0:
+                    break
+                left -= copied
+        except (AttributeError, OSError):  # no copy_file_range here, or not between these
+            source.seek(0)
+            handle.seek(0, os.SEEK_END)
+            shutil.copyfileobj(source, handle)
+    part.unlink()
 
 
 def _text_columns(arrow) -> list[str]:

@@ -9,7 +9,8 @@ from gfimu_design.cli import main
 from gfimu_design.derivation.sweep import sweep
 from gfimu_design.errors import InputError
 from gfimu_design.io import design_input
-from gfimu_design.io.table_files import encode, write_table
+from gfimu_design.io import table_files
+from gfimu_design.io.table_files import chunk_folder, encode, write_table
 
 TABLES = [pd.DataFrame({"a_m": [1.0, 2.5e-9], "b": ["x", "y, z"], "ok": [True, False]}),
           pd.DataFrame({"a_m": [np.nan], "b": ["w"], "ok": [True]})]
@@ -70,3 +71,40 @@ def test_a_table_file_of_ours_is_replaced_and_another_refused(tmp_path):
         write_table([encode(TABLES[1], "parquet")], ours, "status,")
     with pytest.raises(InputError, match=".csv or .parquet"):
         write_table([], tmp_path / "out.xlsx", "a_m,")
+
+
+@pytest.mark.parametrize("kernel_copy", [True, False])
+def test_chunks_put_in_files_give_the_same_file(tmp_path, monkeypatch, kernel_copy):
+    """CSV chunks that local workers put in a folder beside the output (appended in the
+    kernel, or by reading them where it cannot) give the file that the bytes give; the
+    folder and its chunk files are gone afterwards."""
+    write_table((encode(t, "csv") for t in TABLES), tmp_path / "bytes.csv", "a_m,")
+    if not kernel_copy:
+        def refused(*args):
+            raise OSError(18, "Invalid cross-device link")
+        monkeypatch.setattr(table_files.os, "copy_file_range", refused)
+    path = tmp_path / "files.csv"
+    with chunk_folder(path, local_workers=True) as folder:
+        assert folder.parent == tmp_path and folder.is_dir()
+        chunks = [encode(t, "csv", folder) for t in TABLES]
+        assert all(chunk.payload.parent == folder for chunk in chunks)
+        assert write_table(iter(chunks), path, "a_m,") == 3
+        assert list(folder.iterdir()) == []
+    assert path.read_bytes() == (tmp_path / "bytes.csv").read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bytes.csv", "files.csv"]
+
+
+def test_a_chunk_folder_is_removed_on_a_failure(tmp_path):
+    path = tmp_path / "out.csv"
+    with pytest.raises(RuntimeError, match="worker died"):
+        with chunk_folder(path, local_workers=True) as folder:
+            encode(TABLES[0], "csv", folder)
+            raise RuntimeError("worker died")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("name, local", [("out.parquet", True), ("out.csv", False)])
+def test_no_chunk_folder_for_parquet_or_chunks_made_elsewhere(tmp_path, name, local):
+    with chunk_folder(tmp_path / name, local_workers=local) as folder:
+        assert folder is None
+    assert list(tmp_path.iterdir()) == []
