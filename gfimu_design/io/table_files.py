@@ -2,13 +2,13 @@
 only where :mod:`gfimu_design.io.output_paths` allows.
 
 A chunk is encoded where it is made (:func:`encode`, in a worker) and the parent only
-appends the encoded chunks, in order, as they come: a 10^6-point sweep on 2 processes
-runs 4.3-4.8x faster end to end than with pandas formatting every chunk in the parent
-(benchmarks/run.py). Local workers put a CSV chunk in a file of a temporary folder beside
-the output (:func:`chunk_folder`), which the parent appends in the kernel
-(``os.copy_file_range``): the bytes are copied twice, not five times through a pipe. Floats read back bit-identical from either format (shortest
-round-trip digits in CSV). The CSV is Arrow's dialect: one header line of the column names,
-text values quoted, booleans ``true``/``false``, NaN as an empty field.
+appends the encoded chunks, in order, as they come (benchmarks/run.py compares it with pandas
+formatting every chunk in the parent). Local workers put a CSV chunk in a file of a
+temporary folder beside the output (:func:`chunk_folder`), which the parent appends in the
+kernel (``os.copy_file_range``): the bytes are copied twice, not five times through a pipe.
+Floats read back bit-identical from either format (shortest round-trip digits in CSV).
+The CSV is Arrow's dialect: one header line of the column names, text values quoted,
+booleans ``true``/``false``, NaN as an empty field.
 """
 
 from __future__ import annotations

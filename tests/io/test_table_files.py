@@ -96,10 +96,10 @@ def test_chunks_put_in_files_give_the_same_file(tmp_path, monkeypatch, kernel_co
 
 def test_a_chunk_folder_is_removed_on_a_failure(tmp_path):
     path = tmp_path / "out.csv"
-    with pytest.raises(RuntimeError, match="worker died"):
-        with chunk_folder(path, local_workers=True) as folder:
-            encode(TABLES[0], "csv", folder)
-            raise RuntimeError("worker died")
+    with pytest.raises(RuntimeError, match="worker died"), \
+            chunk_folder(path, local_workers=True) as folder:
+        encode(TABLES[0], "csv", folder)
+        raise RuntimeError("worker died")
     assert list(tmp_path.iterdir()) == []
 
 
