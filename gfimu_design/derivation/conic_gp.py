@@ -1,5 +1,5 @@
 """The single-point allocation GP as an exponential-cone program, handed to Clarabel directly
-(no modelling layer: 3.3-4.5x faster than a cvxpy DPP re-solve, benchmarks/run.py).
+(no modelling layer; benchmarks/run.py compares it with a cvxpy DPP re-solve).
 
 In ``y = log t`` the normalised GP of :mod:`gfimu_design.derivation.allocation`::
 
@@ -13,16 +13,33 @@ becomes, with epigraph variables ``s_j`` (cost terms) and ``z_j`` (budget terms)
 
 with ``K_exp = {(x, y, z): y > 0, y·exp(x/y) ≤ z}``, Clarabel's exponential cone. The
 multiplier of ``Σ z_j ≤ 1`` is the λ of the normalised budget, as in the closed form.
+
+**Polish.** The optimum is flat: an interior-point iterate whose cost is off by δ has its
+tolerances off by about sqrt(δ) (1e-4 at Clarabel's 1e-8 gap). So Clarabel, at its default
+1e-8 tolerances, only identifies the active set: a bound is active where its dual exceeds
+its slack. Newton's method on the KKT conditions of that active set in ``y``,
+``∇f(y) + λ ∇h(y) = 0`` and ``h(y) = 0`` (f the cost, h the budget less one; both
+Hessians diagonal), then converges quadratically from Clarabel's point, in two or three
+steps. The polished point is kept only where it converged, stays within its bounds and
+has ``λ > 0`` and a multiplier of the right sign at every active bound; otherwise
+Clarabel's own point is.
 """
 
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
 SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
             "tol_ktratio": 1e-10, "verbose": False}
+POINT_SETTINGS = {"verbose": False, "iterative_refinement_enable": False}
+"""A single point is solved at Clarabel's default tolerances, without refining its linear
+solves (a fifth of its time), and then polished (module docstring); a posynomial program
+(the joint grade's) at SETTINGS."""
+POLISH_STEPS = 6
+POLISH_TOL = 1e-8  # quadratic convergence: after a step this small, its square is what is left
 ACCEPTED = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}
 
 
@@ -68,18 +85,94 @@ def solve_point(g, c, k, lower, upper, q: int):
     import clarabel
 
     m = len(c)
-    p, objective, a, first, rows = _matrices(tuple(float(x) for x in k), q,
-                                             tuple(bool(x) for x in np.isfinite(upper)))
+    finite = tuple(bool(x) for x in np.isfinite(upper))
+    p, objective, a, first, rows = _matrices(tuple(float(x) for x in k), q, finite)
     b = _rhs(g, c, lower, upper, q, first, rows)
-    cones = [clarabel.NonnegativeConeT(first)] + [clarabel.ExponentialConeT()] * (2 * m)
-    settings = clarabel.DefaultSettings()
-    for name, value in SETTINGS.items():
-        setattr(settings, name, value)
-    solution = clarabel.DefaultSolver(p, objective, a, b, cones, settings).solve()
+    solution = clarabel.DefaultSolver(p, objective, a, b, _cones(first, m),
+                                      _settings(tuple(POINT_SETTINGS.items()))).solve()
     status = ACCEPTED.get(str(solution.status).rpartition(".")[2])
     if status is None:
         return f"failed: {solution.status}", np.full(m, np.nan), np.nan
-    return status, np.exp(np.asarray(solution.x)[:m]), float(np.asarray(solution.z)[0])
+    x, dual = np.asarray(solution.x), np.asarray(solution.z)
+    y, lam = x[:m], float(dual[0])
+    log_lower, log_upper = -b[rows[1]], np.full(m, np.inf)
+    log_upper[np.array(finite)] = b[rows[0]]
+    at_upper = np.zeros(m, dtype=bool)  # active where the dual exceeds the slack
+    at_upper[np.array(finite)] = dual[rows[0]] > (log_upper - y)[np.array(finite)]
+    at_lower = dual[rows[1]] > y - log_lower
+    if lam > 1.0 - x[2 * m:].sum():
+        y, lam = _polished(y.tolist(), lam, (b[rows[3]] / q).tolist(), b[rows[2]].tolist(),
+                           list(k), log_lower.tolist(), log_upper.tolist(), at_lower.tolist(),
+                           at_upper.tolist(), q)
+    return status, np.exp(y), lam
+
+
+def _polished(y, lam, log_g, log_c, k, log_lower, log_upper, at_lower, at_upper, q):
+    """(y, λ) polished by Newton's method on the KKT conditions with the budget and the
+    bounds ``at_lower``, ``at_upper`` active (module docstring); (y, λ) itself where that
+    does not converge to a sound KKT point. In plain floats: six tolerances are too few
+    for numpy to pay."""
+    m = len(y)
+    free = [not (at_lower[j] or at_upper[j]) for j in range(m)]
+    start = [log_upper[j] if at_upper[j] else log_lower[j] if at_lower[j] else y[j]
+             for j in range(m)]
+    try:
+        new_y, new_lam = _newton_kkt(start, lam, log_g, log_c, k, free, q)
+    except (ArithmeticError, _NotConverged):  # diverged (an exp overflowed), or too slow
+        return y, lam
+    pull = [-k[j] * math.exp(log_c[j] - k[j] * new_y[j])
+            + new_lam * q * math.exp(q * (log_g[j] + new_y[j])) for j in range(m)]
+    sound = new_lam > 0 and all(  # at an active bound: pulled outwards (≥ 0 at lower)
+        (log_lower[j] < new_y[j] < log_upper[j]) if free[j] else
+        (pull[j] >= 0 if at_lower[j] else pull[j] <= 0) for j in range(m))
+    return (new_y, new_lam) if sound else (y, lam)
+
+
+class _NotConverged(Exception):
+    pass
+
+
+def _newton_kkt(y, lam, log_g, log_c, k, free, q):
+    """Newton's method on ``∇f + λ∇h = 0`` (the ``free`` components) and ``h = 0``, with
+    f = Σ c e^(−k y), h = Σ e^(q(log g + y)) − 1: diagonal Hessians, so each step is one
+    Schur complement in λ. _NotConverged after POLISH_STEPS steps."""
+    m = len(y)
+    if not any(free):  # every tolerance at a bound: nothing to move
+        raise _NotConverged
+    for _ in range(POLISH_STEPS):
+        cost = [math.exp(log_c[j] - k[j] * y[j]) for j in range(m)]
+        share = [math.exp(q * (log_g[j] + y[j])) for j in range(m)]
+        gradient = [-k[j] * cost[j] + lam * q * share[j] for j in range(m)]
+        diagonal = [k[j] ** 2 * cost[j] + lam * q * q * share[j] for j in range(m)]
+        excess = sum(share) - 1.0
+        inner = [q * share[j] / diagonal[j] if free[j] else 0.0 for j in range(m)]
+        step_lam = (excess - sum(w * r for w, r in zip(inner, gradient))) / sum(
+            w * q * h for w, h in zip(inner, share))
+        step_y = [-(gradient[j] + step_lam * q * share[j]) / diagonal[j] if free[j] else 0.0
+                  for j in range(m)]
+        y, lam = [a + d for a, d in zip(y, step_y)], lam + step_lam
+        if max(map(abs, step_y)) < POLISH_TOL and abs(excess) < POLISH_TOL:
+            return y, lam
+    raise _NotConverged
+
+
+@functools.lru_cache(maxsize=16)
+def _cones(nonnegative: int, m: int):
+    """The cones of a point's program: the linear rows, then two exponential cones a term."""
+    import clarabel
+
+    return [clarabel.NonnegativeConeT(nonnegative)] + [clarabel.ExponentialConeT()] * (2 * m)
+
+
+@functools.lru_cache(maxsize=4)
+def _settings(values: tuple):
+    """Clarabel's settings with the (name, value) pairs ``values`` changed."""
+    import clarabel
+
+    settings = clarabel.DefaultSettings()
+    for name, value in values:
+        setattr(settings, name, value)
+    return settings
 
 
 def solve_posynomial(c, k, constraints, lower, upper):
@@ -120,11 +213,9 @@ def solve_posynomial(c, k, constraints, lower, upper):
     objective = np.zeros(a.shape[1])
     objective[m:2 * m] = 1.0
     cones = [clarabel.NonnegativeConeT(linear_rows)] + [clarabel.ExponentialConeT()] * (m + count)
-    settings = clarabel.DefaultSettings()
-    for name, value in SETTINGS.items():
-        setattr(settings, name, value)
     solution = clarabel.DefaultSolver(sparse.csc_matrix((a.shape[1], a.shape[1])), objective,
-                                      sparse.csc_matrix(a), b, cones, settings).solve()
+                                      sparse.csc_matrix(a), b, cones,
+                                      _settings(tuple(SETTINGS.items()))).solve()
     name = str(solution.status).rpartition(".")[2]
     status = ACCEPTED.get(name, "infeasible" if "PrimalInfeasible" in name else
                           f"failed: {name}")

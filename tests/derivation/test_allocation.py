@@ -46,8 +46,9 @@ def random_instance(rng, count=20, combination="worst", exponents="mixed"):
 def test_closed_form_agrees_with_clarabel(combination, seed, method, path, exponents):
     """On random instances the vectorised KKT path and the GP in Clarabel (through cvxpy's
     DPP, or as an exponential-cone program handed to it directly) agree: the cost to 1e-6
-    relative; the tolerances to 1e-4, since near a flat optimum an interior-point solver
-    stopping at a cost error δ leaves the tolerances off by about sqrt(δ)."""
+    relative; the tolerances to 1e-4 through cvxpy, since near a flat optimum an
+    interior-point solver stopping at a cost error δ leaves the tolerances off by about
+    sqrt(δ), and to 1e-6 directly, where Newton's method polishes Clarabel's point."""
     designs, tolerances = random_instance(np.random.default_rng(seed), combination=combination,
                                           exponents=exponents)
     closed = allocate(designs, tolerances, method="closed_form")
@@ -56,7 +57,8 @@ def test_closed_form_agrees_with_clarabel(combination, seed, method, path, expon
     ok = closed.status == "optimal"
     assert ok.sum() >= 5, "the instance should have feasible points"
     np.testing.assert_allclose(closed.cost[ok], solver.cost[ok], rtol=1e-6)
-    np.testing.assert_allclose(closed.loc[ok, KEYS], solver.loc[ok, KEYS], rtol=1e-4)
+    np.testing.assert_allclose(closed.loc[ok, KEYS], solver.loc[ok, KEYS],
+                               rtol=1e-6 if method == "clarabel" else 1e-4)
     # the closed form is the better optimum: within budget and no costlier than Clarabel's
     # where Clarabel keeps the budget too (an interior-point iterate may overspend it by its
     # feasibility tolerance, and so cost a little less)
