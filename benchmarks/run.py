@@ -1,7 +1,7 @@
 """The benchmark suite: every speed target, measured side by side in one run.
 
 Run: ``.venv/bin/python benchmarks/run.py`` — writes the table to docs/performance.md
-(about five minutes here: the memory rows sweep 10^7 points and verify 10^8 samples).
+(about eight minutes here: the scaling runs go up to a 10^7-point sweep).
 These machines are shared and noisy: each figure is the best of a few runs, and each
 comparison is made in the same run, so the ratios travel better than the times.
 """
@@ -46,15 +46,57 @@ def best_of(func, repeats=REPEATS) -> float:
     return min(times)
 
 
+# -- what the hardware allows ---------------------------------------------------------------
+
+def memory_bandwidth() -> float:
+    """Bytes per second a core moves through memory: a 256 MiB copy (read and write)."""
+    source = np.ones(1 << 25)
+    target = np.empty_like(source)
+    return 2 * source.nbytes / best_of(lambda: np.copyto(target, source))
+
+
+def file_bandwidth(folder) -> float:
+    """Bytes per second written into a new file here (the page cache; 256 MiB, 8 MiB at a
+    time), what a table file is written through."""
+    block, count = bytes(8 << 20), 32
+
+    def write():
+        path = Path(folder) / "bandwidth.bin"
+        with path.open("wb", buffering=0) as handle:
+            for _ in range(count):
+                handle.write(block)
+        path.unlink()
+    return len(block) * count / best_of(write, 3)
+
+
+def nbytes(*values) -> int:
+    """Bytes held by arrays, nested in tuples, lists, dicts or dataclasses."""
+    total = 0
+    for value in values:
+        if isinstance(value, np.ndarray):
+            total += value.nbytes
+        elif isinstance(value, (tuple, list)):
+            total += nbytes(*value)
+        elif isinstance(value, dict):
+            total += nbytes(*value.values())
+        elif hasattr(value, "__dict__"):
+            total += nbytes(*vars(value).values())
+    return total
+
+
+def traffic(size: int, bandwidth: float) -> tuple[str, float]:
+    """The floor of a pass that reads its inputs and writes its outputs once (``size``
+    bytes) at ``bandwidth``."""
+    return f"{size / 1e6:,.0f} MB through memory at {bandwidth / 1e9:.1f} GB/s", size / bandwidth
+
+
 # -- the paper's model ----------------------------------------------------------------------
 
 def relations(accel, v, w, dw, force, wmax, wdot):
     """Every relation of (5)–(7) and (10) over arrays of design points."""
-    accuracy.omega_minmin(accel, v)
-    accuracy.optimal_rate_error(accel, v)
-    accuracy.region_lower_boundary(dw, accel, v)
-    accuracy.accel_error_budget(w, dw, v)
-    installation_coefficients(MotionEnvelope(force, wmax, wdot), v)
+    return (accuracy.omega_minmin(accel, v), accuracy.optimal_rate_error(accel, v),
+            accuracy.region_lower_boundary(dw, accel, v), accuracy.accel_error_budget(w, dw, v),
+            installation_coefficients(MotionEnvelope(force, wmax, wdot), v))
 
 
 def model(lever_arm, motion):
@@ -62,7 +104,7 @@ def model(lever_arm, motion):
     return estimate_six(readings(six_axis(lever_arm), motion), lever_arm).omega_abs
 
 
-def bench_model(rng):
+def bench_model(rng, bandwidth):
     columns = (rng.uniform(1e-5, 1e-2, POINTS), rng.uniform(0.01, 0.5, POINTS),
                rng.uniform(1, 100, POINTS), rng.uniform(1e-3, 1e-1, POINTS),
                rng.uniform(0, 50, POINTS), rng.uniform(1, 100, POINTS),
@@ -76,11 +118,13 @@ def bench_model(rng):
     vector = best_of(lambda: relations(*columns))
     loop = best_of(lambda: [relations(*point) for point in subset], 1) * scale
     rows.append(("relations (5)–(7), (10), 10^6 design points", vector, "per-point loop",
-                 loop, "< 0.1 s", vector < 0.1))
+                 loop, "< 0.1 s", vector < 0.1,
+                 traffic(nbytes(columns, relations(*columns)), bandwidth)))
     vector = best_of(lambda: model(0.05, motion))
     loop = best_of(lambda: [model(0.05, state) for state in states], 1) * scale
     rows.append(("reading model (1) + estimator (2), 10^6 motion states", vector,
-                 "per-state loop", loop, "< 1 s", vector < 1.0))
+                 "per-state loop", loop, "< 1 s", vector < 1.0,
+                 traffic(nbytes(motion, model(0.05, motion)), bandwidth)))
     return rows
 
 
@@ -91,46 +135,71 @@ def random_designs(rng, count):
                    rng.uniform(0.005, 0.05, count), 9.81, 40.0)
 
 
-def bench_allocation(rng):
+def bench_allocation(rng, bandwidth):
     rows = []
     designs = random_designs(rng, 40)
     allocate(designs, method="cvxpy")  # compile the DPP problem once, as a sweep would
     dpp = best_of(lambda: allocate(designs, method="cvxpy"), 3) / designs.count
     rebuild = best_of(lambda: allocate(designs, method="cvxpy_rebuild"), 3) / designs.count
+    solver = ("Clarabel's own solves of the points", _clarabel_alone(designs) / designs.count)
     rows.append(("allocation, DPP re-solve, per point", dpp, "new cvxpy problem per point",
-                 rebuild, ">= 5× faster", rebuild / dpp >= 5))
+                 rebuild, ">= 5× faster", rebuild / dpp >= 5, solver))
     direct = best_of(lambda: allocate(designs, method="clarabel"), 3) / designs.count
     rows.append(("allocation, Clarabel called directly, per point", direct,
-                 "DPP re-solve through cvxpy", dpp, ">= 5× faster", dpp / direct >= 5))
+                 "DPP re-solve through cvxpy", dpp, ">= 5× faster", dpp / direct >= 5, solver))
     many = random_designs(rng, 10**5)
     closed = best_of(lambda: allocate(many), 3)
+    table = allocate(many)
     rows.append(("allocation, closed form, 10^5 points, the whole table", closed,
                  "DPP re-solves (scaled)", dpp * many.count, ">= 10^5 points/s",
-                 many.count / closed >= 1e5))
-    rows.append(bench_kkt(many))
+                 many.count / closed >= 1e5,
+                 traffic(int(table.memory_usage(deep=True).sum()), bandwidth)))
+    rows.append(bench_kkt(many, bandwidth))
     grid = design_input.designs({"lever_arm": "5 mm:200 mm:100:log",
                          "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
     swept = best_of(lambda: sweep(grid), 3)
     rows.append(("sweep, 100 lever arms × 100 rates (10^4 points)", swept,
-                 "DPP re-solves (scaled)", dpp * grid.count, "< 2 s", swept < 2.0))
+                 "DPP re-solves (scaled)", dpp * grid.count, "< 2 s", swept < 2.0, None))
     return rows
 
 
-def bench_kkt(designs):
-    """The closed form's solve alone (the tolerances and multiplier of every feasible point,
-    on one core): the exact piecewise solution beside Newton's method, the old path."""
+def _normalised(designs):
+    """The tolerance table and the normalised coefficients g of the feasible points."""
     lower, upper, c, k, _ = allocation._tolerance_table(resolve(None))
     g = allocation._at(designs.terms(), designs.lever_arm, designs.count) / designs.budget()[
         :, None]
-    g = g[np.sum(g * lower, axis=1) <= 1.0]
+    return g[np.sum(g * lower, axis=1) <= 1.0], c, k, lower, upper
+
+
+def _clarabel_alone(designs) -> float:
+    """Clarabel's solves of the points' programs alone, built beforehand (the floor of both
+    solver paths)."""
+    import clarabel
+
+    from gfimu_design.derivation import conic_gp
+
+    g, c, k, lower, upper = _normalised(designs)
+    p, objective, a, first, rows = conic_gp._matrices(tuple(k), 1, (True,) * len(k))
+    problems = [(p, objective, a, conic_gp._rhs(row, c, lower, upper, 1, first, rows),
+                 conic_gp._cones(first, len(k)),
+                 conic_gp._settings(tuple(conic_gp.POINT_SETTINGS.items()))) for row in g]
+    return best_of(lambda: [clarabel.DefaultSolver(*problem).solve() for problem in problems],
+                   3) * designs.count / len(g)
+
+
+def bench_kkt(designs, bandwidth):
+    """The closed form's solve alone (the tolerances and multiplier of every feasible point,
+    on one core): the exact piecewise solution beside Newton's method, the old path."""
+    g, c, k, lower, upper = _normalised(designs)
     exact = best_of(lambda: closed_form.kkt_solve(g, c, k, lower, upper, 1))
     newton = best_of(lambda: closed_form._newton(g, c, k, lower, upper, 1))
     rate = g.shape[0] / exact
     return (f"closed-form solve, {g.shape[0]:,} feasible points ({rate:,.3g} points/s)", exact,
-            "Newton's method (the old path)", newton, ">= 3e6 points/s", rate >= 3e6)
+            "Newton's method (the old path)", newton, ">= 3e6 points/s", rate >= 3e6,
+            traffic(nbytes(g, closed_form.kkt_solve(g, c, k, lower, upper, 1)), bandwidth))
 
 
-def bench_joint(rng):
+def bench_joint(rng, bandwidth):
     """The joint grade: one certified allocation of the default design, and a 100-point
     lever-arm sweep, beside the tight grade's closed form of the same points."""
     point = Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665, 10 * np.pi, bound="joint")
@@ -139,14 +208,14 @@ def bench_joint(rng):
                                              10 * np.pi, bound="tight")), 3)
     nodes = int(allocate(point).search_nodes.iloc[0])
     rows = [(f"joint grade, one allocation, default design ({nodes:,} boxes)", joint,
-             "tight grade, closed form", tight, "<= 2 s", joint <= 2.0)]
+             "tight grade, closed form", tight, "<= 2 s", joint <= 2.0, None)]
     arms = np.linspace(0.05, 0.3, 100)
     swept = best_of(lambda: allocate(Designs(arms, 4 * np.pi, np.radians(1.0), 9.80665,
                                              10 * np.pi, bound="joint")), 1)
     tight = best_of(lambda: allocate(Designs(arms, 4 * np.pi, np.radians(1.0), 9.80665,
                                              10 * np.pi, bound="tight")), 3)
     rows.append(("joint grade, 100 lever arms 5–30 cm (one process)", swept,
-                 "tight grade, closed form", tight, "<= 60 s", swept <= 60.0))
+                 "tight grade, closed form", tight, "<= 60 s", swept <= 60.0, None))
     return rows
 
 
@@ -173,7 +242,7 @@ def _per_sample_chunk(chunk):
     return iu._rate_errors(allocated, estimator, motion, errors), motion.omega
 
 
-def bench_verification(rng):
+def bench_verification(rng, bandwidth):
     from gfimu_design.simulation.imperfect_units import Allocated, chunks, run_chunk
 
     designs = design_input.designs({})
@@ -187,9 +256,8 @@ def bench_verification(rng):
     floor = best_of(lambda: np.random.default_rng(0).normal(size=(units * states, 6)), 3)
     return [(f"verifier, six-unit, {units} units × {states} states (10^6 samples; results "
              f"equal to {same:.1e} relative)", fast, "per-sample readings (the old path)", slow,
-             ">= 8× faster", slow / fast >= 8.0),
-            ("  its floor: the normal draws of the noise (10^6 × 6)", floor,
-             "the verifier above", fast, "", True)]
+             ">= 8× faster", slow / fast >= 8.0,
+             ("the normal draws of the noise (10^6 × 6)", floor))]
 
 
 # -- start-up and memory (each in a fresh process) -----------------------------------------
@@ -214,7 +282,7 @@ def _interleaved_times(commands: dict, rounds: int = START_UP_ROUNDS) -> dict:
     return best
 
 
-def bench_startup(rng):
+def bench_startup(rng, bandwidth):
     cli = [str(Path(sys.executable).with_name("gfimu-design"))]
     runs = {"numpy": [sys.executable, "-c", "import numpy"], "--help": cli + ["--help"],
             "region": cli + ["region", "--lever-arm", "0.1 m", "--accel-error", "0.1 mg"]}
@@ -227,9 +295,8 @@ def bench_startup(rng):
         took = times[args[0]]
         rows.append((f"start-up: gfimu-design {' '.join(args[:1])} ({took / numpy_floor:.2f}× "
                      "import numpy)", took, "importing cvxpy, pandas, matplotlib too", eager,
-                     "<= 1.5× import numpy", took <= 1.5 * numpy_floor))
-    rows.append(("start-up: python -c 'import numpy' (the floor)", numpy_floor,
-                 "importing them too", eager, "", True))
+                     "<= 1.5× import numpy", took <= 1.5 * numpy_floor,
+                     ("python -c 'import numpy'", numpy_floor)))
     return rows
 
 
@@ -264,11 +331,11 @@ def _session_pss(sid: int) -> int:
 SWEEP = """
 import contextlib, io
 from gfimu_design.cli import main
-argv = ["sweep", "--lever-arm", "5 mm:300 mm:1000:log", "--omega-min", "1 rev/s:5 rev/s:{rates}",
+argv = ["sweep", "--lever-arm", "5 mm:300 mm:{arms}:log", "--omega-min", "1 rev/s:5 rev/s:{rates}",
         "--rate-error", "0.2 deg/s:2 deg/s:10", "--out", "{path}", "--workers", "2"]
 with contextlib.redirect_stdout(io.StringIO()) as printed:
     assert main(argv) == 0
-assert str({rates} * 10**4) in printed.getvalue().split()  # the points written
+assert str({arms} * {rates} * 10) in printed.getvalue().split()  # the points written
 """
 OLD_SWEEP = """
 from gfimu_design.io import design_input
@@ -309,37 +376,74 @@ def _peak(code: str, sample: bool = True) -> tuple[float, float]:
     return float(out[-1]), peak / 2**20
 
 
-def bench_sweep_files(rng):
+def bench_sweep_files(rng, bandwidth):
     """Rows per second of ``gfimu-design sweep --out`` end to end (2 processes; the start-up
     of the interpreter not counted, its imports counted), 10^6 points, beside the old path:
-    pandas formatting every chunk in the parent."""
+    pandas formatting every chunk in the parent; its floor, writing the file's bytes."""
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         old, _ = _peak(OLD_SWEEP.format(rates=100, path=Path(folder) / "old.csv"), False)
+        writing = file_bandwidth(folder)
         for fmt, goal in (("csv", 2e5), ("parquet", 3e5)):
-            took = min(_peak(SWEEP.format(rates=100, path=Path(folder) / f"new.{fmt}"),
-                             False)[0] for _ in range(3))
+            path = Path(folder) / f"new.{fmt}"
+            took = min(_peak(SWEEP.format(arms=1000, rates=100, path=path), False)[0]
+                       for _ in range(3))
+            size = path.stat().st_size
             rows.append((f"sweep --out FILE.{fmt}, 10^6 points ({1e6 / took:,.0f} rows/s)", took,
                          "pandas to_csv in the parent", old, f">= {goal:,.0f} rows/s",
-                         1e6 / took >= goal))
+                         1e6 / took >= goal, (f"writing its {size / 1e6:,.0f} MB at "
+                                              f"{writing / 1e6:,.0f} MB/s", size / writing)))
     return rows
 
 
-def bench_memory(rng):
-    """Rows of (what, size, time, peak, size of the run 100× smaller, its peak)."""
+SCALING = {"sweep": [(50, 2), (500, 2), (1000, 10), (1000, 100), (1000, 1000)],
+           "verify": [1, 10, 100, 1000, 10000]}
+"""The sizes of the scaling runs, 10^3 … 10^7: a sweep's (lever arms, rates) with ten rate
+tolerances, and a verification's units of 1000 states each."""
+MEMORY_GOAL_MIB = 250
+
+
+def bench_scaling():
+    """Time and peak memory (each run in a fresh process, 2 workers) of a closed-form sweep
+    streamed to CSV and of a verification, from 10^3 to 10^7 points or samples: rows of
+    (what, size, time, peak)."""
+    rows = []
     with tempfile.TemporaryDirectory() as folder:
-        runs = [_peak(SWEEP.format(rates=rates, path=Path(folder) / f"s{rates}.csv"))
-                for rates in (10, 1000)]
-    rows = [("closed-form sweep streamed to CSV (local, 2 processes)", "10^7 points",
-             *runs[1], "10^5 points", *runs[0])]
-    runs = [_peak(VERIFY.format(units=units)) for units in (1000, 100000)]
-    rows.append(("verification, statistics kept (local, 2 processes)", "10^8 samples",
-                 *runs[1], "10^6 samples", *runs[0]))
+        for arms, rates in SCALING["sweep"]:
+            took, peak = _peak(SWEEP.format(arms=arms, rates=rates, path=Path(folder) / "s.csv"))
+            rows.append(("sweep to CSV", arms * rates * 10, took, peak))
+    for units in SCALING["verify"]:
+        took, peak = _peak(VERIFY.format(units=units))
+        rows.append(("verification", units * 1000, took, peak))
     return rows
+
+
+def plot_scaling(rows, path):
+    """Time and peak memory against size, one line a kind of run, as a PNG at ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, (times, peaks) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    for what in dict.fromkeys(row[0] for row in rows):
+        sizes, took, peak = zip(*[(size, t, p) for name, size, t, p in rows if name == what])
+        times.loglog(sizes, took, "o-", label=what)
+        peaks.semilogx(sizes, peak, "o-", label=what)
+    peaks.axhline(MEMORY_GOAL_MIB, color="grey", linestyle="--", label="goal for a sweep")
+    times.set(xlabel="points or samples", ylabel="wall time, s", title="time")
+    peaks.set(xlabel="points or samples", ylabel="peak PSS, MiB", title="memory", ylim=(0, None))
+    for axes in (times, peaks):
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
 
 
 GROUPS = (bench_model, bench_allocation, bench_joint, bench_verification, bench_startup,
           bench_sweep_files)
+"""Each a function of (generator, memory bandwidth) giving speed rows: (what, time, compared
+with, its time, target, met, floor: None or (what it is, its time))."""
 
 
 def machine() -> str:
@@ -358,43 +462,57 @@ def _ratio(ratio: float) -> str:
     return f"{ratio:,.1f}×" if ratio >= 1 else f"{ratio:.2g}×"
 
 
-def write(rows, memory, path=PERFORMANCE_MD):
+def write(rows, scaling, bandwidth, path=PERFORMANCE_MD):
     lines = [
         "# Performance",
         "",
-        f"Machine: {machine()}.",
+        f"Machine: {machine()}; a core copies {bandwidth / 1e9:.1f} GB/s through memory.",
         f"Written by `benchmarks/run.py` on {time.strftime('%Y-%m-%d')}; best of "
-        f"{REPEATS} runs (3 for the allocation; start-ups best of {START_UP_ROUNDS}, "
-        "interleaved with the floor). A per-point loop is timed on "
-        f"{LOOP_POINTS:,} points and scaled.",
+        f"{REPEATS} runs (3 for the allocation and the sweeps to a file; start-ups best of "
+        f"{START_UP_ROUNDS}, interleaved with the floor). A per-point loop is timed on "
+        f"{LOOP_POINTS:,} points and scaled. The floor is what the hardware (or the solver, "
+        "or the random numbers) leaves: the figure can come near it, not below.",
         "",
         "## Speed",
         "",
-        "| what | time, s | compared with | its time, s | ratio | target | met |",
-        "|---|---:|---|---:|---:|---|---|",
+        "| what | time, s | compared with | its time, s | ratio | target | met | floor | "
+        "its time, s | × floor |",
+        "|---|---:|---|---:|---:|---|---|---|---:|---:|",
     ]
-    lines += [f"| {what} | {t:.4g} | {other} | {t_other:.4g} | {_ratio(t_other / t)} | "
-              f"{target} | {'yes' if met else 'NO'} |"
-              for what, t, other, t_other, target, met in rows]
+    for what, t, other, t_other, target, met, floor in rows:
+        floor_cells = (f"{floor[0]} | {floor[1]:.4g} | {t / floor[1]:,.1f}×" if floor else
+                       " | | ")
+        lines.append(f"| {what} | {t:.4g} | {other} | {t_other:.4g} | {_ratio(t_other / t)} | "
+                     f"{target} | {'yes' if met else 'NO'} | {floor_cells} |")
+    largest = max((row for row in scaling if row[0] == "sweep to CSV"), key=lambda r: r[1])
     lines += [
         "",
-        "## Memory",
+        "## Scaling",
         "",
-        "Peak memory of a run in a fresh process: the summed proportional set size (PSS) of "
-        "the process and its workers, sampled every 20 ms, beside the same run a hundredth "
-        "the size: bounded memory means the peaks stay alike (single runs; they vary by "
-        "about ±90 MiB here).",
+        "Time and peak memory of runs in a fresh process, 2 workers, from 10^3 to 10^7 points "
+        "(a closed-form sweep streamed to CSV) or samples (a verification, its statistics "
+        "kept). The peak is the summed proportional set size (PSS) of the process and its "
+        "workers, sampled every 20 ms (single runs; about ±30 MiB here); the times include "
+        "the imports and the workers' start (about 1 s).",
         "",
-        "| what | size | time, s | peak, MiB | smaller run | its time, s | its peak, MiB |",
-        "|---|---|---:|---:|---|---:|---:|",
+        f"Goal: the peak of a 10^7-point sweep within {MEMORY_GOAL_MIB} MiB: "
+        f"{largest[3]:.0f} MiB, {'met' if largest[3] <= MEMORY_GOAL_MIB else 'NOT met'}.",
+        "",
+        "![time and memory against size](performance-scaling.png)",
+        "",
+        "| run | size | time, s | peak, MiB |",
+        "|---|---:|---:|---:|",
     ]
-    lines += [f"| {what} | {size} | {t:.4g} | {peak:.0f} | {small} | {t_small:.4g} | "
-              f"{peak_small:.0f} |" for what, size, t, peak, small, t_small, peak_small in memory]
+    lines += [f"| {what} | {size:,} | {took:.4g} | {peak:.0f} |"
+              for what, size, took, peak in scaling]
     path.parent.mkdir(exist_ok=True)
+    plot_scaling(scaling, path.with_name("performance-scaling.png"))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
     generator = np.random.default_rng(0)
-    write([row for group in GROUPS for row in group(generator)], bench_memory(generator))
+    bandwidth = memory_bandwidth()
+    write([row for group in GROUPS for row in group(generator, bandwidth)], bench_scaling(),
+          bandwidth)
