@@ -3,7 +3,9 @@
 A sweep varies the lever arm and any of ω*, Δω*, ω max (or |W0|, |ω̇|) over axes and
 allocates the budget at every point of their grid (lever arm fastest), through the vectorised
 closed form where it applies. :func:`pareto_front` marks the points no other point beats on
-both size (lever arm) and cost, among points of the same ω*, Δω* and envelope.
+both size (lever arm) and cost, among points of the same ω*, Δω* and envelope. In the
+grades with no closed form of the smallest feasible lever arm (``search``, ``joint``), a
+sweep reports the grid's (:func:`grid_lever_arm_min`).
 
 A big grid runs in chunks of whole lever-arm series (so each chunk holds whole Pareto groups),
 as tasks of an executor (gfimu_design.execution); :func:`sweep_tables` yields them as they
@@ -20,6 +22,7 @@ import pandas as pd
 
 from ..errors import InputError
 from .allocation import allocate
+from .choices import ACCEPTED
 from .design_points import Designs
 from .tolerances import Tolerance
 
@@ -74,12 +77,44 @@ def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "co
     return front
 
 
-def _chunk(job):
-    """A task: the allocation table, with its Pareto front, of one slice of a grid (passed
-    through ``finish`` where given, in the worker)."""
-    grid, start, stop, tolerances, method, finish = job
-    table = allocate(grid.designs(start, stop), tolerances, method)
+def grid_lever_arm_min(table: pd.DataFrame) -> np.ndarray:
+    """Per row, the smallest lever arm of its lever-arm series (the rows of its group of
+    GROUP_COLUMNS) from which every larger one of the series is feasible: the grid's answer
+    for the grades with no closed form of it (``search``, ``joint``), to within the grid's
+    step. NaN where the series' smallest lever arm is already feasible (the limit lies below
+    the grid), where its largest is not, and for rows of no group."""
+    keys = np.stack([table[name].to_numpy(dtype=float) for name in GROUP_COLUMNS])
+    sizes = table["lever_arm_m"].to_numpy(dtype=float)
+    solved = table["status"].isin(ACCEPTED).to_numpy()
+    rows = np.flatnonzero(~np.isnan(keys).any(axis=0))
+    order = rows[np.lexsort((-sizes[rows], *keys[:, rows]))]  # by group, largest arm first
+    keys = keys[:, order]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = (keys[:, 1:] != keys[:, :-1]).any(axis=0)
+    group = np.cumsum(first) - 1
+    from_here = pd.Series(solved[order]).groupby(group).cummin().to_numpy()
+    smallest = pd.Series(sizes[order]).groupby(group).transform("min").to_numpy()
+    limit = pd.Series(np.where(from_here, sizes[order], np.inf)).groupby(group).transform(
+        "min").to_numpy()
+    result = np.full(len(table), np.nan)
+    result[order] = np.where(np.isfinite(limit) & (limit > smallest), limit, np.nan)
+    return result
+
+
+def _finished(table: pd.DataFrame) -> pd.DataFrame:
+    """A sweep's table with its Pareto front, and in the grades without a closed form of the
+    smallest feasible lever arm, the grid's (:func:`grid_lever_arm_min`)."""
     table["pareto"] = pareto_front(table)
+    if len(table) and table["bound"].iloc[0] in ("search", "joint"):
+        table["lever_arm_min_feasible_m"] = grid_lever_arm_min(table)
+    return table
+
+
+def _chunk(job):
+    """A task: the finished allocation table of one slice of a grid (passed through
+    ``finish`` where given, in the worker)."""
+    grid, start, stop, tolerances, method, finish = job
+    table = _finished(allocate(grid.designs(start, stop), tolerances, method))
     return table if finish is None else finish(table)
 
 
@@ -95,8 +130,7 @@ def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
     table, runs in the worker on each (a writer's encoding, say) and its results are yielded.
     """
     if isinstance(points, Designs):
-        table = allocate(points, tolerances, method)
-        table["pareto"] = pareto_front(table)
+        table = _finished(allocate(points, tolerances, method))
         return iter([table if finish is None else finish(table)])
     size = max(points.block, chunk // points.block * points.block)
     jobs = [(points, start, start + size, tolerances, method, finish)

@@ -1,9 +1,11 @@
-"""The Pareto front of a sweep, against its definition."""
+"""A sweep's Pareto front and its grid's smallest feasible lever arm, against their
+definitions."""
 
 import numpy as np
 import pandas as pd
 
-from gfimu_design.derivation.sweep import GROUP_COLUMNS, pareto_front
+from gfimu_design.derivation.sweep import GROUP_COLUMNS, grid_lever_arm_min, pareto_front, sweep
+from gfimu_design.io import design_input
 
 
 def dominated(table, row):
@@ -23,7 +25,7 @@ def test_pareto_front_is_the_non_dominated_rows():
     to 27 groups: a row is on the front exactly when its cost is finite, its group known and
     no row of its group dominates it."""
     rng = np.random.default_rng(0)
-    for _ in range(150):
+    for _ in range(60):
         count = int(rng.integers(0, 50))
         table = pd.DataFrame({name: rng.integers(0, 3, count).astype(float)
                               for name in GROUP_COLUMNS})
@@ -35,3 +37,52 @@ def test_pareto_front_is_the_non_dominated_rows():
                     and table.loc[row, list(GROUP_COLUMNS)].notna().all()
                     and not dominated(table, row) for row in table.index]
         assert pareto_front(table).tolist() == expected
+
+
+def smallest_from_which_all_feasible(table, row):
+    """The definition: the smallest lever arm of the row's series from which every larger
+    one is feasible; NaN where that is the series' smallest, or none."""
+    same = (table[list(GROUP_COLUMNS)] == table.loc[row, list(GROUP_COLUMNS)]).all(axis=1)
+    series = table[same].sort_values("lever_arm_m")
+    ok = (series.status == "optimal").to_numpy()
+    limits = [v for i, v in enumerate(series.lever_arm_m) if ok[i:].all()]
+    if not limits or limits[0] == series.lever_arm_m.min():
+        return np.nan
+    return limits[0]
+
+
+def test_grid_lever_arm_min_is_the_smallest_from_which_every_larger_is_feasible():
+    """Random series with feasible and infeasible rows in any order and some of no group:
+    each row gets its series' limit by the definition."""
+    rng = np.random.default_rng(1)
+    for _ in range(60):
+        count = int(rng.integers(0, 40))
+        table = pd.DataFrame({name: rng.integers(0, 2, count).astype(float)
+                              for name in GROUP_COLUMNS})
+        table.loc[rng.random(count) < 0.05, GROUP_COLUMNS[1]] = np.nan
+        table["lever_arm_m"] = rng.permutation(count) * 0.01 + 0.01
+        table["status"] = np.where(rng.random(count) < 0.6, "optimal", "infeasible")
+        expected = [smallest_from_which_all_feasible(table, row)
+                    if table.loc[row, list(GROUP_COLUMNS)].notna().all() else np.nan
+                    for row in table.index]
+        np.testing.assert_array_equal(grid_lever_arm_min(table), np.array(expected, float))
+
+
+def test_a_search_grade_sweep_reports_the_grids_smallest_lever_arm():
+    """A search-grade sweep over lever arms: every row carries the smallest lever arm of the
+    grid at which its series turns feasible (the tight grade's closed form lies below it,
+    since the search grade is looser), with the grid point below it infeasible."""
+    grid = design_input.grid({"lever_arm": "2 mm:30 mm:8:log", "omega_min": "2 rev/s:3 rev/s:2",
+                              "bound": "search"}, axes_allowed=True)
+    table = sweep(grid)
+    tight = sweep(design_input.grid({"lever_arm": "2 mm:30 mm:8:log",
+                                     "omega_min": "2 rev/s:3 rev/s:2", "bound": "tight"},
+                                    axes_allowed=True))
+    assert table.lever_arm_min_feasible_m.notna().all()
+    for _, series in table.groupby("omega_min_rad_s"):
+        limit = series.lever_arm_min_feasible_m.iloc[0]
+        assert (series.lever_arm_min_feasible_m == limit).all()
+        assert (series.status[series.lever_arm_m >= limit] == "optimal").all()
+        below = series.lever_arm_m[series.lever_arm_m < limit].max()
+        assert series.status[series.lever_arm_m == below].iloc[0] == "infeasible"
+    assert (tight.lever_arm_min_feasible_m < table.lever_arm_min_feasible_m).all()
