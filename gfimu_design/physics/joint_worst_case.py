@@ -314,15 +314,16 @@ def _linear_part(model: JointModel, specific_force, angular_accel):
 def _local_gains(model: JointModel, local, t):
     """Σ-ready first-order terms per accelerometer (..., n) of local models (..., n, 6):
     s|a·e| + c|a⊥| + ε(|a·t_λ| + sin λ|a·t_μ|) + η|k_e| (bias and noise are state-free)."""
-    return _part_gains(model, np.moveaxis(local, -1, 0), t)
+    return _part_gains(np.moveaxis(local, -1, 0), model.sin_lam, t)
 
 
-def _part_gains(model: JointModel, parts, t):
-    """:func:`_local_gains` of local models given parts first (6, ..., n): where each part
-    is a contiguous array (a box's vertices), the elementwise work is about 2× faster."""
+def _part_gains(parts, sin_lam, t):
+    """:func:`_local_gains` of local models given parts first (6, ...), with sin λ shaped to
+    broadcast against a part: at a box's vertices each part is then a contiguous array, its
+    accelerometers an outer axis, and the elementwise work several times faster."""
     along, lam, mu, turn = parts[0], parts[1], parts[2], parts[3:]
     return (t[1] * np.abs(along) + t[2] * np.sqrt(lam * lam + mu * mu)
-            + t[4] * (np.abs(lam) + model.sin_lam * np.abs(mu))
+            + t[4] * (np.abs(lam) + sin_lam * np.abs(mu))
             + t[5] * np.sqrt(turn[0] * turn[0] + turn[1] * turn[1] + turn[2] * turn[2]))
 
 
@@ -369,8 +370,9 @@ def _cone_hulls(face, lower, upper):
 
 
 VERTICES = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
-CHUNK_VALUES = 1 << 22
-"""Boxes are bounded in chunks of at most this many vertex values (memory)."""
+CHUNK_VALUES = 1 << 20
+"""Boxes are bounded in chunks of at most this many vertex values: small enough to stay near
+the cache (2^22 took 13 % longer than 2^20 with angular acceleration, 2^17 twice as long)."""
 
 
 def _box_bounds(model: JointModel, boxes: Boxes, t: np.ndarray, constant: np.ndarray):
@@ -400,20 +402,22 @@ def _chunk_bounds(model: JointModel, boxes: Boxes, t: np.ndarray, constant: np.n
     rate = rate_part[:, None] + np.einsum("vk,nk,nick->nvic", VERTICES, half[:, :3], d_rate)
     linear = _linear_part(model, env.specific_force * w0_hull[:, :, None],
                           env.angular_accel * alpha_hull[:, None, :])  # (N, VW, VA, n, 6)
-    rate, linear = np.moveaxis(rate, -1, 0), np.moveaxis(linear, -1, 0)  # parts first
-    at_vertices = np.add(rate[:, :, :, None, None], linear[:, :, None], out=np.empty(
-        rate.shape[:3] + linear.shape[2:4] + rate.shape[3:]))  # (6, N, 8, VW, VA, n)
+    # parts first, then boxes, accelerometers, rate vertices, W0's and ω̇'s hull vertices
+    rate = np.transpose(rate, (3, 0, 2, 1))[..., None, None]  # (6, N, n, 8, 1, 1)
+    linear = np.transpose(linear, (4, 0, 3, 1, 2))[:, :, :, None]  # (6, N, n, 1, VW, VA)
+    at_vertices = np.add(rate, linear, out=np.empty(np.broadcast_shapes(rate.shape,
+                                                                        linear.shape)))
     w = model.weights[boxes.component]
     state_free = (t[0] + t[3] * model.noise_gain_rthz) * np.sum(w, -1)
-    values = np.matmul(_part_gains(model, at_vertices, t).reshape(len(boxes), -1, w.shape[1]),
-                       w[:, :, None])[..., 0]
+    gains = _part_gains(at_vertices, model.sin_lam[:, None, None, None], t)
+    values = np.einsum("ni...,ni->n...", gains, w).reshape(len(boxes), -1)
     first = np.max(values, 1)
     on_force, on_turn = _remainders(model, half)
     per_force = w * (t[1] + t[2] + t[4] * (1.0 + model.sin_lam))  # (N, n)
     slack = np.sum(per_force * on_force + w * t[5] * on_turn, -1)
     excess = (_reach(model, rate_part, w, t, env.specific_force, w0_hull, alpha, False),
               _reach(model, rate_part, w, t, env.angular_accel, alpha_hull, w0, True))
-    moves = _moves(half, values.reshape((len(boxes), 2, 2, 2) + linear.shape[2:4]), slack,
+    moves = _moves(half, values.reshape((len(boxes), 2, 2, 2) + linear.shape[4:6]), slack,
                    excess)
     cosines = np.cos(boxes.lower[:, 0]), np.cos(boxes.upper[:, 0])
     moves[:, 0] += first * (cosines[0] - cosines[1]) / np.maximum(cosines[1], 1e-300)
