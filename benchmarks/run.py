@@ -209,6 +209,11 @@ def bench_joint(rng, bandwidth):
     nodes = int(allocate(point).search_nodes.iloc[0])
     rows = [(f"joint grade, one allocation, default design ({nodes:,} boxes)", joint,
              "tight grade, closed form", tight, "<= 2 s", joint <= 2.0, None)]
+    spun = Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665, 10 * np.pi, 50.0, bound="joint")
+    hard = best_of(lambda: allocate(spun), 1)
+    rows.append((f"joint grade, one allocation, |ω̇| = 50 rad/s² "
+                 f"({int(allocate(spun).search_nodes.iloc[0]):,} boxes)", hard,
+                 "the default design's", joint, "", True, None))
     arms = np.linspace(0.05, 0.3, 100)
     swept = best_of(lambda: allocate(Designs(arms, 4 * np.pi, np.radians(1.0), 9.80665,
                                              10 * np.pi, bound="joint")), 1)
