@@ -22,7 +22,7 @@ its slack. Newton's method on the KKT conditions of that active set in ``y``,
 Hessians diagonal), then converges quadratically from Clarabel's point, in two or three
 steps. The polished point is kept only where it converged, stays within its bounds and
 has ``λ > 0`` and a multiplier of the right sign at every active bound; otherwise
-Clarabel's own point is.
+Clarabel's own point is, flagged ``optimal_inaccurate``.
 """
 
 from __future__ import annotations
@@ -100,18 +100,21 @@ def solve_point(g, c, k, lower, upper, q: int):
     at_upper = np.zeros(m, dtype=bool)  # active where the dual exceeds the slack
     at_upper[np.array(finite)] = dual[rows[0]] > (log_upper - y)[np.array(finite)]
     at_lower = dual[rows[1]] > y - log_lower
-    if lam > 1.0 - x[2 * m:].sum():
-        y, lam = _polished(y.tolist(), lam, (b[rows[3]] / q).tolist(), b[rows[2]].tolist(),
-                           list(k), log_lower.tolist(), log_upper.tolist(), at_lower.tolist(),
-                           at_upper.tolist(), q)
+    if lam > 1.0 - x[2 * m:].sum():  # the budget binds
+        polished = _polished(y.tolist(), lam, (b[rows[3]] / q).tolist(), b[rows[2]].tolist(),
+                             list(k), log_lower.tolist(), log_upper.tolist(),
+                             at_lower.tolist(), at_upper.tolist(), q)
+        if polished is None:
+            return "optimal_inaccurate", np.exp(y), lam
+        y, lam = polished
     return status, np.exp(y), lam
 
 
 def _polished(y, lam, log_g, log_c, k, log_lower, log_upper, at_lower, at_upper, q):
     """(y, λ) polished by Newton's method on the KKT conditions with the budget and the
-    bounds ``at_lower``, ``at_upper`` active (module docstring); (y, λ) itself where that
-    does not converge to a sound KKT point. In plain floats: six tolerances are too few
-    for numpy to pay."""
+    bounds ``at_lower``, ``at_upper`` active (module docstring); None where that does not
+    converge to a sound KKT point. In plain floats: six tolerances are too few for numpy
+    to pay."""
     m = len(y)
     free = [not (at_lower[j] or at_upper[j]) for j in range(m)]
     start = [log_upper[j] if at_upper[j] else log_lower[j] if at_lower[j] else y[j]
@@ -119,13 +122,13 @@ def _polished(y, lam, log_g, log_c, k, log_lower, log_upper, at_lower, at_upper,
     try:
         new_y, new_lam = _newton_kkt(start, lam, log_g, log_c, k, free, q)
     except (ArithmeticError, _NotConverged):  # diverged (an exp overflowed), or too slow
-        return y, lam
+        return None
     pull = [-k[j] * math.exp(log_c[j] - k[j] * new_y[j])
             + new_lam * q * math.exp(q * (log_g[j] + new_y[j])) for j in range(m)]
     sound = new_lam > 0 and all(  # at an active bound: pulled outwards (≥ 0 at lower)
         (log_lower[j] < new_y[j] < log_upper[j]) if free[j] else
         (pull[j] >= 0 if at_lower[j] else pull[j] <= 0) for j in range(m))
-    return (new_y, new_lam) if sound else (y, lam)
+    return (new_y, new_lam) if sound else None
 
 
 class _NotConverged(Exception):

@@ -28,9 +28,10 @@ def test_polished_point_is_the_kkt_point():
                                                                 rel_tol=1e-12)
 
 
-def test_a_wrong_active_set_keeps_clarabels_point():
+def test_a_wrong_active_set_is_not_polished(monkeypatch):
     """Polished against an active set that is not the optimum's (a free tolerance held at
-    its upper bound, where the cost pulls it inwards), the point is given back unchanged."""
+    its upper bound, where the cost pulls it inwards) there is no polished point, and a
+    point whose polish fails is Clarabel's own, flagged optimal_inaccurate."""
     q = 1
     t_closed, lam_closed = kkt_solve(G[None, :], C, K, LOWER, UPPER, q)
     y = np.log(t_closed[0]) + 1e-5
@@ -41,9 +42,14 @@ def test_a_wrong_active_set_keeps_clarabels_point():
     polished = conic_gp._polished(*start, np.log(G).tolist(), np.log(C).tolist(), K.tolist(),
                                   np.log(LOWER).tolist(), np.log(UPPER).tolist(),
                                   [False] * 6, wrong.tolist(), q)
-    assert polished == start
+    assert polished is None
     right = conic_gp._polished(*start, np.log(G).tolist(), np.log(C).tolist(), K.tolist(),
                                np.log(LOWER).tolist(), np.log(UPPER).tolist(),
                                (~inside & np.isclose(t_closed[0], LOWER)).tolist(),
                                (~inside & np.isclose(t_closed[0], UPPER)).tolist(), q)
     np.testing.assert_allclose(np.exp(right[0]), t_closed[0], rtol=1e-12)
+
+    monkeypatch.setattr(conic_gp, "_polished", lambda *args: None)
+    status, t, _ = conic_gp.solve_point(G, C, K, LOWER, UPPER, q)
+    assert status == "optimal_inaccurate"
+    np.testing.assert_allclose(t, t_closed[0], rtol=1e-3)
