@@ -10,10 +10,13 @@ accelerometer. With ``a = a(p_i)`` the specific force (1) at the nominal positio
 e, bias b, noise n, position error δp, axis e* at angles λ + δλ, μ + δμ) obeys::
 
     |δA_i| ≤ b + kσ + s·|a·e| + c·|a⊥| + ε·(|a·t_λ| + sin λ·|a·t_μ|) + η·|k_e|      (first order)
-             + 2(ε² + s·ε)·|a| + (2ε·η + s·η + c·η)·‖K‖                          (remainder)
+             + (√5/2·ε² + √2·s·ε)·|a| + (√2·ε·η + s·η + c·η)·‖K‖                 (remainder)
 
-(t_λ = ∂e/∂λ, sin λ·t_μ = ∂e/∂μ; the remainder because ``|e* − e − ∂e·δ| ≤ 2ε²``, ``|e* − e| ≤
-2ε`` and ``‖K‖ ≤ |ω̇| + ω²``). The first line is attained to first order by every error at
+(t_λ = ∂e/∂λ, sin λ·t_μ = ∂e/∂μ; ‖K‖ ≤ |ω̇| + ω²). The remainder: along the path τ ↦
+e(λ + τδλ, μ + τδμ), ``|e* − e| ≤ ∫|e'| ≤ √2·ε``, and ``e* − e − ∂e·δ = ∫(1 − τ)e''`` with
+``e'' = −(δλ² + δμ² sin²λ)·e − δμ² sin λ cos λ·t_λ + 2δλδμ cos λ·t_μ``, whose length is at
+most ε²·sqrt(4 + cos²λ) ≤ √5·ε² (each term grows with δλ², δμ²), so that remainder is at most
+√5/2·ε². The first line is attained to first order by every error at
 a corner of its box (:mod:`gfimu_design.physics.witness`). So ``|δ(ω_j²)| ≤ D = Σ_i |g_i|·(…)``,
 a sum of tolerances times state-dependent gains (:func:`state_gains`), and the rate error
 is at most (the square root handled exactly, :func:`rate_error_bound`)::
@@ -131,11 +134,14 @@ def _first_order(model: JointModel, force, turn, weights) -> np.ndarray:
 
 
 def _second_order(weights, force_norm, stiffness) -> np.ndarray:
-    """Gains (..., 5) of the PRODUCTS: 2Σ|g||a| for ε², s·ε; 2Σ|g|‖K‖, Σ|g|‖K‖ (×2) for
-    ε·η, s·η, c·η."""
+    """Gains (..., 5) of the PRODUCTS (module docstring): √5/2·Σ|g||a| for ε², √2·Σ|g||a|
+    for s·ε; √2·Σ|g|‖K‖, Σ|g|‖K‖ (×2) for ε·η, s·η, c·η."""
     wa = np.sum(weights * force_norm, -1)
     wk = np.sum(weights, -1) * stiffness
-    return np.stack([2.0 * wa, 2.0 * wa, 2.0 * wk, wk, wk], -1)
+    return np.stack([ROOT_5 / 2 * wa, ROOT_2 * wa, ROOT_2 * wk, wk, wk], -1)
+
+
+ROOT_2, ROOT_5 = math.sqrt(2.0), math.sqrt(5.0)
 
 
 def forces(array: AccelerometerArray, specific_force, omega, angular_accel):

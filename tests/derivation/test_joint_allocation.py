@@ -26,9 +26,10 @@ def _designs(ratio=0.05, lever_arm=0.1, **settings):
                                               (0.3, 0.003), (0.6, 0.001)])
 def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lever_arm):
     """Six-unit, Δω*/ω* from 0.1 % to 60 % (lever arms where the budget binds): certified
-    upper ≤ Δω*, the witness (replayed) ≥ 0.98·Δω* up to 10 % (≥ 0.95 above: there the
-    tolerances reach mrad and 1e-3, and the second-order remainder the bound carries is
-    what the witness does not attain), and the sheet never dearer than the tight grade's
+    upper ≤ Δω*, the witness (replayed) ≥ 0.98·Δω* up to 10 % (≥ 0.96 above: 0.975 at 30 %
+    and 0.963 at 60 %, where the tolerances reach mrad and 1e-3 and the second-order
+    remainder the bound carries is what the witness does not attain), and the sheet never
+    dearer than the tight grade's
     (paper convention; the exact convention's first-order sheet is cheaper above 10 % only
     because it fails: its budget ignores the square root, issue 11)."""
     designs = _designs(ratio, lever_arm, bound="joint")
@@ -38,7 +39,7 @@ def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lev
     assert "joint worst case" in row.binding
     rate_error = designs.rate_error[0]
     assert row.certified_upper_rad_s <= rate_error
-    assert row.witness_rate_error_rad_s >= (0.98 if ratio <= 0.1 else 0.95) * rate_error
+    assert row.witness_rate_error_rad_s >= (0.98 if ratio <= 0.1 else 0.96) * rate_error
     assert replay(witness) == pytest.approx(row.witness_rate_error_rad_s, rel=1e-12)
     for convention in ("paper", "exact") if ratio <= 0.1 else ("paper",):
         tight = allocate(_designs(ratio, lever_arm, bound="tight",

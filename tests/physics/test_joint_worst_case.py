@@ -204,3 +204,28 @@ def test_witness_replays_through_an_independent_reading_model(name):
     assert replay(witness) == pytest.approx(value, rel=1e-12)
     assert _independent_replay(witness) == pytest.approx(value, rel=1e-9)
     assert value == pytest.approx(found.value, rel=5e-3)
+
+
+def test_axis_remainders_hold_and_are_reached():
+    """The misalignment remainders of the per-state bound: a tilt of at most ε in each of
+    λ, μ moves the axis by at most √2·ε, and off its first-order move by at most √5/2·ε²
+    (module docstring), on 20,000 random axes and tilts up to 0.1 rad; the worst samples
+    come within 2 % of both (no looser than need be)."""
+    from gfimu_design.physics.array import axes_from_angles
+    from gfimu_design.physics.witness import tangents
+
+    rng = np.random.default_rng(11)
+    count = 20_000
+    lam, mu = rng.uniform(0, np.pi, count), rng.uniform(-np.pi, np.pi, count)
+    eps = rng.uniform(1e-4, 0.1, count)
+    corner = rng.random(count) < 0.5  # half of them at a corner of the tilt box
+    d_lam = np.where(corner, rng.choice([-1.0, 1.0], count), rng.uniform(-1, 1, count)) * eps
+    d_mu = np.where(corner, rng.choice([-1.0, 1.0], count), rng.uniform(-1, 1, count)) * eps
+    e = axes_from_angles(lam, mu)
+    moved = axes_from_angles(lam + d_lam, mu + d_mu)
+    t_lam, t_mu, sin_lam = tangents(e)
+    first = e + d_lam[:, None] * t_lam + (sin_lam * d_mu)[:, None] * t_mu
+    shift = np.linalg.norm(moved - e, axis=-1) / (np.sqrt(2) * eps)
+    rest = np.linalg.norm(moved - first, axis=-1) / (np.sqrt(5) / 2 * eps**2)
+    assert shift.max() <= 1.0 and rest.max() <= 1.0
+    assert shift.max() >= 0.98 and rest.max() >= 0.98
