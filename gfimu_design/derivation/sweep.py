@@ -64,17 +64,28 @@ def pareto_front(table: pd.DataFrame, size: str = "lever_arm_m", cost: str = "co
 
     All groups at once: the rows sorted by group, size, cost; a row is on the front where it
     is its group's first or costs less than every row before it in the group."""
-    keys = np.stack([table[name].to_numpy(dtype=float) for name in GROUP_COLUMNS])
-    values, sizes = table[cost].to_numpy(dtype=float), table[size].to_numpy(dtype=float)
-    rows = np.flatnonzero(np.isfinite(values) & ~np.isnan(keys).any(axis=0))
-    order = rows[np.lexsort((values[rows], sizes[rows], *keys[:, rows]))]
-    keys, values = keys[:, order], values[order]
-    first = np.ones(order.size, dtype=bool)
-    first[1:] = (keys[:, 1:] != keys[:, :-1]).any(axis=0)
+    values = table[cost].to_numpy(dtype=float)
+    order, first = _grouped(table, np.isfinite(values), table[size].to_numpy(dtype=float),
+                            values)
+    values = values[order]
     best = pd.Series(values).groupby(np.cumsum(first)).cummin().to_numpy()
     front = np.zeros(len(table), dtype=bool)
     front[order] = first | (values < np.concatenate([[np.inf], best])[:-1])
     return front
+
+
+def _grouped(table: pd.DataFrame, keep: np.ndarray, *within: np.ndarray):
+    """The rows where ``keep`` whose group (GROUP_COLUMNS) is known, sorted by group and in
+    it by the arrays ``within`` (the first the most significant), and, per sorted row,
+    whether it is its group's first."""
+    keys = np.stack([table[name].to_numpy(dtype=float) for name in GROUP_COLUMNS])
+    rows = np.flatnonzero(keep & ~np.isnan(keys).any(axis=0))
+    order = rows[np.lexsort(tuple(values[rows] for values in reversed(within))
+                            + tuple(keys[:, rows]))]
+    keys = keys[:, order]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = (keys[:, 1:] != keys[:, :-1]).any(axis=0)
+    return order, first
 
 
 def grid_lever_arm_min(table: pd.DataFrame) -> np.ndarray:
@@ -83,15 +94,10 @@ def grid_lever_arm_min(table: pd.DataFrame) -> np.ndarray:
     for the grades with no closed form of it (``search``, ``joint``), to within the grid's
     step. NaN where the series' smallest lever arm is already feasible (the limit lies below
     the grid), where its largest is not, and for rows of no group."""
-    keys = np.stack([table[name].to_numpy(dtype=float) for name in GROUP_COLUMNS])
     sizes = table["lever_arm_m"].to_numpy(dtype=float)
     solved = table["status"].isin(ACCEPTED).to_numpy()
-    rows = np.flatnonzero(~np.isnan(keys).any(axis=0))
-    order = rows[np.lexsort((-sizes[rows], *keys[:, rows]))]  # by group, largest arm first
-    keys = keys[:, order]
-    first = np.ones(order.size, dtype=bool)
-    first[1:] = (keys[:, 1:] != keys[:, :-1]).any(axis=0)
-    group = np.cumsum(first) - 1
+    order, first = _grouped(table, np.ones(len(table), dtype=bool), -sizes)  # largest first
+    group = np.cumsum(first)
     from_here = pd.Series(solved[order]).groupby(group).cummin().to_numpy()
     smallest = pd.Series(sizes[order]).groupby(group).transform("min").to_numpy()
     limit = pd.Series(np.where(from_here, sizes[order], np.inf)).groupby(group).transform(
