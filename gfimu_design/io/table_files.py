@@ -128,6 +128,7 @@ def _append(handle, part: Path) -> None:
     """Append the file ``part`` to the open file ``handle`` (in the kernel where it can) and
     remove it."""
     handle.flush()
+    start = os.lseek(handle.fileno(), 0, os.SEEK_CUR)  # the kernel's offset, which it moves
     with part.open("rb") as source:
         try:
             left = os.fstat(source.fileno()).st_size
@@ -137,8 +138,9 @@ def _append(handle, part: Path) -> None:
                     break
                 left -= copied
         except (AttributeError, OSError):  # no copy_file_range here, or not between these
+            handle.seek(start)  # drop what a failed copy may have written
+            handle.truncate()
             source.seek(0)
-            handle.seek(0, os.SEEK_END)
             shutil.copyfileobj(source, handle)
     part.unlink()
 

@@ -79,8 +79,11 @@ def test_chunks_put_in_files_give_the_same_file(tmp_path, monkeypatch, kernel_co
     kernel, or by reading them where it cannot) give the file that the bytes give; the
     folder and its chunk files are gone afterwards."""
     write_table((encode(t, "csv") for t in TABLES), tmp_path / "bytes.csv", "a_m,")
-    if not kernel_copy:
-        def refused(*args):
+    if not kernel_copy:  # refused after it has copied a part: the part is not written twice
+        real = table_files.os.copy_file_range
+
+        def refused(source, target, count):
+            real(source, target, min(count, 5))
             raise OSError(18, "Invalid cross-device link")
         monkeypatch.setattr(table_files.os, "copy_file_range", refused)
     path = tmp_path / "files.csv"
