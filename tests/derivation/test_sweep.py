@@ -8,11 +8,24 @@ from gfimu_design.derivation.sweep import GROUP_COLUMNS, grid_lever_arm_min, par
 from gfimu_design.io import design_input
 
 
+def random_groups(rng, count, values, no_group_column):
+    """``count`` rows of random group keys (``values`` per column), about 5 % with a NaN in
+    column ``no_group_column`` (rows of no group)."""
+    table = pd.DataFrame({name: rng.integers(0, values, count).astype(float)
+                          for name in GROUP_COLUMNS})
+    table.loc[rng.random(count) < 0.05, GROUP_COLUMNS[no_group_column]] = np.nan
+    return table
+
+
+def same_group(table, row):
+    """Rows of ``row``'s group (none for a row of no group: NaN equals nothing)."""
+    return (table[list(GROUP_COLUMNS)] == table.loc[row, list(GROUP_COLUMNS)]).all(axis=1)
+
+
 def dominated(table, row):
     """True where another finite row of the same group is no larger and no costlier, and
     strictly better in one, or equal in both and earlier (ties keep their first)."""
-    same = (table[list(GROUP_COLUMNS)] == table.loc[row, list(GROUP_COLUMNS)]).all(axis=1)
-    other = table[same & np.isfinite(table.cost) & (table.index != row)]
+    other = table[same_group(table, row) & np.isfinite(table.cost) & (table.index != row)]
     size, cost = table.at[row, "lever_arm_m"], table.at[row, "cost"]
     no_worse = (other.lever_arm_m <= size) & (other.cost <= cost)
     strictly = (other.lever_arm_m < size) | (other.cost < cost)
@@ -27,9 +40,7 @@ def test_pareto_front_is_the_non_dominated_rows():
     rng = np.random.default_rng(0)
     for _ in range(60):
         count = int(rng.integers(0, 50))
-        table = pd.DataFrame({name: rng.integers(0, 3, count).astype(float)
-                              for name in GROUP_COLUMNS})
-        table.loc[rng.random(count) < 0.05, GROUP_COLUMNS[0]] = np.nan
+        table = random_groups(rng, count, 3, 0)
         table["lever_arm_m"] = rng.integers(0, 5, count) * 0.01
         table["cost"] = np.where(rng.random(count) < 0.2, np.nan,
                                  rng.integers(0, 6, count).astype(float))
@@ -42,8 +53,7 @@ def test_pareto_front_is_the_non_dominated_rows():
 def smallest_from_which_all_feasible(table, row):
     """The definition: the smallest lever arm of the row's series from which every larger
     one is feasible; NaN where that is the series' smallest, or none."""
-    same = (table[list(GROUP_COLUMNS)] == table.loc[row, list(GROUP_COLUMNS)]).all(axis=1)
-    series = table[same].sort_values("lever_arm_m")
+    series = table[same_group(table, row)].sort_values("lever_arm_m")
     ok = (series.status == "optimal").to_numpy()
     limits = [v for i, v in enumerate(series.lever_arm_m) if ok[i:].all()]
     if not limits or limits[0] == series.lever_arm_m.min():
@@ -57,9 +67,7 @@ def test_grid_lever_arm_min_is_the_smallest_from_which_every_larger_is_feasible(
     rng = np.random.default_rng(1)
     for _ in range(60):
         count = int(rng.integers(0, 40))
-        table = pd.DataFrame({name: rng.integers(0, 2, count).astype(float)
-                              for name in GROUP_COLUMNS})
-        table.loc[rng.random(count) < 0.05, GROUP_COLUMNS[1]] = np.nan
+        table = random_groups(rng, count, 2, 1)
         table["lever_arm_m"] = rng.permutation(count) * 0.01 + 0.01
         table["status"] = np.where(rng.random(count) < 0.6, "optimal", "infeasible")
         expected = [smallest_from_which_all_feasible(table, row)
