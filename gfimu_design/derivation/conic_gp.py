@@ -185,7 +185,36 @@ def solve_posynomial(c, k, constraints, lower, upper):
                                               lower ≤ t ≤ upper
 
     ``constraints`` is a list of (coefficients (T,), exponents (T, m)); zero coefficients
-    are left out. Returns (status, t); ``infeasible`` when Clarabel proves it."""
+    are left out. Returns (status, t); ``infeasible`` when Clarabel proves it.
+
+    Many nearly binding constraints (hundreds of neighbouring motion states) can leave
+    Clarabel short of its tolerances ("almost solved"). The program is then solved again
+    with only the constraints within ACTIVE_SLACK of binding at that point: it costs at most
+    what the whole program does, so where its answer meets every constraint left out
+    (FEASIBLE_TOL) it is the whole program's optimum."""
+    status, t = _posynomial_program(c, k, constraints, lower, upper)
+    if status != "optimal_inaccurate":
+        return status, t
+    near = [pair for pair in constraints if _posynomial(pair, t) >= 1.0 - ACTIVE_SLACK]
+    again, solved = _posynomial_program(c, k, near, lower, upper)
+    if again == "optimal" and all(_posynomial(pair, solved) <= 1.0 + FEASIBLE_TOL
+                                  for pair in constraints):
+        return again, solved
+    return status, t
+
+
+ACTIVE_SLACK = 1e-2
+FEASIBLE_TOL = 1e-9
+
+
+def _posynomial(constraint, t) -> float:
+    """The value of one constraint (coefficients, exponents) at ``t``."""
+    coefficients, powers = constraint
+    return float(coefficients @ np.prod(t ** powers, axis=1))
+
+
+def _posynomial_program(c, k, constraints, lower, upper):
+    """:func:`solve_posynomial`'s program, solved once."""
     import clarabel
     from scipy import sparse
 

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from gfimu_design.derivation import conic_gp
 from gfimu_design.derivation.closed_form import kkt_solve
@@ -53,3 +54,42 @@ def test_a_wrong_active_set_is_not_polished(monkeypatch):
     status, t, _ = conic_gp.solve_point(G, C, K, LOWER, UPPER, q)
     assert status == "optimal_inaccurate"
     np.testing.assert_allclose(t, t_closed[0], rtol=1e-3)
+
+
+def test_an_almost_solved_program_is_solved_again_on_its_near_binding_constraints(
+        monkeypatch):
+    """Where Clarabel only "almost" solves a posynomial program, it is solved again with the
+    constraints near binding at that point: the answer, meeting every constraint left out,
+    is the whole program's optimum (the same as a clean solve), reported optimal; where the
+    second answer breaks a constraint left out, the first stands, still flagged."""
+    powers = np.eye(6)
+    binding = (G / 2, powers)  # Σ (g_j/2)·t_j ≤ 1: binds at the optimum
+    slack = (G / 20, powers)  # a tenth of it: never near binding
+    clean = conic_gp.solve_posynomial(C, K, [binding, slack], LOWER, UPPER)
+    assert clean[0] == "optimal"
+    programs, solve = [], conic_gp._posynomial_program
+
+    def almost_at_first(c, k, constraints, lower, upper):
+        programs.append(len(constraints))
+        status, t = solve(c, k, constraints, lower, upper)
+        return ("optimal_inaccurate" if len(programs) == 1 else status), t
+
+    monkeypatch.setattr(conic_gp, "_posynomial_program", almost_at_first)
+    status, t = conic_gp.solve_posynomial(C, K, [binding, slack], LOWER, UPPER)
+    assert status == "optimal" and programs == [2, 1]  # solved again without the slack one
+    cost = lambda t: float(np.sum(C * t ** -K))  # noqa: E731
+    assert cost(t) == pytest.approx(cost(clean[1]), rel=1e-8)  # a flat optimum: the cost,
+    np.testing.assert_allclose(t, clean[1], rtol=1e-4)  # and the tolerances to its sqrt
+
+    def almost_far_off(c, k, constraints, lower, upper):  # a first point where none binds
+        programs.append(len(constraints))
+        if len(programs) == 1:
+            return "optimal_inaccurate", LOWER
+        return solve(c, k, constraints, lower, upper)
+
+    programs.clear()
+    monkeypatch.setattr(conic_gp, "_posynomial_program", almost_far_off)
+    status, t = conic_gp.solve_posynomial(C, K, [binding, slack], LOWER, UPPER)
+    # solved again with no constraint: every tolerance at its upper limit, which breaks both
+    assert programs == [2, 0] and status == "optimal_inaccurate"
+    np.testing.assert_array_equal(t, LOWER)
