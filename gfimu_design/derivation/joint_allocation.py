@@ -6,11 +6,14 @@ error pattern inside the tolerance box gives a rate error above Δω*, in the ex
 model and estimator (:mod:`gfimu_design.physics.joint_worst_case`). For one state that is
 ``D(state, t) ≤ Δω*·(2|ω_j| − Δω*)`` with D a posynomial in the tolerances (gains times
 tolerances, plus the second-order products), so over all states the allocation is a
-semi-infinite geometric program. The exchange method solves it on a finite set of states:
+semi-infinite geometric program. The bound the search certifies keeps the sign of the
+second-order products, which a posynomial cannot; the GP carries the difference as a
+correction of each state's room, taken at its last solution and settled by solving again
+(:func:`_constraint`). The exchange method solves it on a finite set of states:
 
 1. the state where the best achievable tolerances do worst (none: infeasible);
 2. solve the GP against the states so far (Clarabel, :func:`conic_gp.solve_posynomial`),
-   aiming at ``(1 − TARGET_MARGIN)·Δω*``;
+   aiming at ``(1 − TARGET_MARGIN)·Δω*``, its corrections settled (:func:`_allocation`);
 3. search the envelope for the worst state of that allocation; if it exceeds the aim, add
    it and go to 2; otherwise the branch-and-bound certifies the allocation (upper bound
    ≤ Δω*) and a witness attains its worst state. Where the search stops at its node cap
@@ -27,7 +30,8 @@ import numpy as np
 from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
 from ..physics.joint_worst_case import (GAIN_NAMES, MAX_NODES, PRODUCTS, JointModel,
-                                        WorstState, search, state_gains)
+                                        WorstState, search, state_bounds,
+                                        state_gains)
 from ..physics.witness import make_witness
 from .choices import ACCEPTED
 from .conic_gp import solve_posynomial
@@ -37,6 +41,12 @@ TARGET_MARGIN = 5e-3
 """The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
 the search's relative gap, RTOL) stays at most Δω*."""
 MAX_EXCHANGES = 40
+SETTLED = 1e-4
+SETTLE_STEPS = 8
+"""Each GP of the exchange is solved again with its corrections (:func:`_constraint`) taken
+at its solution, until no tolerance moves by more than SETTLED (relative), at most
+SETTLE_STEPS times (they settle in three or four: the corrections are second order)."""
+MERGE_RTOL = 1e-3
 
 _INDEX = {name: j for j, name in enumerate(GAIN_NAMES)}
 _POWERS = np.vstack([np.eye(len(GAIN_NAMES))]
@@ -71,11 +81,36 @@ def model_of(designs, row: int) -> JointModel:
                          designs.noise.gain_rthz)
 
 
-def _constraint(model: JointModel, state: WorstState, aim: float):
-    """The normalised posynomial constraint of one state: D/(aim·(2|ω_j| − aim)) ≤ 1."""
+def _constraint(model: JointModel, state: WorstState, aim: float, t: np.ndarray):
+    """The normalised posynomial constraint of one state: ``P(t)/(room + P(t_k) − B(t_k)) ≤
+    1`` for lowering and for raising the estimate of ω_j², whichever is tighter. P is the
+    posynomial of :func:`state_gains` (first order plus every product term at its largest),
+    B the sign-aware bound (:func:`state_bounds`), both at the last exchange's tolerances
+    t_k: P's excess over B is second order, so it is held fixed for one step (and never
+    given more than half the room)."""
     gains, products = state_gains(model, *(x[None, :] for x in state.state), [state.component])
-    room = aim * (2.0 * abs(float(state.omega[state.component])) - aim)
-    return np.concatenate([gains[0], products[0]]) / room, _POWERS
+    coefficients = np.concatenate([gains[0], products[0]])
+    posynomial = coefficients @ np.prod(t ** _POWERS, axis=1)
+    bounds = state_bounds(model, *(x[None, :] for x in state.state), [state.component], t)
+    omega = abs(float(state.omega[state.component]))
+    rooms = aim * (2.0 * omega - aim), aim * (2.0 * omega + aim)
+    return coefficients / min(max(room + posynomial - float(bound[0]), 0.5 * room)
+                              for room, bound in zip(rooms, bounds)), _POWERS
+
+
+def _merged(constraints: list) -> list:
+    """The constraints with those whose coefficients agree to MERGE_RTOL made one, with the
+    larger of each coefficient (it implies both): nearly parallel constraints leave Clarabel
+    short of its tolerances ("almost solved"), and the merge costs at most that much room."""
+    kept = []
+    for coefficients, powers in constraints:
+        for index, (other, _) in enumerate(kept):
+            if np.allclose(coefficients, other, rtol=MERGE_RTOL, atol=0.0):
+                kept[index] = (np.maximum(coefficients, other), powers)
+                break
+        else:
+            kept.append((coefficients, powers))
+    return kept
 
 
 def _witness(model: JointModel, t, found: WorstState, noise_sigmas, bandwidth_hz) -> dict:
@@ -118,8 +153,7 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
                            f"{rate_error:.4g} rad/s", worst.value)
     states, t, lowered = [worst], best, False
     for exchange in range(1, MAX_EXCHANGES + 1):
-        status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states],
-                                     low, high)
+        status, t = _allocation(model, states, aim, t, c, k, low, high)
         if status not in ACCEPTED:
             return JointResult(status, t, None, None, exchange, nodes,
                                f"the exchange's GP did not solve ({status})", worst.upper)
@@ -141,6 +175,19 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
     return JointResult("failed: the exchange did not converge", np.full(len(c), np.nan), None,
                        None, MAX_EXCHANGES, nodes, f"no certified allocation after "
                        f"{MAX_EXCHANGES} exchanges", worst.upper)
+
+
+def _allocation(model: JointModel, states: list, aim: float, t, c, k, low, high):
+    """The GP against ``states`` (step 2), its second-order corrections (:func:`_constraint`)
+    taken again at each solution until no tolerance moves by more than SETTLED, or
+    SETTLE_STEPS solves; from the last exchange's tolerances ``t``. Returns (status, t)."""
+    for _ in range(SETTLE_STEPS):
+        constraints = _merged([_constraint(model, state, aim, t) for state in states])
+        status, solved = solve_posynomial(c, k, constraints, low, high)
+        if status not in ACCEPTED or np.allclose(solved, t, rtol=SETTLED, atol=0.0):
+            return status, solved
+        t = solved
+    return status, t
 
 
 def saving(chosen: dict, joint: dict) -> dict:

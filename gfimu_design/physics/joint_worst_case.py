@@ -16,23 +16,31 @@ e, bias b, noise n, position error δp, axis e* at angles λ + δλ, μ + δμ) 
 e(λ + τδλ, μ + τδμ), ``|e* − e| ≤ ∫|e'| ≤ √2·ε``, and ``e* − e − ∂e·δ = ∫(1 − τ)e''`` with
 ``e'' = −(δλ² + δμ² sin²λ)·e − δμ² sin λ cos λ·t_λ + 2δλδμ cos λ·t_μ``, whose length is at
 most ε²·sqrt(4 + cos²λ) ≤ √5·ε² (each term grows with δλ², δμ²), so that remainder is at most
-√5/2·ε². The first line is attained to first order by every error at
-a corner of its box (:mod:`gfimu_design.physics.witness`). So ``|δ(ω_j²)| ≤ D = Σ_i |g_i|·(…)``,
-a sum of tolerances times state-dependent gains (:func:`state_gains`), and the rate error
-is at most (the square root handled exactly, :func:`rate_error_bound`)::
+√5/2·ε². The first line is attained to first order by every error at a corner of its box
+(:mod:`gfimu_design.physics.witness`). So ``|δ(ω_j²)| ≤ D = Σ_i |g_i|·(…)``, a posynomial in
+the tolerances with state-dependent gains (:func:`state_gains`): the exchange's GP.
 
-    E = max(|ω_j| − sqrt(max(ω_j² − D, 0)),  sqrt(ω_j² + D) − |ω_j|)
+The bound the search certifies is tighter where it matters: the second-order terms keep
+their sign. Per direction of the change, lowering or raising the estimate of ω_j², every
+reading moves against or along its gain g_i as far as
+:mod:`gfimu_design.physics.reading_change` allows (exact to second order), giving D_− and D_+
+(:func:`state_bounds`), and the rate error is at most (the square root handled exactly,
+:func:`rate_error_bound`)::
+
+    E = max(|ω_j| − sqrt(max(ω_j² − D_−, 0)),  sqrt(ω_j² + D_+) − |ω_j|)
 
 **Over the envelope** :func:`search` maximises E by branch-and-bound over the state space,
 parametrised as a box: per component j, ``ω = Ω·(cos θ·e_j + s·sin θ·(cos φ·e_k + sin φ·e_l))``
 with ``Ω cos θ ≥ ω*``, s ∈ [0, 1], φ ∈ [0, 2π) (every rate with ω_j ≥ ω*, |ω| ≤ Ω; ω and −ω
-read alike), and W0, ω̇ on their spheres (D is convex in each, so the sphere holds the
-maximum): first the whole sphere, then the faces of a cube, ``W0 = F·u/|u|``, halved as
-needed. Over a box the rate's part of a(p_i) and k_e is its linear Taylor model plus a
-remainder bounded from the second derivatives (:func:`_remainders`); W0 and ω̇ enter
-linearly, and their directions are held in a convex polytope (:func:`_cone_hulls`). The
-first-order part of D is convex in all of them, so its maximum over the box is at a vertex
-(rate steps × the two polytopes' vertices). That gives a rigorous upper bound per box that
+read alike), and W0, ω̇ on their spheres (the exact worst change is convex in each, so the
+sphere holds the maximum): first the whole sphere, then the faces of a cube, ``W0 =
+F·u/|u|``, halved as needed. Over a box the rate's part of a(p_i) and of k_f = Kᵀf (f = e,
+t_λ, t_μ) is its linear Taylor model plus a remainder bounded from the second derivatives
+(:func:`_remainders`); W0 and ω̇ enter linearly, and their directions are held in a convex
+polytope (:func:`_cone_hulls`). Each reading's exact worst change is convex in these parts,
+so its maximum over the box is at a vertex (rate steps × the two polytopes' vertices), where
+:func:`change_bounds` bounds it; D_+ is bounded by D_− plus what raising can add over
+lowering (:func:`asymmetry`). That gives a rigorous upper bound per box that
 closes quadratically as boxes shrink; boxes that cannot beat the best state found are
 pruned, and each box kept is halved across the side that moves its bound most (measured at
 the vertices, :func:`_moves`). The result reports both ends: the best state (its E, a
@@ -41,6 +49,7 @@ per-state bound) and the certified upper bound over all states.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -50,6 +59,7 @@ import numpy as np
 from .array import AccelerometerArray
 from .envelope import MotionEnvelope
 from .estimator import SQUARES, LeastSquaresEstimator
+from .reading_change import ROOT_2, ROOT_5, asymmetry, change_bounds, reach
 from .witness import tangents
 
 GAIN_NAMES = ("bias", "scale_factor", "cross_axis", "noise_density", "misalignment", "position")
@@ -70,10 +80,12 @@ SEARCH_SEED = 20261214
 @dataclass(frozen=True)
 class JointModel:
     """What the joint worst case needs of a design point: the array at its size, the
-    estimator's gains |g| of each ω_j² (3, n), the axis tangents, envelope and noise gain."""
+    estimator's gains of each ω_j² (3, n) as |g| and sign (±1), the axis tangents, envelope
+    and noise gain."""
 
     array: AccelerometerArray
     weights: np.ndarray
+    signs: np.ndarray
     envelope: MotionEnvelope
     omega_min: float
     noise_gain_rthz: float
@@ -81,41 +93,35 @@ class JointModel:
     t_mu: np.ndarray
     sin_lam: np.ndarray
 
-    @property
+    @functools.cached_property
     def frame(self) -> np.ndarray:
         """Each accelerometer's orthonormal frame (n, 3, 3): rows e, t_λ, t_μ."""
         return np.stack([self.array.axes, self.t_lam, self.t_mu], 1)
 
-    @property
-    def frame_moment(self) -> np.ndarray:
-        """p_i × f for each frame vector f (n, 3, 3): ``f·[ω̇, p] = ω̇·(p × f)``."""
-        return np.cross(self.array.positions[:, None, :], self.frame)
+    @functools.cached_property
+    def frame_p(self) -> np.ndarray:
+        """p_i·f for each frame vector f (n, 3)."""
+        return np.einsum("ic,ifc->if", self.array.positions, self.frame)
 
-    @property
-    def axis_skew(self) -> np.ndarray:
-        """The matrices of e_i × · (n, 3, 3): ``−[ω̇, e] = e × ω̇``."""
-        e = self.array.axes
-        zero = np.zeros(len(e))
-        return np.stack([np.stack([zero, -e[:, 2], e[:, 1]], -1),
-                         np.stack([e[:, 2], zero, -e[:, 0]], -1),
-                         np.stack([-e[:, 1], e[:, 0], zero], -1)], 1)
+    @functools.cached_property
+    def linear_maps(self) -> tuple:
+        """The matrices (3n, 3), (3n, 3), (9n, 3) that give the parts of a(p_i) on each
+        frame from W0 (the frame itself) and from ω̇ (``f·[ω̇, p] = ω̇·(p × f)``), and of k_f
+        from ω̇ (``−[ω̇, f] = f × ω̇``, the matrix of f × ·)."""
+        f = self.frame
+        moment = np.cross(self.array.positions[:, None, :], f)
+        zero = np.zeros(f.shape[:2])
+        skew = np.stack([np.stack([zero, -f[..., 2], f[..., 1]], -1),
+                         np.stack([f[..., 2], zero, -f[..., 0]], -1),
+                         np.stack([-f[..., 1], f[..., 0], zero], -1)], 2)
+        return f.reshape(-1, 3), moment.reshape(-1, 3), skew.reshape(-1, 3)
 
     @classmethod
     def of(cls, array, envelope, omega_min, noise_gain_rthz) -> JointModel:
         """The model of ``array`` (at its size, m) in ``envelope`` for rates from ω*."""
         rows = LeastSquaresEstimator.for_array(array).rows[SQUARES]
-        return cls(array, np.abs(rows), envelope, float(omega_min), float(noise_gain_rthz),
-                   *tangents(array.axes))
-
-    def force_bound(self) -> np.ndarray:
-        """Largest |a(p_i)| over the envelope, per accelerometer (m/s²)."""
-        env = self.envelope
-        radius = np.linalg.norm(self.array.positions, axis=-1)
-        return env.specific_force + (env.angular_accel + env.omega_max**2) * radius
-
-    def stiffness_bound(self) -> float:
-        """Largest ‖K‖ = |ω̇| + ω² over the envelope (1/s²)."""
-        return self.envelope.angular_accel + self.envelope.omega_max**2
+        return cls(array, np.abs(rows), np.where(rows >= 0, 1.0, -1.0), envelope,
+                   float(omega_min), float(noise_gain_rthz), *tangents(array.axes))
 
 
 def _first_order(model: JointModel, force, turn, weights) -> np.ndarray:
@@ -140,8 +146,6 @@ def _second_order(weights, force_norm, stiffness) -> np.ndarray:
     wk = np.sum(weights, -1) * stiffness
     return np.stack([ROOT_5 / 2 * wa, ROOT_2 * wa, ROOT_2 * wk, wk, wk], -1)
 
-
-ROOT_2, ROOT_5 = math.sqrt(2.0), math.sqrt(5.0)
 
 
 def forces(array: AccelerometerArray, specific_force, omega, angular_accel):
@@ -176,15 +180,47 @@ def product_vector(t: np.ndarray) -> np.ndarray:
     return np.array([t[index[a]] * t[index[b]] for a, b in PRODUCTS])
 
 
-def rate_error_bound(error_sq, omega_lo, omega_hi=None):
-    """The largest rate error for an error of at most ``error_sq`` in ω_j² and |ω_j| in
-    ``[omega_lo, omega_hi]`` (a single rate when ``omega_hi`` is None): the estimate
-    sqrt(max(ω² ∓ D, 0)) at its worst, the square root taken exactly."""
+def state_parts(model: JointModel, specific_force, omega, angular_accel):
+    """The parts of :func:`change_bounds` at N states: a(p_i) on each accelerometer's frame
+    (3, N, n), k_f = Kᵀf of each frame vector f (9, N, n), and ‖K‖ ≤ |ω̇| + ω² (N,). From
+    ``f·a = f·W0 + ω̇·(p × f) + (ω·p)(ω·f) − ω²(p·f)`` and ``k_f = (ω·f)ω − ω²f + f × ω̇``."""
+    frame = model.frame
+    on_frame = np.einsum("nc,ifc->nif", omega, frame)
+    squared = np.sum(omega**2, -1)
+    force = (_force_linear(model, specific_force, angular_accel)
+             + (omega @ model.array.positions.T)[..., None] * on_frame
+             - squared[:, None, None] * model.frame_p)
+    turns = on_frame[..., None] * omega[:, None, None, :] - squared[:, None, None, None] * frame
+    turns = turns.reshape(turns.shape[:2] + (9,)) + _turn_linear(model, angular_accel)
+    stiffness = np.linalg.norm(angular_accel, axis=-1) + squared
+    return np.moveaxis(force, -1, 0), np.moveaxis(turns, -1, 0), stiffness
+
+
+def state_bounds(model: JointModel, specific_force, omega, angular_accel, component, t):
+    """Bounds (lowering, raising) (N,) on how far errors inside the tolerances ``t`` (by
+    GAIN_NAMES) can move the estimate of ω_j² (j = ``component``, (N,)) down and up at N
+    states (W0, ω, ω̇; (N, 3) each): every accelerometer's reading moved against or along
+    its estimator gain, as far as :func:`change_bounds` allows, plus bias and noise."""
+    states = (np.atleast_2d(x) for x in (specific_force, omega, angular_accel))
+    force, turns, stiffness = state_parts(model, *states)
+    component = np.broadcast_to(component, stiffness.shape)
+    w, sign = model.weights[component], model.signs[component]
+    moves = change_bounds(force, turns, stiffness[:, None], model.sin_lam, sign, t)
+    free = (t[0] + t[3] * model.noise_gain_rthz) * np.sum(w, -1)
+    return tuple(np.sum(w * move, -1) + free for move in moves)
+
+
+def rate_error_bound(lowering, omega_lo, omega_hi=None, raising=None):
+    """The largest rate error for a lowering of at most ``lowering`` and a raising of at most
+    ``raising`` (default: the same) in the estimate of ω_j², with |ω_j| in ``[omega_lo,
+    omega_hi]`` (a single rate when ``omega_hi`` is None): the estimate sqrt(max(ω² − D, 0))
+    or sqrt(ω² + D) at its worst, the square root taken exactly."""
     omega_hi = omega_lo if omega_hi is None else omega_hi
-    error_sq = np.maximum(error_sq, 0.0)
-    peak = np.clip(np.sqrt(error_sq), omega_lo, omega_hi)  # ω − sqrt(ω² − D) rises to sqrt(D)
-    lowered = peak - np.sqrt(np.maximum(peak**2 - error_sq, 0.0))
-    raised = np.sqrt(omega_lo**2 + error_sq) - omega_lo
+    lowering = np.maximum(lowering, 0.0)
+    raising = lowering if raising is None else np.maximum(raising, 0.0)
+    peak = np.clip(np.sqrt(lowering), omega_lo, omega_hi)  # ω − sqrt(ω² − D) rises to sqrt(D)
+    lowered = peak - np.sqrt(np.maximum(peak**2 - lowering, 0.0))
+    raised = np.sqrt(omega_lo**2 + raising) - omega_lo
     return np.maximum(lowered, raised)
 
 
@@ -287,50 +323,41 @@ def box_states(model: JointModel, boxes: Boxes, x: np.ndarray):
 
 
 def _rate_models(model: JointModel, omega, d_omega):
-    """The part of a(p_i) and k_e that the rate gives, at N rates: (N, n, 6), a in the
-    accelerometer's frame (e, t_λ, t_μ) then k_e in x, y, z, and its derivatives (N, n, 6, 3)
-    in θ, s, φ. From ``a = … + (ω·p)ω − ω²p`` and ``k_e = (ω·e)ω − ω²e − …`` (matrix
-    products)."""
-    p, e, frame = model.array.positions, model.array.axes, model.frame
+    """The part of the parts (:func:`change_bounds`) that the rate gives, at N rates: (N, n,
+    12), a on the accelerometer's frame (e, t_λ, t_μ) then k_e, k_λ, k_μ in x, y, z, and
+    their derivatives (N, n, 12, 3) in θ, s, φ. From ``a = … + (ω·p)ω − ω²p`` and ``k_f = (ω·f)ω
+    − ω²f − …`` (matrix products)."""
+    p, frame = model.array.positions, model.frame
     squared = np.sum(omega**2, -1)[:, None, None]
     d_squared = 2.0 * np.matmul(omega[:, None, :], d_omega)[:, :, None, :]  # (N, 1, 1, 3)
     along_p, d_along_p = (omega @ p.T)[..., None], np.matmul(p, d_omega)[:, :, None, :]
-    along_e, d_along_e = (omega @ e.T)[..., None], np.matmul(e, d_omega)[:, :, None, :]
     on_frame = np.einsum("ifc,nc->nif", frame, omega)
     d_on_frame = np.einsum("ifc,nck->nifk", frame, d_omega)
-    frame_p = np.einsum("ic,ifc->if", p, frame)
+    frame_p = model.frame_p
     force = along_p * on_frame - squared * frame_p
     d_force = (d_along_p * on_frame[..., None] + along_p[..., None] * d_on_frame
                - d_squared * frame_p[None, :, :, None])
-    turn = along_e * omega[:, None, :] - squared * e
-    d_turn = (d_along_e * omega[:, None, :, None] + along_e[..., None] * d_omega[:, None]
-              - d_squared * e[None, :, :, None])
-    return np.concatenate([force, turn], 2), np.concatenate([d_force, d_turn], 2)
+    turn = on_frame[..., None] * omega[:, None, None, :] - squared[..., None] * frame
+    d_turn = (d_on_frame[:, :, :, None, :] * omega[:, None, None, :, None]
+              + on_frame[..., None, None] * d_omega[:, None, None, :, :]
+              - d_squared[..., None, :] * frame[None, ..., None])
+    count, n = turn.shape[:2]
+    return (np.concatenate([force, turn.reshape(count, n, 9)], 2),
+            np.concatenate([d_force, d_turn.reshape(count, n, 9, 3)], 2))
 
 
-def _linear_part(model: JointModel, specific_force, angular_accel):
-    """The part of a(p_i) and k_e (…, n, 6) (as :func:`_rate_models`) that W0 and ω̇ (…, 3)
-    give: frame·W0 + ω̇·(p × frame) to a, e × ω̇ to k_e."""
-    force = (np.einsum("ifc,...c->...if", model.frame, specific_force)
-             + np.einsum("ifc,...c->...if", model.frame_moment, angular_accel))
-    turn = np.einsum("icd,...d->...ic", model.axis_skew, angular_accel)
-    return np.concatenate(np.broadcast_arrays(force, turn), -1)
+def _force_linear(model: JointModel, specific_force, angular_accel):
+    """The part of a(p_i) on each frame (…, n, 3) that W0 and ω̇ (…, 3) give: frame·W0 +
+    ω̇·(p × frame)."""
+    on_w0, on_accel, _ = model.linear_maps
+    force = specific_force @ on_w0.T + angular_accel @ on_accel.T
+    return force.reshape(force.shape[:-1] + (-1, 3))
 
 
-def _local_gains(model: JointModel, local, t):
-    """Σ-ready first-order terms per accelerometer (..., n) of local models (..., n, 6):
-    s|a·e| + c|a⊥| + ε(|a·t_λ| + sin λ|a·t_μ|) + η|k_e| (bias and noise are state-free)."""
-    return _part_gains(np.moveaxis(local, -1, 0), model.sin_lam, t)
-
-
-def _part_gains(parts, sin_lam, t):
-    """:func:`_local_gains` of local models given parts first (6, ...), with sin λ shaped to
-    broadcast against a part: at a box's vertices each part is then a contiguous array, its
-    accelerometers an outer axis, and the elementwise work several times faster."""
-    along, lam, mu, turn = parts[0], parts[1], parts[2], parts[3:]
-    return (t[1] * np.abs(along) + t[2] * np.sqrt(lam * lam + mu * mu)
-            + t[4] * (np.abs(lam) + sin_lam * np.abs(mu))
-            + t[5] * np.sqrt(turn[0] * turn[0] + turn[1] * turn[1] + turn[2] * turn[2]))
+def _turn_linear(model: JointModel, angular_accel):
+    """The part of k_e, k_λ, k_μ (…, n, 9) that ω̇ (…, 3) gives: f × ω̇."""
+    turn = angular_accel @ model.linear_maps[2].T
+    return turn.reshape(turn.shape[:-1] + (-1, 9))
 
 
 def _remainders(model: JointModel, half):
@@ -381,74 +408,100 @@ CHUNK_VALUES = 1 << 20
 the cache (2^22 took 13 % longer than 2^20 with angular acceleration, 2^17 twice as long)."""
 
 
-def _box_bounds(model: JointModel, boxes: Boxes, t: np.ndarray, constant: np.ndarray):
-    """Rigorous upper bounds on D over each box (N,), how much each side of each box moves
-    the bound (N, 7), to choose where to split, and the rate error bound E at each box centre
-    (N,), a legal state. In chunks of boxes (CHUNK_VALUES)."""
+def _box_bounds(model: JointModel, boxes: Boxes, t: np.ndarray):
+    """Rigorous upper bounds (lowering, raising) on how far the errors move the estimate of
+    ω_j² over each box ((N,) each), how much each side of each box moves the bound (N, 7),
+    to choose where to split, and the rate error bound E at each box centre (N,), a legal
+    state. In chunks of boxes (CHUNK_VALUES)."""
     n = len(model.array.positions)
     per_box = len(VERTICES) * (64 if model.envelope.angular_accel > 0 else 8) * n * 6
     size = max(1, CHUNK_VALUES // per_box)
-    parts = [_chunk_bounds(model, boxes.take(slice(start, start + size)), t, constant)
+    parts = [_chunk_bounds(model, boxes.take(slice(start, start + size)), t)
              for start in range(0, len(boxes), size)]
-    return tuple(np.concatenate(column) for column in zip(*parts))
+    lowering, raising, moves, values = (np.concatenate(column) for column in zip(*parts))
+    return (lowering, raising), moves, values
 
 
-def _chunk_bounds(model: JointModel, boxes: Boxes, t: np.ndarray, constant: np.ndarray):
-    """:func:`_box_bounds` of one chunk. The first-order part of D is convex in (W0, ω̇, the
-    rate's linear model), so its largest value over the box is at a vertex of rate steps
-    (±h) × W0's hull × ω̇'s hull (:func:`_cone_hulls`)."""
+def _chunk_bounds(model: JointModel, boxes: Boxes, t: np.ndarray):
+    """:func:`_box_bounds` of one chunk. The exact largest change of each reading is convex
+    in its parts (:mod:`gfimu_design.physics.reading_change`), which are affine in W0, ω̇ and
+    the rate's linear model; so its largest value over the box is at a vertex of rate steps
+    (±h) × W0's hull × ω̇'s hull (:func:`_cone_hulls`), where :func:`change_bounds` bounds
+    it, plus what the rate's remainder (:func:`_remainders`) can add."""
     env = model.envelope
     center = 0.5 * (boxes.lower + boxes.upper)
     half = 0.5 * (boxes.upper - boxes.lower)
     w0, omega, alpha, d_omega = box_states(model, boxes, center)
     rate_part, d_rate = _rate_models(model, omega, d_omega)
-    local = rate_part + _linear_part(model, w0, alpha)
     w0_hull = _cone_hulls(boxes.face_force, boxes.lower[:, 3:5], boxes.upper[:, 3:5])
     alpha_hull = _cone_hulls(boxes.face_accel, boxes.lower[:, 5:7], boxes.upper[:, 5:7])
     rate = rate_part[:, None] + np.einsum("vk,nk,nick->nvic", VERTICES, half[:, :3], d_rate)
-    linear = _linear_part(model, env.specific_force * w0_hull[:, :, None],
-                          env.angular_accel * alpha_hull[:, None, :])  # (N, VW, VA, n, 6)
     # parts first, then boxes, accelerometers, rate vertices, W0's and ω̇'s hull vertices
-    rate = np.transpose(rate, (3, 0, 2, 1))[..., None, None]  # (6, N, n, 8, 1, 1)
-    linear = np.transpose(linear, (4, 0, 3, 1, 2))[:, :, :, None]  # (6, N, n, 1, VW, VA)
-    at_vertices = np.add(rate, linear, out=np.empty(np.broadcast_shapes(rate.shape,
-                                                                        linear.shape)))
-    w = model.weights[boxes.component]
-    state_free = (t[0] + t[3] * model.noise_gain_rthz) * np.sum(w, -1)
-    gains = _part_gains(at_vertices, model.sin_lam[:, None, None, None], t)
-    values = np.einsum("ni...,ni->n...", gains, w).reshape(len(boxes), -1)
-    first = np.max(values, 1)
+    rate = np.transpose(rate, (3, 0, 2, 1))[..., None, None]  # (12, N, n, 8, 1, 1)
+    force_linear = _force_linear(model, env.specific_force * w0_hull[:, :, None],
+                                 env.angular_accel * alpha_hull[:, None, :])
+    force_linear = np.transpose(force_linear, (4, 0, 3, 1, 2))[:, :, :, None]
+    force = np.add(rate[:3], force_linear, out=np.empty(np.broadcast_shapes(
+        rate[:3].shape, force_linear.shape)))  # (3, N, n, 8, VW, VA)
+    turn_linear = _turn_linear(model, env.angular_accel * alpha_hull)  # (N, VA, n, 9)
+    turns = rate[3:] + np.transpose(turn_linear, (3, 0, 2, 1))[:, :, :, None, None]
+    w, sign = model.weights[boxes.component], model.signs[boxes.component]
+    stiffness = _stiffness(omega, d_omega, half, env.angular_accel * alpha_hull)
+    moved, = change_bounds(force, turns, stiffness[:, None, None, None, None],
+                           model.sin_lam[:, None, None, None], sign[:, :, None, None, None], t,
+                           directions=(-1.0,))
+    values = np.einsum("ni...,ni->n...", moved, w).reshape(len(boxes), -1)
     on_force, on_turn = _remainders(model, half)
-    per_force = w * (t[1] + t[2] + t[4] * (1.0 + model.sin_lam))  # (N, n)
-    slack = np.sum(per_force * on_force + w * t[5] * on_turn, -1)
-    excess = (_reach(model, rate_part, w, t, env.specific_force, w0_hull, alpha, False),
-              _reach(model, rate_part, w, t, env.angular_accel, alpha_hull, w0, True))
-    moves = _moves(half, values.reshape((len(boxes), 2, 2, 2) + linear.shape[4:6]), slack,
+    rho = reach(t)
+    slack = np.sum(w * (rho * on_force + t[5] * (1.0 + rho) * on_turn), -1)
+    state_free = (t[0] + t[3] * model.noise_gain_rthz) * np.sum(w, -1)
+    lowering = np.max(values, 1) + slack + state_free
+    raising = lowering + asymmetry(stiffness, t) * np.sum(w, -1)
+    excess = (_reach(model, rate_part, w, sign, stiffness, t, env.specific_force, w0_hull,
+                     alpha, False),
+              _reach(model, rate_part, w, sign, stiffness, t, env.angular_accel, alpha_hull,
+                     w0, True))
+    moves = _moves(half, values.reshape((len(boxes), 2, 2, 2) + force.shape[4:6]), slack,
                    excess)
     cosines = np.cos(boxes.lower[:, 0]), np.cos(boxes.upper[:, 0])
-    moves[:, 0] += first * (cosines[0] - cosines[1]) / np.maximum(cosines[1], 1e-300)
-    centre = (np.sum(_local_gains(model, local, t) * w, -1) + state_free
-              + _second_order(w, np.sqrt(np.sum(local[..., :3] ** 2, -1)),
-                              np.linalg.norm(alpha, axis=-1) + np.sum(omega**2, -1))
-              @ product_vector(t))
+    moves[:, 0] += lowering * (cosines[0] - cosines[1]) / np.maximum(cosines[1], 1e-300)
+    centre = state_bounds(model, w0, omega, alpha, boxes.component, t)
     omega_j = np.abs(omega[np.arange(len(boxes)), boxes.component])
-    return first + slack + constant[boxes.component] + state_free, moves, rate_error_bound(
-        centre, omega_j)
+    return lowering, raising, moves, rate_error_bound(centre[0], omega_j, raising=centre[1])
 
 
-def _reach(model: JointModel, rate_part, w, t, radius, hull, other, accel: bool):
-    """What the hull's reach beyond the sphere adds to D (N,): D at the hull's vertices
-    (times ``radius``) less D at the same directions on the sphere, at the box's centre rate
-    (``rate_part``) and the other direction's centre ``other``; ``accel`` says the hull is
-    ω̇'s."""
+def _stiffness(omega, d_omega, half, angular_accel):
+    """A bound (N,) on ‖K‖ at every vertex of each box's parts: ω² at the centre, plus the
+    rate steps' change of ωωᵀ − ω²I (Frobenius norms of its derivatives, times the half-
+    widths), plus the largest |ω̇| of the hull's vertices ``angular_accel`` (N, VA, 3)."""
+    dot = np.einsum("nc,nck->nk", omega, d_omega)
+    change = (np.einsum("nck,nd->nkcd", d_omega, omega)
+              + np.einsum("nc,ndk->nkcd", omega, d_omega)
+              - 2.0 * dot[..., None, None] * np.eye(3))
+    steps = np.sum(half[:, :3] * np.linalg.norm(change, axis=(-2, -1)), -1)
+    return (np.sum(omega**2, -1) + steps
+            + np.max(np.linalg.norm(angular_accel, axis=-1), axis=-1))
+
+
+def _reach(model: JointModel, rate_part, w, sign, stiffness, t, radius, hull, other,
+           accel: bool):
+    """What the hull's reach beyond the sphere adds to the lowering bound (N,): its value at
+    the hull's vertices (times ``radius``) less at the same directions on the sphere, at the
+    box's centre rate (``rate_part``) and the other direction's centre ``other``; ``accel``
+    says the hull is ω̇'s; nothing where that part of the envelope is zero."""
+    if radius == 0:
+        return np.zeros(len(hull))
     norm = np.linalg.norm(hull, axis=-1, keepdims=True)
     on_sphere = np.divide(hull, norm, out=np.zeros_like(hull), where=norm > 0)
-    values = []
-    for points in (radius * hull, radius * on_sphere):
-        pair = (other[:, None], points) if accel else (points, other[:, None])
-        local = rate_part[:, None] + _linear_part(model, *pair)
-        values.append(np.sum(_local_gains(model, local, t) * w[:, None], -1))
-    return np.max(values[0] - values[1], 1)
+    points = radius * np.concatenate([hull, on_sphere], 1)
+    w0, alpha = (other[:, None], points) if accel else (points, other[:, None])
+    force = rate_part[:, None, :, :3] + _force_linear(model, w0, alpha)
+    turns = rate_part[:, None, :, 3:] + _turn_linear(model, alpha)
+    lowering, = change_bounds(np.moveaxis(force, -1, 0), np.moveaxis(turns, -1, 0),
+                              stiffness[:, None, None], model.sin_lam, sign[:, None], t,
+                              directions=(-1.0,))
+    values = np.sum(lowering * w[:, None], -1)
+    return np.max(values[:, :hull.shape[1]] - values[:, hull.shape[1]:], 1)
 
 
 def _moves(half, values, slack, excess):
@@ -492,23 +545,16 @@ class WorstState:
         return self.specific_force, self.omega, self.angular_accel
 
 
-def constant_terms(model: JointModel, t: np.ndarray) -> np.ndarray:
-    """The state-free part of the box bound per component (3,): the product terms at the
-    envelope's largest |a(p_i)| and ‖K‖."""
-    products = _second_order(model.weights, model.force_bound(), model.stiffness_bound())
-    return products @ product_vector(t)
-
-
-def _values(model: JointModel, boxes: Boxes, x, t, products):
+def _values(model: JointModel, boxes: Boxes, x, t):
     """E at parameters ``x`` (N, 7) of ``boxes`` (legal states: a per-state bound), and the
     states."""
     w0, omega, alpha, *_ = box_states(model, boxes, x)
-    gains, product_gains = state_gains(model, w0, omega, alpha, boxes.component)
+    lowering, raising = state_bounds(model, w0, omega, alpha, boxes.component, t)
     omega_j = np.abs(omega[np.arange(len(boxes)), boxes.component])
-    return rate_error_bound(gains @ t + product_gains @ products, omega_j), (w0, omega, alpha)
+    return rate_error_bound(lowering, omega_j, raising=raising), (w0, omega, alpha)
 
 
-def _local_best(model: JointModel, boxes: Boxes, t, products, rng):
+def _local_best(model: JointModel, boxes: Boxes, t, rng):
     """A good state to start the pruning from: random points of the state space, the best
     refined by shrinking random steps (kept within their boxes). Returns (E, parameters,
     index of its box)."""
@@ -518,13 +564,13 @@ def _local_best(model: JointModel, boxes: Boxes, t, products, rng):
     draws = np.repeat(np.arange(len(boxes)), LOCAL_DRAWS)
     cells = boxes.take(draws)
     x = cells.lower + rng.uniform(size=cells.lower.shape) * (cells.upper - cells.lower)
-    values, _ = _values(model, cells, x, t, products)
+    values, _ = _values(model, cells, x, t)
     top = np.argsort(values)[-LOCAL_STARTS:]
     cells, x, values = cells.take(top), x[top], values[top]
     span = _initial_span(model)
     for step in np.geomspace(0.2, 1e-5, LOCAL_ROUNDS):
         trial = np.clip(x + step * span * rng.normal(size=x.shape), cells.lower, cells.upper)
-        trial_values, _ = _values(model, cells, trial, t, products)
+        trial_values, _ = _values(model, cells, trial, t)
         better = trial_values > values
         x[better], values[better] = trial[better], trial_values[better]
     best = int(np.argmax(values))
@@ -547,22 +593,20 @@ def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: flo
     ``max_nodes`` boxes (``upper`` is then the bound over the boxes left, still
     rigorous)."""
     boxes = _initial_boxes(model)
-    constant = constant_terms(model, t)
-    products = product_vector(t)
     omega_max = model.envelope.omega_max
-    best, cell, x = _local_best(model, boxes, t, products, np.random.default_rng(seed))
+    best, cell, x = _local_best(model, boxes, t, np.random.default_rng(seed))
     best_at = (cell, x)
     pruned_upper, nodes = 0.0, 0
     stopped = stop_above is not None and best > stop_above
     while len(boxes) and not stopped:
         nodes += len(boxes)
-        bound, moves, values = _box_bounds(model, boxes, t, constant)
+        (lowering, raising), moves, values = _box_bounds(model, boxes, t)
         top = int(np.argmax(values))
         if values[top] > best:
             center = 0.5 * (boxes.lower[top] + boxes.upper[top])
             best, best_at = float(values[top]), (boxes.take([top]), center[None, :])
-        upper = rate_error_bound(bound, omega_max * np.cos(boxes.upper[:, 0]),
-                                 omega_max * np.cos(boxes.lower[:, 0]))
+        upper = rate_error_bound(lowering, omega_max * np.cos(boxes.upper[:, 0]),
+                                 omega_max * np.cos(boxes.lower[:, 0]), raising)
         stopped = stop_above is not None and best > stop_above
         keep = upper > max(best * (1.0 + rtol), certify_at)
         if stopped or nodes >= max_nodes:
@@ -573,7 +617,7 @@ def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: flo
         kept = np.flatnonzero(keep)
         boxes = _split(boxes.take(kept), moves[kept])
     cell, x = best_at
-    _, (w0, omega, alpha) = _values(model, cell, x, t, products)
+    _, (w0, omega, alpha) = _values(model, cell, x, t)
     return WorstState(w0[0], omega[0], alpha[0], int(cell.component[0]), best,
                       max(pruned_upper, best) if not stopped or nodes else np.inf, nodes,
                       stopped)

@@ -9,10 +9,11 @@ import pytest
 from gfimu_design.derivation.allocation import _tolerance_table, allocate, allocate_joint
 from gfimu_design.derivation.conic_gp import solve_posynomial
 from gfimu_design.derivation.design_points import Designs
-from gfimu_design.derivation.joint_allocation import _constraint, model_of
+from gfimu_design.derivation.joint_allocation import _constraint, _merged, model_of
 from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, resolve
 from gfimu_design.errors import InputError
-from gfimu_design.physics.joint_worst_case import WorstState, search
+from gfimu_design.physics.joint_worst_case import (WorstState, rate_error_bound, search,
+                                                   state_bounds)
 from gfimu_design.physics.witness import replay
 
 KEYS = [TOLERANCE_KEYS[n] for n in TOLERANCES]
@@ -26,10 +27,9 @@ def _designs(ratio=0.05, lever_arm=0.1, **settings):
                                               (0.3, 0.003), (0.6, 0.001)])
 def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lever_arm):
     """Six-unit, Δω*/ω* from 0.1 % to 60 % (lever arms where the budget binds): certified
-    upper ≤ Δω*, the witness (replayed) ≥ 0.98·Δω* up to 10 % (≥ 0.96 above: 0.975 at 30 %
-    and 0.963 at 60 %, where the tolerances reach mrad and 1e-3 and the second-order
-    remainder the bound carries is what the witness does not attain), and the sheet never
-    dearer than the tight grade's
+    upper ≤ Δω*, the witness (replayed) ≥ 0.98·Δω* (0.99 is what it reaches: the bound keeps
+    the sign of its second-order terms, issue 11), and the sheet never dearer than the tight
+    grade's
     (paper convention; the exact convention's first-order sheet is cheaper above 10 % only
     because it fails: its budget ignores the square root, issue 11)."""
     designs = _designs(ratio, lever_arm, bound="joint")
@@ -39,7 +39,7 @@ def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lev
     assert "joint worst case" in row.binding
     rate_error = designs.rate_error[0]
     assert row.certified_upper_rad_s <= rate_error
-    assert row.witness_rate_error_rad_s >= (0.98 if ratio <= 0.1 else 0.96) * rate_error
+    assert row.witness_rate_error_rad_s >= 0.98 * rate_error
     assert replay(witness) == pytest.approx(row.witness_rate_error_rad_s, rel=1e-12)
     for convention in ("paper", "exact") if ratio <= 0.1 else ("paper",):
         tight = allocate(_designs(ratio, lever_arm, bound="tight",
@@ -48,7 +48,9 @@ def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lev
 
 
 def test_exchange_against_brute_force_over_a_dense_set_of_states():
-    """Brute force: the GP solved against 400 random legal states. The exchange's sheet
+    """Brute force: the GP solved against 400 random legal states (its second-order
+    corrections iterated to their fixed point, and near-parallel constraints merged, as the
+    exchange does). The exchange's sheet
     meets every one of them (per-state bound ≤ Δω*), so it costs at least the brute-force
     sheet; the brute-force sheet is cheaper only by failing a state the exchange found."""
     designs = _designs(0.05, bound="joint")
@@ -63,17 +65,21 @@ def test_exchange_against_brute_force_over_a_dense_set_of_states():
         omega = omega[np.abs(omega[:, component]) >= 12.566][:133]
         states += [WorstState(np.zeros(3), w, np.zeros(3), component, 0.0, 0.0, 0)
                    for w in omega]
-    aim = designs.rate_error[0] * (1 - 5e-3)
+    rate_error = designs.rate_error[0]
     exchange_t = row[KEYS].to_numpy(dtype=float)
     for state in states:
-        coefficients, powers = _constraint(model, state, aim)
-        assert coefficients @ np.prod(exchange_t ** powers, axis=1) <= 1 + 1e-6
-    status, t = solve_posynomial(c, k, [_constraint(model, s, aim) for s in states], lower,
-                                 upper)
+        lowering, raising = state_bounds(model, *(x[None, :] for x in state.state),
+                                         [state.component], exchange_t)
+        assert rate_error_bound(lowering, abs(state.omega[state.component]),
+                                raising=raising)[0] <= rate_error
+    aim, t = rate_error * (1 - 5e-3), lower
+    for _ in range(6):
+        status, t = solve_posynomial(c, k, _merged([_constraint(model, s, aim, t)
+                                                    for s in states]), lower, upper)
     brute = sum(cj * tj ** -kj for cj, tj, kj in zip(c, t, k))
     assert status == "optimal" and brute <= row.cost * (1 + 1e-6)
     worst = search(model, t)
-    if worst.value <= designs.rate_error[0]:
+    if worst.value <= rate_error:
         assert row.cost <= brute * (1 + 1e-3)
     else:  # the states it missed: the exchange's sheet costs more because it must
         assert worst.value > aim
@@ -107,14 +113,21 @@ def test_a_search_that_cannot_close_its_gap_lowers_the_aim_by_it(monkeypatch, ca
     gap and the sheet it then issues is certified (upper ≤ Δω*)."""
     import gfimu_design.derivation.joint_allocation as joint
 
-    monkeypatch.setattr(joint, "search",
-                        lambda *a, **kw: search(*a, **{**kw, "max_nodes": cap}))
+    found = []
+
+    def capped(*args, **settings):
+        found.append(search(*args, **{**settings, "max_nodes": cap}))
+        return found[-1]
+
+    monkeypatch.setattr(joint, "search", capped)
     table, (witness,) = allocate_joint(Designs(0.05, 1.0, 0.3, 9.81, 3.0, bound="joint"),
                                        resolve())
     row = table.iloc[0]
     assert row.status == "optimal" and witness is not None
     assert row.certified_upper_rad_s <= 0.3
-    assert row.exchange_iterations == 2  # the first certification failed
+    first = found[1]  # found[0] is the best achievable tolerances' search
+    assert not first.stopped_early and first.upper > 0.3  # the first certification failed
+    assert row.exchange_iterations >= 2
 
 
 def test_a_bound_that_never_closes_fails_with_a_reason(monkeypatch):

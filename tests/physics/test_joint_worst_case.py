@@ -14,7 +14,8 @@ from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.joint_worst_case import (JointModel, _cone_hulls, _on_sphere,
                                                    product_vector, rate_error_bound, search,
-                                                   state_gains, tolerance_vector)
+                                                   state_bounds, state_gains,
+                                                   tolerance_vector)
 from gfimu_design.physics.readings import Motion
 from gfimu_design.physics.witness import imperfect_readings, make_witness, replay
 
@@ -40,6 +41,14 @@ def _legal_states(rng, envelope, omega_min, component, count):
 
 
 def _per_state_bound(model, states, component):
+    """The sign-aware per-state bound E (what the branch-and-bound bounds over boxes)."""
+    lowering, raising = state_bounds(model, *states, np.full(len(states[0]), component),
+                                     tolerance_vector(TOLERANCES))
+    return rate_error_bound(lowering, np.abs(states[1][:, component]), raising=raising)
+
+
+def _posynomial_bound(model, states, component):
+    """The per-state bound of the exchange's posynomial (every product at its largest)."""
     t = tolerance_vector(TOLERANCES)
     gains, products = state_gains(model, *states, np.full(len(states[0]), component))
     return rate_error_bound(gains @ t + products @ product_vector(t),
@@ -74,6 +83,33 @@ def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envel
     assert sampled <= found.upper
     assert found.value <= found.upper <= found.value * (1 + 1e-2) + 1e-15
     assert found.value >= sampled * (1 - 1e-9)  # the search found at least the sampled best
+
+
+@settings(max_examples=12, deadline=None)
+@given(name=st.sampled_from(["six", "nine", "tetrahedron"]),  # the cube observes no rate
+       lever_arm=st.floats(0.01, 0.2), force=st.sampled_from([0.0, 9.81, 19.6]),
+       omega_max=st.floats(3.0, 40.0), accel=st.sampled_from([0.0, 30.0]),
+       share=st.floats(0.2, 0.8), scale=st.floats(0.1, 30.0), seed=st.integers(0, 2**32 - 1))
+def test_certified_upper_bound_holds_over_random_envelopes_and_arrays(
+        name, lever_arm, force, omega_max, accel, share, scale, seed):
+    """Any built-in layout that observes the rate, any size, envelope and tolerances (the
+    test's, times 0.1 to 30): a search held to 6 000 boxes reports an upper bound that no
+    sampled legal state's per-state bound exceeds (2 000 per component), nor the witness
+    of its own best state."""
+    array, envelope = layout(name, lever_arm), MotionEnvelope(force, omega_max, accel)
+    model = _model(array, envelope, share * omega_max)
+    tolerances = {key: value * scale for key, value in TOLERANCES.items()}
+    t = tolerance_vector(tolerances)
+    found = search(model, t, max_nodes=6_000)
+    rng = np.random.default_rng(seed)
+    for j in range(3):
+        states = _legal_states(rng, envelope, share * omega_max, j, 2000)
+        lowering, raising = state_bounds(model, *states, np.full(len(states[0]), j), t)
+        assert np.all(rate_error_bound(lowering, np.abs(states[1][:, j]), raising=raising)
+                      <= found.upper)
+    witness = make_witness(array, tolerances, tolerances["noise_density"]
+                           * np.sqrt(BANDWIDTH_HZ), SIGMAS, found.state, found.component)
+    assert witness["rate_error_rad_s"] <= found.upper
 
 
 @settings(max_examples=60, deadline=None)
@@ -111,19 +147,21 @@ def test_upper_bound_stopped_at_its_node_cap_is_still_an_upper_bound(name, array
 def test_per_state_bound_holds_in_the_exact_model_and_the_corner_pattern_attains_it():
     """At random states, random error patterns inside the box never exceed the per-state
     bound (exact readings of the perturbed unit, exact estimator), and the corner pattern
-    (the witness's) reaches it to within its second-order remainder (0.5 %)."""
+    (the witness's) reaches it to within 0.1 % (6e-5 seen: the bound is exact to second
+    order); the sign-aware bound is never above the posynomial's."""
     array, envelope, omega_min = six_axis(0.1), MotionEnvelope(9.81, 31.4, 40.0), 12.6
     model = _model(array, envelope, omega_min)
     rng = np.random.default_rng(3)
     for component in range(3):
         states = _legal_states(rng, envelope, omega_min, component, 40)
         bounds = _per_state_bound(model, states, component)
+        assert np.all(bounds <= _posynomial_bound(model, states, component))
         for index in range(40):
             state = tuple(x[index] for x in states)
             witness = make_witness(array, TOLERANCES, TOLERANCES["noise_density"]
                                    * np.sqrt(BANDWIDTH_HZ), SIGMAS, state, component)
             assert witness["rate_error_rad_s"] <= bounds[index]
-            assert witness["rate_error_rad_s"] >= bounds[index] * (1 - 5e-3)
+            assert witness["rate_error_rad_s"] >= bounds[index] * (1 - 1e-3)
             motion = Motion(*(np.repeat(x[None, :], 200, 0) for x in state))
             errors = _random_pattern(rng, array, 200)
             _, exact, sensor = imperfect_readings(array, motion, errors)

@@ -1,0 +1,103 @@
+"""How far one accelerometer's errors can move its reading, one way, in the exact model.
+
+At a motion state, with ``a = a(p)`` the specific force (1) at the nominal position, ``K =
+[ω̇]× + ωωᵀ − ω²I`` (``a(p + δp) = a + K·δp`` exactly) and ``k_f = Kᵀf`` for each vector f of
+the accelerometer's frame (e, t_λ, t_μ), the real unit reads ``(1 + s)·a(p + δp)·e* + c·a(p +
+δp) + b + n`` (scale factor s, cross-axis vector c ⊥ e, bias b, noise n, position error δp,
+axis e* at angles λ + δλ, μ + δμ). Its change is ``δA = a·d + δp·Kᵀ(e + d) + b + n`` with ``d =
+(1 + s)e* + c − e``, and at most |δp| ≤ η (δp along ±Kᵀ(e + d))::
+
+    τ·δA ≤ b + kσ + τ·a·d + η·|k_e + Kᵀd|            (τ = ±1, the direction of the change)
+
+Two steps bound the right side, to second order exactly:
+
+* ``|u + x| ≤ |u| + û·x + |x|²/(2|u|)`` with u = k_e, x = Kᵀd, ``|x| ≤ ‖K‖·ρ`` and ``ρ = √2·ε
+  + s + c ≥ |d|``; and ``û·Kᵀd = q·d`` with ``q = K·k̂_e``, whose frame components are ``(|k_e|,
+  k_λ·k̂_e, k_μ·k̂_e)``. So ``τδA ≤ b + kσ + η|k_e| + (τa + ηq)·d + η(‖K‖ρ)²/(2|k_e|)``.
+* ``v·d ≤ G(v) = (s + κ)|v_e| + ε(|v_λ| + sin λ|v_μ|) + (c + κ)|v⊥|`` for any v, with ``κ =
+  √5/2·ε² + √2·s·ε`` (the axis remainders of :mod:`gfimu_design.physics.joint_worst_case`,
+  and |v| ≤ |v_e| + |v⊥|). G is even, so ``(τa + ηq)·d ≤ G(a + τηq)``: the cross terms of
+  position with scale factor, cross-axis and misalignment keep their sign, and lower the
+  bound where they lower the reading.
+
+Where |k_e| is small the last term is large; then, from ``|k_e + x| ≤ |k_e| + ‖K‖ρ`` and ``G(a)
+≤ G(a + τηq) + ηG(q) ≤ G(a + τηq) + η‖K‖(ρ + 2κ)`` (|q| ≤ ‖K‖), the term is at most
+``η‖K‖(2ρ + 2κ)`` instead (:func:`change_bounds` takes the smaller).
+
+The exact largest change over the error box is a maximum over (s, tilt, c) of functions
+convex in the parts (a's frame components and the k_f), so it is convex in them: over a
+polytope of parts it is largest at a vertex, where this bound holds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+ROOT_2, ROOT_5 = math.sqrt(2.0), math.sqrt(5.0)
+
+
+def reach(t: np.ndarray) -> float:
+    """ρ = √2·ε + s + c ≥ |d|, how far the errors can move the sensing vector (1 + s)e* + c
+    from e (tolerances ``t`` by GAIN_NAMES)."""
+    return ROOT_2 * t[4] + t[1] + t[2]
+
+
+def change_bounds(force, turns, stiffness, sin_lam, sign, t, directions=(-1.0, 1.0)):
+    """Upper bounds (...) on how far the errors of one accelerometer can move its reading
+    against (direction −1, lowering the estimate) and along (+1, raising it) ``sign`` (the
+    sign of its estimator gain), less the state-free b + kσ (module docstring): a tuple, one
+    per direction of ``directions``.
+
+    ``force`` (3, ...): a's components on e, t_λ, t_μ; ``turns`` (9, ...): k_e, k_λ, k_μ (x,
+    y, z each); ``stiffness`` a bound on ‖K‖; tolerances ``t`` by GAIN_NAMES (SI). All
+    broadcast against each other."""
+    scale, cross, tilt, eta = t[1], t[2], t[4], t[5]
+    curve = ROOT_5 / 2 * tilt * tilt + ROOT_2 * scale * tilt
+    k_e, k_lam, k_mu = turns[0:3], turns[3:6], turns[6:9]
+    size = np.sqrt(k_e[0] * k_e[0] + k_e[1] * k_e[1] + k_e[2] * k_e[2])
+    inverse = np.divide(1.0, size, out=np.zeros(np.shape(size)), where=size > 0)
+    q_lam, q_mu = ((k[0] * k_e[0] + k[1] * k_e[1] + k[2] * k_e[2]) * inverse
+                   for k in (k_lam, k_mu))
+    spread = reach(t) * stiffness
+    rest = eta * (size + np.minimum(np.where(size > 0, 0.5 * spread * spread * inverse, np.inf),
+                                    2.0 * (spread + curve * stiffness)))
+    tilt_mu = tilt * sin_lam
+    return tuple(_gain(force, (direction * eta) * sign, size, q_lam, q_mu, rest,
+                       (scale + curve, tilt, tilt_mu, cross + curve))
+                 for direction in directions)
+
+
+def _gain(force, step, size, q_lam, q_mu, rest, weights):
+    """G(a + step·q) + rest (module docstring), in place where the arrays are the size of
+    ``force``'s parts (a box's vertices: the temporaries are what takes the time)."""
+    along_weight, tilt, tilt_mu, cross = weights
+    total = np.add(force[0], step * size)
+    np.abs(total, out=total)
+    total *= along_weight
+    v_lam, v_mu = force[1] + step * q_lam, force[2] + step * q_mu
+    part = np.abs(v_lam)
+    part *= tilt
+    total += part
+    np.abs(v_mu, out=part)
+    part *= tilt_mu
+    total += part
+    np.multiply(v_lam, v_lam, out=v_lam)
+    np.multiply(v_mu, v_mu, out=v_mu)
+    v_lam += v_mu
+    np.sqrt(v_lam, out=v_lam)
+    v_lam *= cross
+    total += v_lam
+    total += rest
+    return total
+
+
+def asymmetry(stiffness, t):
+    """How much more one accelerometer's errors can move its reading one way than the other
+    (the bound of one direction less the other's, at most): ``G(a + ηq) ≤ G(a − ηq) +
+    2η·G(q)`` (G is even and subadditive) and ``G(q) ≤ |q|·(ρ + 2κ)``, ``|q| ≤ ‖K‖`` (module
+    docstring)."""
+    curve = ROOT_5 / 2 * t[4] * t[4] + ROOT_2 * t[1] * t[4]
+    return 2.0 * t[5] * stiffness * (reach(t) + 2.0 * curve)
+
