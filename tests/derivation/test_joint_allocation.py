@@ -9,7 +9,7 @@ import pytest
 from gfimu_design.derivation.allocation import _tolerance_table, allocate, allocate_joint
 from gfimu_design.derivation.conic_gp import solve_posynomial
 from gfimu_design.derivation.design_points import Designs
-from gfimu_design.derivation.joint_allocation import _constraint, _merged, model_of
+from gfimu_design.derivation.joint_allocation import _constraint, _merged, model_of, worst_case_of
 from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, resolve
 from gfimu_design.errors import InputError
 from gfimu_design.physics.joint_worst_case import (WorstState, rate_error_bound, search,
@@ -148,3 +148,24 @@ def test_a_bound_that_never_closes_fails_with_a_reason(monkeypatch):
     assert "certified upper bound 0.6 rad/s" in row.reason and "within 7 boxes" in row.reason
     assert np.isnan(row[KEYS].astype(float)).all()
     assert row.exchange_iterations == 2
+
+
+@pytest.mark.parametrize("ratio, lever_arm", [(0.001, 0.1), (0.01, 0.1), (0.1, 0.1),
+                                              (0.3, 0.01), (0.6, 0.005)])
+def test_no_grade_issues_a_sheet_a_legal_unit_violates(ratio, lever_arm):
+    """Six-unit, Δω*/ω* from 0.1 % to 60 %: the sheet of every worst-case grade and
+    convention (paper, tight, search; exact where it is defined) is proved by the joint
+    worst case's certified search (what `verify` replays as its witness): its upper bound
+    is at most Δω*, and so is the witness a legal unit attains."""
+    checked = 0
+    for bound, convention in [("paper", "paper"), ("tight", "paper"), ("search", "paper"),
+                              ("tight", "exact"), ("search", "exact")]:
+        designs = _designs(ratio, lever_arm, bound=bound, convention=convention)
+        row = allocate(designs).iloc[0]
+        if row.status not in ("optimal", "optimal_inaccurate"):
+            continue
+        found, witness = worst_case_of(designs, row[KEYS].to_numpy(dtype=float))
+        assert found.upper <= designs.rate_error[0] * (1 + 1e-9), (bound, convention)
+        assert replay(witness) <= found.upper * (1 + 1e-9)
+        checked += 1
+    assert checked >= 3
