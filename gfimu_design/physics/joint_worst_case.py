@@ -147,7 +147,6 @@ def _second_order(weights, force_norm, stiffness) -> np.ndarray:
     return np.stack([ROOT_5 / 2 * wa, ROOT_2 * wa, ROOT_2 * wk, wk, wk], -1)
 
 
-
 def forces(array: AccelerometerArray, specific_force, omega, angular_accel):
     """a(p_i) and k_e = [ω, [ω, e_i]] − [ω̇, e_i] of N states, (N, n, 3) each."""
     p, e = array.positions, array.axes
@@ -323,10 +322,10 @@ def box_states(model: JointModel, boxes: Boxes, x: np.ndarray):
 
 
 def _rate_models(model: JointModel, omega, d_omega):
-    """The part of the parts (:func:`change_bounds`) that the rate gives, at N rates: (N, n,
-    12), a on the accelerometer's frame (e, t_λ, t_μ) then k_e, k_λ, k_μ in x, y, z, and
-    their derivatives (N, n, 12, 3) in θ, s, φ. From ``a = … + (ω·p)ω − ω²p`` and ``k_f = (ω·f)ω
-    − ω²f − …`` (matrix products)."""
+    """The rate's share of the parts (:func:`change_bounds`) at N rates: (N, n, 12), a on
+    the accelerometer's frame (e, t_λ, t_μ) then k_e, k_λ, k_μ in x, y, z, and their
+    derivatives (N, n, 12, 3) in θ, s, φ. From ``a = … + (ω·p)ω − ω²p`` and ``k_f = (ω·f)ω −
+    ω²f − …`` (matrix products)."""
     p, frame = model.array.positions, model.frame
     squared = np.sum(omega**2, -1)[:, None, None]
     d_squared = 2.0 * np.matmul(omega[:, None, :], d_omega)[:, :, None, :]  # (N, 1, 1, 3)

@@ -25,8 +25,10 @@ Where |k_e| is small the last term is large; then, from ``|k_e + x| ≤ |k_e| + 
 ``η‖K‖(2ρ + 2κ)`` instead (:func:`change_bounds` takes the smaller).
 
 The exact largest change over the error box is a maximum over (s, tilt, c) of functions
-convex in the parts (a's frame components and the k_f), so it is convex in them: over a
-polytope of parts it is largest at a vertex, where this bound holds.
+convex in the parts (a's frame components and the k_f: ``Kᵀ(e + d) = Σ_f (e + d)_f·k_f``), so it
+is convex in them: over a polytope of parts it is largest at a vertex, where this bound
+holds with ‖K‖ read as the norm of the matrix whose columns are the k_f (for a state, ‖K‖
+itself: the frame is orthonormal).
 """
 
 from __future__ import annotations
@@ -51,8 +53,8 @@ def change_bounds(force, turns, stiffness, sin_lam, sign, t, directions=(-1.0, 1
     per direction of ``directions``.
 
     ``force`` (3, ...): a's components on e, t_λ, t_μ; ``turns`` (9, ...): k_e, k_λ, k_μ (x,
-    y, z each); ``stiffness`` a bound on ‖K‖; tolerances ``t`` by GAIN_NAMES (SI). All
-    broadcast against each other."""
+    y, z each); ``stiffness`` a bound on the norm of the matrix of columns k_f (‖K‖ at a
+    state); tolerances ``t`` by GAIN_NAMES (SI). All broadcast against each other."""
     scale, cross, tilt, eta = t[1], t[2], t[4], t[5]
     curve = ROOT_5 / 2 * tilt * tilt + ROOT_2 * scale * tilt
     k_e, k_lam, k_mu = turns[0:3], turns[3:6], turns[6:9]
