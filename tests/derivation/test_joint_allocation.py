@@ -169,3 +169,42 @@ def test_no_grade_issues_a_sheet_a_legal_unit_violates(ratio, lever_arm):
         assert replay(witness) <= found.upper * (1 + 1e-9)
         checked += 1
     assert checked >= 3
+
+
+def test_near_parallel_constraints_merge_into_one_that_implies_both():
+    """Constraints whose coefficients agree to MERGE_RTOL become one with the larger of each
+    coefficient (so it implies both); others stay apart."""
+    from gfimu_design.derivation.joint_allocation import MERGE_RTOL
+
+    powers = np.eye(3)
+    a = np.array([1.0, 2.0, 3.0])
+    close = a * (1 + 0.5 * MERGE_RTOL * np.array([1.0, -1.0, 1.0]))
+    far = a * np.array([1.0, 1.0, 1.1])
+    merged = _merged([(a, powers), (close, powers), (far, powers)])
+    assert len(merged) == 2
+    np.testing.assert_array_equal(merged[0][0], np.maximum(a, close))
+    np.testing.assert_array_equal(merged[1][0], far)
+
+
+def test_settled_corrections_make_the_gp_exact_where_it_binds():
+    """At 30 % (where the second-order terms matter), the GP against the sheet's worst
+    state, its corrections settled from the sheet: at its answer the sign-aware bound of
+    that state is the aim, from above to 10·SETTLED and from below to 0.1 % (the corrected
+    posynomial is exact where it binds, not a first-order stand-in)."""
+    from gfimu_design.derivation.joint_allocation import SETTLED, _allocation
+
+    designs = _designs(0.3, 0.003, bound="joint")
+    row = allocate(designs).iloc[0]
+    model = model_of(designs, 0)
+    lower, upper, c, k, _ = _tolerance_table(resolve())
+    t = row[KEYS].to_numpy(dtype=float)
+    states = [search(model, t)]
+    status, again = _allocation(model, states, designs.rate_error[0] * (1 - 5e-3), t, c, k,
+                                lower, upper)
+    assert status == "optimal"
+    lowering, raising = state_bounds(model, *(x[None, :] for x in states[0].state),
+                                     [states[0].component], again)
+    worst = rate_error_bound(lowering, abs(states[0].omega[states[0].component]),
+                             raising=raising)[0]
+    aim = designs.rate_error[0] * (1 - 5e-3)
+    assert aim * (1 - 1e-3) <= worst <= aim * (1 + 10 * SETTLED)
