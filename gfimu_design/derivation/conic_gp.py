@@ -187,19 +187,23 @@ def solve_posynomial(c, k, constraints, lower, upper):
     ``constraints`` is a list of (coefficients (T,), exponents (T, m)); zero coefficients
     are left out. Returns (status, t); ``infeasible`` when Clarabel proves it.
 
-    Many nearly binding constraints (hundreds of neighbouring motion states) can leave
-    Clarabel short of its tolerances ("almost solved"). The program is then solved again
-    with only the constraints within ACTIVE_SLACK of binding at that point: it costs at most
-    what the whole program does, so where its answer meets every constraint left out
-    (FEASIBLE_TOL) it is the whole program's optimum."""
+    Nearly parallel binding constraints (neighbouring motion states) can leave Clarabel
+    short of its tolerances ("almost solved"). The program is then solved again with only
+    the tightest constraint at that point, and then with all those within ACTIVE_SLACK of
+    binding: each costs at most what the whole program does, so where its answer meets every
+    constraint left out (FEASIBLE_TOL) it is the whole program's optimum."""
     status, t = _posynomial_program(c, k, constraints, lower, upper)
     if status != "optimal_inaccurate":
         return status, t
-    near = [pair for pair in constraints if _posynomial(pair, t) >= 1.0 - ACTIVE_SLACK]
-    again, solved = _posynomial_program(c, k, near, lower, upper)
-    if again == "optimal" and all(_posynomial(pair, solved) <= 1.0 + FEASIBLE_TOL
-                                  for pair in constraints):
-        return again, solved
+    values = [_posynomial(pair, t) for pair in constraints]
+    near = [index for value, index in sorted(zip(values, range(len(values))), reverse=True)
+            if value >= 1.0 - ACTIVE_SLACK]
+    for subset in ([near[:1], near] if len(near) > 1 else [near]):  # the tightest, all near
+        again, solved = _posynomial_program(c, k, [constraints[i] for i in subset], lower,
+                                            upper)
+        if again == "optimal" and all(_posynomial(pair, solved) <= 1.0 + FEASIBLE_TOL
+                                      for pair in constraints):
+            return again, solved
     return status, t
 
 

@@ -59,9 +59,9 @@ def test_a_wrong_active_set_is_not_polished(monkeypatch):
 def test_an_almost_solved_program_is_solved_again_on_its_near_binding_constraints(
         monkeypatch):
     """Where Clarabel only "almost" solves a posynomial program, it is solved again with the
-    constraints near binding at that point: the answer, meeting every constraint left out,
-    is the whole program's optimum (the same as a clean solve), reported optimal; where the
-    second answer breaks a constraint left out, the first stands, still flagged."""
+    tightest constraint at that point, then with all those near binding: an answer that
+    meets every constraint left out is the whole program's optimum (the same as a clean
+    solve), reported optimal; where none does, the first answer stands, still flagged."""
     powers = np.eye(6)
     binding = (G / 2, powers)  # Σ (g_j/2)·t_j ≤ 1: binds at the optimum
     slack = (G / 20, powers)  # a tenth of it: never near binding
@@ -80,6 +80,19 @@ def test_an_almost_solved_program_is_solved_again_on_its_near_binding_constraint
     cost = lambda t: float(np.sum(C * t ** -K))  # noqa: E731
     assert cost(t) == pytest.approx(cost(clean[1]), rel=1e-8)  # a flat optimum: the cost,
     np.testing.assert_allclose(t, clean[1], rtol=1e-4)  # and the tolerances to its sqrt
+    programs.clear()  # two near binding: the tightest alone first, then both if need be
+    parallel = (G / 2 * 0.9995, powers)  # implied by the binding one
+    status, t = conic_gp.solve_posynomial(C, K, [binding, parallel], LOWER, UPPER)
+    assert status == "optimal" and programs == [2, 1]
+    assert cost(t) == pytest.approx(cost(clean[1]), rel=1e-8)
+    programs.clear()
+    other = (G / 2 * np.array([2.0, 0.5, 0.5, 0.5, 0.5, 0.5]), powers)  # binds as well
+    both = solve(C, K, [binding, other], LOWER, UPPER)
+    assert both[0] == "optimal"
+    assert min(conic_gp._posynomial(pair, both[1]) for pair in (binding, other)) > 1 - 1e-6
+    status, t = conic_gp.solve_posynomial(C, K, [binding, other], LOWER, UPPER)
+    assert status == "optimal" and programs == [2, 1, 2]  # alone, it breaks the other
+    assert cost(t) == pytest.approx(cost(both[1]), rel=1e-8)
 
     def almost_far_off(c, k, constraints, lower, upper):  # a first point where none binds
         programs.append(len(constraints))

@@ -8,7 +8,6 @@ import pytest
 
 from gfimu_design.cli import main
 from gfimu_design.derivation.allocation import allocate, allocate_joint
-from gfimu_design.derivation.choices import ACCEPTED
 from gfimu_design.derivation.remedies import remedies
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io.design_input import designs as make_designs
@@ -99,7 +98,5 @@ def test_smallest_lever_arm_is_reported_in_the_grades_without_a_closed_form(caps
     assert value <= tight * (1 + 1e-12)  # a looser grade than the tight one
     status = (lambda d: allocate_joint(d, resolve())[0].status[0]) if bound == "joint" \
         else _status
-    # feasible at it (where the feasible set shrinks to a point, Clarabel may only "almost"
-    # solve the joint grade's program: optimal_inaccurate)
-    assert status(replace(designs, lever_arm=value)) in ACCEPTED
+    assert status(replace(designs, lever_arm=value)) == "optimal"
     assert status(replace(designs, lever_arm=value / (1 + rtol) / 1.001)) == "infeasible"
