@@ -46,6 +46,12 @@ def reach(t: np.ndarray) -> float:
     return ROOT_2 * t[4] + t[1] + t[2]
 
 
+def curvature(t: np.ndarray) -> float:
+    """κ = √5/2·ε² + √2·s·ε, what the axis remainders add to the gains of v_e and v⊥
+    (module docstring; tolerances ``t`` by GAIN_NAMES)."""
+    return ROOT_5 / 2 * t[4] * t[4] + ROOT_2 * t[1] * t[4]
+
+
 def change_bounds(force, turns, stiffness, sin_lam, sign, t, directions=(-1.0, 1.0)):
     """Upper bounds (...) on how far the errors of one accelerometer can move its reading
     against (direction −1, lowering the estimate) and along (+1, raising it) ``sign`` (the
@@ -56,7 +62,7 @@ def change_bounds(force, turns, stiffness, sin_lam, sign, t, directions=(-1.0, 1
     y, z each); ``stiffness`` a bound on the norm of the matrix of columns k_f (‖K‖ at a
     state); tolerances ``t`` by GAIN_NAMES (SI). All broadcast against each other."""
     scale, cross, tilt, eta = t[1], t[2], t[4], t[5]
-    curve = ROOT_5 / 2 * tilt * tilt + ROOT_2 * scale * tilt
+    curve = curvature(t)
     k_e, k_lam, k_mu = turns[0:3], turns[3:6], turns[6:9]
     size = np.sqrt(k_e[0] * k_e[0] + k_e[1] * k_e[1] + k_e[2] * k_e[2])
     inverse = np.divide(1.0, size, out=np.zeros(np.shape(size)), where=size > 0)
@@ -100,6 +106,5 @@ def asymmetry(stiffness, t):
     (the bound of one direction less the other's, at most): ``G(a + ηq) ≤ G(a − ηq) +
     2η·G(q)`` (G is even and subadditive) and ``G(q) ≤ |q|·(ρ + 2κ)``, ``|q| ≤ ‖K‖`` (module
     docstring)."""
-    curve = ROOT_5 / 2 * t[4] * t[4] + ROOT_2 * t[1] * t[4]
-    return 2.0 * t[5] * stiffness * (reach(t) + 2.0 * curve)
+    return 2.0 * t[5] * stiffness * (reach(t) + 2.0 * curvature(t))
 
