@@ -195,13 +195,13 @@ def solve_posynomial(c, k, constraints, lower, upper):
     status, t = _posynomial_program(c, k, constraints, lower, upper)
     if status != "optimal_inaccurate":
         return status, t
-    values = [_posynomial(pair, t) for pair in constraints]
+    values = [posynomial_value(pair, t) for pair in constraints]
     near = [index for value, index in sorted(zip(values, range(len(values))), reverse=True)
             if value >= 1.0 - ACTIVE_SLACK]
     for subset in ([near[:1], near] if len(near) > 1 else [near]):  # the tightest, all near
         again, solved = _posynomial_program(c, k, [constraints[i] for i in subset], lower,
                                             upper)
-        if again == "optimal" and all(_posynomial(pair, solved) <= 1.0 + FEASIBLE_TOL
+        if again == "optimal" and all(posynomial_value(pair, solved) <= 1.0 + FEASIBLE_TOL
                                       for pair in constraints):
             return again, solved
     return status, t
@@ -211,7 +211,7 @@ ACTIVE_SLACK = 1e-2
 FEASIBLE_TOL = 1e-9
 
 
-def _posynomial(constraint, t) -> float:
+def posynomial_value(constraint, t) -> float:
     """The value of one constraint (coefficients, exponents) at ``t``."""
     coefficients, powers = constraint
     return float(coefficients @ np.prod(t ** powers, axis=1))

@@ -34,7 +34,7 @@ from ..physics.joint_worst_case import (GAIN_NAMES, MAX_NODES, PRODUCTS, JointMo
                                         state_gains)
 from ..physics.witness import make_witness
 from .choices import ACCEPTED
-from .conic_gp import solve_posynomial
+from .conic_gp import posynomial_value, solve_posynomial
 from .tolerances import TOLERANCE_KEYS
 
 TARGET_MARGIN = 5e-3
@@ -90,7 +90,7 @@ def _constraint(model: JointModel, state: WorstState, aim: float, t: np.ndarray)
     given more than half the room)."""
     gains, products = state_gains(model, *(x[None, :] for x in state.state), [state.component])
     coefficients = np.concatenate([gains[0], products[0]])
-    posynomial = coefficients @ np.prod(t ** _POWERS, axis=1)
+    posynomial = posynomial_value((coefficients, _POWERS), t)
     bounds = state_bounds(model, *(x[None, :] for x in state.state), [state.component], t)
     omega = abs(float(state.omega[state.component]))
     rooms = aim * (2.0 * omega - aim), aim * (2.0 * omega + aim)

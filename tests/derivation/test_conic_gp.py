@@ -89,7 +89,7 @@ def test_an_almost_solved_program_is_solved_again_on_its_near_binding_constraint
     other = (G / 2 * np.array([2.0, 0.5, 0.5, 0.5, 0.5, 0.5]), powers)  # binds as well
     both = solve(C, K, [binding, other], LOWER, UPPER)
     assert both[0] == "optimal"
-    assert min(conic_gp._posynomial(pair, both[1]) for pair in (binding, other)) > 1 - 1e-6
+    assert min(conic_gp.posynomial_value(pair, both[1]) for pair in (binding, other)) > 1 - 1e-6
     status, t = conic_gp.solve_posynomial(C, K, [binding, other], LOWER, UPPER)
     assert status == "optimal" and programs == [2, 1, 2]  # alone, it breaks the other
     assert cost(t) == pytest.approx(cost(both[1]), rel=1e-8)
