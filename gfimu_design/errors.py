@@ -3,9 +3,11 @@
 ::
 
     GfimuError                      base of everything the package raises on purpose
-    └── InputError (ValueError)     a value, unit, option or file that is not acceptable
-        └── OutputError             an output that cannot be written where asked (a
-                                    read-only folder, a full disk): exit status 6
+    ├── InputError (ValueError)     a value, unit, option or file that is not acceptable
+    │   └── OutputError             an output that cannot be written where asked (a
+    │                               read-only folder, a full disk): exit status 6
+    └── ExecutorError (RuntimeError)  the cluster a run asked for could not be started (a
+                                    LocalCluster whose workers did not come up): exit 7
 
 Every message names the field (the Python parameter; the CLI prints the matching option,
 ``lever_arm`` -> ``--lever-arm``, or the file, line and key it came from) and says what was
@@ -21,6 +23,7 @@ EXIT_INFEASIBLE = 3
 EXIT_SOLVER_FAILED = 4
 EXIT_VERIFY_FAILED = 5
 EXIT_OUTPUT_FAILED = 6
+EXIT_EXECUTOR_FAILED = 7
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a command ended by Ctrl-C
 EXIT_TERMINATED = 143  # 128 + SIGTERM
 EXCERPT = 120  # characters of a bad value quoted in a message, at most
@@ -80,3 +83,12 @@ class OutputError(InputError):
     Nothing half-written is left, and a previous output stays as it was."""
 
     exit_status = EXIT_OUTPUT_FAILED
+
+
+class ExecutorError(GfimuError, RuntimeError):
+    """The executor a run asked for could not be started (a Dask LocalCluster whose workers
+    did not come up in time, on a machine too loaded or too restricted for them): not a bug
+    and not bad input. Nothing was computed or written; the run may be tried again, or run
+    with the local executor."""
+
+    exit_status = EXIT_EXECUTOR_FAILED

@@ -10,6 +10,8 @@ Exit statuses:
 4  ``requirements``: the solver failed (status printed; values not to be trusted)
 5  ``verify``: a worst-case budget was exceeded by a simulated sample (rows printed)
 6  an output could not be written (read-only folder, full disk); the previous one is whole
+7  the executor asked for could not start (a Dask LocalCluster whose workers did not come
+   up): nothing computed or written; try again or use ``--executor local``
 130 interrupted (Ctrl-C): workers ended, temporary files removed, the previous output whole
 143 terminated (SIGTERM): as for 130
 == =====================================================================================

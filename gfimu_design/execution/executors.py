@@ -24,10 +24,13 @@ import signal
 import threading
 import time
 
-from ..errors import GfimuError, InputError
+from ..errors import ExecutorError, GfimuError, InputError
 
 EXECUTORS = ("local", "dask")
 CONNECT_TIMEOUT = "20s"  # to reach a scheduler given by address
+CLUSTER_START_TIMEOUT = "120s"
+"""How long a LocalCluster's workers may take to come up (Dask's own 30 s default is too short
+for a loaded 2-core machine, where a worker process imports numpy, pandas and this package)."""
 MAX_WORKERS = 64
 """The most workers one run may ask for (processes here, or LocalCluster workers)."""
 SCHEDULER_ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
@@ -120,9 +123,7 @@ class DaskExecutor(Executor):
             raise InputError("workers", "no worker count with a scheduler address (a running "
                                         "cluster has its own workers)", workers)
         if address is None:
-            self._cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
-                                         threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+            self._cluster = _local_cluster(LocalCluster, workers or os.cpu_count() or 1)
             address = self._cluster.scheduler_address
         try:
             self._client = Client(address, timeout=CONNECT_TIMEOUT)
@@ -147,6 +148,24 @@ class DaskExecutor(Executor):
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+
+def _local_cluster(cluster_class, workers: int):
+    """A LocalCluster of ``workers`` single-threaded processes, given CLUSTER_START_TIMEOUT to
+    come up; ExecutorError (exit status 7) with Dask's reason where it does not."""
+    import dask
+
+    timeouts = {"distributed.comm.timeouts.connect": CLUSTER_START_TIMEOUT,
+                "distributed.deploy.lost-worker-timeout": CLUSTER_START_TIMEOUT}
+    try:
+        with dask.config.set(timeouts):
+            return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,
+                                 dashboard_address=None, death_timeout=CLUSTER_START_TIMEOUT)
+    except (RuntimeError, TimeoutError, OSError) as err:
+        cause = err.__cause__ or err
+        raise ExecutorError(f"the Dask LocalCluster of {workers} workers could not start "
+                            f"({err}{f': {cause}' if cause is not err else ''}); try again, "
+                            "or use --executor local") from None
 
 
 def _windowed(submit, result, func, items, window: int):

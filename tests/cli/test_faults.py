@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 
 from gfimu_design.cli import main
+from gfimu_design.errors import EXIT_EXECUTOR_FAILED
+from gfimu_design.execution.executors import CLUSTER_START_TIMEOUT
 
 ROOT = Path(__file__).resolve().parents[2]
 LONG_STUDY = """[study]
@@ -30,6 +32,7 @@ LONG_SWEEP = ["sweep", "--lever-arm", "5 mm:300 mm:1000", "--omega-min", "1 rev/
               "--rate-error", "0.2 deg/s:2 deg/s:10", "--workers", "2", "--out", "out.csv"]
 STARTED_S = 4.0  # long enough for the workers to be busy
 ENDED_S = 60.0
+CLUSTER_UP_S = float(CLUSTER_START_TIMEOUT.rstrip("s")) + 30.0  # the run's own wait, and a margin
 
 
 def _start(argv, cwd):
@@ -47,6 +50,14 @@ def _finish(process, timeout=ENDED_S):
         os.killpg(process.pid, signal.SIGKILL)
         process.communicate()
         pytest.fail(f"{process.args} did not end within {timeout} s")
+
+
+def _cmdline(pid: int) -> bytes:
+    """The command line of process ``pid`` (empty once it has ended)."""
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return b""
 
 
 def _session(sid: int) -> list[int]:
@@ -228,16 +239,20 @@ def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     expected = subprocess.run([sys.executable, "-m", "gfimu_design", *argv, "--workers", "1"],
                               capture_output=True, text=True, check=True).stdout
     process = _start([*argv, "--executor", "dask", "--workers", "2"], tmp_path)
-    deadline = time.monotonic() + 30.0
+    deadline = time.monotonic() + CLUSTER_UP_S
     workers = []
-    while not workers and time.monotonic() < deadline:
+    while not workers and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.5)
         workers = [pid for pid in _session(process.pid) if pid != process.pid
-                   and b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()]
-    assert workers, "no Dask worker process was seen"
+                   and b"spawn_main" in _cmdline(pid)]
+    if not workers:
+        out, err = _finish(process, timeout=ENDED_S)
+        if process.returncode == EXIT_EXECUTOR_FAILED:  # a healthy refusal, not a result
+            pytest.skip(f"no Dask LocalCluster could start here: {err.strip()}")
+        pytest.fail(f"no Dask worker process was seen (exit {process.returncode}: {err})")
     time.sleep(1.0)
     os.kill(workers[-1], signal.SIGKILL)
-    out, err = _finish(process, timeout=120)
+    out, err = _finish(process, timeout=CLUSTER_UP_S + 120)
     assert process.returncode == 0, err
     assert out == expected
     _no_orphans(process.pid)

@@ -7,7 +7,7 @@ import pytest
 
 from gfimu_design.io import design_input
 from gfimu_design.cli import main
-from gfimu_design.errors import GfimuError, InputError
+from gfimu_design.errors import EXIT_EXECUTOR_FAILED, ExecutorError, GfimuError, InputError
 from gfimu_design.execution import executors
 from gfimu_design.execution.executors import LocalExecutor, executor
 from gfimu_design.derivation.sweep import sweep
@@ -36,10 +36,19 @@ def test_local_processes_give_identical_results():
                                       proof)
 
 
-def test_dask_local_cluster_gives_identical_results():
+def _dask_cluster(workers: int):
+    """A Dask LocalCluster executor, or the test skipped with Dask's reason where this machine
+    cannot start one (ExecutorError: a healthy refusal, tested below)."""
     pytest.importorskip("distributed")
+    try:
+        return executor("dask", workers=workers)
+    except ExecutorError as err:
+        pytest.skip(f"no Dask LocalCluster could start here: {err}")
+
+
+def test_dask_local_cluster_gives_identical_results():
     table, proof, grid = _serial_results()
-    with executor("dask", workers=2) as cluster:
+    with _dask_cluster(2) as cluster:
         pd.testing.assert_frame_equal(sweep(grid, chunk=120, executor=cluster), table)
         pd.testing.assert_frame_equal(verify(design_input.designs({}), executor=cluster, **VERIFY),
                                       proof)
@@ -85,6 +94,27 @@ def test_unreachable_scheduler_is_bad_input(capsys, monkeypatch):
         capsys.readouterr().err
 
 
+class _NannyFails:
+    """A LocalCluster whose workers never come up, as Dask reports it."""
+
+    def __init__(self, **kwargs):
+        raise RuntimeError("Nanny failed to start.") from TimeoutError("worker start timed out")
+
+
+def test_a_cluster_that_cannot_start_is_exit_7_not_an_internal_error(capsys, monkeypatch):
+    """Dask's "Nanny failed to start" is the machine's refusal, not a bug: one line naming
+    the cluster and Dask's reason, exit status 7, nothing written."""
+    pytest.importorskip("distributed")
+    monkeypatch.setattr("distributed.LocalCluster", _NannyFails)
+    with pytest.raises(ExecutorError, match="LocalCluster of 2 workers could not start"):
+        executor("dask", workers=2)
+    status = main(["verify", "--executor", "dask", "--workers", "2", "--units", "5",
+                   "--states", "10", "--adversarial", "10"])
+    err = capsys.readouterr().err
+    assert status == EXIT_EXECUTOR_FAILED == 7
+    assert err.count("\n") == 1 and "Nanny failed to start" in err and "internal" not in err
+
+
 def _raise(error):
     raise error
 
@@ -93,6 +123,7 @@ def _raise(error):
     InputError("omega_max", "a value >= omega_min (62.8)", 31.4),
     InputError("lever_arm", "a positive finite length", "-1 mm", "study.toml:4: design.lever_arm"),
     GfimuError("internal"),
+    ExecutorError("the Dask LocalCluster of 2 workers could not start"),
 ])
 def test_every_package_error_survives_a_process_boundary(error):
     """An error raised in a worker reaches the parent as itself, message and fields alike."""

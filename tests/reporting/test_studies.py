@@ -11,12 +11,26 @@ import pytest
 
 from gfimu_design.reporting import html_page, report_folder
 from gfimu_design.cli import main
+from gfimu_design.derivation.joint_allocation import TARGET_MARGIN
 from gfimu_design.errors import InputError
+from gfimu_design.physics.joint_worst_case import RTOL
 from gfimu_design.reporting.studies import load_study, run_study, run_table, table_spec
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDIES = sorted((ROOT / "studies").glob("*.toml"))
-CSV_RTOL = 1e-9
+CLOSED_FORM_RTOL = 1e-9
+"""Golden values computed in closed form or from seeded draws (Table 1, Figs. 3-5, the
+allocation's KKT solution, ``verify``'s random and adversarial statistics): exact arithmetic,
+which CPUs, BLAS builds and numpy's SIMD kernels change only in the last bits of a double;
+1e-9 leaves room for a rate error taken as a small difference of large readings."""
+JOINT_RTOL = TARGET_MARGIN + RTOL
+"""Golden values that come from the joint grade's exchange and branch-and-bound (``joint_*``
+columns, rows of bound ``joint``, a verification's ``witness`` and ``all`` rows, a table
+derived in the joint grade): the exchange accepts a sheet once its worst state lies within
+TARGET_MARGIN of its aim, and the search closes its gap only to RTOL, so the states it adds,
+and with them the sheet, can move by that much (relative) from one CPU to another (seen:
+2.5e-5 on an AMD EPYC and 4.5e-5 on another machine, where this allows 8e-3)."""
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def test_every_study_has_its_committed_report_and_no_report_is_orphaned():
@@ -26,22 +40,85 @@ def test_every_study_has_its_committed_report_and_no_report_is_orphaned():
             "lever_arm_tradeoff", "procurement_spinner"} <= names
 
 
-def _assert_frames_match(fresh: pd.DataFrame, committed: pd.DataFrame, where: str):
+def _joint_rows(frame: pd.DataFrame, joint_table: bool) -> np.ndarray:
+    """Which rows of a golden table hold values of the joint grade's search (JOINT_RTOL)."""
+    rows = np.full(len(frame), joint_table)
+    if "bound" in frame:
+        rows |= (frame["bound"] == "joint").to_numpy()
+    if "draws" in frame:  # a verification's witness comes from the joint worst case's search
+        rows |= frame["draws"].isin(("witness", "all")).to_numpy()
+    return rows
+
+
+def _numbers_match(fresh: str, committed: str, rtol: float) -> bool:
+    """Text that says the same with its numbers within ``rtol`` and half a unit of the last
+    digit printed (a verdict "met with 4.17× margin" from the joint grade)."""
+    if NUMBER.sub("#", fresh) != NUMBER.sub("#", committed):
+        return False
+    for a, b in zip(NUMBER.findall(fresh), NUMBER.findall(committed)):
+        digits = b.lower().split("e")[0]
+        last = 10.0 ** -(len(digits.split(".")[1]) if "." in digits else 0)
+        scale = 10.0 ** int(b.lower().split("e")[1]) if "e" in b.lower() else 1.0
+        if abs(float(a) - float(b)) > rtol * abs(float(b)) + 0.5 * last * scale * (1 + rtol):
+            return False
+    return True
+
+
+def _assert_frames_match(fresh: pd.DataFrame, committed: pd.DataFrame, where: str,
+                         joint_table: bool = False):
+    """Every column of ``fresh`` as ``committed``, each number at the precision of the
+    method that made it: JOINT_RTOL in ``joint_*`` columns and joint rows, else
+    CLOSED_FORM_RTOL; text exactly, but for the numbers it quotes in joint rows."""
     assert list(fresh.columns) == list(committed.columns), where
     assert len(fresh) == len(committed), where
+    joint_rows = _joint_rows(committed, joint_table)
     for column in fresh.columns:
         a, b = fresh[column], committed[column]
+        rtol = np.where(joint_rows | column.startswith("joint_"), JOINT_RTOL, CLOSED_FORM_RTOL)
         if pd.api.types.is_numeric_dtype(b) and not pd.api.types.is_bool_dtype(b):
-            np.testing.assert_allclose(a.to_numpy(float), b.to_numpy(float), rtol=CSV_RTOL,
-                                       atol=0, equal_nan=True, err_msg=f"{where}: {column}")
+            a, b = a.to_numpy(float), b.to_numpy(float)
+            same = (np.isnan(a) & np.isnan(b)) | (np.abs(a - b) <= rtol * np.abs(b))
+            assert same.all(), (f"{where}: {column} rows {np.flatnonzero(~same).tolist()}: "
+                                f"{a[~same].tolist()} against {b[~same].tolist()}")
         else:
-            assert a.fillna("").astype(str).tolist() == b.fillna("").astype(str).tolist(), \
-                f"{where}: {column}"
+            a, b = a.fillna("").astype(str).tolist(), b.fillna("").astype(str).tolist()
+            same = [x == y or (r > CLOSED_FORM_RTOL and _numbers_match(x, y, r))
+                    for x, y, r in zip(a, b, rtol)]
+            assert all(same), f"{where}: {column}: {a} against {b}"
+
+
+def _derived_in_the_joint_grade(study, csv_name: str) -> bool:
+    """Whether the study table behind ``csv_name`` (``NAME.csv``, ``NAME_sheet.csv``) is
+    derived in the joint grade as a whole (a parts table checked against a joint sheet)."""
+    for table in study.tables:
+        if csv_name in (f"{table.name}.csv", f"{table.name}_sheet.csv"):
+            grid = table.params.get("grid")
+            return grid is not None and grid.settings["bound"] == "joint"
+    return False
+
+
+def test_golden_comparison_takes_each_column_at_its_methods_precision():
+    """The comparison itself: a joint value off by 0.5 % passes, off by 2 % fails; a
+    closed-form value off by 1e-8 fails; a verdict's printed digits are read as numbers."""
+    committed = pd.DataFrame({"bound": ["tight", "joint"], "draws": ["random", "random"],
+                              "bias_m_s2": [1.0, 2.0], "verdict": ["met with 4.17× margin",
+                                                                   "met with 1.02× margin"]})
+    near = committed.assign(bias_m_s2=[1.0, 2.0 * 1.005], verdict=["met with 4.17× margin",
+                                                                   "met with 1.03× margin"])
+    _assert_frames_match(near, committed, "near")
+    for bias, verdict in (([1.0, 2.0 * 1.02], committed.verdict),
+                          ([1.0 + 1e-8, 2.0], committed.verdict),
+                          ([1.0, 2.0], ["met with 4.18× margin", "met with 1.02× margin"]),
+                          ([1.0, 2.0], ["met with 4.17× margin", "met with 1.06× margin"])):
+        with pytest.raises(AssertionError):
+            _assert_frames_match(committed.assign(bias_m_s2=bias, verdict=list(verdict)),
+                                 committed, "far")
 
 
 @pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
 def test_committed_reports_are_current(path, tmp_path):
-    """Regenerate each study and compare every CSV with the committed one (rtol 1e-9)."""
+    """Regenerate each study and compare every CSV with the committed one, each value at
+    its method's precision (CLOSED_FORM_RTOL, JOINT_RTOL)."""
     study = load_study(path)
     out = report_folder.write_report(study, run_study(study), tmp_path / study.name)
     committed = ROOT / "reports" / study.name
@@ -49,7 +126,7 @@ def test_committed_reports_are_current(path, tmp_path):
     assert fresh_csvs == sorted(p.name for p in committed.glob("*.csv"))
     for name in fresh_csvs:
         _assert_frames_match(pd.read_csv(out / name), pd.read_csv(committed / name),
-                             f"{study.name}/{name}")
+                             f"{study.name}/{name}", _derived_in_the_joint_grade(study, name))
     manifest = json.loads((committed / "manifest.json").read_text(encoding="utf-8"))
     assert manifest["study"]["name"] == study.name and manifest["version"]
 
