@@ -18,18 +18,18 @@ from pathlib import Path
 
 import numpy as np
 
-from gfimu_design.io import design_input
-from gfimu_design.physics import accuracy
 from gfimu_design.derivation import allocation, closed_form
 from gfimu_design.derivation.allocation import allocate
-from gfimu_design.derivation.tolerances import resolve
-from gfimu_design.physics.array import six_axis
 from gfimu_design.derivation.design_points import Designs
+from gfimu_design.derivation.sweep import sweep
+from gfimu_design.derivation.tolerances import resolve
+from gfimu_design.io import design_input
+from gfimu_design.physics import accuracy
+from gfimu_design.physics.array import six_axis
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.estimator import estimate_six
 from gfimu_design.physics.installation import installation_coefficients
 from gfimu_design.physics.readings import Motion, readings
-from gfimu_design.derivation.sweep import sweep
 
 POINTS = 10**6
 LOOP_POINTS = 10**4

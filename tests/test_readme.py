@@ -3,9 +3,12 @@
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
+@pytest.mark.slow
 def test_readme_python_example_runs():
     blocks = re.findall(r"```python\n(.*?)```", README.read_text("utf-8"), re.DOTALL)
     assert blocks, "README.md has no Python example"
@@ -41,3 +44,14 @@ def test_examples_run_as_the_tutorial_says(capsys, monkeypatch):
                    "examples/my_parts.toml", "--format", "json"])
     parts = json.loads(capsys.readouterr().out)["parts"]
     assert status == 0 and parts[0]["part"].startswith("Example") and len(parts) == 16
+
+
+def test_readme_test_command_is_what_ci_runs():
+    """The README's set-up command for the tests is the one `.ci/run` runs (install, ruff,
+    mypy, the whole suite), and the README names the quick loop."""
+    ci = (README.parent / ".ci" / "run").read_text("utf-8")
+    command = re.search(r"^python3 -m venv .*pytest -q$", ci, re.MULTILINE).group(0)
+    text = README.read_text("utf-8")
+    assert command.replace("pip install -q ", "pip install ") in text
+    assert "ruff check ." in command and ".venv/bin/mypy" in command
+    assert 'pytest -q -m "not slow"' in text

@@ -35,8 +35,14 @@ import signal
 import sys
 import threading
 
-from ..errors import (EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, GfimuError,
-                      InputError)
+from ..errors import (
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_TERMINATED,
+    GfimuError,
+    InputError,
+)
 from ..version import __version__
 from . import cmd_array, cmd_parts, cmd_relations, cmd_requirements, cmd_run, cmd_verify
 from .options import option_name
@@ -141,7 +147,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser(_command_of(argv) or "").parse_args(argv)  # "": none built
     except SystemExit as done:  # usage error (2), or --help / --version (0)
-        return done.code
+        return done.code if isinstance(done.code, int) else EXIT_INTERNAL
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
     try:

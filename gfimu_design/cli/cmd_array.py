@@ -10,8 +10,15 @@ from ..io.fields import housing
 from ..physics.array import AccelerometerArray
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.housing import Housing
-from .options import (Command, add_array, add_housing, add_relative_error, envelope,
-                      field_option, value)
+from .options import (
+    Command,
+    add_array,
+    add_housing,
+    add_relative_error,
+    envelope,
+    field_option,
+    value,
+)
 from .output import Output, plain, plain_rows
 
 ARRAY_TABLE_KEYS = ["accelerometer", "x_m", "y_m", "z_m", "ex", "ey", "ez",

@@ -6,10 +6,21 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..io.fields import axis
-from ..physics.accuracy import (accel_error_budget, omega_minmin, optimal_rate_error,
-                                region_lower_boundary)
-from .options import (Command, add_bound, add_convention, add_relative_error, envelope,
-                      field_option, value)
+from ..physics.accuracy import (
+    accel_error_budget,
+    omega_minmin,
+    optimal_rate_error,
+    region_lower_boundary,
+)
+from .options import (
+    Command,
+    add_bound,
+    add_convention,
+    add_relative_error,
+    envelope,
+    field_option,
+    value,
+)
 from .output import Output
 
 

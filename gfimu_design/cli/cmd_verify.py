@@ -5,12 +5,11 @@ from __future__ import annotations
 
 from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
 from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
-from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
-                                    DEFAULT_UNITS)
-from .request_options import add_request, request
+from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
 from .progress import Progress
+from .request_options import add_request, request
 
 VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_rad_s",
                      "p999_rate_error_rad_s", "fraction_above", "worst_to_prediction", "verdict"]
@@ -38,7 +37,7 @@ def _replay(path: str):
     witness = data.get("witness", data) if isinstance(data, dict) else None
     missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
                if not isinstance(witness, dict) or key not in witness]
-    if missing:
+    if missing or not isinstance(witness, dict):
         raise InputError("witness", f"a witness object with {', '.join(missing)}", path,
                          "--witness")
     try:

@@ -75,7 +75,8 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
     """Rows for people: one column per key, in its datasheet unit (or SI and datasheet)."""
     keys = keys or list(rows[0])
     compact = len(keys) > 4
-    header, cells = [], [[] for _ in rows]
+    header: list[str] = []
+    cells: list[list[str]] = [[] for _ in rows]
     for key in keys:
         label, kind = COLUMNS[key]
         if kind is None or compact:

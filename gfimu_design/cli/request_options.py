@@ -13,8 +13,7 @@ from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES
-from .options import (add_array, add_bound, add_convention, add_housing, field_option,
-                      option_name)
+from .options import add_array, add_bound, add_convention, add_housing, field_option, option_name
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
 PURCHASE_FIELDS = ("range_headroom", "temperature_range")

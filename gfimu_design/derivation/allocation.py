@@ -48,13 +48,19 @@ import pandas as pd
 from ..errors import InputError
 from ..physics.joint_worst_case import MAX_NODES
 from ..physics.sensor import Affine
+from .choices import ACCEPTED, METHODS
 from .closed_form import kkt_solve
 from .conic_gp import solve_point
-from .choices import ACCEPTED, METHODS
 from .design_points import Designs
 from .joint_allocation import TARGET_MARGIN, allocate_point, model_of, saving
-from .tolerances import (SENSOR_TOLERANCES, TOLERANCE_KEYS, TOLERANCES, LeverArmDesign,
-                         Tolerance, resolve)
+from .tolerances import (
+    SENSOR_TOLERANCES,
+    TOLERANCE_KEYS,
+    TOLERANCES,
+    LeverArmDesign,
+    Tolerance,
+    resolve,
+)
 
 ALLOCATION_COLUMNS = (
     "status", "path", "reason", "convention", "bound", "combination",
@@ -445,7 +451,8 @@ def allocate_lever_arm(designs: Designs, lever_arm: LeverArmDesign,
         params["c"].value, params["lower"].value = c[free], lower[free]
         if "upper" in params:
             params["upper"].value = upper[free][np.array(finite)]
-        params["size"].value = lever_arm.weight * lever_arm.reference ** (-lever_arm.exponent)
+        params["size"].value = lever_arm.weight * lever_arm.size_reference ** (
+            -lever_arm.exponent)
         params["v_lower"].value, params["v_upper"].value = lever_arm.lower, lever_arm.upper
         status[row] = _solve(problem)
         if status[row] in ACCEPTED:
@@ -484,7 +491,7 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
                    status, "exchange", designs.budget(), checked_budget=False)
     solved = np.array([r.witness is not None for r in results])
     frame.loc[~solved, "reason"] = [r.reason for r in results if r.witness is None]
-    worst = np.array([r.worst.value if r.witness else 0.0 for r in results])
+    worst = np.array([r.worst.value if r.witness and r.worst else 0.0 for r in results])
     frame["binding"] = _binding(t, lower, upper, worst / designs.rate_error / (
         1.0 - 2 * TARGET_MARGIN), solved)
     frame["binding"] = frame["binding"].str.replace("budget", "joint worst case")
@@ -492,7 +499,8 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
     frame["lever_arm_min_feasible_m"] = np.nan
     frame["witness_rate_error_rad_s"] = [r.witness["rate_error_rad_s"] if r.witness else np.nan
                                          for r in results]
-    frame["certified_upper_rad_s"] = [r.worst.upper if r.witness else np.nan for r in results]
+    frame["certified_upper_rad_s"] = [r.worst.upper if r.witness and r.worst else np.nan
+                                      for r in results]
     frame["exchange_iterations"] = [r.exchanges for r in results]
     frame["search_nodes"] = [r.nodes for r in results]
     return frame, [r.witness for r in results]

@@ -9,6 +9,7 @@ and array layout. :class:`Designs` holds P points as arrays of one length.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +24,6 @@ from ..physics.observability import rate_estimator
 from ..physics.sensor import Affine, NoiseModel, sensor_terms
 from .choices import COMBINATIONS, DEFAULT_COMBINATION
 from .tolerances import TOLERANCES
-
 
 
 def _rate_error_coefficient(layout: AccelerometerArray, convention: str) -> float:
@@ -43,19 +43,21 @@ def _rate_error_coefficient(layout: AccelerometerArray, convention: str) -> floa
 
 @dataclass(frozen=True)
 class Designs:
-    """P design points (SI floats or arrays, broadcast to length P) and their shared settings."""
+    """P design points (SI floats or arrays, broadcast to length P) and their shared settings.
+    Each quantity is given as a float or an array and held as a float array (P,)."""
 
-    lever_arm: object
-    omega_min: object
-    rate_error: object
-    specific_force: object
-    omega_max: object
-    angular_accel: object = 0.0
+    lever_arm: Any
+    omega_min: Any
+    rate_error: Any
+    specific_force: Any
+    omega_max: Any
+    angular_accel: Any = 0.0
     convention: str = DEFAULT_CONVENTION
     bound: str = DEFAULT_BOUND
     combination: str = DEFAULT_COMBINATION
     noise: NoiseModel = field(default_factory=NoiseModel)
     layout: AccelerometerArray = SIX_UNIT_LAYOUT
+    _coefficient: float = field(init=False, repr=False, compare=False, default=0.0)
 
     def __post_init__(self):
         checks = {"lever_arm": positive, "omega_min": positive, "rate_error": positive,

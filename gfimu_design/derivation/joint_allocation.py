@@ -29,9 +29,16 @@ import numpy as np
 
 from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
-from ..physics.joint_worst_case import (GAIN_NAMES, MAX_NODES, PRODUCTS, JointModel,
-                                        WorstState, search, state_bounds,
-                                        state_gains)
+from ..physics.joint_worst_case import (
+    GAIN_NAMES,
+    MAX_NODES,
+    PRODUCTS,
+    JointModel,
+    WorstState,
+    search,
+    state_bounds,
+    state_gains,
+)
 from ..physics.witness import make_witness
 from .choices import ACCEPTED
 from .conic_gp import posynomial_value, solve_posynomial
@@ -88,10 +95,11 @@ def _constraint(model: JointModel, state: WorstState, aim: float, t: np.ndarray)
     B the sign-aware bound (:func:`state_bounds`), both at the last exchange's tolerances
     t_k: P's excess over B is second order, so it is held fixed for one step (and never
     given more than half the room)."""
-    gains, products = state_gains(model, *(x[None, :] for x in state.state), [state.component])
+    w0, omega_, alpha = (x[None, :] for x in state.state)
+    gains, products = state_gains(model, w0, omega_, alpha, [state.component])
     coefficients = np.concatenate([gains[0], products[0]])
     posynomial = posynomial_value((coefficients, _POWERS), t)
-    bounds = state_bounds(model, *(x[None, :] for x in state.state), [state.component], t)
+    bounds = state_bounds(model, w0, omega_, alpha, [state.component], t)
     omega = abs(float(state.omega[state.component]))
     rooms = aim * (2.0 * omega - aim), aim * (2.0 * omega + aim)
     return coefficients / min(max(room + posynomial - float(bound[0]), 0.5 * room)
@@ -102,7 +110,7 @@ def _merged(constraints: list) -> list:
     """The constraints with those whose coefficients agree to MERGE_RTOL made one, with the
     larger of each coefficient (it implies both): nearly parallel constraints leave Clarabel
     short of its tolerances ("almost solved"), and the merge costs at most that much room."""
-    kept = []
+    kept: list[tuple[np.ndarray, np.ndarray]] = []
     for coefficients, powers in constraints:
         for index, (other, _) in enumerate(kept):
             if np.allclose(coefficients, other, rtol=MERGE_RTOL, atol=0.0):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..errors import InputError
 from ..physics.builtin_layouts import layout
 from ..physics.observability import describe
 from .allocation import allocate
@@ -33,9 +34,11 @@ def compare(names, envelope, accel_error: float, omega_min: float, rate_error: f
     observability, rate-error coefficient k, Ω_minmin for ``accel_error`` (with (6)
     generalised: sqrt(k·ΔA/(r·v))), the budget (7) each needs for ω*, Δω*, the tight
     installation coefficients, and the cost of the default allocation (module docstring)."""
+    if (lever_arm is None) == (housing is None):
+        raise InputError("lever_arm", "either a lever arm or a housing (one of them)")
     rows = []
     for name in names:
-        v = lever_arm if housing is None else housing.lever_arm(layout(name))
+        v = housing.lever_arm(layout(name)) if lever_arm is None else lever_arm
         row = {"layout": name, "lever_arm_m": v, "convention": CONVENTION, "bound": BOUND,
                "housing": "" if housing is None else str(housing)}
         row.update(_layout_row(layout(name, v), envelope, accel_error, omega_min, rate_error,

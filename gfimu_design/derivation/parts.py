@@ -151,8 +151,8 @@ def check(part: Part, row, designs: Designs, terms: PurchaseTerms) -> dict:
     return {"part": part.name, "meets": not failing and "noise_density" not in not_given,
             "failing": failing, "not_given": not_given, "source": part.source,
             "axes": part.axes, "range_m_s2": range_, "lines": lines,
-            "fixed": {FIXED_BY_PART[name]: figures[name].value for name in FIXED_BY_PART
-                      if figures[name] is not None}}
+            "fixed": {FIXED_BY_PART[name]: figure.value for name in FIXED_BY_PART
+                      if (figure := figures[name]) is not None}}
 
 
 def fixed_tolerances(tolerances: dict[str, Tolerance] | None, fixed: dict[str, float]

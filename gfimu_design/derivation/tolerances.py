@@ -139,9 +139,14 @@ class LeverArmDesign:
             _finite_positive(self.reference, "lever_arm_range.reference")
         return self if self.reference is not None else replace(self, reference=self.upper)
 
+    @property
+    def size_reference(self) -> float:
+        """The reference of the size cost (m): ``reference``, else ``upper``."""
+        return self.upper if self.reference is None else self.reference
+
     def cost(self, lever_arm):
         """``weight · (v / reference)^exponent``."""
-        return self.weight * (lever_arm / self.reference) ** self.exponent
+        return self.weight * (lever_arm / self.size_reference) ** self.exponent
 
 
 def best_achievable(tolerances: dict[str, Tolerance]) -> dict[str, float]:

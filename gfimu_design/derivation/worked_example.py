@@ -9,8 +9,14 @@ alone would admit.
 
 from __future__ import annotations
 
-from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_budget,
-                       omega_minmin, optimal_rate_error, region_lower_boundary)
+from ..physics.accuracy import (
+    DEFAULT_CONVENTION,
+    DEFAULT_RELATIVE_ERROR,
+    accel_error_budget,
+    omega_minmin,
+    optimal_rate_error,
+    region_lower_boundary,
+)
 from ..physics.checks import not_below, positive
 from ..physics.constants import DEG_TO_RAD, REV_TO_RAD
 from ..physics.envelope import MotionEnvelope

@@ -84,8 +84,8 @@ def _from_csv(path: Path) -> AccelerometerArray:
         if {"ex", "ey", "ez"} <= columns:
             axes = np.array([[float(r[c]) for c in ("ex", "ey", "ez")] for r in rows])
         elif {"lambda_rad", "mu_rad"} <= columns:
-            axes = axes_from_angles([float(r["lambda_rad"]) for r in rows],
-                                    [float(r["mu_rad"]) for r in rows])
+            axes = axes_from_angles(np.array([float(r["lambda_rad"]) for r in rows]),
+                                    np.array([float(r["mu_rad"]) for r in rows]))
         else:
             raise KeyError("ex, ey, ez (or lambda_rad, mu_rad)")
     except KeyError as missing:

@@ -10,8 +10,16 @@ from __future__ import annotations
 
 from ..derivation.purchase import PURCHASE_KEYS
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
-from .units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH,
-                    NOISE_DENSITY, RATIO, Kind)
+from .units import (
+    ACCELERATION,
+    ANGLE,
+    ANGULAR_ACCELERATION,
+    ANGULAR_RATE,
+    LENGTH,
+    NOISE_DENSITY,
+    RATIO,
+    Kind,
+)
 
 MISALIGNMENT_COEFF = Kind("a misalignment coefficient", (1, -2, -1), "m/s^2/rad", "")
 POSITION_COEFF = Kind("a position coefficient", (0, -2, 0), "1/s^2", "")

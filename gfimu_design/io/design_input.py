@@ -48,8 +48,13 @@ import numpy as np
 
 from ..derivation.design_points import DesignGrid, Designs
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
-from ..derivation.tolerances import (DEFAULT_TOLERANCES, TOLERANCES, LeverArmDesign, Tolerance,
-                                     resolve)
+from ..derivation.tolerances import (
+    DEFAULT_TOLERANCES,
+    TOLERANCES,
+    LeverArmDesign,
+    Tolerance,
+    resolve,
+)
 from ..errors import InputError
 from ..physics.array import SIX_UNIT_LAYOUT, is_six_unit
 from ..physics.builtin_layouts import LAYOUTS, layout
@@ -57,8 +62,7 @@ from ..physics.checks import positive
 from ..physics.observability import rate_estimator
 from ..physics.sensor import NoiseModel
 from .array_files import load_array
-from .fields import (DEFAULT_DESIGN, DESIGN_AXES, axis, choice, housing, quantity,
-                     temperature_range)
+from .fields import DEFAULT_DESIGN, DESIGN_AXES, axis, choice, housing, quantity, temperature_range
 from .units import ACCELERATION, ANGLE, LENGTH, NOISE_DENSITY, RATIO
 
 DESIGN_KEYS = (*DEFAULT_DESIGN, "layout", "array", "housing")

@@ -15,11 +15,18 @@ from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION
 from ..errors import InputError
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION
 from ..physics.checks import non_negative, positive
+from ..physics.grades import BOUNDS, DEFAULT_BOUND
 from ..physics.housing import SHAPES, Housing
 from ..physics.sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS
-from ..physics.grades import BOUNDS, DEFAULT_BOUND
-from .units import (ACCELERATION, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH, RATIO, Kind,
-                    parse_quantity)
+from .units import (
+    ACCELERATION,
+    ANGULAR_ACCELERATION,
+    ANGULAR_RATE,
+    LENGTH,
+    RATIO,
+    Kind,
+    parse_quantity,
+)
 
 FREQUENCY = Kind("a frequency", (0, -1, 0), "Hz", "'100 Hz' or '1 kHz'")
 

@@ -32,8 +32,8 @@ import ctypes
 import errno
 import json
 import os
-import secrets
 import re
+import secrets
 import shutil
 import stat
 from pathlib import Path

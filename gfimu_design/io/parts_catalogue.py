@@ -109,7 +109,8 @@ def load_catalogues(paths=(), builtin: bool = True) -> list[Part]:
     """The built-in catalogue (unless ``builtin`` is false) and the files ``paths``; a name
     that two parts share is refused."""
     files = ([builtin_catalogue()] if builtin else []) + [Path(p) for p in paths]
-    parts, seen = [], {}
+    parts: list[Part] = []
+    seen: dict[str, str] = {}
     for path in files:
         for part in load_catalogue(path):
             if part.name in seen:

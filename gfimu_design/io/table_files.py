@@ -20,6 +20,7 @@ import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -36,7 +37,7 @@ class Encoded:
 
     columns: tuple[str, ...]
     rows: int
-    payload: object
+    payload: Any  # bytes | Path | pyarrow.Table
 
 
 def table_format(path: str | Path) -> str:

@@ -185,9 +185,10 @@ def datasheet_unit(value: float, kind: Kind) -> tuple[str, float]:
     return next(((label, unit) for label, unit in choices if abs(value) >= unit), choices[-1])
 
 
-def datasheet(value: float, kind: Kind, digits: int = 4) -> str:
-    """``value`` (SI) in the datasheet unit that suits its size, e.g. ``3.66e-4`` -> ``37.3 µg``."""
-    if kind.si_unit not in _DATASHEET or not math.isfinite(value):
+def datasheet(value: float, kind: Kind | None, digits: int = 4) -> str:
+    """``value`` (SI) in the datasheet unit that suits its size, e.g. ``3.66e-4`` -> ``37.3 µg``;
+    empty for a quantity without a kind (a count, a status) or one not finite."""
+    if kind is None or kind.si_unit not in _DATASHEET or not math.isfinite(value):
         return ""
     label, unit = datasheet_unit(value, kind)
     return f"0 {label}" if value == 0.0 else f"{value / unit:.{digits}g} {label}"

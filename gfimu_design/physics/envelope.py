@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .readings import Motion
 from .checks import non_negative
+from .readings import Motion
 
 
 @dataclass(frozen=True)

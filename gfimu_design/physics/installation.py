@@ -53,13 +53,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .array import SIX_UNIT_LAYOUT, AccelerometerArray
-from .envelope import MotionEnvelope
 from ..errors import InputError
+from .array import SIX_UNIT_LAYOUT, AccelerometerArray
+from .checks import non_negative, positive
+from .envelope import MotionEnvelope
+from .grades import BOUNDS, DEFAULT_BOUND
 from .readings import Motion
 from .sensor import Affine, force_projections
-from .checks import non_negative, positive
-from .grades import BOUNDS, DEFAULT_BOUND
 
 SQRT2 = float(np.sqrt(2.0))
 

@@ -279,7 +279,7 @@ def _initial_boxes(model: JointModel) -> Boxes:
     for column, size in ((3, env.specific_force), (5, env.angular_accel)):
         lower[:, column:column + 2], upper[:, column:column + 2] = (-1.0, 1.0) if size else (0, 0)
         faces.append(np.full(len(cells), SPHERE if size else -1))
-    return Boxes(component, *faces, lower, upper)
+    return Boxes(component, faces[0], faces[1], lower, upper)
 
 
 def _frames(component):

@@ -33,8 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .array import AccelerometerArray
-from .envelope import MotionEnvelope
 from .checks import positive
+from .envelope import MotionEnvelope
 
 PARALLEL_RTOL = 1e-12
 DEFAULT_NOISE_BANDWIDTH_HZ = 100.0

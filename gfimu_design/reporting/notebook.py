@@ -22,13 +22,12 @@ from __future__ import annotations
 import pandas as pd
 
 from ..derivation.parts import check_parts, flat_row
+from ..derivation.requirement import derive
 from ..derivation.sweep import sweep as sweep_points
 from ..derivation.tolerances import Tolerance
-from ..derivation.requirement import derive
 from ..io import design_input
 from ..io.parts_catalogue import load_catalogues
-from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
-                                    DEFAULT_UNITS)
+from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify as verify_points
 
 

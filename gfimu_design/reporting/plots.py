@@ -176,6 +176,7 @@ def feasibility_map(table: pd.DataFrame, column: str) -> str:
     feasible, and the smallest feasible lever arm for each value of ``column``."""
     fig, ax = _figure()
     label, kind = COLUMNS[column]
+    assert kind is not None, f"a swept quantity has a kind ({column})"
     unit, per = _unit(table[column], kind)
     feasible = table.status.isin(ACCEPTED).to_numpy()
     x, y = table.lever_arm_m * 1e3, table[column] / per

@@ -29,6 +29,7 @@ def requirement_sheet(row: pd.Series, tolerances: dict[str, Tolerance] | None = 
     for name in TOLERANCES:
         key = TOLERANCE_KEYS[name]
         label, kind = COLUMNS[key]
+        assert kind is not None, f"a tolerance has a kind ({key})"
         value, lower = float(row[key]), tolerances[name].lower
         rows.append({"item": label, "key": key, "requirement_si": value,
                      "si_unit": kind.si_unit, "requirement": datasheet(value, kind),

@@ -76,27 +76,32 @@ from ..derivation.allocation import allocate_lever_arm, beside_joint
 from ..derivation.choices import METHODS
 from ..derivation.layout_comparison import compare
 from ..derivation.parts import check_parts, flat_row
-from ..derivation.remedies import remedies
 from ..derivation.purchase import purchase_record
+from ..derivation.remedies import remedies
 from ..derivation.sweep import pareto_front, sweep
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..execution.executors import executor as make_executor
 from ..io import design_input
+from ..io.columns import COLUMNS
 from ..io.fields import axis, choice, housing, quantity
 from ..io.parts_catalogue import load_catalogues
-from ..io.columns import COLUMNS
 from ..io.toml_files import find_line, load_toml
 from ..io.units import datasheet
-from ..physics.accuracy import (DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR, accel_error_budget,
-                                omega_minmin, optimal_rate_error, region_lower_boundary)
+from ..physics.accuracy import (
+    DEFAULT_CONVENTION,
+    DEFAULT_RELATIVE_ERROR,
+    accel_error_budget,
+    omega_minmin,
+    optimal_rate_error,
+    region_lower_boundary,
+)
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
 from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
 from ..physics.installation import installation_coefficients
-from ..simulation.defaults import (DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES,
-                                    DEFAULT_UNITS)
+from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify
 
 SETTING_DEFAULTS = {"convention": DEFAULT_CONVENTION, "relative_error": DEFAULT_RELATIVE_ERROR}

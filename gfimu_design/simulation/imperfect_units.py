@@ -179,6 +179,7 @@ def run_chunk(chunk: Chunk) -> tuple[np.ndarray, np.ndarray]:
         errors = _adversarial_errors(allocated, motion, sign)
         return _rate_errors(allocated, estimator, motion, errors), motion.omega
     block = chunk.states
+    assert block is not None, "a random chunk carries its block of states"
     states = _sample_motion(np.random.default_rng(block.seed), _envelope_of(designs),
                             block.count, float(designs.omega_min[0]))
     unit_errors = _random_errors(rng, allocated, chunk.count, designs.combination == "rss")
@@ -261,7 +262,7 @@ def simulate(allocated: Allocated, units: int = DEFAULT_UNITS, states: int = DEF
     kept: ``{"random": (errors, omega), "adversarial": (errors, omega)}``, arrays (N, 3).
     For big runs, :func:`verify` keeps statistics only."""
     tasks = chunks(allocated, units, states, adversarial, seed, chunk)
-    found = {}
+    found: dict[str, tuple[list, list]] = {}
     for task, (errors, omega) in zip(tasks, (executor.map if executor else map)(run_chunk, tasks)):
         found.setdefault(task.draws, ([], []))
         found[task.draws][0].append(errors)

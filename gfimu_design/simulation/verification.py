@@ -86,7 +86,7 @@ def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
         allocated = Allocated.from_row(graded, row)
         tasks = chunks(allocated, units, states, adversarial, seed)
         keep = int(math.ceil((1 - PERCENTILE / 100) * 3 * (units * states + adversarial))) + 2
-        found = {}
+        found: dict[str, RateErrorStats] = {}
         jobs = [(task, float(row.total_error_m_s2), keep) for task in tasks]
         for draws, stats in (executor.map if executor else map)(_chunk_statistics, jobs):
             found[draws] = found[draws].merge(stats, keep) if draws in found else stats

@@ -9,9 +9,9 @@ import sys
 
 import pytest
 
-from gfimu_design.physics import accuracy
 from gfimu_design.cli import main
 from gfimu_design.errors import InputError
+from gfimu_design.physics import accuracy
 
 
 def run(capsys, *argv):
@@ -144,6 +144,7 @@ def test_python_api_raises_the_same_message():
         "--lever-arm: expected a positive finite value, got -0.1")
 
 
+@pytest.mark.slow
 def test_a_long_run_says_so_up_front(capsys, monkeypatch):
     """Once the first tasks have taken PROBE_S, a run whose remaining tasks would take more
     than LONG_RUN_S says so, once, on stderr; a short one says nothing."""

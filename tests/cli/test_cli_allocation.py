@@ -39,6 +39,7 @@ def test_requirements_table_for_people(capsys):
         assert text in out
 
 
+@pytest.mark.slow
 def test_requirements_infeasible_exit_3_with_reason(capsys):
     status, out, err = run(capsys, "requirements", "--lever-arm", "5 mm", "--format", "json")
     data = json.loads(out)

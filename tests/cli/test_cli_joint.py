@@ -3,6 +3,8 @@
 
 import json
 
+import pytest
+
 from gfimu_design.cli import main
 from gfimu_design.physics.witness import WITNESS_KEYS
 
@@ -15,6 +17,7 @@ def _run(capsys, *argv):
     return status, out, err
 
 
+@pytest.mark.slow
 def test_requirements_joint_gives_the_witness_contract(capsys, tmp_path):
     status, out, err = _run(capsys, "requirements", "--bound", "joint", *POINT,
                             "--format", "json")

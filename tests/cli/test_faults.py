@@ -104,6 +104,7 @@ def project(tmp_path):
                                            "out"), (LONG_SWEEP, "out.csv")])
 @pytest.mark.parametrize("sig, status, word", [(signal.SIGINT, 130, "interrupted"),
                                                (signal.SIGTERM, 143, "terminated")])
+@pytest.mark.slow
 def test_a_stopped_run_leaves_the_previous_output(project, argv, target, sig, status, word):
     before = _snapshot(project / target) if (project / target).is_dir() else \
         (project / target).read_bytes()
@@ -124,6 +125,7 @@ def test_a_stopped_run_leaves_the_previous_output(project, argv, target, sig, st
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 @pytest.mark.parametrize("argv, target", [(["run", "long.toml", "--out", "out", "--workers", "2"],
                                            "out"), (LONG_SWEEP, "out.csv")])
+@pytest.mark.slow
 def test_a_killed_run_leaves_the_previous_output_and_no_workers(project, argv, target):
     before = _snapshot(project / target) if (project / target).is_dir() else \
         (project / target).read_bytes()
@@ -145,6 +147,7 @@ def test_a_killed_run_leaves_the_previous_output_and_no_workers(project, argv, t
     assert _leftovers(project) == []  # … the next run did
 
 
+@pytest.mark.slow
 def test_leftovers_of_ended_runs_are_removed_and_of_running_ones_kept(project):
     dead = project / ".out.gfimu-tmp-999999999-dead"
     dead.mkdir()
@@ -156,6 +159,7 @@ def test_leftovers_of_ended_runs_are_removed_and_of_running_ones_kept(project):
     assert _leftovers(project) == [running.name]
 
 
+@pytest.mark.slow
 def test_two_racing_runs_leave_one_complete_report(project):
     study = str(ROOT / "studies" / "table1_fig4.toml")  # a quick study with a 125 KiB report
     for _ in range(3):
@@ -211,6 +215,7 @@ def test_a_read_only_folder_fails_cleanly(small_disk, capsys, command):
 
 @pytest.mark.parametrize("code, words", [(errno.ENOSPC, "No space left"),
                                          (errno.EROFS, "Read-only")])
+@pytest.mark.slow
 def test_a_write_failure_is_one_line_and_keeps_the_previous_report(project, capsys, monkeypatch,
                                                                  code, words):
     """The same as above where no tmpfs can be had: the failure simulated at the last file."""
@@ -230,6 +235,7 @@ def test_a_write_failure_is_one_line_and_keeps_the_previous_report(project, caps
     assert _snapshot(project / "out") == before and _leftovers(project) == []
 
 
+@pytest.mark.slow
 def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     """A LocalCluster worker killed mid-run: Dask runs its tasks again elsewhere, and the
     seeded tasks give the same result as a run in one process."""

@@ -7,9 +7,14 @@ import pytest
 
 from gfimu_design.derivation.allocation import allocate, allocate_lever_arm
 from gfimu_design.derivation.design_points import Designs
+from gfimu_design.derivation.tolerances import (
+    DEFAULT_TOLERANCES,
+    TOLERANCE_KEYS,
+    TOLERANCES,
+    LeverArmDesign,
+    Tolerance,
+)
 from gfimu_design.errors import InputError
-from gfimu_design.derivation.tolerances import (DEFAULT_TOLERANCES, TOLERANCE_KEYS, TOLERANCES,
-                                     LeverArmDesign, Tolerance)
 
 KEYS = [TOLERANCE_KEYS[name] for name in TOLERANCES]
 SPINNER = dict(omega_min=4 * math.pi, rate_error=math.radians(1.0), specific_force=9.81,

@@ -12,8 +12,7 @@ from gfimu_design.derivation.design_points import Designs
 from gfimu_design.derivation.joint_allocation import _constraint, _merged, model_of, worst_case_of
 from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, resolve
 from gfimu_design.errors import InputError
-from gfimu_design.physics.joint_worst_case import (WorstState, rate_error_bound, search,
-                                                   state_bounds)
+from gfimu_design.physics.joint_worst_case import WorstState, rate_error_bound, search, state_bounds
 from gfimu_design.physics.witness import replay
 
 KEYS = [TOLERANCE_KEYS[n] for n in TOLERANCES]
@@ -47,6 +46,7 @@ def test_joint_sheet_is_certified_and_attained_where_the_budget_binds(ratio, lev
         assert row.cost <= tight.cost * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_exchange_against_brute_force_over_a_dense_set_of_states():
     """Brute force: the GP solved against 400 random legal states (its second-order
     corrections iterated to their fixed point, and near-parallel constraints merged, as the
@@ -130,6 +130,7 @@ def test_a_search_that_cannot_close_its_gap_lowers_the_aim_by_it(monkeypatch, ca
     assert row.exchange_iterations >= 2
 
 
+@pytest.mark.slow
 def test_a_bound_that_never_closes_fails_with_a_reason(monkeypatch):
     """A search whose bound stays above Δω* with no state above the aim: after one lowering
     of the aim the point fails, its reason giving the bound, the state and the boxes; no

@@ -68,6 +68,7 @@ def test_projectile_no_lever_arm_helps_and_json_says_so(capsys):
                                                            rel=3e-3)
 
 
+@pytest.mark.slow
 def test_joint_remedies_work():
     """Joint grade, the projectile: the lever arm it names gives a feasible joint allocation;
     the Δω* it names is above the rate error the best tolerances attain."""
@@ -84,6 +85,7 @@ def test_joint_remedies_work():
 
 
 @pytest.mark.parametrize("bound", ["search", "joint"])
+@pytest.mark.slow
 def test_smallest_lever_arm_is_reported_in_the_grades_without_a_closed_form(capsys, bound):
     """Issue 11, item 5: `requirements` reports the smallest feasible lever arm in the search
     and joint grades too (a grid below the tight grade's closed form): the allocation at it

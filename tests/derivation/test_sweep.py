@@ -3,6 +3,7 @@ definitions."""
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from gfimu_design.derivation.sweep import GROUP_COLUMNS, grid_lever_arm_min, pareto_front, sweep
 from gfimu_design.io import design_input
@@ -33,6 +34,7 @@ def dominated(table, row):
     return bool((no_worse & strictly).any() or tie.any())
 
 
+@pytest.mark.slow
 def test_pareto_front_is_the_non_dominated_rows():
     """Random tables with ties, failed rows (NaN cost), rows of no group (a NaN key) and up
     to 27 groups: a row is on the front exactly when its cost is finite, its group known and
@@ -61,6 +63,7 @@ def smallest_from_which_all_feasible(table, row):
     return limits[0]
 
 
+@pytest.mark.slow
 def test_grid_lever_arm_min_is_the_smallest_from_which_every_larger_is_feasible():
     """Random series with feasible and infeasible rows in any order and some of no group:
     each row gets its series' limit by the definition."""
@@ -76,6 +79,7 @@ def test_grid_lever_arm_min_is_the_smallest_from_which_every_larger_is_feasible(
         np.testing.assert_array_equal(grid_lever_arm_min(table), np.array(expected, float))
 
 
+@pytest.mark.slow
 def test_a_search_grade_sweep_reports_the_grids_smallest_lever_arm():
     """A search-grade sweep over lever arms: every row carries the smallest lever arm of the
     grid at which its series turns feasible (the tight grade's closed form lies below it,

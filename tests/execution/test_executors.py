@@ -5,12 +5,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gfimu_design.io import design_input
 from gfimu_design.cli import main
+from gfimu_design.derivation.sweep import sweep
 from gfimu_design.errors import EXIT_EXECUTOR_FAILED, ExecutorError, GfimuError, InputError
 from gfimu_design.execution import executors
 from gfimu_design.execution.executors import LocalExecutor, executor
-from gfimu_design.derivation.sweep import sweep
+from gfimu_design.io import design_input
 from gfimu_design.simulation.verification import verify
 
 GRID = {"lever_arm": "5 mm:200 mm:30:log", "omega_min": "1 rev/s:5 rev/s:7",
@@ -28,6 +28,7 @@ def test_chunked_sweep_equals_the_whole():
     pd.testing.assert_frame_equal(table, sweep(grid.designs()))
 
 
+@pytest.mark.slow
 def test_local_processes_give_identical_results():
     table, proof, grid = _serial_results()
     with LocalExecutor(2) as local:
@@ -46,6 +47,7 @@ def _dask_cluster(workers: int):
         pytest.skip(f"no Dask LocalCluster could start here: {err}")
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_identical_results():
     table, proof, grid = _serial_results()
     with _dask_cluster(2) as cluster:
@@ -84,6 +86,7 @@ def test_bad_executor(args, message):
         executor(*args)
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_bad_input(capsys, monkeypatch):
     pytest.importorskip("distributed")
     monkeypatch.setattr("gfimu_design.execution.executors.CONNECT_TIMEOUT", "2s")

@@ -73,6 +73,7 @@ def test_any_toml_file_is_a_table_or_one_input_error(tmp_path, body):
 
 @FUZZ
 @given(body=TOML_TEXT)
+@pytest.mark.slow
 def test_any_config_file_answers_with_a_documented_status(tmp_path, capsys, body):
     path = tmp_path / "c.toml"
     path.write_text(body, "utf-8")

@@ -7,8 +7,12 @@ import pytest
 
 from gfimu_design.errors import InputError
 from gfimu_design.io import output_paths
-from gfimu_design.io.output_paths import (check_report_folder, check_table_file, replace_folder,
-                                          temporary_beside)
+from gfimu_design.io.output_paths import (
+    check_report_folder,
+    check_table_file,
+    replace_folder,
+    temporary_beside,
+)
 
 
 def _report(folder, extra=()):

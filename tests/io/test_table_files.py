@@ -8,8 +8,7 @@ import pytest
 from gfimu_design.cli import main
 from gfimu_design.derivation.sweep import sweep
 from gfimu_design.errors import InputError
-from gfimu_design.io import design_input
-from gfimu_design.io import table_files
+from gfimu_design.io import design_input, table_files
 from gfimu_design.io.table_files import chunk_folder, encode, write_table
 
 TABLES = [pd.DataFrame({"a_m": [1.0, 2.5e-9], "b": ["x", "y, z"], "ok": [True, False]}),

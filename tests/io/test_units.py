@@ -5,9 +5,18 @@ import math
 import pytest
 
 from gfimu_design.errors import InputError
-from gfimu_design.io.units import (ACCELERATION, ANGLE, ANGULAR_ACCELERATION, ANGULAR_RATE, LENGTH,
-                                NOISE_DENSITY, RATIO, STANDARD_GRAVITY_M_S2, datasheet,
-                                parse_quantity)
+from gfimu_design.io.units import (
+    ACCELERATION,
+    ANGLE,
+    ANGULAR_ACCELERATION,
+    ANGULAR_RATE,
+    LENGTH,
+    NOISE_DENSITY,
+    RATIO,
+    STANDARD_GRAVITY_M_S2,
+    datasheet,
+    parse_quantity,
+)
 
 G = STANDARD_GRAVITY_M_S2
 

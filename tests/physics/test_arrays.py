@@ -11,8 +11,12 @@ from gfimu_design.errors import InputError
 from gfimu_design.physics.array import AccelerometerArray, axes_from_angles, six_axis
 from gfimu_design.physics.builtin_layouts import LAYOUTS, TETRAHEDRON_TRIAD, layout
 from gfimu_design.physics.envelope import MotionEnvelope
-from gfimu_design.physics.estimator import (SQUARES, LeastSquaresEstimator, design_matrix,
-                                            estimate_six)
+from gfimu_design.physics.estimator import (
+    SQUARES,
+    LeastSquaresEstimator,
+    design_matrix,
+    estimate_six,
+)
 from gfimu_design.physics.observability import check_array, describe, rate_estimator
 from gfimu_design.physics.readings import Motion, readings
 
@@ -152,6 +156,7 @@ def _k(array) -> float:
     return describe(array, ENVELOPE)[0]["rate_error_coefficient"]
 
 
+@pytest.mark.slow
 def test_tetrahedron_orientation_minimises_k():
     """The built-in tetrahedron's triads (builtin_layouts docstring): k = 1.0347 equal on the
     three components, against 3√3/4 for triads along X, Y, Z; no common rotation of the

@@ -12,10 +12,17 @@ from hypothesis import strategies as st
 from gfimu_design.physics.array import AccelerometerArray, six_axis
 from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.envelope import MotionEnvelope
-from gfimu_design.physics.joint_worst_case import (JointModel, _cone_hulls, _on_sphere,
-                                                   product_vector, rate_error_bound, search,
-                                                   state_bounds, state_gains,
-                                                   tolerance_vector)
+from gfimu_design.physics.joint_worst_case import (
+    JointModel,
+    _cone_hulls,
+    _on_sphere,
+    product_vector,
+    rate_error_bound,
+    search,
+    state_bounds,
+    state_gains,
+    tolerance_vector,
+)
 from gfimu_design.physics.readings import Motion
 from gfimu_design.physics.witness import imperfect_readings, make_witness, replay
 
@@ -70,6 +77,7 @@ HARD_CASES = [
 
 
 @pytest.mark.parametrize("name, array, envelope, omega_min", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.slow
 def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envelope, omega_min):
     """Branch-and-bound: no sampled legal state (20 000 per component) has a per-state bound
     above the certified upper bound, and the best state is within the search's gap (1 %)
@@ -90,6 +98,7 @@ def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envel
        lever_arm=st.floats(0.01, 0.2), force=st.sampled_from([0.0, 9.81, 19.6]),
        omega_max=st.floats(3.0, 40.0), accel=st.sampled_from([0.0, 30.0]),
        share=st.floats(0.2, 0.8), scale=st.floats(0.1, 30.0), seed=st.integers(0, 2**32 - 1))
+@pytest.mark.slow
 def test_certified_upper_bound_holds_over_random_envelopes_and_arrays(
         name, lever_arm, force, omega_max, accel, share, scale, seed):
     """Any built-in layout that observes the rate, any size, envelope and tolerances (the
@@ -130,6 +139,7 @@ def test_the_direction_hull_holds_every_direction_of_its_cell(face, corner, size
 
 @pytest.mark.parametrize("name, array, envelope, omega_min", HARD_CASES,
                          ids=[c[0] for c in HARD_CASES])
+@pytest.mark.slow
 def test_upper_bound_stopped_at_its_node_cap_is_still_an_upper_bound(name, array, envelope,
                                                                       omega_min):
     """Envelopes where W0, ω̇ and the rate all matter: a search stopped at 8 000 boxes,

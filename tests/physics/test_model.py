@@ -3,10 +3,14 @@
 import numpy as np
 import pytest
 
-from gfimu_design.physics.array import (AccelerometerArray, angles_from_axes, axes_from_angles,
-                                        six_axis)
-from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.errors import InputError
+from gfimu_design.physics.array import (
+    AccelerometerArray,
+    angles_from_axes,
+    axes_from_angles,
+    six_axis,
+)
+from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.estimator import estimate_six
 from gfimu_design.physics.readings import Motion, readings
 

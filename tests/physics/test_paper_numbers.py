@@ -5,8 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from gfimu_design.physics.accuracy import (accel_error_budget, omega_minmin, omega_threshold,
-                                   optimal_rate_error, rate_error_max, region_lower_boundary)
+from gfimu_design.physics.accuracy import (
+    accel_error_budget,
+    omega_minmin,
+    omega_threshold,
+    optimal_rate_error,
+    rate_error_max,
+    region_lower_boundary,
+)
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.installation import installation_coefficients
 

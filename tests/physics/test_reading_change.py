@@ -91,6 +91,7 @@ def _bounds(array, state, t):
 
 
 @pytest.mark.parametrize("seed", range(4))
+@pytest.mark.slow
 def test_bound_is_never_below_the_exact_largest_change(seed):
     """60 units × 4 accelerometers × both directions a seed: the dense search never exceeds
     the bound; and where the tolerances' size is below 1e-3 it comes within 3·size of it

@@ -10,8 +10,7 @@ from gfimu_design.physics.accuracy import accel_error_budget, rate_error_max, sq
 from gfimu_design.physics.array import six_axis
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.estimator import estimate_six
-from gfimu_design.physics.installation import (installation_coefficients,
-                                       reading_change_first_order)
+from gfimu_design.physics.installation import installation_coefficients, reading_change_first_order
 from gfimu_design.physics.readings import Motion, readings
 
 RNG = np.random.default_rng(7)

@@ -63,6 +63,7 @@ def test_si_quantities_in_reasons_are_written_in_datasheet_units():
     assert html_page.in_datasheet_units("range 3 mm of 2 m/s^2x") == "range 3 mm of 2 m/s^2x"
 
 
+@pytest.mark.slow
 def test_an_infeasible_point_shows_its_ways_out_in_datasheet_units(report):
     page = (report / "report.html").read_text(encoding="utf-8")
     verdicts = page[page.index("<h2>Verdict</h2>"):page.index("<h2>Inputs")]
@@ -91,6 +92,7 @@ def test_seeds_are_whole_numbers_and_the_manifest_names_seeds_and_executor(repor
     assert manifest["executor"] == {"executor": "local", "workers": 1}
 
 
+@pytest.mark.slow
 def test_a_two_quantity_sweep_draws_a_front_per_group_and_a_feasibility_map(report):
     table = run_study(load_study(report.parent / "tight_spot.toml"))["grid"]
     assert plots.varying(table) == ["omega_min_rad_s"]

@@ -9,11 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gfimu_design.reporting import html_page, report_folder
 from gfimu_design.cli import main
 from gfimu_design.derivation.joint_allocation import TARGET_MARGIN
 from gfimu_design.errors import InputError
 from gfimu_design.physics.joint_worst_case import RTOL
+from gfimu_design.reporting import html_page, report_folder
 from gfimu_design.reporting.studies import load_study, run_study, run_table, table_spec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -116,6 +116,7 @@ def test_golden_comparison_takes_each_column_at_its_methods_precision():
 
 
 @pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
+@pytest.mark.slow
 def test_committed_reports_are_current(path, tmp_path):
     """Regenerate each study and compare every CSV with the committed one, each value at
     its method's precision (CLOSED_FORM_RTOL, JOINT_RTOL)."""
@@ -193,6 +194,7 @@ def test_requirement_sheet_in_datasheet_units():
 
 
 @pytest.mark.parametrize("failure", [RuntimeError("boom"), KeyboardInterrupt()])
+@pytest.mark.slow
 def test_failed_run_leaves_previous_report_untouched(tmp_path, monkeypatch, failure):
     study = load_study(ROOT / "studies" / "fig5_budget.toml")
     out = report_folder.write_report(study, run_study(study), tmp_path / "fig5_budget")
@@ -289,6 +291,7 @@ def _on_a_terminal(argv):
 
 
 @pytest.mark.parametrize("quiet", [False, True])
+@pytest.mark.slow
 def test_progress_on_a_terminal_for_long_runs(tmp_path, quiet):
     """A run of more than a second shows progress on a terminal's stderr; --quiet shows none."""
     import sys

@@ -6,21 +6,21 @@ import re
 import numpy as np
 import pytest
 
-from gfimu_design.io import design_input
-from gfimu_design.simulation import statistics, verification
-from gfimu_design.derivation.allocation import allocate
-from gfimu_design.physics.array import AccelerometerArray
 from gfimu_design.cli import main
+from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation.tolerances import DEFAULT_TOLERANCES, Tolerance
 from gfimu_design.errors import InputError
-from gfimu_design.simulation.imperfect_units import (Allocated, _random_errors, chunks,
-                                                    simulate)
+from gfimu_design.io import design_input
+from gfimu_design.physics.array import AccelerometerArray
+from gfimu_design.simulation import statistics, verification
+from gfimu_design.simulation.imperfect_units import Allocated, _random_errors, chunks, simulate
 from gfimu_design.simulation.verification import verify
 
 SMALL = dict(units=60, states=200, adversarial=6000)
 
 
 @pytest.mark.parametrize("layout", ["six", "nine", "tetrahedron"])
+@pytest.mark.slow
 def test_guaranteed_allocation_passes_its_own_verification(layout):
     """A design allocated with a guaranteed bound (paper, tight) passes: no sample, random or
     adversarial, has a rate error above Δω*."""
@@ -190,8 +190,12 @@ def test_per_unit_geometry_equals_the_per_sample_reading_model(layout):
     (round-off; ω̂ itself differs by more only where ω̂_j² is near 0)."""
     from gfimu_design.physics.estimator import LeastSquaresEstimator
     from gfimu_design.physics.readings import Motion
-    from gfimu_design.simulation.imperfect_units import (_envelope_of, _rate_errors,
-                                                        _sample_motion, _unit_squares)
+    from gfimu_design.simulation.imperfect_units import (
+        _envelope_of,
+        _rate_errors,
+        _sample_motion,
+        _unit_squares,
+    )
 
     convention = "paper" if layout == "six" else "exact"
     designs = design_input.designs({"layout": layout, "convention": convention})
