@@ -21,7 +21,7 @@ import numpy as np
 from gfimu_design.derivation import allocation, closed_form
 from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation.design_points import Designs
-from gfimu_design.derivation.sweep import sweep
+from gfimu_design.derivation.sweep import sweep_grid
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io import design_input
 from gfimu_design.physics import accuracy
@@ -157,7 +157,7 @@ def bench_allocation(rng, bandwidth):
     rows.append(bench_kkt(many, bandwidth))
     grid = design_input.designs({"lever_arm": "5 mm:200 mm:100:log",
                          "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
-    swept = best_of(lambda: sweep(grid), 3)
+    swept = best_of(lambda: sweep_grid(grid), 3)
     rows.append(("sweep, 100 lever arms × 100 rates (10^4 points)", swept,
                  "DPP re-solves (scaled)", dpp * grid.count, "< 2 s", swept < 2.0, None))
     return rows
@@ -357,9 +357,9 @@ with LocalExecutor(2) as local, open("{path}", "w", encoding="utf-8", newline=""
 VERIFY = """
 from gfimu_design.io import design_input
 from gfimu_design.execution.executors import LocalExecutor
-from gfimu_design.simulation.verification import verify
+from gfimu_design.simulation.verification import verify_point
 with LocalExecutor(2) as local:
-    table = verify(design_input.designs({{}}), bounds=("tight",), units={units}, states=1000,
+    table = verify_point(design_input.designs({{}}), bounds=("tight",), units={units}, states=1000,
                    adversarial=0, executor=local)
 assert table[table.draws == "random"].samples.iloc[0] == {units} * 1000
 """

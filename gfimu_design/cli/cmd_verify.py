@@ -54,7 +54,7 @@ def _replay(path: str):
 
 
 def _verify(args):
-    from ..simulation.verification import verify
+    from ..simulation.verification import verify_point
 
     if args.witness is not None:
         return _replay(args.witness)
@@ -66,7 +66,7 @@ def _verify(args):
     refuse_unused(args, ["method"], "in verify (it allocates in closed form)")
     bounds = _bounds(args.bounds)
     with executor(args) as runner:
-        table = verify(designs, tolerances, bounds, args.units, args.states, args.adversarial,
+        table = verify_point(designs, tolerances, bounds, args.units, args.states, args.adversarial,
                        args.seed, Progress(runner, "verify"))
     guaranteed = table[(table.draws == "all") & (designs.combination == "worst")]
     failed = bool(guaranteed.verdict.str.startswith("exceeded").any())

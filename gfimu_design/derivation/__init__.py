@@ -2,5 +2,7 @@
 allocation (a geometric program and its closed form), sweeps and the Pareto front, layouts
 compared; built on :mod:`gfimu_design.physics`.
 
-New grades of requirement and the parts catalogue belong here.
+New grades of requirement and the matching of parts against a sheet (:mod:`.parts`) belong
+here; the catalogue's data and its loading live in :mod:`gfimu_design.io` (``io/catalogue/``,
+``io/parts_catalogue.py``).
 """

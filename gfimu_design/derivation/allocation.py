@@ -48,7 +48,7 @@ import pandas as pd
 from ..errors import InputError
 from ..physics.joint_worst_case import MAX_NODES
 from ..physics.sensor import Affine
-from .choices import ACCEPTED, METHODS
+from .choices import ACCEPTED, BENCHMARK_METHODS, METHODS
 from .closed_form import kkt_solve
 from .conic_gp import solve_point
 from .design_points import Designs
@@ -169,11 +169,12 @@ def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
              method: str = "auto") -> pd.DataFrame:
     """Allocate the budget at every design point; one row per point (columns: ALLOCATION_COLUMNS).
 
-    ``method``: ``auto`` or ``closed_form`` (vectorised KKT), ``cvxpy`` (DPP re-solves),
-    ``cvxpy_rebuild`` (a new problem per point). An infeasible point is a row with its status
+    ``method``: ``auto`` or ``closed_form`` (vectorised KKT), ``clarabel`` (Clarabel called
+    directly), ``cvxpy`` (DPP re-solves); ``cvxpy_rebuild`` (a new problem per point) is the
+    benchmark's. An infeasible point is a row with its status
     and reason, never an exception.
     """
-    if method not in METHODS:
+    if method not in (*METHODS, *BENCHMARK_METHODS):
         raise InputError("method", f"one of {', '.join(METHODS)}", method)
     tolerances = resolve(tolerances)
     if designs.bound == "joint":

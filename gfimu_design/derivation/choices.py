@@ -11,11 +11,15 @@ the sum of squares of the k-Ïƒ terms (statistical: independent terms, each a k-Ï
 
 DEFAULT_COMBINATION = "worst"
 
-METHODS = ("auto", "closed_form", "clarabel", "cvxpy", "cvxpy_rebuild")
-"""Solution paths of :func:`gfimu_design.derivation.allocation.allocate`: ``auto`` and
-``closed_form`` the vectorised KKT solution, ``clarabel`` the exponential-cone program
-handed to Clarabel directly, ``cvxpy`` DPP re-solves, ``cvxpy_rebuild`` a new problem per
-point."""
+METHODS = ("auto", "closed_form", "clarabel", "cvxpy")
+"""Solution paths a user may choose (``--method``, a study's ``method``) for
+:func:`gfimu_design.derivation.allocation.allocate`: ``auto`` and ``closed_form`` the
+vectorised KKT solution, ``clarabel`` the exponential-cone program handed to Clarabel
+directly, ``cvxpy`` DPP re-solves."""
+BENCHMARK_METHODS = ("cvxpy_rebuild",)
+"""Paths :func:`~gfimu_design.derivation.allocation.allocate` also takes, for the benchmark
+only (not offered by the CLI or study files): ``cvxpy_rebuild`` a new cvxpy problem per
+point, what DPP re-solves are measured against."""
 
 ACCEPTED = ("optimal", "optimal_inaccurate")
 """The statuses of a solved allocation (``optimal_inaccurate``: the solver's "almost

@@ -40,7 +40,7 @@ solves (a fifth of its time), and then polished (module docstring); a posynomial
 (the joint grade's) at SETTINGS."""
 POLISH_STEPS = 6
 POLISH_TOL = 1e-8  # quadratic convergence: after a step this small, its square is what is left
-ACCEPTED = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}
+CLARABEL_STATUSES = {"Solved": "optimal", "AlmostSolved": "optimal_inaccurate"}
 
 
 @functools.lru_cache(maxsize=128)
@@ -90,7 +90,7 @@ def solve_point(g, c, k, lower, upper, q: int):
     b = _rhs(g, c, lower, upper, q, first, rows)
     solution = clarabel.DefaultSolver(p, objective, a, b, _cones(first, m),
                                       _settings(tuple(POINT_SETTINGS.items()))).solve()
-    status = ACCEPTED.get(str(solution.status).rpartition(".")[2])
+    status = CLARABEL_STATUSES.get(str(solution.status).rpartition(".")[2])
     if status is None:
         return f"failed: {solution.status}", np.full(m, np.nan), np.nan
     x, dual = np.asarray(solution.x), np.asarray(solution.z)
@@ -253,7 +253,8 @@ def _posynomial_program(c, k, constraints, lower, upper):
                                       sparse.csc_matrix(a), b, cones,
                                       _settings(tuple(SETTINGS.items()))).solve()
     name = str(solution.status).rpartition(".")[2]
-    status = ACCEPTED.get(name, "infeasible" if "PrimalInfeasible" in name else
-                          f"failed: {name}")
-    t = np.exp(np.asarray(solution.x)[:m]) if status in ACCEPTED.values() else np.full(m, np.nan)
+    status = CLARABEL_STATUSES.get(name, "infeasible" if "PrimalInfeasible" in name else
+                                   f"failed: {name}")
+    solved = status in CLARABEL_STATUSES.values()
+    t = np.exp(np.asarray(solution.x)[:m]) if solved else np.full(m, np.nan)
     return status, t

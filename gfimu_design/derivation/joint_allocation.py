@@ -32,7 +32,7 @@ from ..physics.envelope import MotionEnvelope
 from ..physics.joint_worst_case import (
     GAIN_NAMES,
     MAX_NODES,
-    PRODUCTS,
+    TOLERANCE_PRODUCTS,
     JointModel,
     WorstState,
     search,
@@ -58,7 +58,7 @@ MERGE_RTOL = 1e-3
 _INDEX = {name: j for j, name in enumerate(GAIN_NAMES)}
 _POWERS = np.vstack([np.eye(len(GAIN_NAMES))]
                     + [np.eye(len(GAIN_NAMES))[_INDEX[a]] + np.eye(len(GAIN_NAMES))[_INDEX[b]]
-                       for a, b in PRODUCTS])
+                       for a, b in TOLERANCE_PRODUCTS])
 
 
 @dataclass(frozen=True)

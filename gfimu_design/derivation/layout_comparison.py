@@ -22,10 +22,10 @@ from .design_points import Designs
 
 CONVENTION, BOUND = "exact", "tight"
 """The one convention and installation bound of every layout in a comparison."""
-COLUMNS = ["layout", "accelerometers", "housing", "lever_arm_m", "convention", "bound", "rank",
-           "condition", "observes_rate", "observes_signs", "rate_error_coefficient",
-           "omega_minmin_rad_s", "accel_error_budget_m_s2", "misalignment_coeff_m_s2_per_rad",
-           "position_coeff_per_s2", "status", "cost_per_accelerometer", "cost"]
+LAYOUT_COLUMNS = ["layout", "accelerometers", "housing", "lever_arm_m", "convention", "bound",
+    "rank", "condition", "observes_rate", "observes_signs", "rate_error_coefficient",
+    "omega_minmin_rad_s", "accel_error_budget_m_s2", "misalignment_coeff_m_s2_per_rad",
+    "position_coeff_per_s2", "status", "cost_per_accelerometer", "cost"]
 
 
 def compare(names, envelope, accel_error: float, omega_min: float, rate_error: float,
@@ -44,7 +44,7 @@ def compare(names, envelope, accel_error: float, omega_min: float, rate_error: f
         row.update(_layout_row(layout(name, v), envelope, accel_error, omega_min, rate_error,
                                relative_error))
         rows.append(row)
-    return pd.DataFrame(rows, columns=COLUMNS)
+    return pd.DataFrame(rows, columns=LAYOUT_COLUMNS)
 
 
 def _layout_row(array, envelope, accel_error, omega_min, rate_error, relative_error) -> dict:

@@ -144,7 +144,7 @@ def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
     return (executor.map if executor else map)(_chunk, jobs)
 
 
-def sweep(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
+def sweep_grid(points, tolerances: dict[str, Tolerance] | None = None, method: str = "auto",
           executor=None, chunk: int = DEFAULT_CHUNK) -> pd.DataFrame:
     """The allocation table of every design point, with a ``pareto`` column (the tables of
     :func:`sweep_tables` joined); InputError before any work where it would not fit in

@@ -1,8 +1,9 @@
 """Parts catalogues: TOML files of accelerometer datasheet figures, read into
 :class:`~gfimu_design.derivation.parts.Part` (SI).
 
-The built-in catalogue, ``gfimu_design/io/catalogue/accelerometers.toml``, holds the figures of
-thirteen parts read in their datasheets; a user adds their own files in the same schema::
+The built-in catalogue, ``gfimu_design/io/catalogue/accelerometers.toml`` (shipped with this
+module), holds the figures of each part as read in its datasheet (README.md gives the count,
+which its test checks); a user adds their own files in the same schema::
 
     [[part]]
     name = "ADI ADXL355"                  # required, unique across the catalogues

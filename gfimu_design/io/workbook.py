@@ -25,7 +25,7 @@ from .output_paths import WORKBOOK_CREATOR, atomic_output, check_workbook_file
 from .units import datasheet
 
 HEADER = ("line", "value", "SI value", "key")
-DESIGN_KEYS = REQUIREMENT_SECTIONS[0][1]
+SHEET_DESIGN_KEYS = REQUIREMENT_SECTIONS[0][1]
 WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60}
 
 
@@ -59,7 +59,7 @@ def _sheet(book, title: str, header: tuple):
 
 def _requirement(book, record: dict) -> None:
     sheet = _sheet(book, "Requirement", (*HEADER, "what it means", "read it against"))
-    for key in ("status", "reason", *DESIGN_KEYS):
+    for key in ("status", "reason", *SHEET_DESIGN_KEYS):
         if _shown(record, key):
             sheet.append(_cells(key, record[key]))
     for line in record.get("sheet") or ():

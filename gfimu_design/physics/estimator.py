@@ -51,7 +51,7 @@ UNKNOWNS = ("W0x", "W0y", "W0z", "wdot_x", "wdot_y", "wdot_z",
 """The unknowns of (1), linear in the readings: specific force at O, angular acceleration,
 and the six products ω_j·ω_k."""
 SQUARES = slice(6, 9)
-PRODUCTS = ((9, 0, 1), (10, 0, 2), (11, 1, 2))  # index of ω_j·ω_k, j, k
+RATE_PRODUCTS = ((9, 0, 1), (10, 0, 2), (11, 1, 2))  # index of ω_j·ω_k, j, k
 RANK_RTOL = 1e-10
 ESTIMABLE_ATOL = 1e-9
 
@@ -74,14 +74,14 @@ def design_rows(positions, directions) -> np.ndarray:
     p_dot_d = np.sum(p * d, axis=-1, keepdims=True)
     squares = d * p - p_dot_d
     products = np.stack([d[..., j] * p[..., k] + d[..., k] * p[..., j]
-                         for _, j, k in PRODUCTS], axis=-1)
+                         for _, j, k in RATE_PRODUCTS], axis=-1)
     return np.concatenate([d, np.cross(p, d), squares, products], axis=-1)
 
 
 def unknowns(motion) -> np.ndarray:
     """x = UNKNOWNS of N motion states (N, 12): W0, ω̇ and the products ω_jω_k."""
     w = motion.omega
-    products = np.stack([w[:, j] * w[:, k] for _, j, k in PRODUCTS], axis=-1)
+    products = np.stack([w[:, j] * w[:, k] for _, j, k in RATE_PRODUCTS], axis=-1)
     return np.concatenate([motion.specific_force, motion.angular_accel, w * w, products], -1)
 
 
@@ -145,7 +145,7 @@ def _signed(magnitudes: np.ndarray, x: np.ndarray) -> np.ndarray:
     products with the other two."""
     largest = np.argmax(magnitudes, axis=1)
     signs = np.ones_like(magnitudes)
-    for index, j, k in PRODUCTS:
+    for index, j, k in RATE_PRODUCTS:
         sign = np.sign(x[:, index])
         signs[:, k] = np.where(largest == j, sign, signs[:, k])
         signs[:, j] = np.where(largest == k, sign, signs[:, j])

@@ -65,7 +65,7 @@ SQRT2 = float(np.sqrt(2.0))
 
 SEARCH_SAMPLES = 2048
 SEARCH_ROUNDS = 40
-SEARCH_SEED = 20260101
+INSTALLATION_SEARCH_SEED = 20260101
 
 
 @dataclass(frozen=True)
@@ -167,7 +167,7 @@ def _first_order_terms(layout, envelope, v, rate_dir):
 
 
 def search_coefficients(layout: AccelerometerArray, envelope: MotionEnvelope, lever_arm: float,
-                        seed: int = SEARCH_SEED) -> tuple[float, float]:
+                        seed: int = INSTALLATION_SEARCH_SEED) -> tuple[float, float]:
     """The ``search`` grade: (c_ε, c_η) found by maximising each first-order term numerically.
 
     Per accelerometer, over the rate's direction (W0 and ω̇ in closed form, see

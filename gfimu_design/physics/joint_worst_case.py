@@ -64,7 +64,7 @@ from .witness import tangents
 
 GAIN_NAMES = ("bias", "scale_factor", "cross_axis", "noise_density", "misalignment", "position")
 """The tolerances whose gains :func:`state_gains` returns, in this order (= TOLERANCES)."""
-PRODUCTS = (("misalignment", "misalignment"), ("scale_factor", "misalignment"),
+TOLERANCE_PRODUCTS = (("misalignment", "misalignment"), ("scale_factor", "misalignment"),
             ("misalignment", "position"), ("scale_factor", "position"),
             ("cross_axis", "position"))
 """The second-order (remainder) terms: pairs of tolerances whose product has a gain."""
@@ -74,7 +74,7 @@ PHI_PIECES = 8
 LOCAL_DRAWS = 64  # random points per initial box
 LOCAL_STARTS = 48
 LOCAL_ROUNDS = 40
-SEARCH_SEED = 20261214
+JOINT_SEARCH_SEED = 20261214
 
 
 @dataclass(frozen=True)
@@ -140,7 +140,7 @@ def _first_order(model: JointModel, force, turn, weights) -> np.ndarray:
 
 
 def _second_order(weights, force_norm, stiffness) -> np.ndarray:
-    """Gains (..., 5) of the PRODUCTS (module docstring): √5/2·Σ|g||a| for ε², √2·Σ|g||a|
+    """Gains (..., 5) of the TOLERANCE_PRODUCTS (module docstring): √5/2·Σ|g||a| for ε², √2·Σ|g||a|
     for s·ε; √2·Σ|g|‖K‖, Σ|g|‖K‖ (×2) for ε·η, s·η, c·η."""
     wa = np.sum(weights * force_norm, -1)
     wk = np.sum(weights, -1) * stiffness
@@ -174,9 +174,9 @@ def tolerance_vector(tolerances: dict) -> np.ndarray:
 
 
 def product_vector(t: np.ndarray) -> np.ndarray:
-    """The products t_a·t_b of PRODUCTS from a tolerance vector."""
+    """The products t_a·t_b of TOLERANCE_PRODUCTS from a tolerance vector."""
     index = {name: j for j, name in enumerate(GAIN_NAMES)}
-    return np.array([t[index[a]] * t[index[b]] for a, b in PRODUCTS])
+    return np.array([t[index[a]] * t[index[b]] for a, b in TOLERANCE_PRODUCTS])
 
 
 def state_parts(model: JointModel, specific_force, omega, angular_accel):
@@ -584,7 +584,7 @@ def _initial_span(model: JointModel) -> np.ndarray:
 
 def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: float | None = None,
            certify_at: float = 0.0, max_nodes: int = MAX_NODES,
-           seed: int = SEARCH_SEED) -> WorstState:
+           seed: int = JOINT_SEARCH_SEED) -> WorstState:
     """Branch-and-bound for the largest rate error bound E over the envelope, tolerances
     ``t`` (by GAIN_NAMES). Starts from a local search's best state; prunes every box whose
     bound is at most ``certify_at`` or within ``rtol`` (relative) of the best state; stops

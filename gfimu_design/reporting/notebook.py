@@ -23,12 +23,12 @@ import pandas as pd
 
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.requirement import derive
-from ..derivation.sweep import sweep as sweep_points
+from ..derivation.sweep import sweep_grid
 from ..derivation.tolerances import Tolerance
 from ..io import design_input
 from ..io.parts_catalogue import load_catalogues
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
-from ..simulation.verification import verify as verify_points
+from ..simulation.verification import verify_point
 
 
 def _tolerances(tolerances) -> dict[str, Tolerance]:
@@ -42,10 +42,10 @@ def sweep(points=None, tolerances: dict | None = None, method: str = "auto", exe
           **design) -> pd.DataFrame:
     """The allocation of every point of a grid: ``points`` (from ``design_points``) or the
     fields ``design``, each a quantity or an axis ``"5 mm:200 mm:40:log"``; one row per
-    point with its ``pareto`` column (:func:`gfimu_design.derivation.sweep.sweep`)."""
+    point with its ``pareto`` column (:func:`gfimu_design.derivation.sweep.sweep_grid`)."""
     if points is None:
         points = design_input.grid(design, axes_allowed=True)
-    return sweep_points(points, _tolerances(tolerances), method, executor)
+    return sweep_grid(points, _tolerances(tolerances), method, executor)
 
 
 def verify(points=None, tolerances: dict | None = None, bounds=("paper", "tight", "search"),
@@ -54,10 +54,10 @@ def verify(points=None, tolerances: dict | None = None, bounds=("paper", "tight"
            **design) -> pd.DataFrame:
     """One design point (``points`` or the fields ``design``) allocated in each grade of
     ``bounds`` and proved by simulation
-    (:func:`gfimu_design.simulation.verification.verify`)."""
+    (:func:`gfimu_design.simulation.verification.verify_point`)."""
     if points is None:
         points = design_input.designs(design)
-    return verify_points(points, _tolerances(tolerances), tuple(bounds), units, states,
+    return verify_point(points, _tolerances(tolerances), tuple(bounds), units, states,
                          adversarial, seed, executor)
 
 

@@ -12,7 +12,8 @@ import pandas as pd
 
 from ..derivation.choices import ACCEPTED
 from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
-from ..physics.installation import SEARCH_SEED
+from ..physics.installation import INSTALLATION_SEARCH_SEED
+from ..physics.joint_worst_case import JOINT_SEARCH_SEED
 from ..version import __version__
 from .html_page import displayed_params, render_html
 from .requirement_sheet import requirement_sheet
@@ -32,9 +33,10 @@ def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path,
 
 
 def _seeds(study) -> dict[str, int]:
-    """Every seed a run of ``study`` used: the installation search's, and each verification
-    table's."""
-    seeds = {"installation_search": SEARCH_SEED}
+    """Every seed a run of ``study`` used: the installation search's (the ``search`` grade),
+    the joint worst case's (the local search that starts each branch-and-bound of the
+    ``joint`` grade and of every witness), and each verification table's."""
+    seeds = {"installation_search": INSTALLATION_SEARCH_SEED, "joint_search": JOINT_SEARCH_SEED}
     seeds.update({f"{t.name}.seed": t.params["seed"] for t in study.tables
                   if t.kind == "verification"})
     return seeds

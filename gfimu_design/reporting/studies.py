@@ -78,7 +78,7 @@ from ..derivation.layout_comparison import compare
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.purchase import purchase_record
 from ..derivation.remedies import remedies
-from ..derivation.sweep import pareto_front, sweep
+from ..derivation.sweep import pareto_front, sweep_grid
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
@@ -102,7 +102,7 @@ from ..physics.envelope import MotionEnvelope
 from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
 from ..physics.installation import installation_coefficients
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
-from ..simulation.verification import verify
+from ..simulation.verification import verify_point
 
 SETTING_DEFAULTS = {"convention": DEFAULT_CONVENTION, "relative_error": DEFAULT_RELATIVE_ERROR}
 
@@ -358,7 +358,7 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
                          "position_coeff_per_s2": coeffs.position_coeff_per_s2})
         return pd.DataFrame(rows)
     if table.kind == "verification":
-        return verify(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
+        return verify_point(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
                       p["states"], p["adversarial"], p["seed"], executor)
     if table.kind == "parts":
         _, checked = check_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
@@ -369,7 +369,7 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
                        p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"],
                        p["lever_arm"], p["housing"])
     if p["lever_arm_range"] is None:
-        frame = sweep(p["grid"], p["tolerances"], p["method"], executor)
+        frame = sweep_grid(p["grid"], p["tolerances"], p["method"], executor)
         if p["joint_beside"]:
             frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
         if len(frame) == 1:  # a requirement: its complete sheet, and the ways out

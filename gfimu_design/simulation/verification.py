@@ -46,7 +46,7 @@ def _chunk_statistics(job) -> tuple[str, RateErrorStats]:
     return task.draws, RateErrorStats.of(errors, omega, task.allocated, total_error, keep)
 
 
-def verify(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
+def verify_point(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
            bounds=("paper", "tight", "search"), units: int = DEFAULT_UNITS,
            states: int = DEFAULT_STATES, adversarial: int = DEFAULT_ADVERSARIAL,
            seed: int = DEFAULT_SEED, executor=None) -> pd.DataFrame:

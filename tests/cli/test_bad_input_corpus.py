@@ -104,6 +104,7 @@ OPTION_CASES = [
     (["requirements", "--lever-arm-range", "9 mm:1 mm"], "--lever-arm-range"),
     (["requirements", "--lever-arm-range", "1 mm:9 mm", "--size-cost", "x"], "--size-cost"),
     (["requirements", "--lever-arm-range", "1 mm:9 mm", "--method", "cvxpy"], "--method"),
+    (["requirements", "--method", "cvxpy_rebuild"], "--method"),  # the benchmark's path
     (["requirements", "--omega-min", "1 rev/s", "--rate-error", "2 rev/s"], "--rate-error"),
     (["requirements", "--omega-min", "10 rev/s"], "--omega-min"),
     (["requirements", "--omega-max", "1 rev/s"], "--omega-max"),
@@ -212,6 +213,8 @@ STUDY_FILES = [  # run FILE
      'bias = 3\n', "tables[0].tolerances.bias"),
     ('[study]\ntitle = "t"\n[[tables]]\nname = "a"\nkind = "allocation"\nmethod = "fast"\n',
      ":6: tables[0].method"),
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "a"\nkind = "allocation"\n'
+     'method = "cvxpy_rebuild"\n', ":6: tables[0].method"),
     ('[study]\ntitle = "t"\n[[tables]]\nname = "l"\nkind = "layouts"\nlayouts = ["hex"]\n'
      'lever_arm = "0.1 m"\nspecific_force = "1 g"\nomega_max = "5 rev/s"\n'
      'accel_error = "1 mg"\nomega_min = "2 rev/s"\nrate_error = "1 deg/s"\n',

@@ -5,7 +5,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gfimu_design.derivation.sweep import GROUP_COLUMNS, grid_lever_arm_min, pareto_front, sweep
+from gfimu_design.derivation.sweep import (
+    GROUP_COLUMNS,
+    grid_lever_arm_min,
+    pareto_front,
+    sweep_grid,
+)
 from gfimu_design.io import design_input
 
 
@@ -86,8 +91,8 @@ def test_a_search_grade_sweep_reports_the_grids_smallest_lever_arm():
     since the search grade is looser), with the grid point below it infeasible."""
     grid = design_input.grid({"lever_arm": "2 mm:30 mm:8:log", "omega_min": "2 rev/s:3 rev/s:2",
                               "bound": "search"}, axes_allowed=True)
-    table = sweep(grid)
-    tight = sweep(design_input.grid({"lever_arm": "2 mm:30 mm:8:log",
+    table = sweep_grid(grid)
+    tight = sweep_grid(design_input.grid({"lever_arm": "2 mm:30 mm:8:log",
                                      "omega_min": "2 rev/s:3 rev/s:2", "bound": "tight"},
                                     axes_allowed=True))
     assert table.lever_arm_min_feasible_m.notna().all()

@@ -6,12 +6,12 @@ import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
-from gfimu_design.derivation.sweep import sweep
+from gfimu_design.derivation.sweep import sweep_grid
 from gfimu_design.errors import EXIT_EXECUTOR_FAILED, ExecutorError, GfimuError, InputError
 from gfimu_design.execution import executors
 from gfimu_design.execution.executors import LocalExecutor, executor
 from gfimu_design.io import design_input
-from gfimu_design.simulation.verification import verify
+from gfimu_design.simulation.verification import verify_point
 
 GRID = {"lever_arm": "5 mm:200 mm:30:log", "omega_min": "1 rev/s:5 rev/s:7",
         "rate_error": "0.5 deg/s:2 deg/s:3"}
@@ -20,21 +20,21 @@ VERIFY = dict(bounds=("paper", "tight"), units=40, states=200, adversarial=4000,
 
 def _serial_results():
     grid = design_input.grid(GRID, axes_allowed=True)
-    return (sweep(grid, chunk=120), verify(design_input.designs({}), **VERIFY), grid)
+    return (sweep_grid(grid, chunk=120), verify_point(design_input.designs({}), **VERIFY), grid)
 
 
 def test_chunked_sweep_equals_the_whole():
     table, _, grid = _serial_results()
-    pd.testing.assert_frame_equal(table, sweep(grid.designs()))
+    pd.testing.assert_frame_equal(table, sweep_grid(grid.designs()))
 
 
 @pytest.mark.slow
 def test_local_processes_give_identical_results():
     table, proof, grid = _serial_results()
     with LocalExecutor(2) as local:
-        pd.testing.assert_frame_equal(sweep(grid, chunk=120, executor=local), table)
-        pd.testing.assert_frame_equal(verify(design_input.designs({}), executor=local, **VERIFY),
-                                      proof)
+        pd.testing.assert_frame_equal(sweep_grid(grid, chunk=120, executor=local), table)
+        pd.testing.assert_frame_equal(
+            verify_point(design_input.designs({}), executor=local, **VERIFY), proof)
 
 
 def _dask_cluster(workers: int):
@@ -51,9 +51,9 @@ def _dask_cluster(workers: int):
 def test_dask_local_cluster_gives_identical_results():
     table, proof, grid = _serial_results()
     with _dask_cluster(2) as cluster:
-        pd.testing.assert_frame_equal(sweep(grid, chunk=120, executor=cluster), table)
-        pd.testing.assert_frame_equal(verify(design_input.designs({}), executor=cluster, **VERIFY),
-                                      proof)
+        pd.testing.assert_frame_equal(sweep_grid(grid, chunk=120, executor=cluster), table)
+        pd.testing.assert_frame_equal(
+            verify_point(design_input.designs({}), executor=cluster, **VERIFY), proof)
 
 
 def test_windowed_map_keeps_order():

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
-from gfimu_design.derivation.sweep import sweep
+from gfimu_design.derivation.sweep import sweep_grid
 from gfimu_design.errors import InputError
 from gfimu_design.io import design_input, table_files
 from gfimu_design.io.table_files import chunk_folder, encode, write_table
@@ -34,7 +34,7 @@ def test_tables_stream_into_one_file(tmp_path, name):
 def test_a_sweep_reads_back_bit_identical(tmp_path, name):
     """Every value of a sweep written by ``sweep --out`` equals the table in memory."""
     axes = {"lever_arm": "5 mm:300 mm:37:log", "omega_min": "1 rev/s:5 rev/s:3"}
-    expected = sweep(design_input.grid(axes, axes_allowed=True))
+    expected = sweep_grid(design_input.grid(axes, axes_allowed=True))
     argv = ["sweep", "--lever-arm", axes["lever_arm"], "--omega-min", axes["omega_min"],
             "--out", str(tmp_path / name), "--workers", "2"]
     assert main(argv) == 0

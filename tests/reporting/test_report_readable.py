@@ -11,6 +11,8 @@ import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
+from gfimu_design.physics.installation import INSTALLATION_SEARCH_SEED
+from gfimu_design.physics.joint_worst_case import JOINT_SEARCH_SEED
 from gfimu_design.reporting import html_page, plots
 from gfimu_design.reporting.studies import load_study, run_study
 
@@ -88,7 +90,8 @@ def test_seeds_are_whole_numbers_and_the_manifest_names_seeds_and_executor(repor
     assert "<dt>seed</dt><dd>123456789</dd>" in page
     manifest = json.loads((report / "manifest.json").read_text())
     assert manifest["seeds"]["proof.seed"] == 123456789
-    assert "installation_search" in manifest["seeds"]
+    assert manifest["seeds"]["installation_search"] == INSTALLATION_SEARCH_SEED
+    assert manifest["seeds"]["joint_search"] == JOINT_SEARCH_SEED  # both seeds: reproducible
     assert manifest["executor"] == {"executor": "local", "workers": 1}
 
 

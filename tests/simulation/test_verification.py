@@ -14,7 +14,7 @@ from gfimu_design.io import design_input
 from gfimu_design.physics.array import AccelerometerArray
 from gfimu_design.simulation import statistics, verification
 from gfimu_design.simulation.imperfect_units import Allocated, _random_errors, chunks, simulate
-from gfimu_design.simulation.verification import verify
+from gfimu_design.simulation.verification import verify_point
 
 SMALL = dict(units=60, states=200, adversarial=6000)
 
@@ -26,7 +26,7 @@ def test_guaranteed_allocation_passes_its_own_verification(layout):
     adversarial, has a rate error above Δω*."""
     designs = design_input.designs({"layout": layout, "convention": "paper" if layout == "six"
                             else "exact"})
-    table = verify(designs, bounds=("paper", "tight"), **SMALL)
+    table = verify_point(designs, bounds=("paper", "tight"), **SMALL)
     assert set(table.status) == {"optimal"}
     assert (table.fraction_above == 0).all() and (table.max_rate_error_rad_s <
                                                   table.rate_error_rad_s).all()
@@ -43,14 +43,14 @@ def test_adversarial_draws_attain_the_exact_first_order_prediction():
     tiny = {name: Tolerance(tol.lower * 1e-3, tol.upper, tol.reference, fixed=tol.lower * 1e-3)
             for name, tol in DEFAULT_TOLERANCES.items() if name != "bias"}
     designs = design_input.designs({"convention": "exact", "bound": "tight"})
-    table = verify(designs, tiny, bounds=("tight",), **SMALL).set_index("draws")
+    table = verify_point(designs, tiny, bounds=("tight",), **SMALL).set_index("draws")
     assert table.loc["adversarial", "worst_to_prediction"] == pytest.approx(1.0, rel=0.01)
     assert table.loc["random", "worst_to_prediction"] < 1.0
 
 
 def test_statistical_budget_is_judged_by_its_violation_rate():
     designs = design_input.designs({"combination": "rss"})
-    table = verify(designs, bounds=("tight",), **SMALL).set_index("draws")
+    table = verify_point(designs, bounds=("tight",), **SMALL).set_index("draws")
     promised = statistics.promised_fraction(designs)
     assert promised == pytest.approx(0.0026998, rel=1e-4)  # two-sided 3σ
     assert table.loc["random", "verdict"].startswith(("met:", "exceeded:"))
@@ -58,7 +58,7 @@ def test_statistical_budget_is_judged_by_its_violation_rate():
 
 
 def test_infeasible_grade_is_a_row():
-    table = verify(design_input.designs({"lever_arm": "5 mm"}), bounds=("paper",), **SMALL)
+    table = verify_point(design_input.designs({"lever_arm": "5 mm"}), bounds=("paper",), **SMALL)
     assert list(table.status) == ["infeasible"] and "best achievable" in table.verdict[0]
 
 
@@ -80,7 +80,7 @@ def test_streaming_statistics_equal_those_of_all_samples():
     row = allocate(designs).iloc[0]
     allocated = Allocated.from_row(designs, row)
     sizes = dict(units=40, states=300, adversarial=3000)
-    table = verify(designs, bounds=("paper",), seed=3, **sizes).set_index("draws")
+    table = verify_point(designs, bounds=("paper",), seed=3, **sizes).set_index("draws")
     found = simulate(allocated, **sizes, seed=3)
     for draws, (errors, omega) in found.items():
         counted = np.abs(errors[np.abs(omega) >= designs.omega_min[0] * (1 - 1e-12)])
@@ -180,7 +180,7 @@ def test_motion_states_are_chunked_like_units():
 ])
 def test_sampling_out_of_range_is_refused_before_work(kwargs, message):
     with pytest.raises(InputError, match=re.escape(message)):
-        verify(design_input.designs({}), **{**SMALL, **kwargs})
+        verify_point(design_input.designs({}), **{**SMALL, **kwargs})
 
 
 @pytest.mark.parametrize("layout", ["six", "tetrahedron"])
