@@ -24,8 +24,39 @@ names), :mod:`.reporting` (studies, HTML reports, plots), :mod:`.cli` (the comma
 """
 
 import importlib
+from typing import TYPE_CHECKING
 
 from .version import __version__
+
+if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads on first use
+    from .derivation.allocation import allocate as allocate
+    from .derivation.allocation import allocate_lever_arm as allocate_lever_arm
+    from .derivation.design_points import DesignGrid as DesignGrid
+    from .derivation.design_points import Designs as Designs
+    from .derivation.tolerances import LeverArmDesign as LeverArmDesign
+    from .derivation.tolerances import Tolerance as Tolerance
+    from .errors import InputError as InputError
+    from .execution.executors import DaskExecutor as DaskExecutor
+    from .execution.executors import Executor as Executor
+    from .execution.executors import LocalExecutor as LocalExecutor
+    from .io.array_files import load_array as load_array
+    from .io.design_input import designs as design_points  # noqa: F401 - re-exported
+    from .physics.accuracy import accel_error_budget as accel_error_budget
+    from .physics.accuracy import omega_minmin as omega_minmin
+    from .physics.accuracy import optimal_rate_error as optimal_rate_error
+    from .physics.accuracy import region_lower_boundary as region_lower_boundary
+    from .physics.array import AccelerometerArray as AccelerometerArray
+    from .physics.builtin_layouts import layout as layout
+    from .physics.envelope import MotionEnvelope as MotionEnvelope
+    from .physics.installation import installation_coefficients as installation_coefficients
+    from .reporting.html_page import render_html as render_html
+    from .reporting.notebook import parts as parts
+    from .reporting.notebook import requirements as requirements
+    from .reporting.notebook import sweep as sweep
+    from .reporting.notebook import verify as verify
+    from .reporting.report_folder import write_report as write_report
+    from .reporting.studies import load_study as load_study
+    from .reporting.studies import run_study as run_study
 
 _API = {
     "omega_minmin": "physics.accuracy", "optimal_rate_error": "physics.accuracy",
@@ -40,6 +71,9 @@ _API = {
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",
     "requirements": "reporting.notebook", "parts": "reporting.notebook",
+    "DesignGrid": "derivation.design_points", "LeverArmDesign": "derivation.tolerances",
+    "Executor": "execution.executors", "LocalExecutor": "execution.executors",
+    "DaskExecutor": "execution.executors",
 }
 """Public name -> the module (below this package) that defines it."""
 

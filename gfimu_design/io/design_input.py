@@ -42,6 +42,7 @@ file)::
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import replace
 
 import numpy as np
@@ -87,7 +88,7 @@ def purchase_terms(fields: dict) -> PurchaseTerms:
     return PurchaseTerms(headroom, low, high)
 
 
-def tolerance_overrides(entries: dict[str, dict]) -> dict[str, Tolerance]:
+def tolerance_overrides(entries: Mapping[str, Mapping]) -> dict[str, Tolerance]:
     """Tolerances with the given fields (raw, with units) replaced, e.g.
     ``{"position": {"fixed": "5 um"}}``; a fixed value outside the default bounds widens
     nothing: it is an error, as is an unknown name or field."""

@@ -12,78 +12,175 @@ or SI floats in, DataFrames out — the same answers as ``gfimu-design requireme
     g.sweep(lever_arm="5 mm:200 mm:40:log", omega_min="1 rps:5 rps:5")
     g.verify(lever_arm="50 mm", bounds=["paper", "tight"], units=50)
 
-``sweep`` and ``verify`` also take design points made beforehand (``g.design_points``), and
-every ``tolerances`` argument either a ``[tolerances]`` table of fields as typed or
-:class:`~gfimu_design.derivation.tolerances.Tolerance` objects.
+Every design field is a named parameter (the fields of :mod:`gfimu_design.io.design_input`;
+the built-in design where left out). ``sweep`` and ``verify`` also take design points made
+beforehand (``g.design_points``: :class:`Designs` or :class:`DesignGrid`); every
+``tolerances`` argument maps a tolerance's name to a
+:class:`~gfimu_design.derivation.tolerances.Tolerance` or to a ``[tolerances]`` table of
+fields as typed (``{"noise_density": {"fixed": "10 ug/rtHz"}}``). A value of the wrong type
+or unit raises :class:`~gfimu_design.errors.InputError` naming the parameter.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
 import pandas as pd
 
+from ..derivation.design_points import DesignGrid, Designs
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.requirement import derive
 from ..derivation.sweep import sweep_grid
-from ..derivation.tolerances import Tolerance
+from ..derivation.tolerances import Tolerance, resolve
+from ..errors import InputError
+from ..execution.executors import Executor
 from ..io import design_input
 from ..io.parts_catalogue import load_catalogues
+from ..physics.grades import SEPARATE_BOUNDS
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify_point
 
+Quantity = float | str
+"""A quantity as an SI float, or as typed with its unit (``"25 mm"``, ``"2 dps"``)."""
+Tolerances = Mapping[str, Tolerance | Mapping[str, Quantity]]
+"""Tolerances by name (bias, scale_factor, cross_axis, noise_density, misalignment,
+position): each a Tolerance, or a ``[tolerances]`` table of its fields as typed."""
 
-def _tolerances(tolerances) -> dict[str, Tolerance]:
-    """Tolerance objects as given, or those of a ``[tolerances]`` table of typed fields."""
-    if tolerances and all(isinstance(t, Tolerance) for t in tolerances.values()):
-        return dict(tolerances)
-    return design_input.tolerance_overrides(tolerances or {})
+DESIGN_FIELDS = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
+                 "angular_accel", "convention", "bound", "combination", "layout", "array",
+                 "housing", "noise_bandwidth", "noise_sigmas")
+"""The design fields each function below names as parameters (io.design_input)."""
 
 
-def sweep(points=None, tolerances: dict | None = None, method: str = "auto", executor=None,
-          **design) -> pd.DataFrame:
+def _design_fields(named: dict) -> dict:
+    """The design fields among a function's parameters ``named`` that were given."""
+    fields = {key: named[key] for key in DESIGN_FIELDS if named[key] is not None}
+    for key, value in fields.items():
+        if key == "array" and isinstance(value, Path):
+            fields[key] = str(value)
+        elif isinstance(value, bool) or not isinstance(value, (str, int, float)):
+            raise InputError(key, "a number (SI) or a string as typed (\"25 mm\", \"six\")",
+                             type(value).__name__)
+    return fields
+
+
+def _tolerances(tolerances: Tolerances | None) -> dict[str, Tolerance]:
+    """The six tolerances with those given put in: Tolerance objects as they are, tables of
+    typed fields read as a ``[tolerances]`` table is."""
+    if tolerances is None:
+        tolerances = {}
+    if not isinstance(tolerances, Mapping):
+        raise InputError("tolerances", "a mapping of tolerance names to Tolerance objects or "
+                                       "tables of fields", type(tolerances).__name__)
+    for name, entry in tolerances.items():
+        if not isinstance(entry, (Tolerance, Mapping)):
+            raise InputError(f"tolerances.{name}", "a Tolerance or a table of its fields",
+                             type(entry).__name__)
+    tables = {name: entry for name, entry in tolerances.items() if isinstance(entry, Mapping)}
+    given = {name: entry for name, entry in tolerances.items() if isinstance(entry, Tolerance)}
+    return resolve({**design_input.tolerance_overrides(tables), **given})
+
+
+def _points(points, fields: dict, axes_allowed: bool) -> Designs | DesignGrid:
+    """``points`` as given (Designs or DesignGrid), else the design of ``fields``."""
+    if points is None:
+        return design_input.grid(fields, axes_allowed=axes_allowed)
+    if not isinstance(points, (Designs, DesignGrid)):
+        raise InputError("points", "design points from gfimu_design.design_points (Designs "
+                                   "or DesignGrid)", type(points).__name__)
+    if fields:
+        raise InputError(next(iter(fields)), "no design field beside points (they are its "
+                                             "design)")
+    return points
+
+
+def _executor(executor) -> Executor | None:
+    if executor is not None and not isinstance(executor, Executor):
+        raise InputError("executor", "None or an executor (gfimu_design.LocalExecutor(2), "
+                                     "gfimu_design.DaskExecutor(...))", type(executor).__name__)
+    return executor
+
+
+def sweep(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | None = None,
+          omega_min: Quantity | None = None, rate_error: Quantity | None = None,
+          specific_force: Quantity | None = None, omega_max: Quantity | None = None,
+          angular_accel: Quantity | None = None, convention: str | None = None,
+          bound: str | None = None, combination: str | None = None, layout: str | None = None,
+          array: str | Path | None = None, housing: str | None = None,
+          noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
+          tolerances: Tolerances | None = None, method: str = "auto",
+          executor: Executor | None = None) -> pd.DataFrame:
     """The allocation of every point of a grid: ``points`` (from ``design_points``) or the
-    fields ``design``, each a quantity or an axis ``"5 mm:200 mm:40:log"``; one row per
-    point with its ``pareto`` column (:func:`gfimu_design.derivation.sweep.sweep_grid`)."""
-    if points is None:
-        points = design_input.grid(design, axes_allowed=True)
-    return sweep_grid(points, _tolerances(tolerances), method, executor)
+    design fields, each a quantity or an axis ``"5 mm:200 mm:40:log"``; one row per point
+    with its ``pareto`` column (:func:`gfimu_design.derivation.sweep.sweep_grid`)."""
+    grid = _points(points, _design_fields(locals()), axes_allowed=True)
+    return sweep_grid(grid, _tolerances(tolerances), method, _executor(executor))
 
 
-def verify(points=None, tolerances: dict | None = None, bounds=("paper", "tight", "search"),
+def verify(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | None = None,
+           omega_min: Quantity | None = None, rate_error: Quantity | None = None,
+           specific_force: Quantity | None = None, omega_max: Quantity | None = None,
+           angular_accel: Quantity | None = None, convention: str | None = None,
+           bound: str | None = None, combination: str | None = None, layout: str | None = None,
+           array: str | Path | None = None, housing: str | None = None,
+           noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
+           tolerances: Tolerances | None = None, bounds: str | Iterable[str] = SEPARATE_BOUNDS,
            units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
-           adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED, executor=None,
-           **design) -> pd.DataFrame:
-    """One design point (``points`` or the fields ``design``) allocated in each grade of
-    ``bounds`` and proved by simulation
+           adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
+           executor: Executor | None = None) -> pd.DataFrame:
+    """One design point (``points`` or the design fields) allocated in each grade of
+    ``bounds`` (a name or several) and proved by simulation
     (:func:`gfimu_design.simulation.verification.verify_point`)."""
-    if points is None:
-        points = design_input.designs(design)
-    return verify_point(points, _tolerances(tolerances), tuple(bounds), units, states,
-                         adversarial, seed, executor)
+    design = _points(points, _design_fields(locals()), axes_allowed=False)
+    designs = design.designs() if isinstance(design, DesignGrid) else design
+    grades = (bounds,) if isinstance(bounds, str) else tuple(bounds)
+    return verify_point(designs, _tolerances(tolerances), grades, units, states, adversarial,
+                        seed, _executor(executor))
 
 
-def requirements(tolerances: dict | None = None, range_headroom=None, temperature=None,
-                 joint_sheet: bool = True, **design) -> pd.DataFrame:
-    """The requirement of one design point (``design``: the fields of
-    :mod:`gfimu_design.io.design_input`, defaults where left out; ``tolerances``: as a
-    ``[tolerances]`` table, e.g. ``{"noise_density": {"fixed": "10 ug/rtHz"}}``): one row
-    with the complete sheet (``sheet``), the joint grade's sheet beside a worst-case grade
-    (``joint_*``, unless ``joint_sheet`` is false) and, where infeasible, ``remedies``
-    (:func:`gfimu_design.derivation.requirement.derive`)."""
-    designs = design_input.designs(design)
-    overrides = _tolerances(tolerances)
+def requirements(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = None,
+                 rate_error: Quantity | None = None, specific_force: Quantity | None = None,
+                 omega_max: Quantity | None = None, angular_accel: Quantity | None = None,
+                 convention: str | None = None, bound: str | None = None,
+                 combination: str | None = None, layout: str | None = None,
+                 array: str | Path | None = None, housing: str | None = None,
+                 noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
+                 tolerances: Tolerances | None = None, range_headroom: Quantity | None = None,
+                 temperature: str | None = None, joint_sheet: bool = True) -> pd.DataFrame:
+    """The requirement of one design point (the design fields, defaults where left out): one
+    row with the complete sheet (``sheet``), the joint grade's sheet beside a worst-case grade
+    (``joint_*``, unless ``joint_sheet`` is false), ``witness`` in the joint grade and, where
+    infeasible, ``remedies`` (:func:`gfimu_design.derivation.requirement.derive`);
+    ``temperature`` is the range ``"LOW:HIGH"`` in °C the residuals must hold over."""
+    designs = design_input.designs(_design_fields(locals()))
     terms = design_input.purchase_terms({"range_headroom": range_headroom,
                                          "temperature_range": temperature})
-    record, witness = derive(designs, overrides, terms, joint_sheet=joint_sheet)
+    record, witness = derive(designs, _tolerances(tolerances), terms,
+                             joint_sheet=bool(joint_sheet))
     return pd.DataFrame([{**record, "witness": witness}])
 
 
-def parts(tolerances: dict | None = None, range_headroom=None, temperature=None,
-          catalogues=(), **design) -> pd.DataFrame:
-    """Every catalogue part (the built-in one and the files ``catalogues``) checked against
-    the sheet of one design point, ranked, with its re-allocation: one row per part."""
-    designs = design_input.designs(design)
-    overrides = _tolerances(tolerances)
+def parts(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = None,
+          rate_error: Quantity | None = None, specific_force: Quantity | None = None,
+          omega_max: Quantity | None = None, angular_accel: Quantity | None = None,
+          convention: str | None = None, bound: str | None = None,
+          combination: str | None = None, layout: str | None = None,
+          array: str | Path | None = None, housing: str | None = None,
+          noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
+          tolerances: Tolerances | None = None, range_headroom: Quantity | None = None,
+          temperature: str | None = None, catalogues: str | Path | Iterable[str | Path] = (),
+          builtin_catalogue: bool = True) -> pd.DataFrame:
+    """Every catalogue part (the built-in one unless ``builtin_catalogue`` is false, and the
+    files ``catalogues``: one path or several) checked against the sheet of one design point,
+    ranked, with its re-allocation: one row per part."""
+    designs = design_input.designs(_design_fields(locals()))
     terms = design_input.purchase_terms({"range_headroom": range_headroom,
                                          "temperature_range": temperature})
-    _, checked = check_parts(designs, overrides, terms, load_catalogues(catalogues))
+    files = [catalogues] if isinstance(catalogues, (str, Path)) else catalogues
+    if not isinstance(files, Iterable) or not all(isinstance(f, (str, Path)) for f in files):
+        raise InputError("catalogues", "the path of a catalogue TOML file, or a list of them",
+                         type(catalogues).__name__)
+    _, checked = check_parts(designs, _tolerances(tolerances), terms,
+                             load_catalogues(files, builtin=bool(builtin_catalogue)))
     return pd.DataFrame([flat_row(c) for c in checked])
