@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gfimu_design.derivation import allocation, closed_form
+from gfimu_design.derivation import allocation_table, closed_form
 from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation.design_points import Designs
 from gfimu_design.derivation.sweep import sweep_grid
@@ -165,9 +165,9 @@ def bench_allocation(rng, bandwidth):
 
 def _normalised(designs):
     """The tolerance table and the normalised coefficients g of the feasible points."""
-    lower, upper, c, k, _ = allocation._tolerance_table(resolve(None))
-    g = allocation._at(designs.terms(), designs.lever_arm, designs.count) / designs.budget()[
-        :, None]
+    lower, upper, c, k, _ = allocation_table.tolerance_table(resolve(None))
+    g = allocation_table.coefficients_at(designs.terms(), designs.lever_arm,
+                                         designs.count) / designs.budget()[:, None]
     return g[np.sum(g * lower, axis=1) <= 1.0], c, k, lower, upper
 
 

@@ -30,9 +30,9 @@ from .version import __version__
 
 if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads on first use
     from .derivation.allocation import allocate as allocate
-    from .derivation.allocation import allocate_lever_arm as allocate_lever_arm
     from .derivation.design_points import DesignGrid as DesignGrid
     from .derivation.design_points import Designs as Designs
+    from .derivation.lever_arm_allocation import allocate_lever_arm as allocate_lever_arm
     from .derivation.tolerances import LeverArmDesign as LeverArmDesign
     from .derivation.tolerances import Tolerance as Tolerance
     from .errors import InputError as InputError
@@ -66,7 +66,7 @@ _API = {
     "layout": "physics.builtin_layouts", "load_array": "io.array_files",
     "Designs": "derivation.design_points", "Tolerance": "derivation.tolerances",
     "design_points": "io.design_input", "allocate": "derivation.allocation",
-    "allocate_lever_arm": "derivation.allocation", "sweep": "reporting.notebook",
+    "allocate_lever_arm": "derivation.lever_arm_allocation", "sweep": "reporting.notebook",
     "verify": "reporting.notebook", "load_study": "reporting.studies",
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",

@@ -8,6 +8,7 @@ import functools
 from ..derivation.choices import ACCEPTED
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
+from ..physics.grades import GRADES
 from .options import Command, add_executor, executor, option_name, refuse_unused
 from .output import Output, plain, plain_rows
 from .progress import Progress
@@ -18,7 +19,7 @@ LEVER_ARM_SOLVED = "with --lever-arm-range (the lever-arm GP is solved by cvxpy 
 
 def _lever_arm_table(grid, tolerances, lever_arm):
     """The allocation of the lever arm as a design variable, with its Pareto column."""
-    from ..derivation.allocation import allocate_lever_arm
+    from ..derivation.lever_arm_allocation import allocate_lever_arm
     from ..derivation.sweep import pareto_front
 
     try:
@@ -50,7 +51,7 @@ def _requirements(args):
     if args.out is not None:  # before any work
         check_workbook_file(args.out)
     if lever_arm is None:
-        if grid.settings["bound"] == "joint":
+        if GRADES[grid.settings["bound"]].certified:
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
         record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
                                  args.joint_sheet)

@@ -23,10 +23,12 @@ correction of each state's room, taken at its last solution and settled by solvi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+import pandas as pd
 
+from ..errors import InputError
 from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
 from ..physics.joint_worst_case import (
@@ -40,9 +42,11 @@ from ..physics.joint_worst_case import (
     state_gains,
 )
 from ..physics.witness import make_witness
+from .allocation_table import binding, result_table, tolerance_table
 from .choices import ACCEPTED
 from .conic_gp import posynomial_value, solve_posynomial
-from .tolerances import TOLERANCE_KEYS
+from .design_points import Designs
+from .tolerances import TOLERANCE_KEYS, Tolerance, resolve
 
 TARGET_MARGIN = 5e-3
 """The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
@@ -212,3 +216,56 @@ def saving(chosen: dict, joint: dict) -> dict:
     result["joint_cost"] = joint["cost"]
     result["joint_cost_ratio"] = chosen["cost"] / joint["cost"]
     return result
+
+
+# -- the joint grade's allocation table ---------------------------------------------------
+
+def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
+                   max_nodes: int = MAX_NODES):
+    """The ``joint`` grade at every design point (module
+    :mod:`gfimu_design.derivation.joint_allocation`; each search held to ``max_nodes``
+    boxes): the allocation table with JOINT_COLUMNS, and the witnesses (a list, None where
+    there is none)."""
+    if designs.combination != "worst":
+        raise InputError("combination", "worst with the joint bound (a guaranteed worst "
+                                         "case, not a root-sum-square)", designs.combination)
+    lower, upper, c, k, fixed = tolerance_table(tolerances)
+    results = [allocate_point(model_of(designs, row), float(designs.rate_error[row]), lower,
+                              upper, c, k, fixed, designs.noise.sigmas,
+                              designs.noise.bandwidth_hz, max_nodes)
+               for row in range(designs.count)]
+    t = np.array([r.t for r in results])
+    status = np.array([r.status for r in results], dtype=object)
+    frame = result_table(designs, designs.terms(), tolerances, t, np.full(designs.count, np.nan),
+                   status, "exchange", designs.budget(), checked_budget=False)
+    solved = np.array([r.witness is not None for r in results])
+    frame.loc[~solved, "reason"] = [r.reason for r in results if r.witness is None]
+    worst = np.array([r.worst.value if r.witness and r.worst else 0.0 for r in results])
+    frame["binding"] = binding(t, lower, upper, worst / designs.rate_error / (
+        1.0 - 2 * TARGET_MARGIN), solved)
+    frame["binding"] = frame["binding"].str.replace("budget", "joint worst case")
+    frame["rate_error_min_feasible_rad_s"] = [r.best_possible for r in results]
+    frame["lever_arm_min_feasible_m"] = np.nan
+    frame["witness_rate_error_rad_s"] = [r.witness["rate_error_rad_s"] if r.witness else np.nan
+                                         for r in results]
+    frame["certified_upper_rad_s"] = [r.worst.upper if r.witness and r.worst else np.nan
+                                      for r in results]
+    frame["exchange_iterations"] = [r.exchanges for r in results]
+    frame["search_nodes"] = [r.nodes for r in results]
+    return frame, [r.witness for r in results]
+
+
+BESIDE_NODES = 100_000
+"""The joint sheet beside another grade's is searched with at most this many boxes per
+search (a few seconds on most envelopes); where that cannot certify it, its status says so."""
+
+
+def beside_joint(table: pd.DataFrame, designs: Designs, tolerances,
+                 max_nodes: int = BESIDE_NODES):
+    """``table`` (an allocation of ``designs`` in another grade) with the ``joint`` grade's
+    sheet of each point beside it (:func:`joint_allocation.saving`: its tolerances, how many
+    times looser, the cost ratio); each search held to ``max_nodes`` boxes."""
+    joint, _ = allocate_joint(replace(designs, bound="joint"), resolve(tolerances), max_nodes)
+    extra = [saving(chosen, other) for chosen, other in zip(table.to_dict("records"),
+                                                            joint.to_dict("records"))]
+    return pd.concat([table, pd.DataFrame(extra, index=table.index)], axis=1)

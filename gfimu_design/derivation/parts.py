@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from .allocation import allocate, allocate_joint
+from .allocation import allocate
 from .choices import ACCEPTED
 from .design_points import Designs
 from .purchase import PurchaseTerms, measurement_range
@@ -213,19 +213,12 @@ def flat_row(checked: dict) -> dict:
     return row
 
 
-def _allocated(designs: Designs, tolerances: dict[str, Tolerance]):
-    """The allocation row of one design point in its grade (the joint grade by exchange)."""
-    if designs.bound == "joint":
-        return allocate_joint(designs, tolerances)[0].iloc[0]
-    return allocate(designs, tolerances).iloc[0]
-
-
 def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
                 terms: PurchaseTerms, parts: list[Part]):
     """The sheet of ``designs`` (one point) and every part checked against it, ranked, each
     that fits with its re-allocation (``reallocation``: status, reason, tolerances, cost)."""
     tolerances = resolve(tolerances)
-    sheet = _allocated(designs, tolerances)
+    sheet = allocate(designs, tolerances).iloc[0]
     solved = sheet["status"] in ACCEPTED
     results = []
     for part in parts:
@@ -235,7 +228,7 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
                                                  f"no sheet ({sheet['status']})"])
         checked["reallocation"] = None
         if not unsolved_because(checked):
-            again = _allocated(designs, fixed_tolerances(tolerances, checked["fixed"]))
+            again = allocate(designs, fixed_tolerances(tolerances, checked["fixed"])).iloc[0]
             checked["reallocation"] = reallocation_summary(again)
         results.append(checked)
     return sheet, sorted(results, key=rank_key)

@@ -29,8 +29,10 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..physics.grades import GRADES
 from ..physics.joint_worst_case import search
-from .allocation import allocate, contributions
+from .allocation import allocate
+from .allocation_table import contributions
 from .design_points import Designs
 from .joint_allocation import TARGET_MARGIN, model_of
 from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, best_achievable, resolve
@@ -51,7 +53,7 @@ grade's allocations are slow) or JOINT_GRID (to 1.7 %)."""
 
 def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
     """Whether each point is feasible with the best achievable (and fixed) tolerances."""
-    if designs.bound != "joint":
+    if not GRADES[designs.bound].certified:
         return allocate(designs, tolerances).status.to_numpy() != "infeasible"
     best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
     found = []
@@ -68,7 +70,7 @@ def _smallest(designs: Designs, tolerances, name: str, low: float, high: float, 
     others held) on a refined geometric ``grid`` (points, refinements; default by grade),
     and how far beyond the limit it may be (a fraction); (None, None) where ``high`` is not
     feasible."""
-    count, refinements = grid or (JOINT_GRID if designs.bound == "joint" else GRID)
+    count, refinements = grid or (JOINT_GRID if GRADES[designs.bound].certified else GRID)
     for _ in range(refinements):
         grid = np.geomspace(low, high, count)
         ok = _feasible(replace(designs, **{name: grid}), tolerances)
@@ -98,7 +100,7 @@ def smallest_lever_arm(designs: Designs, tolerances: dict[str, Tolerance] | None
                                                   tolerances)[0]:
         high, low = low, low / GUIDE_SPAN
     return _smallest(designs, tolerances, "lever_arm", low, high,
-                     None if designs.bound == "joint" else SEARCH_GRID)
+                     None if GRADES[designs.bound].certified else SEARCH_GRID)
 
 
 def _design_remedies(designs: Designs, tolerances) -> list[dict]:
@@ -148,6 +150,6 @@ def remedies(row, designs: Designs, tolerances: dict[str, Tolerance] | None = No
     ``{remedy, key, value_si, text}`` (``value_si`` None where there is no such way)."""
     tolerances = resolve(tolerances)
     found = _design_remedies(designs, tolerances)
-    if designs.bound != "joint":
+    if not GRADES[designs.bound].certified:
         found += _tolerance_remedies(row, designs, tolerances)
     return found

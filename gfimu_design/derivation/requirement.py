@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .allocation import allocate, allocate_joint, beside_joint
+from ..physics.grades import GRADES
+from .allocation import allocate_in_grade
 from .choices import ACCEPTED
 from .design_points import Designs
+from .joint_allocation import beside_joint
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
 from .remedies import remedies, smallest_lever_arm
 from .tolerances import Tolerance, resolve
@@ -21,13 +23,9 @@ def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     complete sheet's keys, ``sheet`` where solved and ``remedies`` where infeasible) and the
     joint grade's witness (None in other grades)."""
     tolerances = resolve(tolerances)
-    witness = None
-    if designs.bound == "joint":
-        table, (witness,) = allocate_joint(designs, tolerances)
-    else:
-        table = allocate(designs, tolerances, method)
-        if joint_sheet and designs.combination == "worst":
-            table = beside_joint(table, designs, tolerances)
+    table, (witness,) = allocate_in_grade(designs, tolerances, method)
+    if joint_sheet and not GRADES[designs.bound].certified and designs.combination == "worst":
+        table = beside_joint(table, designs, tolerances)
     return complete(table.iloc[0], designs, tolerances, terms), witness
 
 

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
+from ..physics.grades import GRADES
 from .allocation import allocate
 from .choices import ACCEPTED
 from .design_points import Designs
@@ -111,7 +112,7 @@ def _finished(table: pd.DataFrame) -> pd.DataFrame:
     """A sweep's table with its Pareto front, and in the grades without a closed form of the
     smallest feasible lever arm, the grid's (:func:`grid_lever_arm_min`)."""
     table["pareto"] = pareto_front(table)
-    if len(table) and table["bound"].iloc[0] in ("search", "joint"):
+    if len(table) and not GRADES[table["bound"].iloc[0]].closed_form:
         table["lever_arm_min_feasible_m"] = grid_lever_arm_min(table)
     return table
 

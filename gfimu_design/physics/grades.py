@@ -1,13 +1,46 @@
-"""The grades of the installation bound, by name (what :mod:`.installation` computes for
-each): a module of names only, so that building the command line's options imports nothing
-else."""
+"""The grades of the installation bound, by name, and what follows from each (what
+:mod:`.installation` and :mod:`.joint_worst_case` compute for it): a module of names and
+flags only, so that building the command line's options imports nothing else. Code that
+acts on a grade asks its :class:`Grade` (``GRADES[designs.bound].closed_form``), never its
+name."""
 
 from __future__ import annotations
 
-BOUNDS = ("paper", "tight", "search", "joint")
-"""Installation-bound grades (:mod:`gfimu_design.physics.installation`; ``joint`` is the joint
-worst case of :mod:`gfimu_design.physics.joint_worst_case`, whose separate-maxima figures are
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Grade:
+    """One grade of the installation bound.
+
+    ``closed_form``: its installation coefficients are closed-form in the envelope and affine
+    in the lever arm (so the smallest feasible lever arm has a closed form, and the lever arm
+    can be a design variable of the GP); ``certified``: it bounds the joint worst case over
+    every state and error pattern at once, allocated by the exchange method against a
+    certified search, with a witness (else it bounds each term by its own maximum and adds
+    them); ``figures``: the grade whose installation coefficients (c_ε, c_η) it reports;
+    ``label``: what it is, in a reader's words."""
+
+    name: str
+    closed_form: bool
+    certified: bool
+    figures: str
+    label: str
+
+
+GRADES = {grade.name: grade for grade in (
+    Grade("paper", True, False, "paper", "the paper's published bound (10)"),
+    Grade("tight", True, False, "tight", "first-order, each term at its exact maximum"),
+    Grade("search", False, False, "search",
+          "first-order, each term at a numerically searched maximum (a lower bound)"),
+    Grade("joint", False, True, "tight",
+          "certified joint worst case in the exact model, with a witness"),
+)}
+"""Every grade by name (:mod:`gfimu_design.physics.installation`; ``joint`` is the joint worst
+case of :mod:`gfimu_design.physics.joint_worst_case`, whose separate-maxima figures are
 ``tight``'s)."""
-SEPARATE_BOUNDS = ("paper", "tight", "search")
+BOUNDS = tuple(GRADES)
+"""Installation-bound grades, by name."""
+SEPARATE_BOUNDS = tuple(name for name, grade in GRADES.items() if not grade.certified)
 """The grades that bound each term of the reading error by its own maximum."""
 DEFAULT_BOUND = "paper"

@@ -57,7 +57,7 @@ from ..errors import InputError
 from .array import SIX_UNIT_LAYOUT, AccelerometerArray
 from .checks import non_negative, positive
 from .envelope import MotionEnvelope
-from .grades import BOUNDS, DEFAULT_BOUND
+from .grades import BOUNDS, DEFAULT_BOUND, GRADES
 from .readings import Motion
 from .sensor import Affine, force_projections
 
@@ -98,12 +98,13 @@ def installation_terms(layout: AccelerometerArray, envelope: MotionEnvelope, bou
     ``search`` is numerical and needs the lever arm; it returns its value as a constant.
     """
     omega_sq, alpha = envelope.omega_max**2, envelope.angular_accel
-    if check_bound(bound) == "paper":
+    figures = GRADES[check_bound(bound)].figures  # joint: tight's, reported beside its own
+    if figures == "paper":
         radius = float(np.max(np.linalg.norm(layout.positions, axis=-1)))
         return {"misalignment": Affine(SQRT2 * envelope.specific_force,
                                        SQRT2 * radius * (2.0 * omega_sq + alpha)),
                 "position": Affine(2.0 * omega_sq + alpha)}
-    if bound in ("tight", "joint"):  # joint: tight's figures, reported beside its own
+    if figures == "tight":
         _, orthogonal = force_projections(layout, envelope)
         position = np.sqrt(omega_sq**2 / 2.0 + alpha**2
                            + omega_sq * np.sqrt(omega_sq**2 / 4.0 + alpha**2))

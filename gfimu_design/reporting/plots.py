@@ -16,7 +16,7 @@ import re
 import numpy as np
 import pandas as pd
 
-from ..derivation.allocation import contributions
+from ..derivation.allocation_table import contributions
 from ..derivation.choices import ACCEPTED
 from ..derivation.sweep import GROUP_COLUMNS
 from ..derivation.tolerances import TOLERANCES

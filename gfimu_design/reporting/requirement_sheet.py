@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..derivation.allocation import contributions
+from ..derivation.allocation_table import contributions
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
 from ..io.columns import COLUMNS
 from ..io.units import datasheet

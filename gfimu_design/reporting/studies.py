@@ -72,9 +72,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..derivation.allocation import allocate_lever_arm, beside_joint
 from ..derivation.choices import METHODS
+from ..derivation.joint_allocation import beside_joint
 from ..derivation.layout_comparison import compare
+from ..derivation.lever_arm_allocation import allocate_lever_arm
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.purchase import purchase_record
 from ..derivation.remedies import remedies

@@ -15,11 +15,11 @@ from dataclasses import replace
 
 import pandas as pd
 
-from ..derivation.allocation import allocate, allocate_joint
+from ..derivation.allocation import allocate_in_grade
 from ..derivation.choices import ACCEPTED
 from ..derivation.design_points import Designs
 from ..derivation.joint_allocation import worst_case_of
-from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance, resolve
+from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance
 from ..errors import InputError
 from .defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from .imperfect_units import Allocated, check_sampling, chunks, run_chunk
@@ -67,12 +67,8 @@ def verify_point(designs: Designs, tolerances: dict[str, Tolerance] | None = Non
     rows = []
     for bound in bounds:
         graded = replace(designs, bound=bound)
-        witness = None
-        if bound == "joint":
-            table, (witness,) = allocate_joint(graded, resolve(tolerances))
-            row = table.iloc[0]
-        else:
-            row = allocate(graded, tolerances).iloc[0]
+        table, (witness,) = allocate_in_grade(graded, tolerances)
+        row = table.iloc[0]
         base = {"bound": bound, "status": row.status,
                 "rate_error_rad_s": float(designs.rate_error[0]),
                 "omega_min_rad_s": float(designs.omega_min[0]),

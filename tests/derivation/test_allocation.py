@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from gfimu_design.derivation.allocation import allocate, allocate_lever_arm
+from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation.design_points import Designs
+from gfimu_design.derivation.lever_arm_allocation import allocate_lever_arm
 from gfimu_design.derivation.tolerances import (
     DEFAULT_TOLERANCES,
     TOLERANCE_KEYS,
@@ -178,9 +179,9 @@ def test_unbounded_status_is_reported():
     and coefficient is positive and the budget bounds every tolerance)."""
     import cvxpy as cp
 
-    from gfimu_design.derivation.allocation import _solve
+    from gfimu_design.derivation.cvxpy_path import solve_gp
     x = cp.Variable(pos=True)
-    assert _solve(cp.Problem(cp.Minimize(x), [x <= 1.0])) == "unbounded"
+    assert solve_gp(cp.Problem(cp.Minimize(x), [x <= 1.0])) == "unbounded"
 
 
 def test_lever_arm_as_design_variable():
@@ -252,3 +253,17 @@ def test_a_solution_that_fails_its_own_check_is_never_optimal(monkeypatch, capsy
     assert math.isnan(row.cost)
     assert main(["requirements"]) == 4
     assert "numerical_error" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("bound", ["paper", "tight", "search", "joint"])
+def test_one_entry_point_allocates_a_point_in_every_grade(bound):
+    """allocate_in_grade dispatches on the grade's properties: the certified grade gives a
+    witness per solved point, the separate grades none; allocate is its table."""
+    from gfimu_design.derivation.allocation import allocate_in_grade
+    from gfimu_design.physics.grades import GRADES
+
+    designs = Designs(0.1, 4 * math.pi, math.radians(1.0), 9.80665, 10 * math.pi, bound=bound)
+    table, witnesses = allocate_in_grade(designs)
+    assert list(table.bound) == [bound] and table.status[0] == "optimal"
+    assert (witnesses[0] is not None) == GRADES[bound].certified
+    assert table.path[0] == ("exchange" if GRADES[bound].certified else "closed_form")

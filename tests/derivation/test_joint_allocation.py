@@ -6,10 +6,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gfimu_design.derivation.allocation import _tolerance_table, allocate, allocate_joint
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation.allocation_table import tolerance_table
 from gfimu_design.derivation.conic_gp import solve_posynomial
 from gfimu_design.derivation.design_points import Designs
-from gfimu_design.derivation.joint_allocation import _constraint, _merged, model_of, worst_case_of
+from gfimu_design.derivation.joint_allocation import (
+    _constraint,
+    _merged,
+    allocate_joint,
+    model_of,
+    worst_case_of,
+)
 from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, resolve
 from gfimu_design.errors import InputError
 from gfimu_design.physics.joint_worst_case import WorstState, rate_error_bound, search, state_bounds
@@ -56,7 +63,7 @@ def test_exchange_against_brute_force_over_a_dense_set_of_states():
     designs = _designs(0.05, bound="joint")
     row = allocate(designs).iloc[0]
     model = model_of(designs, 0)
-    lower, upper, c, k, fixed = _tolerance_table(resolve())
+    lower, upper, c, k, fixed = tolerance_table(resolve())
     rng = np.random.default_rng(5)
     states = []
     for component in range(3):
@@ -96,7 +103,7 @@ def test_joint_infeasible_is_an_answer_with_its_reason():
 
 def test_joint_refuses_rss_and_the_lever_arm_gp():
     """The joint grade is a worst case: rss is refused, as is the lever-arm GP."""
-    from gfimu_design.derivation.allocation import allocate_lever_arm
+    from gfimu_design.derivation.lever_arm_allocation import allocate_lever_arm
     from gfimu_design.derivation.tolerances import LeverArmDesign
 
     with pytest.raises(InputError, match="combination"):
@@ -197,7 +204,7 @@ def test_settled_corrections_make_the_gp_exact_where_it_binds():
     designs = _designs(0.3, 0.003, bound="joint")
     row = allocate(designs).iloc[0]
     model = model_of(designs, 0)
-    lower, upper, c, k, _ = _tolerance_table(resolve())
+    lower, upper, c, k, _ = tolerance_table(resolve())
     t = row[KEYS].to_numpy(dtype=float)
     states = [search(model, t)]
     status, again = _allocation(model, states, designs.rate_error[0] * (1 - 5e-3), t, c, k,

@@ -7,7 +7,8 @@ from dataclasses import replace
 import pytest
 
 from gfimu_design.cli import main
-from gfimu_design.derivation.allocation import allocate, allocate_joint
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation.joint_allocation import allocate_joint
 from gfimu_design.derivation.remedies import remedies
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io.design_input import designs as make_designs
