@@ -33,15 +33,13 @@ from ..physics.array import AccelerometerArray
 from ..physics.envelope import MotionEnvelope
 from ..physics.joint_worst_case import (
     GAIN_NAMES,
-    MAX_NODES,
     TOLERANCE_PRODUCTS,
     JointModel,
-    WorstState,
-    search,
     state_bounds,
     state_gains,
 )
 from ..physics.witness import make_witness
+from ..physics.worst_state_search import MAX_NODES, WorstState, search
 from .allocation_table import binding, result_table, tolerance_table
 from .choices import ACCEPTED
 from .conic_gp import posynomial_value, solve_posynomial

@@ -30,7 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..physics.grades import GRADES
-from ..physics.joint_worst_case import search
+from ..physics.worst_state_search import search
 from .allocation import allocate
 from .allocation_table import contributions
 from .design_points import Designs

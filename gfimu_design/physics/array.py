@@ -37,6 +37,16 @@ def angles_from_axes(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lam, mu
 
 
+def axis_tangents(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``t_λ = ∂e/∂λ`` and ``t_μ = ∂e/(sin λ ∂μ)`` of unit axes (..., 3), and sin λ: with e
+    they make an orthonormal frame of every axis (along ±Y, where μ is taken as 0: t_λ = ±X,
+    t_μ = Z), the frame in which the installation errors of (9) are read."""
+    lam, mu = angles_from_axes(axes)
+    t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
+    t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
+    return t_lam, t_mu, np.sin(lam)
+
+
 @dataclass(frozen=True)
 class AccelerometerArray:
     """Positions ``p_i`` (n, 3) in m and unit sensing axes ``e_i`` (n, 3) of n accelerometers.

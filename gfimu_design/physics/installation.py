@@ -54,11 +54,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .array import SIX_UNIT_LAYOUT, AccelerometerArray
+from .array import SIX_UNIT_LAYOUT, AccelerometerArray, axis_tangents
 from .checks import non_negative, positive
 from .envelope import MotionEnvelope
 from .grades import BOUNDS, DEFAULT_BOUND, GRADES
-from .readings import Motion
+from .readings import Motion, axis_gradient, force_gradient, point_force, specific_force_at
 from .sensor import Affine, force_projections
 
 SQRT2 = float(np.sqrt(2.0))
@@ -150,18 +150,17 @@ def _first_order_terms(layout, envelope, v, rate_dir):
     """
     p = v * layout.positions[:, None, :]
     e = layout.axes[:, None, :]
-    lam, mu = (x[:, None, None] for x in layout.angles())
     omega = envelope.omega_max * rate_dir
-    centripetal = np.cross(omega, np.cross(omega, p))
-    t_lam = np.concatenate([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
-    t_mu = np.concatenate([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
+    still = np.zeros(3)  # W0 and ω̇ are maximised in closed form below
+    centripetal = point_force(still, omega, still, p)
+    t_lam, t_mu, sin_lam = (x[:, None] for x in axis_tangents(layout.axes))
     eps_term = 0.0
     for sign in (1.0, -1.0):
-        d = t_lam + sign * np.sin(lam) * t_mu
+        d = t_lam + sign * sin_lam[..., None] * t_mu
         eps_term = np.maximum(eps_term, envelope.specific_force * np.linalg.norm(d, axis=-1)
                               + envelope.angular_accel * np.linalg.norm(np.cross(p, d), axis=-1)
                               + np.abs(np.sum(centripetal * d, axis=-1)))
-    turn = np.cross(omega, np.cross(omega, e))
+    turn = axis_gradient(omega, still, e)
     along = np.sum(turn * e, axis=-1)
     across = np.linalg.norm(turn - along[..., None] * e, axis=-1)
     return eps_term, np.hypot(along, across + envelope.angular_accel)
@@ -225,10 +224,5 @@ def reading_change_first_order(array: AccelerometerArray, motion: Motion, positi
     p, e = array.positions, array.axes
     de = axis_change_first_order(array, lam_errors, mu_errors)
     dp = np.asarray(position_errors, dtype=float)
-    w = motion.omega[:, None, :]
-    wdot = motion.angular_accel[:, None, :]
-    w_sq = np.sum(motion.omega**2, axis=1)[:, None, None]
-    force_at_p = (motion.specific_force[:, None, :] + np.sum(w * p, -1, keepdims=True) * w
-                  + np.cross(wdot, p) - w_sq * p)
-    gradient = np.sum(w * e, -1, keepdims=True) * w - np.cross(wdot, e) - w_sq * e
-    return np.sum(force_at_p * de, axis=-1) + np.sum(gradient * dp, axis=-1)
+    return (np.sum(specific_force_at(motion, p) * de, axis=-1)
+            + np.sum(force_gradient(motion, e) * dp, axis=-1))

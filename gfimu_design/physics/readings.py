@@ -43,6 +43,32 @@ class Motion:
         return cls(force, omega, np.zeros_like(omega))
 
 
+def point_force(specific_force, omega, angular_accel, positions) -> np.ndarray:
+    """The specific force ``a(p) = W0 + [ω̇, p] + [ω, [ω, p]]`` of (1) at the point p: every
+    argument a vector (..., 3), broadcast against the others."""
+    return specific_force + np.cross(angular_accel, positions) + np.cross(
+        omega, np.cross(omega, positions))
+
+
+def axis_gradient(omega, angular_accel, axes) -> np.ndarray:
+    """``k_e = Kᵀe = [ω, [ω, e]] − [ω̇, e]`` of the axis e, arguments (..., 3) broadcast: with
+    ``K = [ω̇]× + ωωᵀ − ω²I``, a(p + δp) = a(p) + K·δp exactly (a is affine in p), so a
+    position error δp moves the reading ``(a(p), e)`` by ``(k_e, δp)``."""
+    return np.cross(omega, np.cross(omega, axes)) - np.cross(angular_accel, axes)
+
+
+def specific_force_at(motion: Motion, positions) -> np.ndarray:
+    """:func:`point_force` at ``positions`` (n, 3), or one set per state (N, n, 3), in each of
+    the N states: (N, n, 3)."""
+    return point_force(motion.specific_force[:, None, :], motion.omega[:, None, :],
+                       motion.angular_accel[:, None, :], positions)
+
+
+def force_gradient(motion: Motion, axes) -> np.ndarray:
+    """:func:`axis_gradient` of each axis (n, 3) in each of the N states: (N, n, 3)."""
+    return axis_gradient(motion.omega[:, None, :], motion.angular_accel[:, None, :], axes)
+
+
 def _project(vectors: np.ndarray, directions: np.ndarray) -> np.ndarray:
     """(N, n) dot products of N vectors (N, 3) with n directions (n, 3) or (N, n, 3)."""
     if directions.ndim == 2:

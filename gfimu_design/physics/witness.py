@@ -20,9 +20,9 @@ import math
 
 import numpy as np
 
-from .array import AccelerometerArray
+from .array import AccelerometerArray, axis_tangents
 from .estimator import SQUARES, LeastSquaresEstimator
-from .readings import Motion
+from .readings import Motion, force_gradient, specific_force_at
 
 WITNESS_KEYS = ("omega_rad_s", "specific_force_m_s2", "angular_accel_rad_s2", "positions_m",
                 "axes", "reading_errors_m_s2", "component", "rate_error_rad_s")
@@ -34,22 +34,6 @@ def _unit(vectors):
     return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
 
 
-def force_at(motion: Motion, positions):
-    """Specific force a(p) = W0 + [ω̇, p] + [ω, [ω, p]] at positions (N, n, 3)."""
-    w, wdot = motion.omega[:, None, :], motion.angular_accel[:, None, :]
-    return motion.specific_force[:, None, :] + np.cross(wdot, positions) + np.cross(
-        w, np.cross(w, positions))
-
-
-def tangents(axes):
-    """t_λ = ∂e/∂λ and t_μ = ∂e/(sin λ ∂μ) of axes, and sin λ."""
-    lam = np.arccos(np.clip(axes[..., 1], -1.0, 1.0))
-    mu = np.arctan2(axes[..., 2], axes[..., 0])
-    t_lam = np.stack([np.cos(lam) * np.cos(mu), -np.sin(lam), np.cos(lam) * np.sin(mu)], -1)
-    t_mu = np.stack([-np.sin(mu), np.zeros_like(mu), np.cos(mu)], -1)
-    return t_lam, t_mu, np.sin(lam)
-
-
 def corner_errors(array: AccelerometerArray, tolerances: dict, noise_sigma: float,
                   sigmas: float, motion: Motion, signs: np.ndarray) -> dict:
     """Per state (N) and accelerometer (n), every error at its tolerance, signed so that its
@@ -59,13 +43,10 @@ def corner_errors(array: AccelerometerArray, tolerances: dict, noise_sigma: floa
     noise at ``sigmas``·``noise_sigma``. Keys: dp, dlam, dmu, bias, scale, cross, noise."""
     t = tolerances
     p, e = array.positions, array.axes
-    force = force_at(motion, p)
+    force = specific_force_at(motion, p)
     along = np.sum(force * e, -1)
-    t_lam, t_mu, sin_lam = tangents(e)
-    w = motion.omega[:, None, :]
-    gradient = (np.sum(w * e, -1, keepdims=True) * w
-                - np.cross(motion.angular_accel[:, None, :], e)
-                - np.sum(w * w, -1, keepdims=True) * e)
+    t_lam, t_mu, sin_lam = axis_tangents(e)
+    gradient = force_gradient(motion, e)
     s = signs
     return {"dp": s[..., None] * t["position"] * _unit(gradient),
             "dlam": s * t["misalignment"] * np.sign(np.sum(force * t_lam, -1)),
@@ -80,7 +61,7 @@ def imperfect_readings(array: AccelerometerArray, motion: Motion, errors: dict):
     axes, plus the sensor's own errors (bias, scale factor, cross-axis on the force at the
     real position, noise). Returns (real array, exact readings, sensor errors)."""
     real = array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
-    force = force_at(motion, real.positions)
+    force = specific_force_at(motion, real.positions)
     exact = np.sum(force * real.axes, -1)
     sensor = (errors["bias"] + errors["scale"] * exact + np.sum(errors["cross"] * force, -1)
               + errors["noise"])
@@ -121,7 +102,7 @@ def replay(witness: dict, nominal: AccelerometerArray | None = None) -> float:
                       ("specific_force_m_s2", "omega_rad_s", "angular_accel_rad_s2")))
     positions = np.asarray(witness["positions_m"], dtype=float)
     axes = np.asarray(witness["axes"], dtype=float)
-    readings = (np.sum(force_at(motion, positions) * axes, -1)[0]
+    readings = (np.sum(specific_force_at(motion, positions) * axes, -1)[0]
                 + np.asarray(witness["reading_errors_m_s2"], dtype=float))
     squares = LeastSquaresEstimator.for_array(nominal).rows[SQUARES] @ readings
     j = int(witness["component"])

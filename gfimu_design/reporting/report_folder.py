@@ -13,7 +13,7 @@ import pandas as pd
 from ..derivation.choices import ACCEPTED
 from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
 from ..physics.installation import INSTALLATION_SEARCH_SEED
-from ..physics.joint_worst_case import JOINT_SEARCH_SEED
+from ..physics.worst_state_search import JOINT_SEARCH_SEED
 from ..version import __version__
 from .html_page import displayed_params, render_html
 from .requirement_sheet import requirement_sheet

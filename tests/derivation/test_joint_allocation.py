@@ -19,8 +19,9 @@ from gfimu_design.derivation.joint_allocation import (
 )
 from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, resolve
 from gfimu_design.errors import InputError
-from gfimu_design.physics.joint_worst_case import WorstState, rate_error_bound, search, state_bounds
+from gfimu_design.physics.joint_worst_case import rate_error_bound, state_bounds
 from gfimu_design.physics.witness import replay
+from gfimu_design.physics.worst_state_search import WorstState, search
 
 KEYS = [TOLERANCE_KEYS[n] for n in TOLERANCES]
 

@@ -1,4 +1,5 @@
-"""The joint worst case (physics/joint_worst_case.py) and its witness (physics/witness.py):
+"""The joint worst case (physics/joint_worst_case.py, its search physics/worst_state_search.py)
+and its witness (physics/witness.py):
 the per-state bound holds in the exact model, the certified upper bound is never below any
 sampled state, and a witness replays through an independent implementation of (1)."""
 
@@ -14,17 +15,15 @@ from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.joint_worst_case import (
     JointModel,
-    _cone_hulls,
-    _on_sphere,
     product_vector,
     rate_error_bound,
-    search,
     state_bounds,
     state_gains,
     tolerance_vector,
 )
 from gfimu_design.physics.readings import Motion
 from gfimu_design.physics.witness import imperfect_readings, make_witness, replay
+from gfimu_design.physics.worst_state_search import _cone_hulls, _on_sphere, search
 
 TOLERANCES = {"bias": 2e-3, "scale_factor": 7e-5, "cross_axis": 2e-4, "noise_density": 1e-4,
               "misalignment": 8e-5, "position": 7e-6}
@@ -260,7 +259,7 @@ def test_axis_remainders_hold_and_are_reached():
     (module docstring), on 20,000 random axes and tilts up to 0.1 rad; the worst samples
     come within 2 % of both (no looser than need be)."""
     from gfimu_design.physics.array import axes_from_angles
-    from gfimu_design.physics.witness import tangents
+    from gfimu_design.physics.array import axis_tangents as tangents
 
     rng = np.random.default_rng(11)
     count = 20_000

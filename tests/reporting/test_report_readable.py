@@ -12,7 +12,7 @@ import pytest
 
 from gfimu_design.cli import main
 from gfimu_design.physics.installation import INSTALLATION_SEARCH_SEED
-from gfimu_design.physics.joint_worst_case import JOINT_SEARCH_SEED
+from gfimu_design.physics.worst_state_search import JOINT_SEARCH_SEED
 from gfimu_design.reporting import html_page, plots
 from gfimu_design.reporting.studies import load_study, run_study
 
