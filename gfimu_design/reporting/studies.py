@@ -77,8 +77,7 @@ from ..derivation.joint_allocation import beside_joint
 from ..derivation.layout_comparison import compare
 from ..derivation.lever_arm_allocation import allocate_lever_arm
 from ..derivation.parts import check_parts, flat_row
-from ..derivation.purchase import purchase_record
-from ..derivation.remedies import remedies
+from ..derivation.requirement import derive
 from ..derivation.sweep import pareto_front, sweep_grid
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
@@ -369,21 +368,30 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
                        MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
                        p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"],
                        p["lever_arm"], p["housing"])
+    if p["lever_arm_range"] is None and p["grid"].count == 1:
+        return requirement_row(p)
     if p["lever_arm_range"] is None:
         frame = sweep_grid(p["grid"], p["tolerances"], p["method"], executor)
         if p["joint_beside"]:
             frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
-        if len(frame) == 1:  # a requirement: its complete sheet, and the ways out
-            designs = p["grid"].designs()
-            for key, value in purchase_record(frame.iloc[0], designs, p["terms"]).items():
-                frame[key] = value
-            if frame.status.iloc[0] == "infeasible":
-                frame["remedies"] = remedies_text(remedies(frame.iloc[0], designs,
-                                                           p["tolerances"]))
         return frame
     frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
     frame["pareto"] = pareto_front(frame)
     return frame
+
+
+def requirement_row(params: dict) -> pd.DataFrame:
+    """A one-point allocation table: the requirement record that ``gfimu-design
+    requirements`` prints (:func:`gfimu_design.derivation.requirement.derive`: the
+    allocation, the joint sheet beside it where ``joint_beside``, the complete sheet, the
+    smallest feasible lever arm, the ways out), as one row; its sheet lines are the report's
+    requirement sheet, its ways out one line of text."""
+    record, _ = derive(params["grid"].designs(), params["tolerances"], params["terms"],
+                       params["method"], joint_sheet=params["joint_beside"])
+    record.pop("sheet", None)
+    if "remedies" in record:
+        record["remedies"] = remedies_text(record["remedies"])
+    return pd.DataFrame([record])
 
 
 def remedies_text(ways: list[dict]) -> str:

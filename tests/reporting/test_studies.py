@@ -306,3 +306,29 @@ def test_progress_on_a_terminal_for_long_runs(tmp_path, quiet):
         assert shown == ""
     else:
         assert "heavy:" in shown and "table" in shown  # tqdm's bar: "heavy: 100%|…| 1/2 …"
+
+
+def test_a_studys_requirement_is_the_commands_record(tmp_path, capsys):
+    """One assembly of a point's requirement: a study's one-point allocation table holds
+    the record `gfimu-design requirements` prints for the same point, key for key."""
+    study_file = tmp_path / "one.toml"
+    study_file.write_text('[study]\ntitle = "one"\n[[tables]]\nname = "r"\nkind = "allocation"\n'
+                          '[tables.design]\nlever_arm = "25 mm"\nomega_min = "10 rev/s"\n'
+                          'omega_max = "50 rev/s"\nspecific_force = "20 g"\n'
+                          'rate_error = "2 deg/s"\nbound = "tight"\n', "utf-8")
+    row = run_table(load_study(study_file).tables[0]).iloc[0]
+    status = main(["requirements", "--lever-arm", "25 mm", "--omega-min", "10 rev/s",
+                   "--omega-max", "50 rev/s", "--specific-force", "20 g", "--rate-error",
+                   "2 deg/s", "--bound", "tight", "--no-joint-sheet", "--format", "json"])
+    record = json.loads(capsys.readouterr().out)
+    assert status == 3 and row.status == record["status"] == "infeasible"
+    shared = [key for key in record if key in row.index and key != "remedies"]
+    assert len(shared) > 40
+    for key in shared:
+        if record[key] is None:  # JSON's null for a value a failed point has not
+            assert pd.isna(row[key]), key
+        elif isinstance(record[key], float):
+            assert row[key] == pytest.approx(record[key], rel=1e-12, nan_ok=True), key
+        else:
+            assert str(row[key]) == str(record[key]), key
+    assert "lever arm" in row.remedies and len(record["remedies"]) >= 3
