@@ -41,6 +41,7 @@ if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads 
     from .execution.executors import LocalExecutor as LocalExecutor
     from .io.array_files import load_array as load_array
     from .io.design_input import designs as design_points  # noqa: F401 - re-exported
+    from .io.study_files import load_study as load_study
     from .physics.accuracy import accel_error_budget as accel_error_budget
     from .physics.accuracy import omega_minmin as omega_minmin
     from .physics.accuracy import optimal_rate_error as optimal_rate_error
@@ -55,7 +56,6 @@ if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads 
     from .reporting.notebook import sweep as sweep
     from .reporting.notebook import verify as verify
     from .reporting.report_folder import write_report as write_report
-    from .reporting.studies import load_study as load_study
     from .reporting.studies import run_study as run_study
 
 _API = {
@@ -67,7 +67,7 @@ _API = {
     "Designs": "derivation.design_points", "Tolerance": "derivation.tolerances",
     "design_points": "io.design_input", "allocate": "derivation.allocation",
     "allocate_lever_arm": "derivation.lever_arm_allocation", "sweep": "reporting.notebook",
-    "verify": "reporting.notebook", "load_study": "reporting.studies",
+    "verify": "reporting.notebook", "load_study": "io.study_files",
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",
     "requirements": "reporting.notebook", "parts": "reporting.notebook",

@@ -15,8 +15,9 @@ def _run(args):
     from tqdm import tqdm
 
     from ..io.output_paths import check_report_folder
+    from ..io.study_files import load_study
     from ..reporting.report_folder import write_report
-    from ..reporting.studies import load_study, run_study, study_executor
+    from ..reporting.studies import run_study, study_executor
 
     study = load_study(args.study)
     out_dir = check_report_folder(Path("reports") / study.name if args.out is None
@@ -40,7 +41,7 @@ def _run(args):
 
 def _setup_run(p):
     p.add_argument("study", metavar="STUDY.toml",
-                   help="the study file (schema: gfimu_design/reporting/studies.py)")
+                   help="the study file (schema: gfimu_design/io/study_files.py)")
     p.add_argument("--out", metavar="DIR",
                    help="report folder (new, empty, or a previous report: nothing else is "
                         "replaced); default reports/NAME")

@@ -1,383 +1,134 @@
-"""Studies: TOML files that name what to compute, and the tables (DataFrames) they give.
+"""Studies computed: the table (a DataFrame) of each kind a study file names
+(:mod:`gfimu_design.io.study_files`: the format, read and checked), one runner per kind in
+RUNNERS, and a whole study's tables in order.
 
-A study file, kept under version control, looks like::
-
-    [study]
-    title = "Table 1 and Fig. 4: the lowest measurable rate"   # required
-    notes = "Free text, shown in the report (escaped)."         # optional
-    name = "table1_fig4"                                        # optional: the file's stem
-    executor = "local"           # or "dask": where sweep and Monte Carlo chunks run
-    scheduler = "tcp://scheduler.example:8786"  # dask only: a running cluster (else LocalCluster)
-    workers = 2                  # local processes, or LocalCluster workers (default: cores)
-
-    [[tables]]                   # one or more; each becomes NAME.csv and a report section
-    name = "table1"
-    kind = "omega_minmin"        # see KINDS
-    lever_arm = "0.1 m"
-    accel_error = ["0.0001 m/s^2", "0.001 m/s^2"]   # a list, or an axis "START:STOP:N[:log]"
-
-    [[tables]]
-    name = "requirements"
-    kind = "allocation"          # the design point or sweep of gfimu_design.io.design_input
-    method = "auto"
-    [tables.design]
-    lever_arm = "5 mm:200 mm:40:log"
-    [tables.tolerances.position]
-    lower = "2 um"
-    [tables.lever_arm_range]     # optional: the lever arm as a design variable
-
-Kinds and their keys (every key optional unless marked; quantities take units):
-
-``omega_minmin`` (Table 1, Fig. 4)
-    ``accel_error`` (required), ``lever_arm`` (required), ``convention``, ``relative_error``.
-``region`` (Fig. 3)
-    ``accel_error`` (required), ``lever_arm`` (required), ``rate_error`` (required axis),
-    ``convention``, ``relative_error``.
-``budget`` (Fig. 5)
-    ``omega_min`` (required), ``rate_error`` (required), ``lever_arm`` (required),
-    ``convention``.
-``installation`` (the worked example of (10))
-    ``specific_force``, ``omega_max``, ``lever_arm`` (required), ``angular_accel``,
-    ``bounds`` (a list of grades; default all).
-``allocation`` (requirements, sweeps, trade-offs)
-    sub-tables ``design``, ``tolerances``, ``lever_arm_range`` as in gfimu_design.io.design_input;
-    ``method``; ``joint_beside = true`` puts the ``joint`` grade's sheet beside each row
-    (its tolerances ``joint_*``, how many times looser ``joint_looser_*``, the cost ratio);
-    ``temperature_range`` and ``range_headroom`` (as for ``parts``): what a single point's
-    complete sheet (its measurement range, noise line, count; each line's meaning) is read
-    over. A single point's table carries that sheet, and where infeasible its ways out
-    (``remedies``).
-``verification`` (proof by simulation of one design point, in each bound grade)
-    sub-tables ``design``, ``tolerances``; ``bounds``, ``units``, ``states``,
-    ``adversarial``, ``seed`` (whole numbers).
-``parts`` (catalogue parts checked against one design point's sheet, each re-allocated)
-    sub-tables ``design``, ``tolerances``; ``temperature_range`` ("LOW:HIGH" in °C),
-    ``range_headroom``, ``parts`` (a list of part names of the built-in catalogue; default
-    every part).
-``layouts`` (built-in layouts compared like for like: gfimu_design.derivation.layout_comparison)
-    ``layouts`` (a list; default all), ``lever_arm`` or ``housing`` ("60 mm cube": each
-    layout at the largest lever arm that fits), ``specific_force``, ``omega_max``,
-    ``accel_error``, ``omega_min``, ``rate_error`` (required), ``angular_accel``,
-    ``relative_error``.
-
-:func:`load_study` reads and checks a file (every error names the file, line and key);
-:func:`run_study` computes its tables; the same functions serve a notebook.
+:func:`run_table` computes one table, :func:`run_study` every table of a study; the same
+functions serve a notebook (with :func:`gfimu_design.io.study_files.load_study`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
-from ..derivation.choices import METHODS
 from ..derivation.joint_allocation import beside_joint
 from ..derivation.layout_comparison import compare
 from ..derivation.lever_arm_allocation import allocate_lever_arm
 from ..derivation.parts import check_parts, flat_row
 from ..derivation.requirement import derive
 from ..derivation.sweep import pareto_front, sweep_grid
-from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..execution.executors import executor as make_executor
-from ..io import design_input
 from ..io.columns import COLUMNS
-from ..io.fields import axis, choice, housing, quantity
-from ..io.parts_catalogue import load_catalogues
-from ..io.toml_files import find_line, load_toml
+from ..io.study_files import Study, TableSpec
+from ..io.toml_files import find_line
 from ..io.units import datasheet
 from ..physics.accuracy import (
-    DEFAULT_CONVENTION,
-    DEFAULT_RELATIVE_ERROR,
     accel_error_budget,
     omega_minmin,
     optimal_rate_error,
     region_lower_boundary,
 )
-from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
 from ..physics.installation import installation_coefficients
-from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify_point
 
-SETTING_DEFAULTS = {"convention": DEFAULT_CONVENTION, "relative_error": DEFAULT_RELATIVE_ERROR}
 
-KINDS: dict[str, dict[str, tuple[str, bool]]] = {
-    # key -> (how it is read, required)
-    "omega_minmin": {"accel_error": ("values", True), "lever_arm": ("quantity", True),
-                     "convention": ("choice", False), "relative_error": ("quantity", False)},
-    "region": {"accel_error": ("values", True), "lever_arm": ("quantity", True),
-               "rate_error": ("values", True), "convention": ("choice", False),
-               "relative_error": ("quantity", False)},
-    "budget": {"omega_min": ("values", True), "rate_error": ("values", True),
-               "lever_arm": ("quantity", True), "convention": ("choice", False)},
-    "installation": {"specific_force": ("quantity", True), "omega_max": ("quantity", True),
-                     "lever_arm": ("quantity", True), "angular_accel": ("quantity", False),
-                     "bounds": ("bounds", False)},
-    "allocation": {"design": ("table", False), "tolerances": ("table", False),
-                   "lever_arm_range": ("table", False), "method": ("method", False),
-                   "joint_beside": ("flag", False), "temperature_range": ("text", False),
-                   "range_headroom": ("quantity", False)},
-    "verification": {"design": ("table", False), "tolerances": ("table", False),
-                     "bounds": ("bounds", False), "units": ("count", False),
-                     "states": ("count", False), "adversarial": ("count", False),
-                     "seed": ("count", False)},
-    "parts": {"design": ("table", False), "tolerances": ("table", False),
-              "temperature_range": ("text", False), "range_headroom": ("quantity", False),
-              "parts": ("names", False)},
-    "layouts": {"layouts": ("layouts", False), "lever_arm": ("quantity", False),
-                "housing": ("housing", False),
-                "specific_force": ("quantity", True), "omega_max": ("quantity", True),
-                "angular_accel": ("quantity", False), "accel_error": ("quantity", True),
-                "omega_min": ("quantity", True), "rate_error": ("quantity", True),
-                "relative_error": ("quantity", False)},
-}
+def _omega_minmin(p: dict, executor) -> pd.DataFrame:
+    """Table 1, Fig. 4: Ω_minmin (6) and the optimal Δω** for each ΔA^max."""
+    accel = p["accel_error"]
+    return pd.DataFrame({
+        "convention": p["convention"], "relative_error": p["relative_error"],
+        "lever_arm_m": p["lever_arm"], "accel_error_m_s2": accel,
+        "omega_minmin_rad_s": omega_minmin(accel, p["lever_arm"], p["relative_error"],
+                                           p["convention"]),
+        "rate_error_opt_rad_s": optimal_rate_error(accel, p["lever_arm"],
+                                                   p["relative_error"], p["convention"])})
 
 
-@dataclass(frozen=True)
-class TableSpec:
-    """One table of a study: its name, kind and resolved parameters (SI, defaults filled)."""
-
-    name: str
-    kind: str
-    params: dict
-
-
-@dataclass(frozen=True)
-class Study:
-    """A study: its name, title, notes and tables."""
-
-    name: str
-    title: str
-    tables: tuple[TableSpec, ...]
-    notes: str = ""
-    source: str | None = None
-    executor: str = "local"
-    scheduler: str | None = None
-    workers: int | None = None
-
-    def resolved(self) -> dict:
-        """The study with every default filled in, JSON-ready (for the manifest)."""
-        return {"name": self.name, "title": self.title, "notes": self.notes,
-                "source": self.source, "executor": self.executor, "scheduler": self.scheduler,
-                "workers": self.workers,
-                "tables": [{"name": t.name, "kind": t.kind, **_json_ready(t.params)}
-                           for t in self.tables]}
+def _region(p: dict, executor) -> pd.DataFrame:
+    """Fig. 3: the lower boundary Ω' (5) of the effective region over (ΔA^max, Δω*)."""
+    accel, rate = (g.ravel() for g in np.meshgrid(p["accel_error"], p["rate_error"],
+                                                 indexing="ij"))
+    return pd.DataFrame({
+        "convention": p["convention"], "relative_error": p["relative_error"],
+        "lever_arm_m": p["lever_arm"], "accel_error_m_s2": accel, "rate_error_rad_s": rate,
+        "omega_lower_rad_s": region_lower_boundary(rate, accel, p["lever_arm"],
+                                                   p["relative_error"], p["convention"])})
 
 
-def _json_ready(value):
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if hasattr(value, "__dataclass_fields__"):
-        return {k: _json_ready(getattr(value, k)) for k in value.__dataclass_fields__}
-    return value
+def _budget(p: dict, executor) -> pd.DataFrame:
+    """Fig. 5: the accelerometer budget (7) over (ω*, Δω*)."""
+    omega, rate = (g.ravel() for g in np.meshgrid(p["omega_min"], p["rate_error"],
+                                                 indexing="ij"))
+    return pd.DataFrame({
+        "convention": p["convention"], "lever_arm_m": p["lever_arm"],
+        "omega_min_rad_s": omega, "rate_error_rad_s": rate,
+        "accel_error_budget_m_s2": accel_error_budget(omega, rate, p["lever_arm"],
+                                                      p["convention"])})
 
 
-def _values(raw, field_name: str) -> np.ndarray:
-    """A list of quantities, one quantity, or an axis, as an SI array."""
-    if isinstance(raw, list):
-        if not raw:
-            raise InputError(field_name, "a non-empty list of quantities", raw)
-        return np.array([quantity(item, field_name) for item in raw])
-    return axis(raw, field_name)
+def _installation(p: dict, executor) -> pd.DataFrame:
+    """The worked example of (10): the coefficients of ε and η in each grade."""
+    envelope = MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"])
+    rows = []
+    for bound in p["bounds"]:
+        coeffs = installation_coefficients(envelope, p["lever_arm"], bound)
+        rows.append({"bound": bound, "specific_force_m_s2": envelope.specific_force,
+                     "omega_max_rad_s": envelope.omega_max,
+                     "angular_accel_rad_s2": envelope.angular_accel,
+                     "lever_arm_m": p["lever_arm"],
+                     "misalignment_coeff_m_s2_per_rad": coeffs.misalignment_coeff_m_s2_per_rad,
+                     "position_coeff_per_s2": coeffs.position_coeff_per_s2})
+    return pd.DataFrame(rows)
 
 
-def _read(kind: str, key: str, how: str, raw):
-    if how == "values":
-        return _values(raw, key)
-    if how == "quantity":
-        return quantity(raw, key)
-    if how == "choice":
-        return choice(raw, key)
-    if how == "method":
-        if raw not in METHODS:
-            raise InputError(key, f"one of {', '.join(METHODS)}", raw)
-        return raw
-    if how == "flag":
-        if not isinstance(raw, bool):
-            raise InputError(key, "true or false", raw)
-        return raw
-    if how == "count":
-        if not isinstance(raw, int) or isinstance(raw, bool) or raw < 0:
-            raise InputError(key, "a whole number >= 0", raw)
-        return raw
-    if how == "text":
-        if not isinstance(raw, str):
-            raise InputError(key, "a text", raw)
-        return raw
-    if how == "names":
-        if not isinstance(raw, list) or not raw or not all(isinstance(n, str) for n in raw):
-            raise InputError(key, "a non-empty list of names", raw)
-        return list(raw)
-    if how == "housing":
-        return housing(raw, key)
-    if how == "layouts":
-        if not isinstance(raw, list) or not raw or any(name not in LAYOUTS for name in raw):
-            raise InputError(key, f"a list of layouts among {', '.join(LAYOUTS)}", raw)
-        return list(raw)
-    if how == "bounds":
-        if not isinstance(raw, list) or not raw or any(b not in BOUNDS for b in raw):
-            raise InputError(key, f"a list of bound grades among {', '.join(BOUNDS)}", raw)
-        return list(raw)
-    if not isinstance(raw, dict):
-        raise InputError(key, "a table", raw)
-    return raw
+def _allocation(p: dict, executor) -> pd.DataFrame:
+    """Requirements, sweeps and trade-offs: one point's whole requirement (the record of
+    ``requirements``), a grid's allocation (with the joint sheet beside it if asked), or the
+    lever arm as a design variable."""
+    if p["lever_arm_range"] is not None:
+        frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
+        frame["pareto"] = pareto_front(frame)
+        return frame
+    if p["grid"].count == 1:
+        return requirement_row(p)
+    frame = sweep_grid(p["grid"], p["tolerances"], p["method"], executor)
+    if p["joint_beside"]:
+        frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
+    return frame
 
 
-def table_spec(name: str, kind: str, entries: dict) -> TableSpec:
-    """A checked TableSpec from raw entries (as in a study file); InputError names the key."""
-    if not isinstance(kind, str) or kind not in KINDS:
-        raise InputError("kind", f"one of {', '.join(KINDS)}", kind)
-    keys = KINDS[kind]
-    for key in entries:
-        if key not in keys:
-            raise InputError(key, f"a key of a {kind!r} table: {', '.join(keys)}", key)
-    for key, (_, required) in keys.items():
-        if required and key not in entries:
-            raise InputError(key, f"a value (required for a {kind!r} table)")
-    params = {key: _read(kind, key, keys[key][0], raw) for key, raw in entries.items()}
-    if kind == "allocation":
-        params = _allocation_params(params)
-    elif kind == "verification":
-        params = _verification_params(params)
-    elif kind == "parts":
-        params = _parts_params(params)
-    elif kind == "layouts":
-        if ("lever_arm" in params) == ("housing" in params):
-            raise InputError("lever_arm", "either lever_arm or housing (one of them)")
-        params = {"layouts": list(LAYOUTS), "angular_accel": 0.0, "lever_arm": None,
-                  "housing": None, "relative_error": DEFAULT_RELATIVE_ERROR, **params}
-    else:
-        params = {**{k: v for k, v in SETTING_DEFAULTS.items() if k in keys}, **params}
-        if kind == "installation":
-            params.setdefault("angular_accel", 0.0)
-            params.setdefault("bounds", list(SEPARATE_BOUNDS))
-    return TableSpec(name, kind, params)
+def _verification(p: dict, executor) -> pd.DataFrame:
+    """Proof by simulation of one design point in each grade of ``bounds``."""
+    return verify_point(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
+                        p["states"], p["adversarial"], p["seed"], executor)
 
 
-def _allocation_params(params: dict) -> dict:
-    design = params.get("design", {})
-    entries = params.get("tolerances", {})
-    for tolerance, fields in entries.items():
-        if not isinstance(fields, dict):
-            raise InputError(f"tolerances.{tolerance}", "a table of lower, upper, …, fixed")
-    lever_range = params.get("lever_arm_range")
-    if lever_range and params.get("joint_beside"):
-        raise InputError("joint_beside", "false with a lever_arm_range (the joint grade's "
-                                         "sheet is of a given lever arm)", True)
-    return {
-        "grid": design_input.grid(design, axes_allowed=True),
-        "tolerances": design_input.tolerance_overrides(entries),
-        "lever_arm_range": design_input.lever_arm_range(lever_range) if lever_range else None,
-        "method": params.get("method", "auto"),
-        "joint_beside": params.get("joint_beside", False),
-        "terms": design_input.purchase_terms(params),
-    }
+def _parts(p: dict, executor) -> pd.DataFrame:
+    """The catalogue's parts checked against one point's sheet, each re-allocated."""
+    _, checked = check_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
+    return pd.DataFrame([flat_row(c) for c in checked])
 
 
-def _verification_params(params: dict) -> dict:
-    allocation = _allocation_params({k: v for k, v in params.items()
-                                     if k in ("design", "tolerances")})
-    if allocation["grid"].count != 1:
-        raise InputError("design", "a single design point to verify (no axes)")
-    return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
-            "bounds": params.get("bounds", list(SEPARATE_BOUNDS)),
-            "units": params.get("units", DEFAULT_UNITS),
-            "states": params.get("states", DEFAULT_STATES),
-            "adversarial": params.get("adversarial", DEFAULT_ADVERSARIAL),
-            "seed": params.get("seed", DEFAULT_SEED)}
+def _layouts(p: dict, executor) -> pd.DataFrame:
+    """Built-in layouts compared like for like."""
+    return compare(p["layouts"],
+                   MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
+                   p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"],
+                   p["lever_arm"], p["housing"])
 
 
-def _parts_params(params: dict) -> dict:
-    allocation = _allocation_params({k: v for k, v in params.items()
-                                     if k in ("design", "tolerances")})
-    if allocation["grid"].count != 1:
-        raise InputError("design", "a single design point to check parts against (no axes)")
-    terms = design_input.purchase_terms(params)
-    catalogue = load_catalogues()
-    names = params.get("parts", [part.name for part in catalogue])
-    known = {part.name: part for part in catalogue}
-    for name in names:
-        if name not in known:
-            raise InputError("parts", f"names of the built-in catalogue ({', '.join(known)})",
-                             name)
-    return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
-            "terms": terms, "parts": [known[name] for name in names]}
+RUNNERS = {"omega_minmin": _omega_minmin, "region": _region, "budget": _budget,
+           "installation": _installation, "allocation": _allocation,
+           "verification": _verification, "parts": _parts, "layouts": _layouts}
+"""The runner of each table kind (io.study_files.KINDS): ``run(params, executor)``."""
 
 
 def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
     """The DataFrame of one table (columns named in gfimu_design.io.columns); sweeps and
     verifications run their chunks on ``executor`` (default: this process)."""
-    p = table.params
-    if table.kind == "omega_minmin":
-        accel = p["accel_error"]
-        return pd.DataFrame({
-            "convention": p["convention"], "relative_error": p["relative_error"],
-            "lever_arm_m": p["lever_arm"], "accel_error_m_s2": accel,
-            "omega_minmin_rad_s": omega_minmin(accel, p["lever_arm"], p["relative_error"],
-                                               p["convention"]),
-            "rate_error_opt_rad_s": optimal_rate_error(accel, p["lever_arm"],
-                                                       p["relative_error"], p["convention"])})
-    if table.kind == "region":
-        accel, rate = (g.ravel() for g in np.meshgrid(p["accel_error"], p["rate_error"],
-                                                     indexing="ij"))
-        return pd.DataFrame({
-            "convention": p["convention"], "relative_error": p["relative_error"],
-            "lever_arm_m": p["lever_arm"], "accel_error_m_s2": accel, "rate_error_rad_s": rate,
-            "omega_lower_rad_s": region_lower_boundary(rate, accel, p["lever_arm"],
-                                                       p["relative_error"], p["convention"])})
-    if table.kind == "budget":
-        omega, rate = (g.ravel() for g in np.meshgrid(p["omega_min"], p["rate_error"],
-                                                     indexing="ij"))
-        return pd.DataFrame({
-            "convention": p["convention"], "lever_arm_m": p["lever_arm"],
-            "omega_min_rad_s": omega, "rate_error_rad_s": rate,
-            "accel_error_budget_m_s2": accel_error_budget(omega, rate, p["lever_arm"],
-                                                          p["convention"])})
-    if table.kind == "installation":
-        envelope = MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"])
-        rows = []
-        for bound in p["bounds"]:
-            coeffs = installation_coefficients(envelope, p["lever_arm"], bound)
-            rows.append({"bound": bound, "specific_force_m_s2": envelope.specific_force,
-                         "omega_max_rad_s": envelope.omega_max,
-                         "angular_accel_rad_s2": envelope.angular_accel,
-                         "lever_arm_m": p["lever_arm"],
-                         "misalignment_coeff_m_s2_per_rad":
-                             coeffs.misalignment_coeff_m_s2_per_rad,
-                         "position_coeff_per_s2": coeffs.position_coeff_per_s2})
-        return pd.DataFrame(rows)
-    if table.kind == "verification":
-        return verify_point(p["grid"].designs(), p["tolerances"], p["bounds"], p["units"],
-                      p["states"], p["adversarial"], p["seed"], executor)
-    if table.kind == "parts":
-        _, checked = check_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
-        return pd.DataFrame([flat_row(c) for c in checked])
-    if table.kind == "layouts":
-        return compare(p["layouts"],
-                       MotionEnvelope(p["specific_force"], p["omega_max"], p["angular_accel"]),
-                       p["accel_error"], p["omega_min"], p["rate_error"], p["relative_error"],
-                       p["lever_arm"], p["housing"])
-    if p["lever_arm_range"] is None and p["grid"].count == 1:
-        return requirement_row(p)
-    if p["lever_arm_range"] is None:
-        frame = sweep_grid(p["grid"], p["tolerances"], p["method"], executor)
-        if p["joint_beside"]:
-            frame = beside_joint(frame, p["grid"].designs(), p["tolerances"])
-        return frame
-    frame = allocate_lever_arm(p["grid"].designs(), p["lever_arm_range"], p["tolerances"])
-    frame["pareto"] = pareto_front(frame)
-    return frame
+    return RUNNERS[table.kind](table.params, executor)
 
 
 def requirement_row(params: dict) -> pd.DataFrame:
@@ -442,105 +193,3 @@ def study_executor(study: Study, name: str | None = None, scheduler: str | None 
     return make_executor(name, scheduler, study.workers if workers is None else workers)
 
 
-STUDY_KEYS = ("name", "title", "notes", "executor", "scheduler", "workers")
-
-
-def load_study(path: str | Path) -> Study:
-    """Read and check a study file; InputError names the file, the line and the key."""
-    path = Path(path)
-    config = load_toml(path)
-    for section in config:
-        if section not in ("study", "tables"):
-            raise InputError(section, "a section among study, tables",
-                             where=f"{path}: [{section}]")
-    head = _study_head(path, config.get("study"))
-    tables = config.get("tables")
-    if not isinstance(tables, list) or not tables:
-        raise InputError("tables", "one or more [[tables]]", where=f"{path}: tables")
-    return Study(name=head.get("name", path.stem), title=head["title"],
-                 notes=head.get("notes", ""), tables=_table_specs(path, tables),
-                 source=str(path), executor=head.get("executor", "local"),
-                 scheduler=head.get("scheduler"), workers=head.get("workers"))
-
-
-def _located(path: Path, err: InputError, headers: list[str], prefix: str) -> InputError:
-    """``err`` located at the file, line and dotted key it came from."""
-    key = err.field.split(".")[-1]  # the key as written on its line
-    line = find_line(path, headers, key)
-    return err.at(f"{path}:{line}: {prefix}{err.field}" if line else
-                  f"{path}: {prefix}{err.field}")
-
-
-def _study_head(path: Path, head) -> dict:
-    """The ``[study]`` table, checked: a title, known keys, a name usable as a folder name."""
-    if not isinstance(head, dict) or not isinstance(head.get("title"), str):
-        raise InputError("study.title", "a [study] section with a title",
-                         where=f"{path}: study.title")
-    for key, value in {"name": path.stem, **head}.items():
-        expected = _study_key_expected(key, value)
-        if expected:
-            given = value if key in head else f"{value} (the file's name, the default)"
-            raise _located(path, InputError(key, expected, given), ["[study]"], "study.")
-    return head
-
-
-def _study_key_expected(key: str, value) -> str | None:
-    """What a ``[study]`` key should have been, or None where ``value`` is fine."""
-    if key not in STUDY_KEYS:
-        return f"a key among {', '.join(STUDY_KEYS)}"
-    if key == "workers":
-        ok = isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= MAX_WORKERS
-        return None if ok else f"a whole number from 1 to {MAX_WORKERS}"
-    if not isinstance(value, str):
-        return "a text"
-    if key == "executor" and value not in EXECUTORS:
-        return f"one of {', '.join(EXECUTORS)}"
-    if key == "name" and not value.isidentifier():
-        return "a name of letters, digits and _ (it names the report folder)"
-    if key == "scheduler" and not SCHEDULER_ADDRESS.match(value):
-        return "a scheduler address such as tcp://HOST:8786"
-    return None
-
-
-def _table_specs(path: Path, tables: list) -> tuple[TableSpec, ...]:
-    """Every ``[[tables]]`` entry checked; errors name the file, line and key."""
-    specs, names = [], set()
-    for index, entries in enumerate(tables):
-        headers = ["[[tables]]"] * (index + 1)
-        prefix = f"tables[{index}]."
-        if not isinstance(entries, dict):
-            raise InputError(f"tables[{index}]", "a [[tables]] table of keys",
-                             where=f"{path}: tables[{index}]")
-        entries = dict(entries)
-        name, kind = entries.pop("name", None), entries.pop("kind", None)
-        if not isinstance(name, str) or not name.isidentifier() or name in names:
-            raise _located(path, InputError("name", "a unique name of letters, digits and _",
-                                            name), headers, prefix)
-        names.add(name)
-        try:
-            specs.append(table_spec(name, kind, entries))
-        except InputError as err:
-            sub, dotted = _place(err.field, kind, entries)
-            raise _located(path, err.__class__(dotted, err.expected, err.got),
-                           headers + ([f"[tables.{sub}]"] if sub else []), prefix) from None
-    return tuple(specs)
-
-
-def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:
-    """The sub-table (if any) and the dotted name, within its table, of a field that failed.
-
-    Fields of an allocation table come from its sub-tables: ``position.fixed`` from
-    ``[tables.tolerances.position]``, ``lever_arm_range.lower`` from ``[tables.lever_arm_range]``,
-    a design field such as ``lever_arm`` from ``[tables.design]``.
-    """
-    head = field_name.split(".")[0]
-    if kind not in ("allocation", "verification", "parts") or field_name in entries or \
-            field_name == "kind":
-        return None, field_name
-    if head == "tolerances":
-        return field_name, field_name
-    if head in TOLERANCES:
-        return f"tolerances.{head}", f"tolerances.{field_name}"
-    if head == "lever_arm_range":
-        return head, field_name
-    return "design", f"design.{field_name}"

@@ -12,9 +12,9 @@ from gfimu_design.cli import main
 from gfimu_design.errors import InputError
 from gfimu_design.io.array_files import load_array
 from gfimu_design.io.fields import FIELDS, axis
+from gfimu_design.io.study_files import load_study
 from gfimu_design.io.toml_files import load_toml
 from gfimu_design.io.units import parse_quantity
-from gfimu_design.reporting.studies import load_study
 
 FUZZ = settings(max_examples=150, deadline=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -4,7 +4,8 @@ joint grade's sheet of each point beside its own; the key takes true or false on
 import pytest
 
 from gfimu_design.errors import InputError
-from gfimu_design.reporting.studies import run_table, table_spec
+from gfimu_design.io.study_files import table_spec
+from gfimu_design.reporting.studies import run_table
 
 DESIGN = {"lever_arm": "10 cm", "omega_min": "2 rev/s", "rate_error": "1 deg/s",
           "specific_force": "0 g", "omega_max": "5 rev/s", "bound": "paper"}

@@ -11,10 +11,11 @@ import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
+from gfimu_design.io.study_files import load_study
 from gfimu_design.physics.installation import INSTALLATION_SEARCH_SEED
 from gfimu_design.physics.worst_state_search import JOINT_SEARCH_SEED
 from gfimu_design.reporting import html_page, plots
-from gfimu_design.reporting.studies import load_study, run_study
+from gfimu_design.reporting.studies import run_study
 
 INFEASIBLE_STUDY = """
 [study]

@@ -12,9 +12,10 @@ import pytest
 from gfimu_design.cli import main
 from gfimu_design.derivation.joint_allocation import TARGET_MARGIN
 from gfimu_design.errors import InputError
+from gfimu_design.io.study_files import load_study, table_spec
 from gfimu_design.physics.worst_state_search import RTOL
 from gfimu_design.reporting import html_page, report_folder
-from gfimu_design.reporting.studies import load_study, run_study, run_table, table_spec
+from gfimu_design.reporting.studies import run_study, run_table
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDIES = sorted((ROOT / "studies").glob("*.toml"))
