@@ -23,11 +23,11 @@ def _bounds(text: str) -> list[str]:
     return bounds
 
 
-def _replay(path: str):
-    """``verify --witness FILE``: a witness (or a requirements JSON holding one) replayed."""
+def _witness_of(path: str) -> tuple[dict, dict]:
+    """The JSON file at ``path`` and the witness in it (the file itself, or its ``witness``)."""
     import json
 
-    from ..physics.witness import WITNESS_KEYS, replay
+    from ..physics.witness import WITNESS_KEYS
 
     try:
         with open(path, encoding="utf-8") as handle:
@@ -37,20 +37,56 @@ def _replay(path: str):
     witness = data.get("witness", data) if isinstance(data, dict) else None
     missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
                if not isinstance(witness, dict) or key not in witness]
-    if missing or not isinstance(witness, dict):
+    if missing or not isinstance(data, dict) or not isinstance(witness, dict):
         raise InputError("witness", f"a witness object with {', '.join(missing)}", path,
                          "--witness")
+    return data, witness
+
+
+def _box_of(data: dict, witness: dict, path: str) -> dict | None:
+    """The sheet's box a witness is checked against: its own ``tolerances``, else the sheet
+    of the requirements JSON that holds it; None where neither is recorded."""
+    import math
+
+    from ..physics.witness import WITNESS_TOLERANCE_KEYS
+
+    box = witness.get("tolerances")
+    if box is None and witness is not data and "noise_k_sigma_m_s2" in data:
+        box = {key: data.get(key) for key in WITNESS_TOLERANCE_KEYS}
+    if box is not None and not (isinstance(box, dict) and all(
+            isinstance(box.get(key), (int, float)) and not isinstance(box.get(key), bool)
+            and math.isfinite(box[key]) and box[key] >= 0 for key in WITNESS_TOLERANCE_KEYS)):
+        raise InputError("witness", "tolerances of finite numbers >= 0 (" + ", ".join(
+            WITNESS_TOLERANCE_KEYS) + ")", path, "--witness")
+    return box
+
+
+def _replay(path: str):
+    """``verify --witness FILE``: a witness (or a requirements JSON holding one) replayed, and
+    checked to be a legal unit of its sheet (:func:`_box_of`): exit 0 where it replays and
+    is legal, else 5."""
+    from ..physics.witness import illegal, replay
+
+    data, witness = _witness_of(path)
+    box = _box_of(data, witness, path)
     try:
         replayed = replay(witness)
+        outside = illegal({**witness, "tolerances": box}) if box is not None else None
     except (TypeError, ValueError, IndexError) as err:
         raise InputError("witness", "numbers of the documented shapes", str(err)[:80],
                          "--witness") from None
     claimed = float(witness["rate_error_rad_s"])
     agrees = abs(replayed - claimed) <= 1e-9 * max(abs(claimed), 1e-300)
+    problems = ([] if agrees else ["the witness does not replay"]) + (
+        [f"the witness is not a legal unit of its sheet ({'; '.join(outside[:3])}"
+         f"{'; …' if len(outside) > 3 else ''})"] if outside else [])
     return Output({"witness": path, "replayed_rate_error_rad_s": replayed,
-                   "claimed_rate_error_rad_s": claimed, "agrees": agrees},
-                  exit_status=EXIT_OK if agrees else EXIT_VERIFY_FAILED,
-                  message="" if agrees else "verification: the witness does not replay")
+                   "claimed_rate_error_rad_s": claimed, "agrees": agrees,
+                   "legal": None if outside is None else not outside,
+                   "illegal": "; ".join(outside) if outside else (
+                       "" if outside is not None else "no tolerances recorded: not checked")},
+                  exit_status=EXIT_OK if not problems else EXIT_VERIFY_FAILED,
+                  message="verification: " + "; ".join(problems) if problems else "")
 
 
 def _verify(args):

@@ -110,8 +110,9 @@ def meanings(terms: PurchaseTerms, record: dict) -> dict[str, str]:
         "cross_axis": f"what remains of the sensitivity to the force across the axis {over}",
         "noise_density": (f"white-noise density; over B = {record['noise_bandwidth_hz']:g} Hz "
                           f"it is taken as {record['noise_sigmas']:g}·σ, σ = N·√B"),
-        "misalignment": "angle of each sensing axis from its nominal direction, in each of "
-                        "λ and μ, left after calibration and assembly",
+        "misalignment": "angle between each real sensing axis and its nominal direction, "
+                        "whatever the direction of the tilt (a cone of half-angle ε about "
+                        "every axis), left after calibration and assembly",
         "position": "distance of each accelerometer's sensing point from its nominal point "
                     "left after calibration and assembly",
     }

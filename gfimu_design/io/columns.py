@@ -109,6 +109,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "replayed_rate_error_rad_s": ("rate error replayed", ANGULAR_RATE),
     "claimed_rate_error_rad_s": ("rate error the witness claims", ANGULAR_RATE),
     "agrees": ("agrees to 1e-9", None),
+    "legal": ("a legal unit of its sheet (inside its box)", None),
+    "illegal": ("where it leaves the box", None),
     "points": ("design points", None),
     "study": ("study", None),
     "out": ("written to", None),

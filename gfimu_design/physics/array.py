@@ -47,6 +47,26 @@ def axis_tangents(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return t_lam, t_mu, np.sin(lam)
 
 
+def axis_frame(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors u, w (..., 3) that make (e, u, w) an orthonormal frame of each axis:
+    the plane in which a residual misalignment tilts it (any direction, up to ε: a cone).
+    Every orthonormal pair serves; these are t_λ, t_μ of :func:`axis_tangents`."""
+    t_lam, t_mu, _ = axis_tangents(axes)
+    return t_lam, t_mu
+
+
+def tilted_axes(axes: np.ndarray, tilts: np.ndarray) -> np.ndarray:
+    """The real axes ``e* = cos θ·e + sin θ·û`` of axes e (..., 3) tilted by the vectors δ
+    (..., 3) ⊥ e, θ = |δ| (rad), û the direction of δ made exactly orthogonal to e (a tilt
+    computed as the part of a vector orthogonal to e keeps rounding along e): the residual
+    misalignment as a tilt of angle θ, exactly."""
+    theta = np.linalg.norm(tilts, axis=-1, keepdims=True)
+    across = tilts - np.sum(tilts * axes, -1, keepdims=True) * axes
+    size = np.linalg.norm(across, axis=-1, keepdims=True)
+    toward = np.divide(across, size, out=np.zeros_like(across), where=size > 0)
+    return np.cos(theta) * axes + np.sin(theta) * toward
+
+
 @dataclass(frozen=True)
 class AccelerometerArray:
     """Positions ``p_i`` (n, 3) in m and unit sensing axes ``e_i`` (n, 3) of n accelerometers.
@@ -94,6 +114,16 @@ class AccelerometerArray:
     def angles(self) -> tuple[np.ndarray, np.ndarray]:
         """The axis angles λ, μ (rad) of every accelerometer."""
         return angles_from_axes(self.axes)
+
+    def installed(self, position_errors, tilts) -> AccelerometerArray:
+        """The real unit: ``p* = p + δp`` and each axis tilted by its vector δ ⊥ e (angle |δ|,
+        :func:`tilted_axes`), exactly — the tool's residual errors (|δp| ≤ η, |δ| ≤ ε).
+
+        ``position_errors`` and ``tilts`` (..., n, 3) broadcast against the array; a leading
+        batch axis gives many units."""
+        tilts = np.asarray(tilts, dtype=float)
+        return AccelerometerArray(self.positions + np.asarray(position_errors, dtype=float),
+                                  tilted_axes(np.broadcast_to(self.axes, tilts.shape), tilts))
 
     def perturbed(self, position_errors, lam_errors, mu_errors) -> AccelerometerArray:
         """The real unit of (8)–(9): ``p* = p + δp``, ``λ* = λ + δλ``, ``μ* = μ + δμ``, exactly.

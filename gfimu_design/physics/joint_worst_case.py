@@ -7,18 +7,18 @@ accelerometer's errors are its own: the worst pattern is chosen accelerometer by
 accelerometer. With ``a = a(p_i)`` the specific force (1) at the nominal position, ``K =
 [ω̇]× + ωωᵀ − ω²I`` (``a(p + δp) = a + K·δp`` exactly: a is affine in p) and ``k_e = Kᵀe =
 [ω, [ω, e]] − [ω̇, e]``, the exact change of reading i (scale factor s, cross-axis vector c ⊥
-e, bias b, noise n, position error δp, axis e* at angles λ + δλ, μ + δμ) obeys::
+e*, bias b, noise n, position error δp, axis e* tilted from e by at most ε in any direction)
+obeys::
 
-    |δA_i| ≤ b + kσ + s·|a·e| + c·|a⊥| + ε·(|a·t_λ| + sin λ·|a·t_μ|) + η·|k_e|      (first order)
-             + (√5/2·ε² + √2·s·ε)·|a| + (√2·ε·η + s·η + c·η)·‖K‖                 (remainder)
+    |δA_i| ≤ b + kσ + s·|a·e| + (c + ε)·|a⊥| + η·|k_e|                     (first order)
+             + (ε²/2 + s·ε + c·ε)·(|a·e| + |a⊥|) + (ε·η + s·η + c·η)·‖K‖     (remainder)
 
-(t_λ = ∂e/∂λ, sin λ·t_μ = ∂e/∂μ; ‖K‖ ≤ |ω̇| + ω²). The remainder: along the path τ ↦
-e(λ + τδλ, μ + τδμ), ``|e* − e| ≤ ∫|e'| ≤ √2·ε``, and ``e* − e − ∂e·δ = ∫(1 − τ)e''`` with
-``e'' = −(δλ² + δμ² sin²λ)·e − δμ² sin λ cos λ·t_λ + 2δλδμ cos λ·t_μ``, whose length is at
-most ε²·sqrt(4 + cos²λ) ≤ √5·ε² (each term grows with δλ², δμ²), so that remainder is at most
-√5/2·ε². The first line is attained to first order by every error at a corner of its box
-(:mod:`gfimu_design.physics.witness`). So ``|δ(ω_j²)| ≤ D = Σ_i |g_i|·(…)``, a posynomial in
-the tolerances with state-dependent gains (:func:`state_gains`): the exchange's GP.
+(a⊥ the part of a orthogonal to e; ‖K‖ ≤ |ω̇| + ω²; the remainder from the bounds on the
+sensing vector of :mod:`gfimu_design.physics.reading_change`, with |a·e| + |a⊥| ≤ √2·|a|).
+The first line is attained to first order by every error at a corner of its box, the tilt
+and the cross-axis vector along ±a⊥ (:mod:`gfimu_design.physics.witness`). So ``|δ(ω_j²)| ≤ D
+= Σ_i |g_i|·(…)``, a posynomial in the tolerances with state-dependent gains
+(:func:`state_gains`): the exchange's GP.
 
 The bound the search certifies is tighter where it matters: the second-order terms keep
 their sign. Per direction of the change, lowering or raising the estimate of ω_j², every
@@ -40,24 +40,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .array import AccelerometerArray, axis_tangents
+from .array import AccelerometerArray, axis_frame
 from .envelope import MotionEnvelope
 from .estimator import SQUARES, LeastSquaresEstimator
-from .reading_change import ROOT_2, ROOT_5, change_bounds
+from .reading_change import ROOT_2, change_bounds
 from .readings import Motion, force_gradient, specific_force_at
 
 GAIN_NAMES = ("bias", "scale_factor", "cross_axis", "noise_density", "misalignment", "position")
 """The tolerances whose gains :func:`state_gains` returns, in this order (= TOLERANCES)."""
 TOLERANCE_PRODUCTS = (("misalignment", "misalignment"), ("scale_factor", "misalignment"),
-            ("misalignment", "position"), ("scale_factor", "position"),
-            ("cross_axis", "position"))
+                      ("cross_axis", "misalignment"), ("misalignment", "position"),
+                      ("scale_factor", "position"), ("cross_axis", "position"))
 """The second-order (remainder) terms: pairs of tolerances whose product has a gain."""
 
 @dataclass(frozen=True)
 class JointModel:
     """What the joint worst case needs of a design point: the array at its size, the
-    estimator's gains of each ω_j² (3, n) as |g| and sign (±1), the axis tangents, envelope
-    and noise gain."""
+    estimator's gains of each ω_j² (3, n) as |g| and sign (±1), envelope and noise gain, and
+    two unit vectors u, w completing each axis's orthonormal frame (:func:`axis_frame`)."""
 
     array: AccelerometerArray
     weights: np.ndarray
@@ -65,14 +65,13 @@ class JointModel:
     envelope: MotionEnvelope
     omega_min: float
     noise_gain_rthz: float
-    t_lam: np.ndarray
-    t_mu: np.ndarray
-    sin_lam: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
 
     @functools.cached_property
     def frame(self) -> np.ndarray:
-        """Each accelerometer's orthonormal frame (n, 3, 3): rows e, t_λ, t_μ."""
-        return np.stack([self.array.axes, self.t_lam, self.t_mu], 1)
+        """Each accelerometer's orthonormal frame (n, 3, 3): rows e, u, w."""
+        return np.stack([self.array.axes, self.u, self.w], 1)
 
     @functools.cached_property
     def frame_p(self) -> np.ndarray:
@@ -97,34 +96,33 @@ class JointModel:
         """The model of ``array`` (at its size, m) in ``envelope`` for rates from ω*."""
         rows = LeastSquaresEstimator.for_array(array).rows[SQUARES]
         return cls(array, np.abs(rows), np.where(rows >= 0, 1.0, -1.0), envelope,
-                   float(omega_min), float(noise_gain_rthz), *axis_tangents(array.axes))
+                   float(omega_min), float(noise_gain_rthz), *axis_frame(array.axes))
 
 
 def _first_order(model: JointModel, force, turn, weights) -> np.ndarray:
     """Gains (..., 6) of the first-order terms from a(p_i) (..., n, 3), k_e (..., n, 3) and
-    the weights |g_i| (..., n): Σ_i |g_i|·(1, |a·e|, |a⊥|, k√B, |a·t_λ| + sin λ|a·t_μ|, |k_e|)."""
+    the weights |g_i| (..., n): Σ_i |g_i|·(1, |a·e|, |a⊥|, k√B, |a⊥|, |k_e|) — a tilt of ε
+    in any direction moves the reading as far as a cross-axis error of ε does."""
     e = model.array.axes
     along = np.sum(force * e, -1)
     across = np.sqrt(np.maximum(np.sum(force * force, -1) - along**2, 0.0))
-    tilt = np.abs(np.sum(force * model.t_lam, -1)) + model.sin_lam * np.abs(
-        np.sum(force * model.t_mu, -1))
     total = np.broadcast_to(np.sum(weights, -1), along.shape[:-1])
-    return np.stack([total, np.sum(weights * np.abs(along), -1),
-                     np.sum(weights * across, -1), model.noise_gain_rthz * total,
-                     np.sum(weights * tilt, -1),
+    tilted = np.sum(weights * across, -1)
+    return np.stack([total, np.sum(weights * np.abs(along), -1), tilted,
+                     model.noise_gain_rthz * total, tilted,
                      np.sum(weights * np.linalg.norm(turn, axis=-1), -1)], -1)
 
 
 def _second_order(weights, force_norm, stiffness) -> np.ndarray:
-    """Gains (..., 5) of the TOLERANCE_PRODUCTS (module docstring): √5/2·Σ|g||a| for ε², √2·Σ|g||a|
-    for s·ε; √2·Σ|g|‖K‖, Σ|g|‖K‖ (×2) for ε·η, s·η, c·η."""
+    """Gains (..., 6) of the TOLERANCE_PRODUCTS (module docstring): Σ|g||a|/√2 for ε²,
+    √2·Σ|g||a| for s·ε and c·ε (|a·e| + |a⊥| ≤ √2|a|); Σ|g|‖K‖ for ε·η, s·η, c·η."""
     wa = np.sum(weights * force_norm, -1)
     wk = np.sum(weights, -1) * stiffness
-    return np.stack([ROOT_5 / 2 * wa, ROOT_2 * wa, ROOT_2 * wk, wk, wk], -1)
+    return np.stack([wa / ROOT_2, ROOT_2 * wa, ROOT_2 * wa, wk, wk, wk], -1)
 
 
 def state_gains(model: JointModel, specific_force, omega, angular_accel, component):
-    """The gains (N, 6) and product gains (N, 5) of D at N states for rate ``component``
+    """The gains (N, 6) and product gains (N, 6) of D at N states for rate ``component``
     (N,): ``D = gains·t + products·(t_a·t_b)`` (module docstring)."""
     motion = Motion(specific_force, omega, angular_accel)
     force = specific_force_at(motion, model.array.positions)
@@ -172,7 +170,7 @@ def state_bounds(model: JointModel, specific_force, omega, angular_accel, compon
     force, turns, stiffness = state_parts(model, *states)
     component = np.broadcast_to(component, stiffness.shape)
     w, sign = model.weights[component], model.signs[component]
-    moves = change_bounds(force, turns, stiffness[:, None], model.sin_lam, sign, t)
+    moves = change_bounds(force, turns, stiffness[:, None], sign, t)
     free = (t[0] + t[3] * model.noise_gain_rthz) * np.sum(w, -1)
     return tuple(np.sum(w * move, -1) + free for move in moves)
 
@@ -200,6 +198,6 @@ def force_linear(model: JointModel, specific_force, angular_accel):
 
 
 def turn_linear(model: JointModel, angular_accel):
-    """The part of k_e, k_λ, k_μ (…, n, 9) that ω̇ (…, 3) gives: f × ω̇."""
+    """The part of k_e, k_u, k_w (…, n, 9) that ω̇ (…, 3) gives: f × ω̇."""
     turn = angular_accel @ model.linear_maps[2].T
     return turn.reshape(turn.shape[:-1] + (-1, 9))

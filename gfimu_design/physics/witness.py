@@ -4,14 +4,19 @@ At a state, the error pattern that moves the estimate of ω_j² furthest one way
 error of every accelerometer at a corner of its box, signed like the estimator's gain and
 like the term's first-order sensitivity (:func:`corner_errors`; the joint worst case of
 :mod:`gfimu_design.physics.joint_worst_case` is its first-order value). The witness is that
-imperfect array (positions within η of nominal, axes within ε in each angle) with the
-sensor's own errors of each reading at that state, and the rate error it gives through the
-exact readings (1) and the nominal array's estimator (:func:`replay`).
+imperfect array (positions within η of nominal, each axis tilted by ε from nominal — the
+residual misalignment is a cone of half-angle ε, the same for every axis) with the sensor's
+own errors of each reading at that state (the cross-axis vector orthogonal to the real axis,
+as a reader replaying it finds it), and the rate error it gives through the exact readings
+(1) and the nominal array's estimator (:func:`replay`); :func:`illegal` says where a unit
+leaves the sheet's box.
 
 The witness is a JSON object (a contract): ``omega_rad_s`` [3], ``specific_force_m_s2`` [3],
 ``angular_accel_rad_s2`` [3], ``positions_m`` [n][3], ``axes`` [n][3], ``reading_errors_m_s2``
-[n], ``component``, ``rate_error_rad_s``; and, to replay without the design, the nominal
-``nominal_positions_m`` and ``nominal_axes``.
+[n], ``component``, ``rate_error_rad_s``; to replay without the design, the nominal
+``nominal_positions_m`` and ``nominal_axes``; and, to check it is legal, the sheet's
+``tolerances`` (``bias_m_s2``, ``scale_factor``, ``cross_axis``, ``noise_k_sigma_m_s2``,
+``misalignment_tol_rad``: the largest angle between real and nominal axis, ``position_tol_m``).
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import math
 
 import numpy as np
 
-from .array import AccelerometerArray, axis_tangents
+from .array import AccelerometerArray, tilted_axes
 from .estimator import SQUARES, LeastSquaresEstimator
 from .readings import Motion, force_gradient, specific_force_at
 
@@ -40,27 +45,32 @@ def corner_errors(array: AccelerometerArray, tolerances: dict, noise_sigma: floa
     first-order change of the reading has the sign ``signs`` (N, n).
 
     ``tolerances`` by name (bias, scale_factor, cross_axis, misalignment, position; SI);
-    noise at ``sigmas``·``noise_sigma``. Keys: dp, dlam, dmu, bias, scale, cross, noise."""
+    noise at ``sigmas``·``noise_sigma``. Keys: dp (position errors), tilt (tilt vectors ⊥ e,
+    of angle ε, along ±a⊥), bias, scale, cross (⊥ the real axis), noise."""
     t = tolerances
     p, e = array.positions, array.axes
     force = specific_force_at(motion, p)
     along = np.sum(force * e, -1)
-    t_lam, t_mu, sin_lam = axis_tangents(e)
-    gradient = force_gradient(motion, e)
-    s = signs
-    return {"dp": s[..., None] * t["position"] * _unit(gradient),
-            "dlam": s * t["misalignment"] * np.sign(np.sum(force * t_lam, -1)),
-            "dmu": s * t["misalignment"] * np.sign(np.sum(force * t_mu, -1)) * (sin_lam > 0),
-            "bias": s * t["bias"], "scale": s * t["scale_factor"] * np.sign(along),
-            "cross": s[..., None] * t["cross_axis"] * _unit(force - along[..., None] * e),
-            "noise": s * sigmas * noise_sigma}
+    toward = signs[..., None] * _unit(force - along[..., None] * e)
+    tilt = t["misalignment"] * toward
+    return {"dp": signs[..., None] * t["position"] * _unit(force_gradient(motion, e)),
+            "tilt": tilt, "bias": signs * t["bias"],
+            "scale": signs * t["scale_factor"] * np.sign(along),
+            "cross": t["cross_axis"] * _unit(orthogonal(toward, tilted_axes(e, tilt))),
+            "noise": signs * sigmas * noise_sigma}
+
+
+def orthogonal(vectors, axes):
+    """The part of ``vectors`` orthogonal to the unit ``axes`` (both (..., 3))."""
+    return vectors - np.sum(vectors * axes, -1, keepdims=True) * axes
 
 
 def imperfect_readings(array: AccelerometerArray, motion: Motion, errors: dict):
-    """The real unit (8)–(9) and its readings (N, n): exact (1) at its real positions and
-    axes, plus the sensor's own errors (bias, scale factor, cross-axis on the force at the
-    real position, noise). Returns (real array, exact readings, sensor errors)."""
-    real = array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
+    """The real unit (positions moved by dp, axes tilted by tilt) and its readings (N, n):
+    exact (1) at its real positions and axes, plus the sensor's own errors (bias, scale
+    factor, cross-axis on the force at the real position, noise). Returns (real array, exact
+    readings, sensor errors)."""
+    real = array.installed(errors["dp"], errors["tilt"])
     force = specific_force_at(motion, real.positions)
     exact = np.sum(force * real.axes, -1)
     sensor = (errors["bias"] + errors["scale"] * exact + np.sum(errors["cross"] * force, -1)
@@ -86,10 +96,60 @@ def make_witness(array: AccelerometerArray, tolerances: dict, noise_sigma: float
                    "positions_m": real.positions[0].tolist(), "axes": real.axes[0].tolist(),
                    "reading_errors_m_s2": sensor[0].tolist(), "component": int(component),
                    "nominal_positions_m": array.positions.tolist(),
-                   "nominal_axes": array.axes.tolist()}
+                   "nominal_axes": array.axes.tolist(),
+                   "tolerances": witness_tolerances(tolerances, sigmas * noise_sigma)}
         witness["rate_error_rad_s"] = replay(witness)
         found.append(witness)
     return max(found, key=lambda w: w["rate_error_rad_s"])
+
+
+WITNESS_TOLERANCE_KEYS = ("bias_m_s2", "scale_factor", "cross_axis", "noise_k_sigma_m_s2",
+                  "misalignment_tol_rad", "position_tol_m")
+"""The keys of a witness's ``tolerances`` (the sheet's box, SI; the contract)."""
+
+
+def witness_tolerances(tolerances: dict, noise_k_sigma: float) -> dict:
+    """The sheet's box as a witness records it (WITNESS_TOLERANCE_KEYS)."""
+    t = tolerances
+    return dict(zip(WITNESS_TOLERANCE_KEYS, (t["bias"], t["scale_factor"], t["cross_axis"],
+                                     noise_k_sigma, t["misalignment"], t["position"])))
+
+
+LEGAL_RTOL = 1e-9
+"""How far past the box a witness may be and still be legal: its numbers are JSON doubles
+(17 digits), and recomputing a(p*) in another order moves them by about 1e-15."""
+
+
+def illegal(witness: dict) -> list[str]:
+    """Where the witness's unit leaves its sheet's box (``tolerances``), one text per
+    accelerometer and line (empty: legal): a position more than η from nominal, an axis
+    tilted more than ε from nominal (the angle between them, whatever its direction), a
+    reading error beyond ``b + s·|a*·e*| + c·|a*⊥| + kσ`` at the real position and axis."""
+    t = witness["tolerances"]
+    nominal_p = np.asarray(witness["nominal_positions_m"], dtype=float)
+    nominal_e = np.asarray(witness["nominal_axes"], dtype=float)
+    positions = np.asarray(witness["positions_m"], dtype=float)
+    axes = np.asarray(witness["axes"], dtype=float)
+    motion = Motion(*(np.asarray(witness[key], dtype=float)[None, :] for key in
+                      ("specific_force_m_s2", "omega_rad_s", "angular_accel_rad_s2")))
+    force = specific_force_at(motion, positions)[0]
+    along = np.abs(np.sum(force * axes, -1))
+    across = np.linalg.norm(orthogonal(force, axes), axis=-1)
+    checks = {
+        "position": (np.linalg.norm(positions - nominal_p, axis=-1), t["position_tol_m"]),
+        "misalignment": (np.arctan2(np.linalg.norm(np.cross(nominal_e, axes), axis=-1),
+                                    np.sum(nominal_e * axes, -1)), t["misalignment_tol_rad"]),
+        "axis length": (np.abs(np.linalg.norm(axes, axis=-1) - 1.0), 1e-12),
+        "reading error": (np.abs(np.asarray(witness["reading_errors_m_s2"], dtype=float)),
+                          t["bias_m_s2"] + t["scale_factor"] * along
+                          + t["cross_axis"] * across + t["noise_k_sigma_m_s2"]),
+    }
+    found = []
+    for line, (value, limit) in checks.items():
+        limit = np.broadcast_to(limit, value.shape)
+        for i in np.flatnonzero(value > limit * (1.0 + LEGAL_RTOL) + LEGAL_RTOL * 1e-6):
+            found.append(f"accelerometer {i + 1}: {line} {value[i]:.6g} beyond {limit[i]:.6g}")
+    return found
 
 
 def replay(witness: dict, nominal: AccelerometerArray | None = None) -> float:

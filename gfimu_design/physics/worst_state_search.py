@@ -7,7 +7,7 @@ with ``Ω cos θ ≥ ω*``, s ∈ [0, 1], φ ∈ [0, 2π) (every rate with ω_j 
 read alike), and W0, ω̇ on their spheres (the exact worst change is convex in each, so the
 sphere holds the maximum): first the whole sphere, then the faces of a cube, ``W0 =
 F·u/|u|``, halved as needed. Over a box the rate's part of a(p_i) and of k_f = Kᵀf (f = e,
-t_λ, t_μ) is its linear Taylor model plus a remainder bounded from the second derivatives
+u, w) is its linear Taylor model plus a remainder bounded from the second derivatives
 (:func:`_remainders`); W0 and ω̇ enter linearly, and their directions are held in a convex
 polytope (:func:`_cone_hulls`). Each reading's exact worst change is convex in these parts,
 so its maximum over the box is at a vertex (rate steps × the two polytopes' vertices), where
@@ -140,7 +140,7 @@ def box_states(model: JointModel, boxes: Boxes, x: np.ndarray):
 
 def _rate_models(model: JointModel, omega, d_omega):
     """The rate's share of the parts (:func:`change_bounds`) at N rates: (N, n, 12), a on
-    the accelerometer's frame (e, t_λ, t_μ) then k_e, k_λ, k_μ in x, y, z, and their
+    the accelerometer's frame (e, u, w) then k_e, k_u, k_w in x, y, z, and their
     derivatives (N, n, 12, 3) in θ, s, φ. From ``a = … + (ω·p)ω − ω²p`` and ``k_f = (ω·f)ω −
     ω²f − …`` (matrix products)."""
     p, frame = model.array.positions, model.frame
@@ -250,7 +250,7 @@ def _chunk_bounds(model: JointModel, boxes: Boxes, t: np.ndarray):
     w, sign = model.weights[boxes.component], model.signs[boxes.component]
     stiffness = _stiffness(omega, d_omega, half, env.angular_accel * alpha_hull)
     moved, = change_bounds(force, turns, stiffness[:, None, None, None, None],
-                           model.sin_lam[:, None, None, None], sign[:, :, None, None, None], t,
+                           sign[:, :, None, None, None], t,
                            directions=(-1.0,))
     values = np.einsum("ni...,ni->n...", moved, w).reshape(len(boxes), -1)
     on_force, on_turn = _remainders(model, half)
@@ -300,7 +300,7 @@ def _reach(model: JointModel, rate_part, w, sign, stiffness, t, radius, hull, ot
     force = rate_part[:, None, :, :3] + force_linear(model, w0, alpha)
     turns = rate_part[:, None, :, 3:] + turn_linear(model, alpha)
     lowering, = change_bounds(np.moveaxis(force, -1, 0), np.moveaxis(turns, -1, 0),
-                              stiffness[:, None, None], model.sin_lam, sign[:, None], t,
+                              stiffness[:, None, None], sign[:, None], t,
                               directions=(-1.0,))
     values = np.sum(lowering * w[:, None], -1)
     return np.max(values[:, :hull.shape[1]] - values[:, hull.shape[1]:], 1)

@@ -9,10 +9,12 @@ error of every component whose magnitude is at least ω* (as (3) is stated).
 Draws, seeded and vectorised:
 
 ``random``
-    Per unit, constant: δp uniform in the ball |δp| ≤ η, δλ and δμ uniform in [−ε, ε], bias,
-    scale-factor and cross-axis errors uniform within their tolerances (the cross-axis error
-    as a vector orthogonal to the axis); per epoch, noise of σ = N·sqrt(B) clipped at k·σ (the
-    bound the budget assumes). Motion uniform in the envelope, half of it on its boundary.
+    Per unit, constant: δp uniform in the ball |δp| ≤ η, each axis tilted uniformly within
+    the cone of half-angle ε about it (the residual misalignment of
+    :mod:`gfimu_design.physics.reading_change`), bias, scale-factor and cross-axis errors
+    uniform within their tolerances (the cross-axis error as a vector orthogonal to the real
+    axis); per epoch, noise of σ = N·sqrt(B) clipped at k·σ (the bound the budget assumes).
+    Motion uniform in the envelope, half of it on its boundary.
     For an ``rss`` budget every term is instead Gaussian with its tolerance as k·σ.
 ``adversarial``
     Per sample, the worst corner of the error box for one rate component: every error term of
@@ -33,11 +35,11 @@ import numpy as np
 from ..derivation.design_points import Designs
 from ..derivation.tolerances import TOLERANCE_KEYS
 from ..errors import InputError
-from ..physics.array import AccelerometerArray
+from ..physics.array import AccelerometerArray, tilted_axes
 from ..physics.envelope import MotionEnvelope
 from ..physics.estimator import SQUARES, LeastSquaresEstimator, design_rows, unknowns
 from ..physics.readings import Motion
-from ..physics.witness import corner_errors, imperfect_readings
+from ..physics.witness import corner_errors, imperfect_readings, orthogonal
 from .defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 
 CHUNK_SAMPLES = 1 << 15
@@ -64,11 +66,6 @@ class Allocated:
 def _unit_vectors(rng, shape):
     x = rng.normal(size=shape + (3,))
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
-
-
-def _orthogonal(vectors, axes):
-    """The part of ``vectors`` orthogonal to ``axes`` (both (..., 3))."""
-    return vectors - np.sum(vectors * axes, -1, keepdims=True) * axes
 
 
 def _unit(vectors):
@@ -115,10 +112,15 @@ def _random_errors(rng, allocated: Allocated, count: int, statistical: bool):
             return rng.uniform(-limit, limit, size=shape)
         dp = t["position"] * _unit_vectors(rng, (count, n)) * rng.uniform(
             size=(count, n, 1)) ** (1 / 3)
-    cross = _orthogonal(_unit_vectors(rng, (count, n)), axes)
-    cross = _unit(cross) * np.abs(draw(t["cross_axis"], (count, n, 1)))
-    return {"dp": dp, "dlam": draw(t["misalignment"], (count, n)),
-            "dmu": draw(t["misalignment"], (count, n)), "bias": draw(t["bias"], (count, n)),
+    toward = _unit(orthogonal(_unit_vectors(rng, (count, n)), axes))
+    if statistical:  # two independent tilts ⊥ e, each of σ = ε/k
+        tilt = orthogonal(rng.normal(scale=t["misalignment"] / k, size=(count, n, 3)), axes)
+    else:  # uniform over the disc of tilts (the cone's cross-section)
+        tilt = toward * t["misalignment"] * np.sqrt(rng.uniform(size=(count, n, 1)))
+    real_axes = tilted_axes(np.broadcast_to(axes, tilt.shape), tilt)
+    cross = _unit(orthogonal(_unit_vectors(rng, (count, n)), real_axes))
+    cross = cross * np.abs(draw(t["cross_axis"], (count, n, 1)))
+    return {"dp": dp, "tilt": tilt, "bias": draw(t["bias"], (count, n)),
             "scale": draw(t["scale_factor"], (count, n)), "cross": cross}
 
 
@@ -205,7 +207,7 @@ def _unit_squares(allocated: Allocated, estimator, errors: dict, states: Motion,
     and axes (8)–(9) and H_c that of its cross-axis error vectors (estimator.design_rows);
     so the geometry is made once per unit and each state costs one small product.
     """
-    real = allocated.array.perturbed(errors["dp"], errors["dlam"], errors["dmu"])
+    real = allocated.array.installed(errors["dp"], errors["tilt"])
     sensitivity = ((1.0 + errors["scale"])[..., None] * design_rows(real.positions, real.axes)
                    + design_rows(real.positions, errors["cross"]))  # (units, n, 12)
     to_squares = estimator.rows[SQUARES]  # (3, n)

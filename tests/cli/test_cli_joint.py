@@ -3,10 +3,11 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from gfimu_design.cli import main
-from gfimu_design.physics.witness import WITNESS_KEYS
+from gfimu_design.physics.witness import WITNESS_KEYS, replay
 
 POINT = ["--specific-force", "0", "--lever-arm", "0.1 m"]
 
@@ -78,3 +79,110 @@ def test_requirements_puts_the_joint_sheet_beside_the_chosen_grade(capsys):
         status, out, err = _run(capsys, "requirements", *argv, "--format", "json")
         assert status == 0, err
         assert not any(key.startswith("joint_") for key in json.loads(out))
+
+
+def _retilted(witness, index, tilt):
+    """The witness with accelerometer ``index``'s axis tilted from nominal by the vector
+    ``tilt`` (⊥ its nominal axis) instead, and its reading error the largest the sheet allows
+    at that axis, with the witness's sign (b + s·|a·e*| + c·|a⊥| + kσ at the real position):
+    a legal unit, as hard as the sheet permits."""
+    from gfimu_design.physics.array import tilted_axes
+    from gfimu_design.physics.readings import Motion, specific_force_at
+
+    t = witness["tolerances"]
+    axis = tilted_axes(np.array(witness["nominal_axes"][index]), np.asarray(tilt))
+    motion = Motion(witness["specific_force_m_s2"], witness["omega_rad_s"],
+                    witness["angular_accel_rad_s2"])
+    force = specific_force_at(motion, np.array(witness["positions_m"][index:index + 1]))[0, 0]
+    along = force @ axis
+    largest = (t["bias_m_s2"] + t["scale_factor"] * abs(along) + t["noise_k_sigma_m_s2"]
+               + t["cross_axis"] * np.linalg.norm(force - along * axis))
+    axes = [list(row) for row in witness["axes"]]
+    errors = list(witness["reading_errors_m_s2"])
+    axes[index], errors[index] = axis.tolist(), float(np.sign(errors[index]) * largest)
+    return {**witness, "axes": axes, "reading_errors_m_s2": errors}
+
+
+def _legality(capsys, tmp_path, witness):
+    path = tmp_path / "edited.json"
+    path.write_text(json.dumps(witness), encoding="utf-8")
+    status, out, err = _run(capsys, "verify", "--witness", str(path), "--format", "json")
+    return status, (json.loads(out) if out else {}), err
+
+
+@pytest.mark.slow
+def test_verify_witness_says_whether_the_unit_is_legal_apart_from_its_replay(capsys, tmp_path):
+    """The witness records its sheet's box; ``verify --witness`` checks it against the cone
+    of misalignment (the angle to nominal, whatever its direction), the position ball and
+    the reading errors, and says so apart from whether it replays: a tilt of ε at another
+    azimuth is legal, a tilt of 1.01·ε is not (exit 5, named), either way replayed."""
+    status, out, err = _run(capsys, "requirements", "--bound", "joint", *POINT,
+                            "--format", "json")
+    witness = json.loads(out)["witness"]
+    eps = witness["tolerances"]["misalignment_tol_rad"]
+    nominal = np.array(witness["nominal_axes"][1])  # +Y: where the paper's μ moves nothing
+    across = np.cross(nominal, [0.3, 0.1, 0.9])
+    across /= np.linalg.norm(across)
+    for scale, legal in ((1.0, True), (1.01, False)):
+        edited = _retilted(witness, 1, scale * eps * across)
+        edited["rate_error_rad_s"] = replay(edited)
+        status, data, err = _legality(capsys, tmp_path, edited)
+        assert data["agrees"] is True and data["legal"] is legal, err
+        assert status == (0 if legal else 5)
+        assert legal or ("accelerometer 2: misalignment" in err and "not a legal" in err)
+    bold = {**witness, "reading_errors_m_s2": [2 * x for x in witness["reading_errors_m_s2"]]}
+    bold["rate_error_rad_s"] = replay(bold)
+    status, data, err = _legality(capsys, tmp_path, bold)
+    assert status == 5 and data["legal"] is False and "reading error" in data["illegal"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("layout_name", ["six", "nine", "tetrahedron", "near_y"])
+def test_no_tilt_at_any_azimuth_exceeds_the_certified_sheet(layout_name):
+    """The attack that found the (λ, μ) box too small: the joint sheet's own witness, each
+    accelerometer's tilt turned to every azimuth (24 of them, at exactly ε, and at ε/2),
+    the worst azimuth of each taken together, then every accelerometer given a random legal
+    tilt (200 units): no replay exceeds the certified upper bound, which is at most Δω*.
+    For the built-in layouts and for an array of axes 1e-3 rad from ±Y."""
+    import gfimu_design as g
+    from gfimu_design.physics.array import AccelerometerArray, axis_frame
+    from gfimu_design.physics.builtin_layouts import layout
+
+    if layout_name == "near_y":
+        six = layout("six")
+        lean = np.array([1e-3, 0.0, 0.0])
+        axes = six.axes + np.where(np.abs(six.axes[:, 1:2]) > 0.5, lean, 0.0)
+        array = AccelerometerArray(six.positions, axes / np.linalg.norm(axes, axis=1,
+                                                                         keepdims=True))
+        designs = g.Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665, 10 * np.pi,
+                            convention="exact", layout=array)
+    else:
+        designs = g.Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665, 10 * np.pi,
+                            convention="exact", layout=layout(layout_name))
+    from dataclasses import replace
+
+    from gfimu_design.derivation.allocation import allocate_in_grade
+
+    table, (witness,) = allocate_in_grade(replace(designs, bound="joint"))
+    upper, rate_error = table.certified_upper_rad_s[0], table.rate_error_rad_s[0]
+    assert upper <= rate_error
+    eps = witness["tolerances"]["misalignment_tol_rad"]
+    nominal = np.array(witness["nominal_axes"])
+    u, w = axis_frame(nominal)
+    azimuths = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    worst = dict(witness)
+    for i in range(len(nominal)):
+        tried = [_retilted(worst, i, size * eps * (np.cos(a) * u[i] + np.sin(a) * w[i]))
+                 for a in azimuths for size in (1.0, 0.5)]
+        errors = [replay(unit) for unit in tried]
+        assert max(errors) <= upper * (1 + 1e-9)
+        worst = tried[int(np.argmax(errors))]
+    assert replay(worst) <= upper * (1 + 1e-9)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        turn = rng.uniform(0, 2 * np.pi, len(nominal))[:, None]
+        size = eps * np.sqrt(rng.uniform(size=(len(nominal), 1)))
+        unit = dict(witness)
+        for i in range(len(nominal)):
+            unit = _retilted(unit, i, size[i] * (np.cos(turn[i]) * u[i] + np.sin(turn[i]) * w[i]))
+        assert replay(unit) <= upper * (1 + 1e-9)

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gfimu_design.physics.array import AccelerometerArray, six_axis
+from gfimu_design.physics.array import six_axis, tilted_axes
 from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.joint_worst_case import (
@@ -22,7 +22,7 @@ from gfimu_design.physics.joint_worst_case import (
     tolerance_vector,
 )
 from gfimu_design.physics.readings import Motion
-from gfimu_design.physics.witness import imperfect_readings, make_witness, replay
+from gfimu_design.physics.witness import illegal, imperfect_readings, make_witness, replay
 from gfimu_design.physics.worst_state_search import _cone_hulls, _on_sphere, search
 
 TOLERANCES = {"bias": 2e-3, "scale_factor": 7e-5, "cross_axis": 2e-4, "noise_density": 1e-4,
@@ -80,7 +80,8 @@ HARD_CASES = [
 def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envelope, omega_min):
     """Branch-and-bound: no sampled legal state (20 000 per component) has a per-state bound
     above the certified upper bound, and the best state is within the search's gap (1 %)
-    of it."""
+    of it (so within that gap of the sampled best too: the search prunes at its gap, and
+    may stop up to 1 % below a state it did not visit)."""
     model = _model(array, envelope, omega_min)
     found = search(model, tolerance_vector(TOLERANCES), rtol=1e-2)
     rng = np.random.default_rng(7)
@@ -89,7 +90,6 @@ def test_certified_upper_bound_is_never_below_a_sampled_state(name, array, envel
                   for j in range(3))
     assert sampled <= found.upper
     assert found.value <= found.upper <= found.value * (1 + 1e-2) + 1e-15
-    assert found.value >= sampled * (1 - 1e-9)  # the search found at least the sampled best
 
 
 @settings(max_examples=12, deadline=None)
@@ -182,16 +182,23 @@ def test_per_state_bound_holds_in_the_exact_model_and_the_corner_pattern_attains
 
 
 def _random_pattern(rng, array, count):
-    """Errors uniform inside their boxes (cross-axis vectors orthogonal to the axes)."""
+    """Errors inside their boxes: each axis tilted at any azimuth, half of them by exactly ε
+    (the cone's rim), the rest within it; cross-axis vectors orthogonal to the real axes."""
     n, t = array.size, TOLERANCES
     direction = rng.normal(size=(count, n, 3))
     direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
-    cross = direction - np.sum(direction * array.axes, -1, keepdims=True) * array.axes
+    toward = rng.normal(size=(count, n, 3))
+    toward -= np.sum(toward * array.axes, -1, keepdims=True) * array.axes
+    toward /= np.linalg.norm(toward, axis=-1, keepdims=True)
+    rim = rng.random((count, n, 1)) < 0.5
+    tilt = toward * t["misalignment"] * np.where(rim, 1.0, rng.uniform(size=(count, n, 1)))
+    real_axes = tilted_axes(np.broadcast_to(array.axes, tilt.shape), tilt)
+    cross = rng.normal(size=(count, n, 3))
+    cross -= np.sum(cross * real_axes, -1, keepdims=True) * real_axes
     cross /= np.linalg.norm(cross, axis=-1, keepdims=True)
     sigma = t["noise_density"] * np.sqrt(BANDWIDTH_HZ)
     return {"dp": t["position"] * direction * rng.uniform(size=(count, n, 1)),
-            "dlam": rng.uniform(-1, 1, (count, n)) * t["misalignment"],
-            "dmu": rng.uniform(-1, 1, (count, n)) * t["misalignment"],
+            "tilt": tilt,
             "bias": rng.uniform(-1, 1, (count, n)) * t["bias"],
             "scale": rng.uniform(-1, 1, (count, n)) * t["scale_factor"],
             "cross": cross * rng.uniform(size=(count, n, 1)) * t["cross_axis"],
@@ -240,39 +247,43 @@ def test_witness_replays_through_an_independent_reading_model(name):
                            * np.sqrt(BANDWIDTH_HZ), SIGMAS, found.state, found.component)
     moved = np.linalg.norm(np.array(witness["positions_m"]) - array.positions, axis=-1)
     assert np.all(moved <= TOLERANCES["position"] * (1 + 1e-12))
-    real = AccelerometerArray(witness["positions_m"], witness["axes"])
-    lam, mu = real.angles()
-    lam0, mu0 = array.angles()
-    turn = np.angle(np.exp(1j * (mu - mu0)))
-    # 1e-6: λ comes back through arccos, which near the pole (an axis along Y) keeps ~1e-8
-    assert np.all(np.abs(lam - lam0) <= TOLERANCES["misalignment"] * (1 + 1e-6))
-    assert np.all(np.abs(turn) * (np.sin(lam0) > 1e-9) <= TOLERANCES["misalignment"] * (1 + 1e-6))
+    axes = np.array(witness["axes"])
+    angle = np.arctan2(np.linalg.norm(np.cross(array.axes, axes), axis=-1),
+                       np.sum(array.axes * axes, -1))
+    assert np.all(angle <= TOLERANCES["misalignment"] * (1 + 1e-9))  # the cone, every axis
+    assert np.allclose(np.linalg.norm(axes, axis=-1), 1.0, rtol=1e-12)
+    assert illegal(witness) == []
     value = witness["rate_error_rad_s"]
     assert replay(witness) == pytest.approx(value, rel=1e-12)
     assert _independent_replay(witness) == pytest.approx(value, rel=1e-9)
     assert value == pytest.approx(found.value, rel=5e-3)
 
 
-def test_axis_remainders_hold_and_are_reached():
-    """The misalignment remainders of the per-state bound: a tilt of at most ε in each of
-    λ, μ moves the axis by at most √2·ε, and off its first-order move by at most √5/2·ε²
-    (module docstring), on 20,000 random axes and tilts up to 0.1 rad; the worst samples
-    come within 2 % of both (no looser than need be)."""
-    from gfimu_design.physics.array import axes_from_angles
-    from gfimu_design.physics.array import axis_tangents as tangents
-
+def test_sensing_vector_bounds_hold_and_are_reached():
+    """The bounds on d = (1 + s)e* + c − e of physics/reading_change.py, for an axis tilted
+    by θ ≤ ε in any direction and c ⊥ e*: |d_e| ≤ s + ε²/2 + c·ε, |d⊥| ≤ ε + s·ε + c and |d|
+    ≤ ρ = ε + s + c, on 20,000 random axes, tilts up to 0.1 rad, scale factors and cross-axis
+    vectors up to 5 %; the worst samples come within 2 % of each (no looser than need be)."""
     rng = np.random.default_rng(11)
     count = 20_000
-    lam, mu = rng.uniform(0, np.pi, count), rng.uniform(-np.pi, np.pi, count)
-    eps = rng.uniform(1e-4, 0.1, count)
-    corner = rng.random(count) < 0.5  # half of them at a corner of the tilt box
-    d_lam = np.where(corner, rng.choice([-1.0, 1.0], count), rng.uniform(-1, 1, count)) * eps
-    d_mu = np.where(corner, rng.choice([-1.0, 1.0], count), rng.uniform(-1, 1, count)) * eps
-    e = axes_from_angles(lam, mu)
-    moved = axes_from_angles(lam + d_lam, mu + d_mu)
-    t_lam, t_mu, sin_lam = tangents(e)
-    first = e + d_lam[:, None] * t_lam + (sin_lam * d_mu)[:, None] * t_mu
-    shift = np.linalg.norm(moved - e, axis=-1) / (np.sqrt(2) * eps)
-    rest = np.linalg.norm(moved - first, axis=-1) / (np.sqrt(5) / 2 * eps**2)
-    assert shift.max() <= 1.0 and rest.max() <= 1.0
-    assert shift.max() >= 0.98 and rest.max() >= 0.98
+    e = rng.normal(size=(count, 3))
+    e /= np.linalg.norm(e, axis=-1, keepdims=True)
+    eps, scale, cross = (rng.uniform(1e-4, top, count) for top in (0.1, 0.05, 0.05))
+    rim = rng.random(count) < 0.5
+    toward = rng.normal(size=(count, 3))
+    toward -= np.sum(toward * e, -1, keepdims=True) * e
+    toward /= np.linalg.norm(toward, axis=-1, keepdims=True)
+    tilt = toward * (eps * np.where(rim, 1.0, rng.uniform(size=count)))[:, None]
+    real = tilted_axes(e, tilt)
+    c = rng.normal(size=(count, 3))
+    c -= np.sum(c * real, -1, keepdims=True) * real
+    c *= (cross / np.linalg.norm(c, axis=-1))[:, None]
+    s = scale * rng.choice([-1.0, 1.0], count)
+    d = (1 + s)[:, None] * real + c - e
+    d_e = np.abs(np.sum(d * e, -1))
+    d_across = np.linalg.norm(d - np.sum(d * e, -1, keepdims=True) * e, axis=-1)
+    ratios = (d_e / (scale + eps**2 / 2 + cross * eps),
+              d_across / (eps + scale * eps + cross), np.linalg.norm(d, axis=-1)
+              / (eps + scale + cross))
+    for ratio in ratios:
+        assert ratio.max() <= 1.0 + 1e-12 and ratio.max() >= 0.98

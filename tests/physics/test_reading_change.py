@@ -7,55 +7,63 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gfimu_design.physics.array import AccelerometerArray, angles_from_axes, axes_from_angles
+from gfimu_design.physics.array import AccelerometerArray
 from gfimu_design.physics.envelope import MotionEnvelope
 from gfimu_design.physics.joint_worst_case import JointModel, state_parts, tolerance_vector
 from gfimu_design.physics.reading_change import change_bounds
 
-GRID = np.linspace(-1.0, 1.0, 11)  # tilt steps in each angle, corners included
-TURNS = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)  # directions of the cross-axis vector
+TILTS = np.linspace(0.0, 1.0, 6)  # tilt angles, as fractions of ε (the rim included)
+TURNS = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)  # azimuths of the tilt and of c
+
+
+def _frame(axes):
+    """Two unit vectors (..., 3) each completing an orthonormal frame of the unit ``axes``."""
+    seed = np.where(np.abs(axes[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    u = seed - np.sum(seed * axes, -1, keepdims=True) * axes
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    return u, np.cross(axes, u)
 
 
 def _exact_largest(p, e, state, t, direction):
     """The largest ``direction``·(change of the reading) over the error box, by brute force
-    in the exact model: the tilt and the cross-axis direction on grids, refined around the
-    best point; the scale factor at ±s (the change is convex in it), |c| at its tolerance
-    (convex in c), the position error at its best, η along ±Kᵀw (a linear function's
-    maximum over the ball)."""
+    in the exact model: the tilt (angle up to ε, any azimuth: the cone) and the direction of
+    the cross-axis vector (⊥ the real axis) on grids, refined around the best point; the
+    scale factor at ±s (the change is convex in it), |c| at its tolerance (convex in c), the
+    position error at its best, η along ±Kᵀw (a linear function's maximum over the ball)."""
     w0, omega, alpha = state
     k = (np.outer(omega, omega) - (omega @ omega) * np.eye(3)
          + np.array([[0, -alpha[2], alpha[1]], [alpha[2], 0, -alpha[0]],
                      [-alpha[1], alpha[0], 0]]))
     force = w0 + k @ p
-    lam, mu = angles_from_axes(e[None, :])
-    across = np.linalg.svd(e[None, :])[2][1:]  # two unit vectors ⊥ e
+    u, w = _frame(e)
 
-    def largest(d_lam, d_mu, turns):
-        """The best change, and its (d_lam, d_mu, turn), over tilts × turns × ±s."""
-        tilted = axes_from_angles(lam + d_lam, mu + d_mu)  # (G, 3)
-        cross = t["cross_axis"] * (np.cos(turns)[:, None] * across[0]
-                                   + np.sin(turns)[:, None] * across[1])  # (C, 3)
+    def largest(thetas, azimuths, turns):
+        """The best change, and its (θ, azimuth, turn), over tilts × turns × ±s."""
+        theta, phi = thetas[:, None], azimuths[:, None]
+        tilted = np.cos(theta) * e + np.sin(theta) * (np.cos(phi) * u + np.sin(phi) * w)
+        real_u, real_w = _frame(tilted)  # (G, 3) each
+        cross = t["cross_axis"] * (np.cos(turns)[None, :, None] * real_u[:, None, :]
+                                   + np.sin(turns)[None, :, None] * real_w[:, None, :])
         found = []
         for scale in (-t["scale_factor"], t["scale_factor"]):
-            sensing = (1 + scale) * tilted[:, None, :] + cross[None, :, :]  # (G, C, 3)
+            sensing = (1 + scale) * tilted[:, None, :] + cross  # (G, C, 3)
             change = direction * ((sensing - e) @ force) + t["position"] * np.linalg.norm(
                 sensing @ k, axis=-1)
             g, c = np.unravel_index(np.argmax(change), change.shape)
-            found.append((float(change[g, c]), d_lam[g], d_mu[g], turns[c]))
+            found.append((float(change[g, c]), thetas[g], azimuths[g], turns[c]))
         return max(found)
 
     eps = t["misalignment"]
-    grid_lam, grid_mu = (x.ravel() for x in np.meshgrid(GRID * eps, GRID * eps))
-    value, best_lam, best_mu, best_turn = largest(grid_lam, grid_mu, TURNS)
-    step, turn_step = eps * (GRID[1] - GRID[0]), TURNS[1]
-    for _ in range(3):  # zoom in: a 9 × 9 tilt grid and 33 turns around the best, each
-        fine = np.linspace(-1.0, 1.0, 9)  # round a quarter of the last one's cell
-        near_lam, near_mu = (x.ravel() for x in np.meshgrid(
-            np.clip(best_lam + fine * step, -eps, eps), np.clip(best_mu + fine * step,
-                                                                -eps, eps)))
+    grid_theta, grid_phi = (x.ravel() for x in np.meshgrid(TILTS * eps, TURNS))
+    value, best_theta, best_phi, best_turn = largest(grid_theta, grid_phi, TURNS)
+    step, turn_step = eps * (TILTS[1] - TILTS[0]), TURNS[1]
+    for _ in range(3):  # zoom in: 9 × 9 tilts and 33 turns around the best, each round a
+        fine = np.linspace(-1.0, 1.0, 9)  # quarter of the last one's cell
+        near_theta, near_phi = (x.ravel() for x in np.meshgrid(
+            np.clip(best_theta + fine * step, 0.0, eps), best_phi + fine * turn_step))
         turns = best_turn + np.linspace(-1.0, 1.0, 33) * turn_step
-        value, best_lam, best_mu, best_turn = max(
-            (value, best_lam, best_mu, best_turn), largest(near_lam, near_mu, turns))
+        value, best_theta, best_phi, best_turn = max(
+            (value, best_theta, best_phi, best_turn), largest(near_theta, near_phi, turns))
         step, turn_step = step / 4, turn_step / 16
     return value
 
@@ -86,8 +94,7 @@ def _cases(rng, count):
 def _bounds(array, state, t):
     model = JointModel.of(array, MotionEnvelope(10.0, 40.0, 60.0), 1.0, 0.0)
     force, turns, stiffness = state_parts(model, *(x[None, :] for x in state))
-    return change_bounds(force, turns, stiffness[:, None], model.sin_lam, 1.0,
-                         tolerance_vector(t))
+    return change_bounds(force, turns, stiffness[:, None], 1.0, tolerance_vector(t))
 
 
 @pytest.mark.parametrize("seed", range(4))
