@@ -24,21 +24,27 @@ def _bounds(text: str) -> list[str]:
 
 
 def _witness_of(path: str) -> tuple[dict, dict]:
-    """The JSON file at ``path`` and the witness in it (the file itself, or its ``witness``)."""
+    """The JSON file at ``path`` (at most the input limit: io.toml_files.read_text) and the
+    witness in it (the file itself, or its ``witness``), checked against the contract."""
     import json
+    from pathlib import Path
 
-    from ..physics.witness import WITNESS_KEYS
+    from ..io.toml_files import read_text
+    from ..physics.witness import contract_problems
 
     try:
-        with open(path, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except (OSError, UnicodeDecodeError, ValueError) as err:
-        raise InputError("witness", "a readable JSON file", f"{path}: {err}", "--witness") from None
+        data = json.loads(read_text(Path(path), "JSON"))
+    except InputError as err:
+        raise err.at("--witness") from None
+    except ValueError as err:
+        raise InputError("witness", "a JSON file", f"{path}: {err}", "--witness") from None
+    except RecursionError:
+        raise InputError("witness", "JSON nested at most a few hundred levels deep", path,
+                         "--witness") from None
     witness = data.get("witness", data) if isinstance(data, dict) else None
-    missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
-               if not isinstance(witness, dict) or key not in witness]
-    if missing or not isinstance(data, dict) or not isinstance(witness, dict):
-        raise InputError("witness", f"a witness object with {', '.join(missing)}", path,
+    problems = contract_problems(witness)
+    if problems or not isinstance(data, dict) or not isinstance(witness, dict):
+        raise InputError("witness", f"a witness object with {'; '.join(problems)}", path,
                          "--witness")
     return data, witness
 

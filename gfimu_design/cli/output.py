@@ -50,10 +50,13 @@ def _csv(rows: list[dict]) -> str:
     import csv  # here, as json below: only the format asked for is loaded
     import io
 
+    from ..io.spreadsheet_safety import neutralised
+
     out = io.StringIO()
     writer = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()
-    writer.writerows(rows)
+    writer.writerows({key: neutralised(value) if isinstance(value, str) else value
+                      for key, value in row.items()} for row in rows)
     return out.getvalue()
 
 

@@ -69,6 +69,7 @@ KINDS:
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,7 +87,7 @@ from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STA
 from . import design_input
 from .fields import axis, choice, housing, quantity
 from .parts_catalogue import load_catalogues
-from .toml_files import find_line, load_toml
+from .toml_files import find_line, load_toml, read_bytes
 
 SETTING_DEFAULTS = {"convention": DEFAULT_CONVENTION, "relative_error": DEFAULT_RELATIVE_ERROR}
 
@@ -112,12 +113,14 @@ class Study:
     executor: str = "local"
     scheduler: str | None = None
     workers: int | None = None
+    inputs: tuple[dict, ...] = ()
+    """Every file the study read besides itself: ``{table, path, sha256}`` (absolute path)."""
 
     def resolved(self) -> dict:
         """The study with every default filled in, JSON-ready (for the manifest)."""
         return {"name": self.name, "title": self.title, "notes": self.notes,
                 "source": self.source, "executor": self.executor, "scheduler": self.scheduler,
-                "workers": self.workers,
+                "workers": self.workers, "inputs": list(self.inputs),
                 "tables": [{"name": t.name, "kind": t.kind, **_json_ready(t.params)}
                            for t in self.tables]}
 
@@ -321,10 +324,11 @@ def load_study(path: str | Path) -> Study:
     tables = config.get("tables")
     if not isinstance(tables, list) or not tables:
         raise InputError("tables", "one or more [[tables]]", where=f"{path}: tables")
+    specs, inputs = _table_specs(path, tables)
     return Study(name=head.get("name", path.stem), title=head["title"],
-                 notes=head.get("notes", ""), tables=_table_specs(path, tables),
-                 source=str(path), executor=head.get("executor", "local"),
-                 scheduler=head.get("scheduler"), workers=head.get("workers"))
+                 notes=head.get("notes", ""), tables=specs, source=str(path),
+                 executor=head.get("executor", "local"), scheduler=head.get("scheduler"),
+                 workers=head.get("workers"), inputs=inputs)
 
 
 def _located(path: Path, err: InputError, headers: list[str], prefix: str) -> InputError:
@@ -366,9 +370,23 @@ def _study_key_expected(key: str, value) -> str | None:
     return None
 
 
-def _table_specs(path: Path, tables: list) -> tuple[TableSpec, ...]:
-    """Every ``[[tables]]`` entry checked; errors name the file, line and key."""
-    specs, names = [], set()
+def _beside(path: Path, entries: dict) -> tuple[dict, dict | None]:
+    """``entries`` with a design's array file resolved against the study file's folder (as a
+    ``--config`` file's is), and that file's record (absolute path and content hash)."""
+    design = entries.get("design")
+    if not (isinstance(design, dict) and isinstance(design.get("array"), str)):
+        return entries, None
+    array = (path.parent / design["array"]).resolve()
+    record = {"path": str(array)}
+    if array.is_file():
+        record["sha256"] = hashlib.sha256(read_bytes(array)).hexdigest()
+    return {**entries, "design": {**design, "array": str(array)}}, record
+
+
+def _table_specs(path: Path, tables: list) -> tuple[tuple[TableSpec, ...], tuple[dict, ...]]:
+    """Every ``[[tables]]`` entry checked, and the files they read; errors name the file,
+    line and key."""
+    specs, names, inputs = [], set(), []
     for index, entries in enumerate(tables):
         headers = ["[[tables]]"] * (index + 1)
         prefix = f"tables[{index}]."
@@ -381,13 +399,16 @@ def _table_specs(path: Path, tables: list) -> tuple[TableSpec, ...]:
             raise _located(path, InputError("name", "a unique name of letters, digits and _",
                                             name), headers, prefix)
         names.add(name)
+        entries, read = _beside(path, entries)
+        if read is not None:
+            inputs.append({"table": name, **read})
         try:
             specs.append(table_spec(name, kind, entries))
         except InputError as err:
             sub, dotted = _place(err.field, kind, entries)
             raise _located(path, err.__class__(dotted, err.expected, err.got),
                            headers + ([f"[tables.{sub}]"] if sub else []), prefix) from None
-    return tuple(specs)
+    return tuple(specs), tuple(inputs)
 
 
 def _place(field_name: str, kind, entries: dict) -> tuple[str | None, str]:

@@ -23,23 +23,38 @@ def load_toml(path: str | Path) -> dict:
                          where=str(path)) from None
 
 
-def read_text(path: Path, kind: str) -> str:
-    """The text of an input file (UTF-8, a byte-order mark allowed), or InputError."""
+def read_bytes(path: Path, kind: str = "input") -> bytes:
+    """The bytes of an input file, or InputError: only a regular file (a FIFO or a device
+    would block or never end), and at most MAX_INPUT_BYTES of it (read to one byte more, so
+    that a file growing or lying about its size cannot fill the memory)."""
+    path = Path(path)
     if path.is_dir():
         raise InputError("config", f"a {kind} file, not a folder", where=str(path))
+    if path.exists() and not path.is_file():
+        raise InputError("config", f"a regular {kind} file (not a pipe or a device)",
+                         where=str(path))
     try:
-        size = path.stat().st_size
-        if size > MAX_INPUT_BYTES:
-            raise InputError("config", f"a {kind} file of at most {MAX_INPUT_BYTES:,} bytes",
-                             f"{size:,} bytes", str(path))
-        return path.read_text(encoding="utf-8-sig")
+        with path.open("rb") as handle:
+            data = handle.read(MAX_INPUT_BYTES + 1)
     except FileNotFoundError:
         raise InputError("config", f"an existing {kind} file", where=str(path)) from None
+    except OSError as err:
+        raise InputError("config", f"a readable {kind} file", err.strerror, str(path)) from None
+    if len(data) > MAX_INPUT_BYTES:
+        raise InputError("config", f"a {kind} file of at most {MAX_INPUT_BYTES:,} bytes",
+                         f"more than {MAX_INPUT_BYTES:,} bytes", str(path))
+    return data
+
+
+def read_text(path: Path, kind: str) -> str:
+    """The text of an input file (UTF-8, a byte-order mark allowed; :func:`read_bytes`), or
+    InputError."""
+    data = read_bytes(path, kind)
+    try:
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as err:
         raise InputError("config", f"a {kind} file in UTF-8", f"byte {err.start} is not UTF-8",
                          str(path)) from None
-    except OSError as err:
-        raise InputError("config", f"a readable {kind} file", err.strerror, str(path)) from None
 
 
 def find_line(path: str | Path, headers: list[str], key: str) -> int | None:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from .columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
 from .output_paths import WORKBOOK_CREATOR, atomic_output, check_workbook_file
+from .spreadsheet_safety import as_text_cells
 from .units import datasheet
 
 HEADER = ("line", "value", "SI value", "key")
@@ -57,13 +58,19 @@ def _sheet(book, title: str, header: tuple):
     return sheet
 
 
+def _append(sheet, values: tuple) -> None:
+    """A row of ``values``, every text written as text (never a formula)."""
+    sheet.append(values)
+    as_text_cells(sheet[sheet.max_row])
+
+
 def _requirement(book, record: dict) -> None:
     sheet = _sheet(book, "Requirement", (*HEADER, "what it means", "read it against"))
     for key in ("status", "reason", *SHEET_DESIGN_KEYS):
         if _shown(record, key):
-            sheet.append(_cells(key, record[key]))
+            _append(sheet, _cells(key, record[key]))
     for line in record.get("sheet") or ():
-        sheet.append((*_cells(line["key"], line["value_si"]), line["meaning"],
+        _append(sheet, (*_cells(line["key"], line["value_si"]), line["meaning"],
                       line["read_against"]))
 
 
@@ -72,7 +79,7 @@ def _all_values(book, record: dict) -> None:
     for title, keys in REQUIREMENT_SECTIONS:
         for key in keys:
             if _shown(record, key):
-                sheet.append((title, *_cells(key, record[key])))
+                _append(sheet, (title, *_cells(key, record[key])))
 
 
 def _ways_out(book, record: dict) -> None:
@@ -80,7 +87,7 @@ def _ways_out(book, record: dict) -> None:
         return
     sheet = _sheet(book, "Ways out", (*HEADER, "how"))
     for way in record["remedies"]:
-        sheet.append((*_cells(way["key"], way["value_si"]), way["text"]))
+        _append(sheet, (*_cells(way["key"], way["value_si"]), way["text"]))
 
 
 def requirement_workbook(record: dict):

@@ -108,6 +108,39 @@ WITNESS_TOLERANCE_KEYS = ("bias_m_s2", "scale_factor", "cross_axis", "noise_k_si
 """The keys of a witness's ``tolerances`` (the sheet's box, SI; the contract)."""
 
 
+def _numbers(value, shape: tuple) -> bool:
+    """Whether ``value`` is finite numbers (no booleans) of ``shape`` (-1: any length ≥ 1)."""
+    def scalar(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    if not shape:
+        return scalar(value)
+    return (isinstance(value, list) and (shape[0] == -1 and len(value) >= 1
+                                         or len(value) == shape[0])
+            and all(_numbers(item, shape[1:]) for item in value))
+
+
+def contract_problems(witness) -> list[str]:
+    """What makes ``witness`` not a witness of the contract (module docstring): a missing
+    key, or a value not of its shape (finite numbers; ``component`` 0, 1 or 2)."""
+    if not isinstance(witness, dict):
+        return ["a JSON object"]
+    missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
+               if key not in witness]
+    if missing:
+        return [f"the keys {', '.join(missing)}"]
+    n = len(witness["positions_m"]) if isinstance(witness["positions_m"], list) else 0
+    shapes = {"omega_rad_s": (3,), "specific_force_m_s2": (3,), "angular_accel_rad_s2": (3,),
+              "positions_m": (-1, 3), "axes": (n, 3), "nominal_positions_m": (n, 3),
+              "nominal_axes": (n, 3), "reading_errors_m_s2": (n,), "rate_error_rad_s": ()}
+    found = [f"{key} as {'×'.join('n' if d == -1 else str(d) for d in shape) or 'a'} finite "
+             f"number{'s' if shape else ''}" for key, shape in shapes.items()
+             if not _numbers(witness[key], shape)]
+    if witness["component"] not in (0, 1, 2) or isinstance(witness["component"], bool) \
+            or not isinstance(witness["component"], int):
+        found.append("component 0, 1 or 2 (the rate component, x, y or z)")
+    return found
+
+
 def witness_tolerances(tolerances: dict, noise_k_sigma: float) -> dict:
     """The sheet's box as a witness records it (WITNESS_TOLERANCE_KEYS)."""
     t = tolerances

@@ -12,6 +12,7 @@ import pandas as pd
 
 from ..derivation.choices import ACCEPTED
 from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
+from ..io.spreadsheet_safety import neutralised_frame
 from ..physics.installation import INSTALLATION_SEARCH_SEED
 from ..physics.worst_state_search import JOINT_SEARCH_SEED
 from ..version import __version__
@@ -48,11 +49,11 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
     specs = {t.name: t.params for t in study.tables}
     manifest_tables = {}
     for name, frame in tables.items():
-        frame.to_csv(folder / f"{name}.csv", index=False)
+        neutralised_frame(frame).to_csv(folder / f"{name}.csv", index=False)
         manifest_tables[name] = {"kind": kinds[name], "rows": len(frame), "csv": f"{name}.csv"}
         if kinds[name] == "allocation" and len(frame) == 1 and \
                 frame.status.iloc[0] in ACCEPTED:
-            requirement_sheet(frame.iloc[0], specs[name]["tolerances"]).to_csv(
+            neutralised_frame(requirement_sheet(frame.iloc[0], specs[name]["tolerances"])).to_csv(
                 folder / f"{name}_sheet.csv", index=False)
             manifest_tables[name]["sheet_csv"] = f"{name}_sheet.csv"
     html = render_html(study.title, {n: (kinds[n], f) for n, f in tables.items()},

@@ -186,3 +186,65 @@ def test_no_tilt_at_any_azimuth_exceeds_the_certified_sheet(layout_name):
         for i in range(len(nominal)):
             unit = _retilted(unit, i, size[i] * (np.cos(turn[i]) * u[i] + np.sin(turn[i]) * w[i]))
         assert replay(unit) <= upper * (1 + 1e-9)
+
+
+@pytest.fixture(scope="module")
+def witness_record():
+    """A requirements JSON of the joint grade, with its witness (made once)."""
+    import contextlib
+    import io
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["requirements", "--bound", "joint", *POINT, "--format", "json"]) == 0
+    return json.loads(out.getvalue())
+
+
+BAD_WITNESSES = [
+    ("claim as text", lambda w: {**w, "rate_error_rad_s": "abc"}),
+    ("claim null", lambda w: {**w, "rate_error_rad_s": None}),
+    ("claim a list", lambda w: {**w, "rate_error_rad_s": [1.0]}),
+    ("component 1.7", lambda w: {**w, "component": 1.7}),
+    ("component true", lambda w: {**w, "component": True}),
+    ("component -1", lambda w: {**w, "component": -1}),
+    ("component NaN", lambda w: {**w, "component": float("nan")}),
+    ("a NaN position", lambda w: {**w, "positions_m": [[float("nan"), 0, 0],
+                                                        *w["positions_m"][1:]]}),
+    ("2-column positions", lambda w: {**w, "positions_m": [p[:2] for p in w["positions_m"]]}),
+    ("one axis short", lambda w: {**w, "axes": w["axes"][1:]}),
+    ("a key missing", lambda w: {k: v for k, v in w.items() if k != "axes"}),
+    ("tolerances as text", lambda w: {**w, "tolerances": "tight"}),
+    ("a negative tolerance", lambda w: {**w, "tolerances": {**w["tolerances"],
+                                                            "position_tol_m": -1.0}}),
+]
+
+
+@pytest.mark.parametrize("edit", [e for _, e in BAD_WITNESSES], ids=[n for n, _ in BAD_WITNESSES])
+def test_a_malformed_witness_is_bad_input_exit_2(capsys, tmp_path, witness_record, edit):
+    """Every way a witness can break its contract is one line naming --witness and what
+    was expected, exit 2 — not an internal error, not "does not replay"."""
+    path = tmp_path / "witness.json"
+    path.write_text(json.dumps(edit(witness_record["witness"])), encoding="utf-8")
+    status, out, err = _run(capsys, "verify", "--witness", str(path))
+    assert status == 2 and out == "" and err.count("\n") == 1 and "--witness" in err, err
+
+
+@pytest.mark.parametrize("body", [b"[" * 100_000 + b"]" * 100_000, b" " * (10**7 + 1)],
+                         ids=["nested 100,000 deep", "past the 10 MB limit"])
+def test_a_witness_file_too_deep_or_too_big_is_refused(capsys, tmp_path, body):
+    path = tmp_path / "witness.json"
+    path.write_bytes(body)
+    status, out, err = _run(capsys, "verify", "--witness", str(path))
+    assert status == 2 and err.count("\n") == 1 and "--witness" in err, err
+
+
+def test_a_fifo_is_refused_without_waiting_for_a_writer(capsys, tmp_path):
+    """A pipe as an input file would block forever (no writer) or never end: refused."""
+    import os
+
+    fifo = tmp_path / "witness.json"
+    os.mkfifo(fifo)
+    status, out, err = _run(capsys, "verify", "--witness", str(fifo))
+    assert status == 2 and "regular" in err
+    status, out, err = _run(capsys, "requirements", "--config", str(fifo))
+    assert status == 2 and "regular" in err

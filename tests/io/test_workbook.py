@@ -113,3 +113,61 @@ def test_config_array_path_is_relative_to_the_file(capsys, tmp_path, monkeypatch
                    "--format", "json"])
     record = json.loads(capsys.readouterr().out)
     assert status == 3 and record["accelerometers"] == 6
+
+
+FORMULAS = ["=2+3*7", "+1+1", "-1+1", "@SUM(A1)", "\t=1", "\r=1", '=HYPERLINK("http://x","y")']
+
+
+@pytest.mark.parametrize("name", FORMULAS, ids=[repr(f) for f in FORMULAS])
+def test_text_a_user_typed_never_reaches_a_spreadsheet_as_a_formula(capsys, tmp_path, name,
+                                                                     monkeypatch):
+    """An array file named like a formula: the workbook holds it as a text cell (its XML has
+    no <f> element at all), and a CSV gives it the OWASP prefix, a single quote."""
+    import csv
+    import io
+    import shutil
+    import zipfile
+
+    array = f"{name.replace('/', '_')}.toml"  # typed as it is: the layout's name
+    shutil.copy(EXAMPLES / "array.toml", tmp_path / array)
+    monkeypatch.chdir(tmp_path)
+    book = tmp_path / "book.xlsx"
+    assert main(["requirements", f"--array={array}", "--no-joint-sheet", "--out", str(book),
+                 "--format", "json"]) in (0, 3)
+    capsys.readouterr()
+    with zipfile.ZipFile(book) as archive:
+        sheets = [archive.read(n).decode() for n in archive.namelist() if "worksheets/" in n]
+    assert sheets and not any("<f>" in xml or "<f " in xml for xml in sheets)
+    texts = [c.value for s in openpyxl.load_workbook(book) for r in s.iter_rows() for c in r]
+    # the name itself, as a text cell (XML reads a carriage return back as a line feed)
+    assert array.strip() in [t.strip() for t in texts if isinstance(t, str)]
+    main(["requirements", f"--array={array}", "--no-joint-sheet", "--format", "csv"])
+    out = capsys.readouterr().out
+    fields = [f for row in csv.reader(io.StringIO(out, newline="")) for f in row]
+    assert fields and not any(f.startswith(("=", "+", "-", "@", "\t", "\r")) and
+                              not _number(f) for f in fields)
+
+
+def _number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def test_a_report_csv_neutralises_text_and_leaves_numbers():
+    """The rule on a table as a report writes it: text that would be a formula gets the
+    quote, a carriage return inside becomes a (quoted) line feed, numbers stay numbers."""
+    import io
+
+    import pandas as pd
+
+    from gfimu_design.io.spreadsheet_safety import neutralised_frame
+
+    frame = pd.DataFrame({"part": ["=HYPERLINK(\"x\")", "ADXL355", "a\rb"],
+                          "margin": [-1.5, 2.0, 3.0]})
+    text = neutralised_frame(frame).to_csv(index=False)
+    back = pd.read_csv(io.StringIO(text))
+    assert back.part.tolist() == ["'=HYPERLINK(\"x\")", "ADXL355", "a\nb"]
+    assert back.margin.tolist() == [-1.5, 2.0, 3.0] and frame.part[0].startswith("=")

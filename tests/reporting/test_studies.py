@@ -333,3 +333,29 @@ def test_a_studys_requirement_is_the_commands_record(tmp_path, capsys):
         else:
             assert str(row[key]) == str(record[key]), key
     assert "lever arm" in row.remedies and len(record["remedies"]) >= 3
+
+
+def test_a_studys_array_file_is_read_beside_the_study_and_recorded(tmp_path, monkeypatch):
+    """`[tables.design] array = "array.toml"` is the file beside the study (as a --config
+    file's is), wherever the command runs; the manifest names it by absolute path and
+    content hash. Here another folder holds a different array.toml: it is not read."""
+    import hashlib
+    import shutil
+
+    study_dir, elsewhere = tmp_path / "study", tmp_path / "elsewhere"
+    study_dir.mkdir()
+    elsewhere.mkdir()
+    shutil.copy(ROOT / "examples" / "array.toml", study_dir / "array.toml")
+    (elsewhere / "array.toml").write_text("not an array file", "utf-8")
+    (study_dir / "s.toml").write_text(
+        '[study]\ntitle = "beside"\n[[tables]]\nname = "r"\nkind = "allocation"\n'
+        '[tables.design]\narray = "array.toml"\nbound = "tight"\n', "utf-8")
+    monkeypatch.chdir(elsewhere)
+    study = load_study(study_dir / "s.toml")
+    expected = (study_dir / "array.toml").resolve()
+    assert study.inputs == ({"table": "r", "path": str(expected), "sha256": hashlib.sha256(
+        expected.read_bytes()).hexdigest()},)
+    out = report_folder.write_report(study, run_study(study), tmp_path / "out")
+    manifest = json.loads((out / "manifest.json").read_text("utf-8"))
+    assert manifest["study"]["inputs"][0]["path"] == str(expected)
+    assert manifest["study"]["inputs"][0]["sha256"] == study.inputs[0]["sha256"]
