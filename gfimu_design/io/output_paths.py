@@ -45,6 +45,13 @@ PACKAGE = "gfimu_design"
 TEMPORARY_TAG = ".gfimu-tmp-"
 PARQUET_MAGIC = b"PAR1"
 WORKBOOK_CREATOR = "gfimu-design"
+WORKBOOK_FINGERPRINT = "gfimu-design-content-sha256"
+"""The custom document property in which a workbook of the tool records the SHA-256 of its
+own parts (every part but docProps/: the sheets, strings, styles), so that a later run can
+prove the file is as it wrote it (:func:`workbook_fingerprint`)."""
+MAX_WORKBOOK_BYTES = 50 * 2**20
+"""The most a workbook's parts may decompress to before it is taken as not the tool's (its
+own are a few kB; this bounds a zip bomb)."""
 _RENAME_EXCHANGE = 2  # linux/fs.h
 _AT_FDCWD = -100
 
@@ -123,24 +130,62 @@ def check_workbook_file(path: str | Path, option: str = "--out") -> Path:
         return path
     if not stat.S_ISREG(os.lstat(path).st_mode):
         raise _refuse(path, "a workbook of gfimu-design (this is not a regular file)", option)
-    if os.path.getsize(path) and _workbook_creator(path) != WORKBOOK_CREATOR:
+    if not os.path.getsize(path):
+        return path
+    creator, recorded = _workbook_properties(path)
+    if creator != WORKBOOK_CREATOR:
         raise InputError("out", "a new path, an empty file or a workbook of gfimu-design",
                          f"{path} (a file gfimu-design did not write; it is left as it is)",
                          option)
+    if recorded is None or recorded != workbook_fingerprint(path):
+        raise OutputError("out", "a workbook of gfimu-design as it wrote it",
+                          f"{path} (it was changed since: a sheet, a cell or its parts; it is "
+                          "left as it is — write to another name)", option)
     return path
 
 
-def _workbook_creator(path: Path) -> str:
-    """The author an .xlsx file names ('?' where it cannot be read: then it is not ours)."""
+def _workbook_properties(path: Path) -> tuple[str, str | None]:
+    """The author an .xlsx file names ('?' where it cannot be read: then it is not ours) and
+    the fingerprint it records (None where it records none)."""
     import zipfile  # here: not at start-up
 
     try:
         with zipfile.ZipFile(path) as archive:
             core = archive.read("docProps/core.xml").decode("utf-8", "replace")
-    except (OSError, KeyError, zipfile.BadZipFile):
-        return "?"
-    found = re.search(r"<dc:creator>([^<]*)</dc:creator>", core)
-    return found.group(1) if found else "?"
+            names = archive.namelist()
+            custom = (archive.read("docProps/custom.xml").decode("utf-8", "replace")
+                      if "docProps/custom.xml" in names else "")
+    except (OSError, KeyError, zipfile.BadZipFile, RuntimeError):
+        return "?", None
+    creator = re.search(r"<dc:creator>([^<]*)</dc:creator>", core)
+    recorded = re.search(re.escape(WORKBOOK_FINGERPRINT) + r'"[^>]*><vt:lpwstr>([0-9a-f]{64})<',
+                         custom)
+    return (creator.group(1) if creator else "?"), (recorded.group(1) if recorded else None)
+
+
+def workbook_fingerprint(path: Path) -> str | None:
+    """The SHA-256 of an .xlsx file's parts but docProps/ (names and contents, in name
+    order), read at most MAX_WORKBOOK_BYTES decompressed; None where it cannot be read or
+    is larger (a zip bomb is not the tool's)."""
+    import hashlib
+    import zipfile
+
+    digest, total = hashlib.sha256(), 0
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for name in sorted(archive.namelist()):
+                if name.startswith("docProps/"):
+                    continue
+                digest.update(name.encode() + b"\0")
+                with archive.open(name) as part:
+                    while block := part.read(1 << 20):
+                        total += len(block)
+                        if total > MAX_WORKBOOK_BYTES:
+                            return None
+                        digest.update(block)
+    except (OSError, zipfile.BadZipFile, RuntimeError, ValueError):
+        return None
+    return digest.hexdigest()
 
 
 def _parquet_columns(path: Path) -> str:

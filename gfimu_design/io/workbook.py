@@ -12,8 +12,10 @@ reader and a tool read the same numbers:
 ``Ways out``
     Only where the point is infeasible: each remedy with its number.
 
-The workbook's author is ``gfimu-design``: that is how a later run knows it may replace the
-file (:func:`gfimu_design.io.output_paths.check_workbook_file`).
+The workbook's author is ``gfimu-design`` and it records the SHA-256 of its own parts: a
+later run replaces only a workbook of the tool whose parts still match it, so a workbook a
+buyer edited (a sheet of quotes added, a cell changed) is never lost
+(:func:`gfimu_design.io.output_paths.check_workbook_file`).
 """
 
 from __future__ import annotations
@@ -21,7 +23,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from .columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
-from .output_paths import WORKBOOK_CREATOR, atomic_output, check_workbook_file
+from .output_paths import (
+    WORKBOOK_CREATOR,
+    WORKBOOK_FINGERPRINT,
+    atomic_output,
+    check_workbook_file,
+    workbook_fingerprint,
+)
 from .spreadsheet_safety import as_text_cells
 from .units import datasheet
 
@@ -93,11 +101,13 @@ def _ways_out(book, record: dict) -> None:
 def requirement_workbook(record: dict):
     """The workbook (openpyxl) of one requirement record (the JSON of ``requirements``)."""
     from openpyxl import Workbook
+    from openpyxl.packaging.custom import StringProperty
 
     book = Workbook()
     book.remove(book.active)
     book.properties.creator = WORKBOOK_CREATOR
     book.properties.title = "gfimu-design requirement sheet"
+    book.custom_doc_props.append(StringProperty(name=WORKBOOK_FINGERPRINT, value=_PLACEHOLDER))
     _requirement(book, record)
     _all_values(book, record)
     _ways_out(book, record)
@@ -109,4 +119,25 @@ def write_workbook(record: dict, path: str | Path) -> Path:
     target = check_workbook_file(path)
     with atomic_output(target, folder=False, recheck=check_workbook_file) as temporary:
         requirement_workbook(record).save(temporary)
+        _record_fingerprint(temporary)
     return target
+
+
+_PLACEHOLDER = "0" * 64
+
+
+def _record_fingerprint(path: Path) -> None:
+    """Put the fingerprint of the saved workbook's parts (output_paths.workbook_fingerprint)
+    in place of its placeholder: docProps/custom.xml rewritten, every other part copied as
+    it is (so the fingerprint still holds)."""
+    import zipfile
+
+    fingerprint = workbook_fingerprint(path)
+    assert fingerprint is not None, "a workbook just written can be read"
+    with zipfile.ZipFile(path) as archive:
+        parts = [(info, archive.read(info.filename)) for info in archive.infolist()]
+    with zipfile.ZipFile(path, "w") as archive:
+        for info, data in parts:
+            if info.filename == "docProps/custom.xml":
+                data = data.replace(_PLACEHOLDER.encode(), fingerprint.encode(), 1)
+            archive.writestr(info, data)

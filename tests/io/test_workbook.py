@@ -171,3 +171,51 @@ def test_a_report_csv_neutralises_text_and_leaves_numbers():
     back = pd.read_csv(io.StringIO(text))
     assert back.part.tolist() == ["'=HYPERLINK(\"x\")", "ADXL355", "a\nb"]
     assert back.margin.tolist() == [-1.5, 2.0, 3.0] and frame.part[0].startswith("=")
+
+
+def _edited(path: Path, how: str) -> None:
+    """The buyer's edit of a workbook, saved as Excel or openpyxl would (the creator kept)."""
+    book = openpyxl.load_workbook(path)
+    if how == "a sheet of quotes":
+        book.create_sheet("Quotes").append(("ADXL355", "42 EUR"))
+    else:
+        book["Requirement"]["E2"] = "checked by purchasing"
+    book.save(path)
+
+
+@pytest.mark.parametrize("how", ["a sheet of quotes", "a cell"])
+def test_a_workbook_the_buyer_edited_is_never_replaced(capsys, tmp_path, how):
+    """Its own workbook is replaced; once someone saved a change into it (the creator field
+    stays), the run is refused with exit 6 and the file is left byte for byte."""
+    book = tmp_path / "book.xlsx"
+    argv = ["requirements", "--no-joint-sheet", "--out", str(book)]
+    assert main(argv) == 0 and main(argv) == 0  # its own, unedited: replaced
+    _edited(book, how)
+    before = book.read_bytes()
+    capsys.readouterr()
+    assert main(argv) == 6
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "changed since" in err and book.read_bytes() == before
+
+
+def test_a_zip_bomb_named_like_its_workbook_is_refused_within_bounded_memory(capsys, tmp_path):
+    """A file that claims to be the tool's workbook but decompresses past 50 MiB: refused
+    (exit 6) after reading at most that much, not after filling the memory."""
+    import resource
+    import zipfile
+
+    from gfimu_design.io.output_paths import WORKBOOK_FINGERPRINT
+
+    bomb = tmp_path / "book.xlsx"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("docProps/core.xml", "<dc:creator>gfimu-design</dc:creator>")
+        archive.writestr("docProps/custom.xml", f'<property name="{WORKBOOK_FINGERPRINT}" '
+                                                f'pid="2"><vt:lpwstr>{"a" * 64}</vt:lpwstr>')
+        with archive.open("xl/worksheets/sheet1.xml", "w") as part:
+            for _ in range(400):
+                part.write(bytes(1 << 20))  # 400 MiB of zeros, a few hundred kB packed
+    assert bomb.stat().st_size < 2 * 2**20
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    assert main(["requirements", "--no-joint-sheet", "--out", str(bomb)]) == 6
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak < 200 * 1024  # kB
+    assert "changed since" in capsys.readouterr().err
