@@ -12,6 +12,7 @@ from ..physics.accuracy import (
     optimal_rate_error,
     region_lower_boundary,
 )
+from ..physics.checks import below
 from .options import (
     Command,
     add_bound,
@@ -27,6 +28,7 @@ from .output import Output
 def _example(args):
     from ..derivation.worked_example import design_summary
 
+    below(value(args, "rate_error"), "rate_error", value(args, "omega_min"), "omega_min")
     return Output(design_summary(
         lever_arm=value(args, "lever_arm"), omega_min=value(args, "omega_min"),
         rate_error=value(args, "rate_error"), envelope=envelope(args),
@@ -85,6 +87,7 @@ def _setup_region(p):
 
 def _budget(args):
     w, dw, v = (value(args, name) for name in ("omega_min", "rate_error", "lever_arm"))
+    below(dw, "rate_error", w, "omega_min")  # a relative error below 1, as requirements asks
     return Output({
         "convention": args.convention, "omega_min_rad_s": w, "rate_error_rad_s": dw,
         "lever_arm_m": v, "accel_error_budget_m_s2": accel_error_budget(w, dw, v, args.convention),

@@ -148,9 +148,9 @@ def render(command: str, output: Output, fmt: str) -> str:
         data = {k: plain(v) for k, v in record.items()}
         if rows is not None:
             data[output.rows_name] = [{k: plain(v) for k, v in row.items()} for row in rows]
-        import json
+        from ..io.strict_json import dumps
 
-        return json.dumps(data, indent=2)
+        return dumps(data, indent=2)
     if fmt == "csv":
         if rows and output.rows_name != "curve":
             return _csv(rows).rstrip("\n")

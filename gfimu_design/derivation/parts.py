@@ -96,11 +96,16 @@ def _sum(*figures: Figure | None) -> Figure | None:
 
 
 def _drift(part: Part, quantity: str, span_c: float) -> Figure | None:
-    """Stability plus temperature drift of ``quantity`` (bias or scale_factor)."""
+    """Stability plus temperature drift of ``quantity`` (bias or scale_factor); a tempco over
+    a span of 0 °C (one temperature) drifts nothing, and says nothing of the residual: not a
+    figure then."""
     tempco = part.figure(f"{quantity}_tempco")
-    temperature = (Figure(tempco.value * span_c / 2.0, tempco.spec,
-                          f"tempco × {span_c / 2:g} °C") if tempco is not None
-                   else part.figure(f"{quantity}_over_temperature"))
+    if tempco is not None and span_c > 0:
+        temperature: Figure | None = Figure(tempco.value * span_c / 2.0, tempco.spec,
+                                            f"tempco × {span_c / 2:g} °C")
+    else:
+        temperature = None if tempco is not None else part.figure(
+            f"{quantity}_over_temperature")
     return _sum(part.figure(f"{quantity}_stability"), temperature)
 
 
@@ -127,7 +132,10 @@ def _line(name: str, required: float, offered: Figure | None, larger_is_better: 
                 "part_si": None if offered is None else offered.value,
                 "spec": None if offered is None else offered.spec, "margin": None,
                 "passes": None}
-    margin = offered.value / required if larger_is_better else required / offered.value
+    if larger_is_better:
+        margin = offered.value / required
+    else:  # a part that leaves no residual at all (no drift over a span of 0 °C) has room
+        margin = required / offered.value if offered.value > 0 else math.inf
     return {"line": name, "required_si": required, "part_si": offered.value,
             "spec": offered.spec, "margin": margin, "passes": bool(margin >= 1.0)}
 

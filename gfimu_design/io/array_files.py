@@ -58,14 +58,21 @@ def load_array(path: str | Path) -> AccelerometerArray:
         if "axes" in config:
             axes = _vectors(config["axes"], RATIO, "array.axes")
         elif "lambda" in config and "mu" in config:
-            lam = np.array([parse_quantity(x, ANGLE, "array.lambda") for x in config["lambda"]])
-            mu = np.array([parse_quantity(x, ANGLE, "array.mu") for x in config["mu"]])
+            lam, mu = (_angles(config[name], f"array.{name}", len(positions))
+                       for name in ("lambda", "mu"))
             axes = axes_from_angles(lam, mu)
         else:
             raise InputError("array", "axes, or lambda and mu")
         return check_array(AccelerometerArray(positions, axes))
     except InputError as err:
         raise err.at(f"{path}: {err.field}") from None
+
+
+def _angles(raw, field: str, count: int) -> np.ndarray:
+    """A list of ``count`` angles (one per position), or InputError naming ``field``."""
+    if not isinstance(raw, list) or len(raw) != count:
+        raise InputError(field, f"a list of {count} angles, one per position", raw)
+    return np.array([parse_quantity(x, ANGLE, field) for x in raw])
 
 
 def _from_csv(path: Path) -> AccelerometerArray:

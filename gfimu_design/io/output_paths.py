@@ -200,9 +200,30 @@ def _parquet_columns(path: Path) -> str:
 
 
 def _nonempty(path, option: str) -> Path:
+    """``path`` if it is not empty and its folder exists or can be made (tried, and what was
+    made removed again): else OutputError, exit 6 — found before any work is done."""
     if not str(path).strip():
         raise InputError("out", "a path, not empty text", str(path), option)
-    return Path(path)
+    path = Path(path)
+    folder = path.absolute().parent
+    missing = []
+    while not os.path.lexists(folder) and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    try:
+        for made in reversed(missing):
+            os.mkdir(made)
+    except OSError as err:
+        raise OutputError("out", "a place the output can be written to",
+                          f"{path} ({err.strerror or err})", option) from None
+    finally:
+        for made in missing:
+            if os.path.isdir(made):
+                os.rmdir(made)
+    if not folder.is_dir() and not missing:
+        raise OutputError("out", "a place the output can be written to",
+                          f"{path} ({folder} is not a folder)", option)
+    return path
 
 
 def temporary_beside(target: Path, folder: bool) -> Path:
@@ -266,7 +287,11 @@ def atomic_output(target: Path, folder: bool, recheck=None):
     """A temporary folder (or file) beside ``target`` to write into, put in its place when the
     block ends without error (``recheck(target)`` first: it may have changed meanwhile) and
     removed in any case; an OSError becomes OutputError naming ``target``."""
-    temporary = temporary_beside(target, folder)
+    try:
+        temporary = temporary_beside(target, folder)
+    except OSError as err:
+        raise OutputError("out", "a place the output can be written to",
+                          f"{target} ({err.strerror or err})") from None
     try:
         yield temporary
         if recheck is not None:

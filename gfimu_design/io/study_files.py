@@ -159,7 +159,8 @@ def _checked(test, expected: str):
 
 def _list_of(allowed, what: str):
     return _checked(lambda raw: isinstance(raw, list) and bool(raw)
-                    and all(item in allowed for item in raw), f"a list of {what}")
+                    and all(isinstance(item, str) and item in allowed for item in raw),
+                    f"a list of {what}")
 
 
 READERS = {

@@ -109,6 +109,9 @@ class AccelerometerArray:
 
     def layout(self) -> AccelerometerArray:
         """The same geometry scaled to unit size (lever arm 1): the shape without the size."""
+        if not self.lever_arm > 0:
+            raise InputError("array", "accelerometers away from the origin O (every position "
+                                      "is zero: the array has no lever arm)")
         return AccelerometerArray(self.positions / self.lever_arm, self.axes)
 
     def angles(self) -> tuple[np.ndarray, np.ndarray]:

@@ -4,7 +4,6 @@ previous folder as it was, and a folder the tool did not write is never replaced
 
 from __future__ import annotations
 
-import json
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -13,6 +12,7 @@ import pandas as pd
 from ..derivation.choices import ACCEPTED
 from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
 from ..io.spreadsheet_safety import neutralised_frame
+from ..io.strict_json import dumps
 from ..physics.installation import INSTALLATION_SEARCH_SEED
 from ..physics.worst_state_search import JOINT_SEARCH_SEED
 from ..version import __version__
@@ -69,5 +69,5 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
                 "bounds": sorted({str(b) for f in tables.values() if "bound" in f
                                   for b in f.bound.unique()}),
                 "seeds": _seeds(study), "executor": executor}
-    (folder / MANIFEST).write_text(json.dumps(manifest, indent=2, default=str),
+    (folder / MANIFEST).write_text(dumps(manifest, indent=2, default=str),
                                    encoding="utf-8")

@@ -73,6 +73,9 @@ AXIS_CASES = [
 ]
 OPTION_CASES = [
     (["sweep", "--workers=0"], "--workers"), (["sweep", "--workers=-1"], "--workers"),
+    (["budget", "--omega-min", "1 rad/s", "--rate-error", "2 rad/s", "--lever-arm", "0.1"],
+     "--rate-error: expected a value < omega_min"),
+    (["example", "--rate-error", "100 rad/s"], "--rate-error: expected a value < omega_min"),
     (["sweep", "--workers=1000"], "--workers"),
     (["sweep", "--executor", "dask", "--workers=-1"], "--workers"),
     (["sweep", "--executor", "local", "--scheduler", "tcp://h:1"], "--scheduler"),
@@ -161,6 +164,13 @@ ARRAY_FILES = [  # requirements --array FILE, name -> content
                "[0,0,-0.1]]\naxes = [[2,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
      "unit vectors"),
     ("a.toml", "[array]\npositions = [[0.1,0,0]]\nlambda = 'x'\nmu = 'y'\n", "array.lambda"),
+    ("a.toml", "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],[0,0,-0.1]]\nlambda = 5\nmu = [0,0,0,0,0,0]\n",
+     "array.lambda: expected a list of 6 angles"),
+    ("a.toml", "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],[0,0,-0.1]]\nlambda = [1,1,1,1,1,1]\nmu = [0,0,0]\n",
+     "array.mu: expected a list of 6 angles"),
+    ("a.toml", "[array]\npositions = [[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]\n"
+               "axes = [[1,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
+     "--array: expected"),  # no lever arm: observes no rate (no warnings on the way)
     ("a.toml", "[array\n", "valid TOML"), ("a.toml", b"\xff\xfe[array]\n", "UTF-8"),
     ("a.csv", "", "a CSV header"), ("a.csv", "x_m,y_m,z_m,ex,ey,ez\n", "a CSV header"),
     ("a.csv", "x_m;y_m;z_m;ex;ey;ez\n0.1;0;0;1;0;0\n", "';'"),
@@ -174,6 +184,10 @@ ARRAY_FILES = [  # requirements --array FILE, name -> content
 STUDY = ('[study]\ntitle = "t"\n[[tables]]\nname = "b"\nkind = "budget"\nomega_min = "1 rad/s"\n'
          'rate_error = "0.01 rad/s"\nlever_arm = "0.1 m"\n')
 STUDY_FILES = [  # run FILE
+    ('[study]\ntitle = "t"\n[[tables]]\nname = "l"\nkind = "layouts"\nlayouts = [["six"]]\n'
+     'lever_arm = "0.1 m"\nspecific_force = "1 g"\nomega_max = "5 rev/s"\n'
+     'accel_error = "1e-3"\nomega_min = "1 rev/s"\nrate_error = "1 deg/s"\n',
+     ":6: tables[0].layouts"),
     ("[[tables]]\nname = 'b'\n", "study.title"), ("[study]\ntitle = 5\n", "study.title"),
     ("[[study]]\ntitle = 't'\n", "study.title"), ("[study]\ntitle = 't'\n", "tables"),
     ("[study]\ntitle = 't'\ntables = 5\n", "tables"),

@@ -2,9 +2,11 @@
 
 import json
 import os
+from pathlib import Path
 
 import pytest
 
+from gfimu_design.cli import main
 from gfimu_design.errors import InputError
 from gfimu_design.io import output_paths
 from gfimu_design.io.output_paths import (
@@ -13,6 +15,8 @@ from gfimu_design.io.output_paths import (
     replace_folder,
     temporary_beside,
 )
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _report(folder, extra=()):
@@ -80,3 +84,25 @@ def test_folders_get_the_users_umask(tmp_path, umask, mode):
     finally:
         os.umask(old)
     assert folder.stat().st_mode & 0o777 == mode
+
+
+UNMAKEABLE = [
+    ["requirements", "--out", "/proc/gfimu-none/sheet.xlsx"],
+    ["sweep", "--lever-arm", "5 mm:10 mm:3", "--out", "/proc/gfimu-none/sweep.csv"],
+    ["run", "studies/fig5_budget.toml", "--quiet", "--out", "/proc/gfimu-none/report"],
+    ["requirements", "--out", "README.md/sheet.xlsx"],
+]
+
+
+@pytest.mark.parametrize("argv", UNMAKEABLE, ids=["xlsx", "sweep", "run", "under a file"])
+def test_an_out_whose_folder_cannot_be_made_is_exit_6_before_any_work(capsys, argv,
+                                                                        monkeypatch):
+    """Every writer: a folder that cannot be created (under /proc, under a file) is one line
+    and exit 6 — found before the work (no table is computed), not an internal error."""
+    from gfimu_design.reporting import studies
+
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(studies, "run_table", lambda *a, **k: pytest.fail("computed"))
+    assert main(argv) == 6
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out: expected a place the output can be written" in err
