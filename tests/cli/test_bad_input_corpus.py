@@ -153,6 +153,7 @@ CONFIG_FILES = [  # requirements --config FILE
     ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested"),
     ("x = 1\n" * 2_000_000, "bytes"),
 ]
+SIX_POSITIONS = "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],[0,0,-0.1]]\n"
 ARRAY_FILES = [  # requirements --array FILE, name -> content
     ("a.toml", "x = 1\n", "[array] table"),
     ("a.toml", "[array]\npositions = 5\n", "array.positions"),
@@ -164,9 +165,9 @@ ARRAY_FILES = [  # requirements --array FILE, name -> content
                "[0,0,-0.1]]\naxes = [[2,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
      "unit vectors"),
     ("a.toml", "[array]\npositions = [[0.1,0,0]]\nlambda = 'x'\nmu = 'y'\n", "array.lambda"),
-    ("a.toml", "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],[0,0,-0.1]]\nlambda = 5\nmu = [0,0,0,0,0,0]\n",
+    ("a.toml", SIX_POSITIONS + "lambda = 5\nmu = [0,0,0,0,0,0]\n",
      "array.lambda: expected a list of 6 angles"),
-    ("a.toml", "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],[0,0,-0.1]]\nlambda = [1,1,1,1,1,1]\nmu = [0,0,0]\n",
+    ("a.toml", SIX_POSITIONS + "lambda = [1,1,1,1,1,1]\nmu = [0,0,0]\n",
      "array.mu: expected a list of 6 angles"),
     ("a.toml", "[array]\npositions = [[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]\n"
                "axes = [[1,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
