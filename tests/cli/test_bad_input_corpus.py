@@ -153,7 +153,8 @@ CONFIG_FILES = [  # requirements --config FILE
     ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested"),
     ("x = 1\n" * 2_000_000, "bytes"),
 ]
-SIX_POSITIONS = "[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],[0,0,-0.1]]\n"
+SIX_POSITIONS = ("[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],"
+                 "[0,0,-0.1]]\n")
 ARRAY_FILES = [  # requirements --array FILE, name -> content
     ("a.toml", "x = 1\n", "[array] table"),
     ("a.toml", "[array]\npositions = 5\n", "array.positions"),
