@@ -4,6 +4,7 @@ sheet, and the allocation re-solved around each part that fits."""
 from __future__ import annotations
 
 from ..derivation.tolerances import TOLERANCE_KEYS
+from ..errors import InputError
 from .options import Command, refuse_unused
 from .output import Output, plain
 from .request_options import add_purchase, add_request, purchase_terms, request
@@ -26,6 +27,10 @@ def _parts(args):
     if lever_arm is not None:
         refuse_unused(args, ["lever_arm_range"], "with parts (the lever arm is given)")
     refuse_unused(args, ["method"], "with parts (the closed form, or the joint exchange)")
+    if args.no_builtin_catalogue and not args.catalogue:
+        raise InputError("no_builtin_catalogue", "a --catalogue of your own beside it (without "
+                                                 "one there is no part to check)", True,
+                         "--no-builtin-catalogue")
     catalogue = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
     designs, terms = grid.designs(), purchase_terms(args)
     sheet, checked = check_parts(designs, tolerances, terms, catalogue)

@@ -136,8 +136,11 @@ def _sweep(args):
     from ..io.table_files import chunk_folder, table_format, write_table
 
     grid, tolerances, lever_arm = request(args, True)
+    purchase_terms(args)  # a config file's [purchase]: checked, though a sweep has no sheet
     if lever_arm is not None:
         refuse_unused(args, ["method", "executor", "scheduler", "workers"], LEVER_ARM_SOLVED)
+    if GRADES[grid.settings["bound"]].certified:
+        refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
     if args.out is not None:  # before any work
         fmt = table_format(args.out)
         check_table_file(args.out, SWEEP_HEADER_START)

@@ -9,7 +9,7 @@ from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STA
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
 from .progress import Progress
-from .request_options import add_request, request
+from .request_options import add_request, purchase_terms, request
 
 VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_rad_s",
                      "p999_rate_error_rad_s", "fraction_above", "worst_to_prediction", "verdict"]
@@ -95,12 +95,26 @@ def _replay(path: str):
                   message="verification: " + "; ".join(problems) if problems else "")
 
 
+SAMPLING_DEFAULTS = {"bounds": ",".join(SEPARATE_BOUNDS), "units": DEFAULT_UNITS,
+                     "states": DEFAULT_STATES, "adversarial": DEFAULT_ADVERSARIAL,
+                     "seed": DEFAULT_SEED}
+"""What a verification draws when the options leave it out (left None in the parser, so
+that one given beside --witness is seen and refused)."""
+
+
 def _verify(args):
     from ..simulation.verification import verify_point
 
     if args.witness is not None:
+        given = [name for name, value in vars(args).items() if value not in (None, False)
+                 and name not in ("command", "action", "format", "witness")]
+        refuse_unused(args, given, "with --witness (the witness is replayed as it is)")
         return _replay(args.witness)
+    for name, default in SAMPLING_DEFAULTS.items():
+        if getattr(args, name) is None:
+            setattr(args, name, default)
     grid, tolerances, lever_arm = request(args, False)
+    purchase_terms(args)  # a config file's [purchase]: checked, though verify has no sheet
     designs = grid.designs()
     if lever_arm is not None:
         raise InputError("lever_arm_range", "a fixed lever arm to verify (leave out "
@@ -124,19 +138,19 @@ def _verify(args):
 
 def _setup_verify(p):
     add_request(p, axes=False, bound=False)  # --bounds names the grades
-    p.add_argument("--bounds", default=",".join(SEPARATE_BOUNDS),
+    p.add_argument("--bounds",
                    help="bound grades to allocate and verify, comma-separated, among "
                         f"{', '.join(BOUNDS)} (default {','.join(SEPARATE_BOUNDS)}; joint "
                         "adds its certified witness, and takes seconds to minutes)")
     p.add_argument("--witness", metavar="FILE.json",
                    help="replay a witness (from requirements --bound joint --format json) "
                         "and check its rate error")
-    p.add_argument("--units", type=int, default=DEFAULT_UNITS, help="random imperfect units")
-    p.add_argument("--states", type=int, default=DEFAULT_STATES,
-                   help="motion states per random unit")
-    p.add_argument("--adversarial", type=int, default=DEFAULT_ADVERSARIAL,
-                   help="adversarial samples (worst-case corners and directions)")
-    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help="random seed")
+    p.add_argument("--units", type=int, help=f"random imperfect units (default {DEFAULT_UNITS})")
+    p.add_argument("--states", type=int,
+                   help=f"motion states per random unit (default {DEFAULT_STATES})")
+    p.add_argument("--adversarial", type=int, help="adversarial samples (worst-case corners and "
+                                                   f"directions; default {DEFAULT_ADVERSARIAL})")
+    p.add_argument("--seed", type=int, help=f"random seed (default {DEFAULT_SEED})")
     add_executor(p)
 
 

@@ -63,13 +63,14 @@ def add_purchase(p):
 def purchase_terms(args):
     """The PurchaseTerms of ``--range-headroom`` and ``--temperature`` over the ``[purchase]``
     section of ``--config`` (keys ``range_headroom``, ``temperature_range``), defaults where
-    neither gives one."""
+    neither gives one. Commands without the options (``sweep``, ``verify``) call it too, so
+    that a config file's ``[purchase]`` is checked wherever it is read, not ignored."""
     from ..io import design_input
 
-    given = _purchase_section(args.config) if args.config else {}
-    if args.range_headroom is not None:
+    given = _purchase_section(args.config) if getattr(args, "config", None) else {}
+    if getattr(args, "range_headroom", None) is not None:
         given["range_headroom"] = (args.range_headroom, "--range-headroom")
-    if args.temperature is not None:
+    if getattr(args, "temperature", None) is not None:
         given["temperature_range"] = (args.temperature, "--temperature")
     try:
         return design_input.purchase_terms({key: raw for key, (raw, _) in given.items()})

@@ -322,6 +322,10 @@ def load_study(path: str | Path) -> Study:
             raise InputError(section, "a section among study, tables",
                              where=f"{path}: [{section}]")
     head = _study_head(path, config.get("study"))
+    if "scheduler" in head and head.get("executor", "local") != "dask":
+        raise _located(path, InputError("scheduler", "no scheduler with the local executor (a "
+                                                     "scheduler is Dask's; executor = \"dask\")",
+                                        head["scheduler"]), ["[study]"], "study.")
     tables = config.get("tables")
     if not isinstance(tables, list) or not tables:
         raise InputError("tables", "one or more [[tables]]", where=f"{path}: tables")

@@ -76,6 +76,11 @@ OPTION_CASES = [
     (["budget", "--omega-min", "1 rad/s", "--rate-error", "2 rad/s", "--lever-arm", "0.1"],
      "--rate-error: expected a value < omega_min"),
     (["example", "--rate-error", "100 rad/s"], "--rate-error: expected a value < omega_min"),
+    # options that would do nothing are refused, not ignored
+    (["verify", "--witness", "w.json", "--units", "5"], "--units: expected no --units with"),
+    (["verify", "--witness", "w.json", "--lever-arm", "5 mm"], "--lever-arm: expected no"),
+    (["sweep", "--bound", "joint", "--method", "cvxpy"], "--method: expected no --method"),
+    (["parts", "--no-builtin-catalogue"], "--no-builtin-catalogue: expected a --catalogue"),
     (["sweep", "--workers=1000"], "--workers"),
     (["sweep", "--executor", "dask", "--workers=-1"], "--workers"),
     (["sweep", "--executor", "local", "--scheduler", "tcp://h:1"], "--scheduler"),
@@ -186,6 +191,9 @@ ARRAY_FILES = [  # requirements --array FILE, name -> content
 STUDY = ('[study]\ntitle = "t"\n[[tables]]\nname = "b"\nkind = "budget"\nomega_min = "1 rad/s"\n'
          'rate_error = "0.01 rad/s"\nlever_arm = "0.1 m"\n')
 STUDY_FILES = [  # run FILE
+    ('[study]\ntitle = "t"\nscheduler = "tcp://h:8786"\n[[tables]]\nname = "b"\n'
+     'kind = "budget"\nomega_min = "1 rad/s"\nrate_error = "0.01 rad/s"\nlever_arm = "0.1 m"\n',
+     ":3: study.scheduler: expected no scheduler with the local executor"),
     ('[study]\ntitle = "t"\n[[tables]]\nname = "l"\nkind = "layouts"\nlayouts = [["six"]]\n'
      'lever_arm = "0.1 m"\nspecific_force = "1 g"\nomega_max = "5 rev/s"\n'
      'accel_error = "1e-3"\nomega_min = "1 rev/s"\nrate_error = "1 deg/s"\n',
@@ -251,6 +259,10 @@ def _corpus():
     for index, (body, source) in enumerate(CONFIG_FILES):
         yield pytest.param(["requirements", "--config", "c.toml"], {"c.toml": body},
                            source, id=f"config-{index}")
+    for command in ("sweep", "verify"):  # a [purchase] they do not use is checked all the same
+        yield pytest.param([command, "--config", "c.toml", "--lever-arm", "0.1 m"],
+                           {"c.toml": "[purchase]\ntemperature_range = 'abc'\n"},
+                           ":2: purchase.temperature_range", id=f"purchase-in-{command}")
     for index, (name, body, source) in enumerate(ARRAY_FILES):
         for command in ("requirements", "array", "verify", "sweep"):
             yield pytest.param([command, "--array", name], {name: body}, source,
