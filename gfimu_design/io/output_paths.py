@@ -223,6 +223,7 @@ def _nonempty(path, option: str) -> Path:
     if not folder.is_dir() and not missing:
         raise OutputError("out", "a place the output can be written to",
                           f"{path} ({folder} is not a folder)", option)
+    _check_not_protected(path)
     return path
 
 
@@ -287,6 +288,7 @@ def atomic_output(target: Path, folder: bool, recheck=None):
     """A temporary folder (or file) beside ``target`` to write into, put in its place when the
     block ends without error (``recheck(target)`` first: it may have changed meanwhile) and
     removed in any case; an OSError becomes OutputError naming ``target``."""
+    _check_not_protected(target)
     try:
         temporary = temporary_beside(target, folder)
     except OSError as err:
@@ -296,12 +298,24 @@ def atomic_output(target: Path, folder: bool, recheck=None):
         yield temporary
         if recheck is not None:
             recheck(target)
+        _check_not_protected(target)
+        if os.path.lexists(target):  # the replacement keeps the mode the user gave the old
+            os.chmod(temporary, stat.S_IMODE(os.lstat(target).st_mode))
         (replace_folder if folder else os.replace)(temporary, target)
     except OSError as err:
         raise OutputError("out", "a place the output can be written to",
                           f"{target} ({err.strerror or err})") from None
     finally:
         discard(temporary)
+
+
+def _check_not_protected(target: Path) -> None:
+    """OutputError (exit 6) where ``target`` exists and its owner made it read-only: a
+    write-protected report or file is the user's word that it stays (and a read-only
+    folder, once swapped out, could not be removed)."""
+    if os.path.lexists(target) and not os.lstat(target).st_mode & stat.S_IWUSR:
+        raise OutputError("out", "an output that is not write-protected",
+                          f"{target} (read-only: it is left as it is)")
 
 
 def replace_folder(new: Path, target: Path) -> None:

@@ -9,6 +9,7 @@ mm, and g, mg or µg as the values' size asks).
 
 from __future__ import annotations
 
+import functools
 import io
 import itertools
 import re
@@ -29,14 +30,30 @@ _salt = itertools.count()
 _METADATA = re.compile(r"\s*<metadata>.*?</metadata>", re.DOTALL)
 
 
-def _figure():
-    import matplotlib
+STYLE = {"svg.fonttype": "path", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3}
+"""The reports' own matplotlib settings, over matplotlib's defaults (not a ``matplotlibrc``
+of the user's or of the current folder: a report looks the same wherever it is made, and
+``text.usetex`` there cannot break it)."""
 
-    matplotlib.use("Agg")
+
+def _styled(draw):
+    """A plot function drawn with matplotlib's default style and STYLE from its figure to
+    its SVG, whatever the settings outside (restored after)."""
+    @functools.wraps(draw)
+    def styled(*args, **kwargs):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        with plt.style.context("default"), plt.rc_context(STYLE):
+            return draw(*args, **kwargs)
+    return styled
+
+
+def _figure():
     import matplotlib.pyplot as plt
 
-    plt.rcParams.update({"svg.fonttype": "path", "font.size": 9, "axes.grid": True,
-                         "grid.alpha": 0.3})
     return plt.subplots(figsize=(6.4, 3.8))
 
 
@@ -60,6 +77,7 @@ def _unit(values, kind: Kind) -> tuple[str, float]:
     return datasheet_unit(float(np.median(values)) if values.size else 0.0, kind)
 
 
+@_styled
 def omega_minmin_plot(table: pd.DataFrame) -> str:
     """Fig. 4: Ω_minmin against ΔA^max."""
     fig, ax = _figure()
@@ -74,6 +92,7 @@ def omega_minmin_plot(table: pd.DataFrame) -> str:
     return _svg(fig)
 
 
+@_styled
 def region_plot(table: pd.DataFrame) -> str:
     """Fig. 3: the effective region above Ω'(Δω*) of (5), shaded, one curve per ΔA^max."""
     fig, ax = _figure()
@@ -91,6 +110,7 @@ def region_plot(table: pd.DataFrame) -> str:
     return _svg(fig)
 
 
+@_styled
 def budget_plot(table: pd.DataFrame) -> str:
     """Fig. 5: ΔA^maxmax against Δω*^max on log–log axes, one line per ω*."""
     fig, ax = _figure()
@@ -113,6 +133,7 @@ def _first_group(table: pd.DataFrame) -> pd.DataFrame:
     return table[keep].sort_values("lever_arm_m")
 
 
+@_styled
 def budget_split_plot(table: pd.DataFrame) -> str:
     """Stacked bars: each tolerance's share of the error, per lever arm, with the budget."""
     series = _first_group(table)
@@ -150,6 +171,7 @@ def _group_label(row: pd.Series, columns: list[str]) -> str:
                      for c in columns)
 
 
+@_styled
 def pareto_plot(table: pd.DataFrame) -> str:
     """Size against cost: every feasible point in grey and, for each group of equal ω*, Δω*
     and envelope, its own Pareto front (at most MAX_CURVES of them, evenly chosen)."""
@@ -171,6 +193,7 @@ def pareto_plot(table: pd.DataFrame) -> str:
     return _svg(fig)
 
 
+@_styled
 def feasibility_map(table: pd.DataFrame, column: str) -> str:
     """A two-quantity sweep (the lever arm and ``column``): where the requirement is
     feasible, and the smallest feasible lever arm for each value of ``column``."""
@@ -191,6 +214,7 @@ def feasibility_map(table: pd.DataFrame, column: str) -> str:
     return _svg(fig)
 
 
+@_styled
 def arrays_plot(layouts) -> str:
     """Each layout of ``layouts`` (name, lever arm in m) drawn in 3-D projection, two to a row:
     accelerometers as dots, sensing axes as arrows, each numbered at its arrow's tip (so that
@@ -223,6 +247,7 @@ def arrays_plot(layouts) -> str:
     return _svg(fig)
 
 
+@_styled
 def verification_plot(table: pd.DataFrame) -> str:
     """The largest simulated rate error per bound grade and draw, against Δω*."""
     fig, ax = _figure()

@@ -106,3 +106,27 @@ def test_an_out_whose_folder_cannot_be_made_is_exit_6_before_any_work(capsys, ar
     assert main(argv) == 6
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out: expected a place the output can be written" in err
+
+
+def test_a_replaced_output_keeps_its_mode_and_a_read_only_one_is_left(capsys, tmp_path):
+    """The user's permissions are theirs: a workbook they made group-readable stays so when
+    the tool replaces it; one they made read-only, or a read-only report folder, is refused
+    before any work (exit 6) and left as it is — no hidden copy behind."""
+    book, report = tmp_path / "a.xlsx", tmp_path / "report"
+    assert main(["requirements", "--no-joint-sheet", "--out", str(book)]) == 0
+    book.chmod(0o640)
+    assert main(["requirements", "--no-joint-sheet", "--out", str(book)]) == 0
+    assert book.stat().st_mode & 0o777 == 0o640
+    book.chmod(0o444)
+    before = book.read_bytes()
+    assert main(["requirements", "--no-joint-sheet", "--out", str(book)]) == 6
+    assert book.read_bytes() == before
+    study = str(ROOT / "studies" / "fig5_budget.toml")
+    assert main(["run", study, "--quiet", "--out", str(report)]) == 0
+    report.chmod(0o555)
+    try:
+        assert main(["run", study, "--quiet", "--out", str(report)]) == 6
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["a.xlsx", "report"]
+    finally:
+        report.chmod(0o755)
+    assert "write-protected" in capsys.readouterr().err

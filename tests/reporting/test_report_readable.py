@@ -124,3 +124,28 @@ def test_a_single_points_sheet_in_the_report_is_complete():
                  "<th>noise taken as k·σ</th>", "<th>read it against</th>",
                  "over -40 … 85 °C", "max (a guaranteed limit", "<th>joint sheet</th>"):
         assert text in sheet, text
+
+
+@pytest.mark.slow
+def test_a_matplotlibrc_where_the_run_starts_does_not_change_the_report(tmp_path):
+    """Reports draw with the package's own style: a matplotlibrc in the current folder (one
+    that asks for LaTeX, which is not installed, and red axes) neither breaks `run` nor
+    changes a single figure."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    study = Path(__file__).resolve().parents[2] / "studies" / "fig5_budget.toml"
+    styled = tmp_path / "styled"
+    styled.mkdir()
+    (styled / "matplotlibrc").write_text("text.usetex: True\naxes.facecolor: red\n", "utf-8")
+    figures = []
+    for cwd in (styled, tmp_path):
+        out = cwd / "report"
+        done = subprocess.run([sys.executable, "-m", "gfimu_design", "run", str(study),
+                               "--quiet", "--out", str(out)], cwd=cwd, capture_output=True,
+                              text=True)
+        assert done.returncode == 0, done.stderr
+        html = (out / "report.html").read_text("utf-8")
+        figures.append(re.findall(r"<svg.*?</svg>", html, re.DOTALL))
+    assert figures[0] and figures[0] == figures[1]
