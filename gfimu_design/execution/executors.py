@@ -155,12 +155,17 @@ def _local_cluster(cluster_class, workers: int):
     come up; ExecutorError (exit status 7) with Dask's reason where it does not."""
     import dask
 
-    timeouts = {"distributed.comm.timeouts.connect": CLUSTER_START_TIMEOUT,
-                "distributed.deploy.lost-worker-timeout": CLUSTER_START_TIMEOUT}
+    settings = {"distributed.comm.timeouts.connect": CLUSTER_START_TIMEOUT,
+                "distributed.deploy.lost-worker-timeout": CLUSTER_START_TIMEOUT,
+                "distributed.scheduler.http.routes": []}  # no page served at all
     try:
-        with dask.config.set(timeouts):
+        with dask.config.set(settings):
+            # no dashboard, and the scheduler's HTTP server (Dask starts one whatever
+            # dashboard says, on 8787 by default) on a free port of the loopback
             return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,
-                                 dashboard_address=None, death_timeout=CLUSTER_START_TIMEOUT)
+                                 dashboard_address=None, death_timeout=CLUSTER_START_TIMEOUT,
+                                 scheduler_kwargs={"dashboard": False,
+                                                   "dashboard_address": "127.0.0.1:0"})
     except (RuntimeError, TimeoutError, OSError) as err:
         cause = err.__cause__ or err
         raise ExecutorError(f"the Dask LocalCluster of {workers} workers could not start "

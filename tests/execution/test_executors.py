@@ -1,6 +1,8 @@
 """Executors: the same study on both local cores, or on a Dask LocalCluster, gives results
 identical to the in-process run (chunks seeded by their place, order kept)."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -134,3 +136,26 @@ def test_every_package_error_survives_a_process_boundary(error):
         list(local.map(_raise, [error]))
     assert str(caught.value) == str(error)
     assert getattr(caught.value, "where", None) == getattr(error, "where", None)
+
+
+def _listening_ports() -> set[int]:
+    """The TCP ports this machine listens on (from /proc/net/tcp and tcp6)."""
+    ports = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        ports |= {int(f[1].rsplit(":", 1)[1], 16) for f in (line.split() for line in lines)
+                  if f[3] == "0A"}  # state LISTEN
+    return ports
+
+
+@pytest.mark.slow
+def test_a_local_cluster_serves_no_dashboard_on_8787():
+    """The LocalCluster of a run: no dashboard, and Dask's HTTP server not on its default
+    8787 (it starts one whatever the dashboard setting: here on a free loopback port)."""
+    before = 8787 in _listening_ports()
+    with _dask_cluster(1) as cluster:
+        assert list(cluster.map(abs, [-1, -2])) == [1, 2]
+        assert 8787 not in _listening_ports() or before
