@@ -148,6 +148,9 @@ def main(argv=None) -> int:
         args = build_parser(_command_of(argv) or "").parse_args(argv)  # "": none built
     except SystemExit as done:  # usage error (2), or --help / --version (0)
         return done.code if isinstance(done.code, int) else EXIT_INTERNAL
+    except KeyboardInterrupt:  # Ctrl-C while the command is being read: nothing begun
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
     try:

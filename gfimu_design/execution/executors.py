@@ -17,6 +17,7 @@ so that memory stays bounded however many tasks there are.
 from __future__ import annotations
 
 import collections
+import contextlib
 import itertools
 import os
 import re
@@ -150,6 +151,21 @@ class DaskExecutor(Executor):
             self._cluster.close()
 
 
+@contextlib.contextmanager
+def _interrupt_ignored():
+    """SIGINT ignored while the cluster's worker processes are started: they inherit it (an
+    ignored signal stays ignored across exec), so a Ctrl-C reaches this process alone, which
+    ends the run with one line, and no worker prints its traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _local_cluster(cluster_class, workers: int):
     """A LocalCluster of ``workers`` single-threaded processes, given CLUSTER_START_TIMEOUT to
     come up; ExecutorError (exit status 7) with Dask's reason where it does not."""
@@ -157,9 +173,10 @@ def _local_cluster(cluster_class, workers: int):
 
     settings = {"distributed.comm.timeouts.connect": CLUSTER_START_TIMEOUT,
                 "distributed.deploy.lost-worker-timeout": CLUSTER_START_TIMEOUT,
-                "distributed.scheduler.http.routes": []}  # no page served at all
+                "distributed.scheduler.http.routes": [],  # no page served at all
+                "logging": {"distributed": "error"}}  # its workers say nothing but errors
     try:
-        with dask.config.set(settings):
+        with dask.config.set(settings), _interrupt_ignored():
             # no dashboard, and the scheduler's HTTP server (Dask starts one whatever
             # dashboard says, on 8787 by default) on a free port of the loopback
             return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,

@@ -181,3 +181,15 @@ def test_a_mistyped_name_gets_did_you_mean(capsys, argv, suggestion):
     assert err.rstrip().endswith(suggestion)
     assert main(["requirements", "--zzz", "1"]) == 2
     assert "did you mean" not in capsys.readouterr().err
+
+
+def test_ctrl_c_while_the_command_is_read_is_one_line(capsys, monkeypatch):
+    """Ctrl-C before the command begins (while its parser is built): exit 130, one line."""
+    import gfimu_design.cli as cli
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    assert cli.main(["requirements"]) == 130
+    assert capsys.readouterr().err == "gfimu-design: interrupted\n"

@@ -262,3 +262,29 @@ def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     assert process.returncode == 0, err
     assert out == expected
     _no_orphans(process.pid)
+
+
+@pytest.mark.slow
+def test_ctrl_c_under_the_dask_executor_is_one_line(tmp_path):
+    """Ctrl-C reaches the whole foreground group, the Dask workers too: the run ends with
+    exit 130 and one line, no worker's traceback (they start with SIGINT ignored)."""
+    pytest.importorskip("distributed")
+    argv = ["verify", "--bounds", "tight", "--units", "20000", "--states", "500",
+            "--adversarial", "0", "--executor", "dask", "--workers", "2"]
+    process = _start(argv, tmp_path)
+    deadline = time.monotonic() + CLUSTER_UP_S
+    workers = []
+    while not workers and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.5)
+        workers = [pid for pid in _session(process.pid) if pid != process.pid
+                   and b"spawn_main" in _cmdline(pid)]
+    if not workers:
+        out, err = _finish(process, timeout=ENDED_S)
+        if process.returncode == EXIT_EXECUTOR_FAILED:
+            pytest.skip(f"no Dask LocalCluster could start here: {err.strip()}")
+        pytest.fail(f"no Dask worker process was seen (exit {process.returncode}: {err})")
+    time.sleep(2.0)
+    os.killpg(process.pid, signal.SIGINT)
+    out, err = _finish(process, timeout=ENDED_S)
+    assert process.returncode == 130 and err == "gfimu-design: interrupted\n", err
+    _no_orphans(process.pid)
