@@ -73,6 +73,9 @@ def allocate_in_grade(designs: Designs, tolerances: dict[str, Tolerance] | None 
     re-solves); ``cvxpy_rebuild`` (a new problem per point) is the benchmark's. An infeasible
     point is a row with its status and reason, never an exception.
     """
+    if not isinstance(designs, Designs):
+        raise InputError("designs", "design points (gfimu_design.design_points(...), or "
+                                    "Designs)", type(designs).__name__)
     if method not in (*METHODS, *BENCHMARK_METHODS):
         raise InputError("method", f"one of {', '.join(METHODS)}", method)
     tolerances = resolve(tolerances)

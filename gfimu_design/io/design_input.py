@@ -129,6 +129,9 @@ def lever_arm_range(fields: dict) -> LeverArmDesign:
 def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
     """The grid of design points from raw design fields over DEFAULT_DESIGN; with
     ``axes_allowed`` the quantities may be sweep axes ``START:STOP:N[:lin|log]``."""
+    if not isinstance(values, Mapping):
+        raise InputError("values", "a mapping of design fields to values as typed "
+                                   "({\"lever_arm\": \"25 mm\", …})", type(values).__name__)
     given = {k: v for k, v in values.items() if v is not None}
     array = _array(given)
     if array is not None and not is_six_unit(array.layout()):

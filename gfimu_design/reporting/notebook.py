@@ -95,6 +95,13 @@ def _points(points, fields: dict, axes_allowed: bool) -> Designs | DesignGrid:
     return points
 
 
+def _flag(value, name: str) -> bool:
+    """``value`` if it is True or False, else InputError naming ``name``."""
+    if not isinstance(value, bool):
+        raise InputError(name, "True or False", value)
+    return value
+
+
 def _executor(executor) -> Executor | None:
     if executor is not None and not isinstance(executor, Executor):
         raise InputError("executor", "None or an executor (gfimu_design.LocalExecutor(2), "
@@ -134,7 +141,11 @@ def verify(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | 
     (:func:`gfimu_design.simulation.verification.verify_point`)."""
     design = _points(points, _design_fields(locals()), axes_allowed=False)
     designs = design.designs() if isinstance(design, DesignGrid) else design
-    grades = (bounds,) if isinstance(bounds, str) else tuple(bounds)
+    grades = (bounds,) if isinstance(bounds, str) else tuple(
+        bounds if isinstance(bounds, Iterable) else ())
+    if not grades or not all(isinstance(grade, str) for grade in grades):
+        raise InputError("bounds", "a grade's name or a list of them (paper, tight, search, "
+                                   "joint)", bounds)
     return verify_point(designs, _tolerances(tolerances), grades, units, states, adversarial,
                         seed, _executor(executor))
 
@@ -157,7 +168,7 @@ def requirements(*, lever_arm: Quantity | None = None, omega_min: Quantity | Non
     terms = design_input.purchase_terms({"range_headroom": range_headroom,
                                          "temperature_range": temperature})
     record, witness = derive(designs, _tolerances(tolerances), terms,
-                             joint_sheet=bool(joint_sheet))
+                             joint_sheet=_flag(joint_sheet, "joint_sheet"))
     return pd.DataFrame([{**record, "witness": witness}])
 
 
@@ -182,5 +193,6 @@ def parts(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = Non
         raise InputError("catalogues", "the path of a catalogue TOML file, or a list of them",
                          type(catalogues).__name__)
     _, checked = check_parts(designs, _tolerances(tolerances), terms,
-                             load_catalogues(files, builtin=bool(builtin_catalogue)))
+                             load_catalogues(files, builtin=_flag(builtin_catalogue,
+                                                                  "builtin_catalogue")))
     return pd.DataFrame([flat_row(c) for c in checked])

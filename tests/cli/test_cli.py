@@ -193,3 +193,21 @@ def test_ctrl_c_while_the_command_is_read_is_one_line(capsys, monkeypatch):
     monkeypatch.setattr(cli, "build_parser", interrupted)
     assert cli.main(["requirements"]) == 130
     assert capsys.readouterr().err == "gfimu-design: interrupted\n"
+
+
+@pytest.mark.parametrize("argv", [
+    ["parts", "--temperature", "25:25", "--bound", "tight", "--format", "json"],
+    ["requirements", "--limit", "position=1 um:inf", "--format", "json", "--no-joint-sheet"],
+], ids=["parts over 0 °C", "an unbounded tolerance"])
+def test_json_is_strict_json(capsys, argv):
+    """No NaN or Infinity in the JSON contract (strict parsers reject them): a value that is
+    not a finite number is null. parts over a span of 0 °C answers (it divided by zero)."""
+    import json
+
+    assert main(argv) in (0, 3)
+
+    def refuse(constant):
+        raise ValueError(f"not strict JSON: {constant}")
+
+    data = json.loads(capsys.readouterr().out, parse_constant=refuse)
+    assert data

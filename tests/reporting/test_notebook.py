@@ -61,6 +61,12 @@ WRONG = [
     (g.verify, {"points": "six"}, "points"),
     (g.verify, {"executor": 2}, "executor"),
     (g.verify, {"units": -1}, "units"),
+    (g.verify, {"bounds": 5}, "bounds"),
+    (g.verify, {"bounds": [5]}, "bounds"),
+    (g.parts, {"builtin_catalogue": "no"}, "builtin_catalogue"),
+    (g.requirements, {"joint_sheet": "no"}, "joint_sheet"),
+    (g.allocate, {"designs": 5}, "designs"),
+    (g.design_points, {"values": 5}, "values"),
 ]
 
 
