@@ -151,19 +151,31 @@ class DaskExecutor(Executor):
             self._cluster.close()
 
 
+QUIET_WORKERS = {"DASK_LOGGING__DISTRIBUTED": "error"}
+"""The environment the cluster's worker processes start with: Dask's own logging at errors
+only (read when a worker imports distributed, before any setting could reach it)."""
+
+
 @contextlib.contextmanager
-def _interrupt_ignored():
-    """SIGINT ignored while the cluster's worker processes are started: they inherit it (an
-    ignored signal stays ignored across exec), so a Ctrl-C reaches this process alone, which
-    ends the run with one line, and no worker prints its traceback."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+def _quiet_workers():
+    """SIGINT ignored and QUIET_WORKERS set while the cluster's worker processes are started:
+    they inherit both (an ignored signal stays ignored across exec), so a Ctrl-C reaches this
+    process alone, which ends the run with one line, and no worker prints a traceback or a
+    warning about the tasks it drops."""
+    saved = {name: os.environ.get(name) for name in QUIET_WORKERS}
+    os.environ.update(QUIET_WORKERS)
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        if main:
+            signal.signal(signal.SIGINT, previous)
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def _local_cluster(cluster_class, workers: int):
@@ -173,10 +185,9 @@ def _local_cluster(cluster_class, workers: int):
 
     settings = {"distributed.comm.timeouts.connect": CLUSTER_START_TIMEOUT,
                 "distributed.deploy.lost-worker-timeout": CLUSTER_START_TIMEOUT,
-                "distributed.scheduler.http.routes": [],  # no page served at all
-                "logging": {"distributed": "error"}}  # its workers say nothing but errors
+                "distributed.scheduler.http.routes": []}  # no page served at all
     try:
-        with dask.config.set(settings), _interrupt_ignored():
+        with dask.config.set(settings), _quiet_workers():
             # no dashboard, and the scheduler's HTTP server (Dask starts one whatever
             # dashboard says, on 8787 by default) on a free port of the loopback
             return cluster_class(n_workers=workers, threads_per_worker=1, processes=True,
