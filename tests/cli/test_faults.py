@@ -236,6 +236,24 @@ def test_a_write_failure_is_one_line_and_keeps_the_previous_report(project, caps
 
 
 @pytest.mark.slow
+def _dask_workers(process) -> list[int]:
+    """The Dask worker processes of the run ``process``, once they are up (waiting as long as
+    the run itself may); the test skipped where no LocalCluster can start on this machine
+    (exit 7, a healthy refusal), failed where none shows up otherwise."""
+    deadline = time.monotonic() + CLUSTER_UP_S
+    workers: list[int] = []
+    while not workers and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.5)
+        workers = [pid for pid in _session(process.pid) if pid != process.pid
+                   and b"spawn_main" in _cmdline(pid)]
+    if not workers:
+        out, err = _finish(process, timeout=ENDED_S)
+        if process.returncode == EXIT_EXECUTOR_FAILED:
+            pytest.skip(f"no Dask LocalCluster could start here: {err.strip()}")
+        pytest.fail(f"no Dask worker process was seen (exit {process.returncode}: {err})")
+    return workers
+
+
 def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     """A LocalCluster worker killed mid-run: Dask runs its tasks again elsewhere, and the
     seeded tasks give the same result as a run in one process."""
@@ -245,17 +263,7 @@ def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     expected = subprocess.run([sys.executable, "-m", "gfimu_design", *argv, "--workers", "1"],
                               capture_output=True, text=True, check=True).stdout
     process = _start([*argv, "--executor", "dask", "--workers", "2"], tmp_path)
-    deadline = time.monotonic() + CLUSTER_UP_S
-    workers = []
-    while not workers and process.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.5)
-        workers = [pid for pid in _session(process.pid) if pid != process.pid
-                   and b"spawn_main" in _cmdline(pid)]
-    if not workers:
-        out, err = _finish(process, timeout=ENDED_S)
-        if process.returncode == EXIT_EXECUTOR_FAILED:  # a healthy refusal, not a result
-            pytest.skip(f"no Dask LocalCluster could start here: {err.strip()}")
-        pytest.fail(f"no Dask worker process was seen (exit {process.returncode}: {err})")
+    workers = _dask_workers(process)
     time.sleep(1.0)
     os.kill(workers[-1], signal.SIGKILL)
     out, err = _finish(process, timeout=CLUSTER_UP_S + 120)
@@ -272,17 +280,7 @@ def test_ctrl_c_under_the_dask_executor_is_one_line(tmp_path):
     argv = ["verify", "--bounds", "tight", "--units", "20000", "--states", "500",
             "--adversarial", "0", "--executor", "dask", "--workers", "2"]
     process = _start(argv, tmp_path)
-    deadline = time.monotonic() + CLUSTER_UP_S
-    workers = []
-    while not workers and process.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.5)
-        workers = [pid for pid in _session(process.pid) if pid != process.pid
-                   and b"spawn_main" in _cmdline(pid)]
-    if not workers:
-        out, err = _finish(process, timeout=ENDED_S)
-        if process.returncode == EXIT_EXECUTOR_FAILED:
-            pytest.skip(f"no Dask LocalCluster could start here: {err.strip()}")
-        pytest.fail(f"no Dask worker process was seen (exit {process.returncode}: {err})")
+    _dask_workers(process)
     time.sleep(2.0)
     os.killpg(process.pid, signal.SIGINT)
     out, err = _finish(process, timeout=ENDED_S)
