@@ -235,18 +235,20 @@ def test_a_write_failure_is_one_line_and_keeps_the_previous_report(project, caps
     assert _snapshot(project / "out") == before and _leftovers(project) == []
 
 
-@pytest.mark.slow
-def _dask_workers(process) -> list[int]:
-    """The Dask worker processes of the run ``process``, once they are up (waiting as long as
-    the run itself may); the test skipped where no LocalCluster can start on this machine
-    (exit 7, a healthy refusal), failed where none shows up otherwise."""
+def _dask_workers(process, count: int = 2) -> list[int]:
+    """The ``count`` Dask worker processes of the run ``process``, once all are up and a
+    few seconds more (a worker killed while its cluster starts is a refusal to start, not a
+    fault of a running cluster), waiting as long as the run itself may; the test skipped
+    where no LocalCluster can start on this machine (exit 7, a healthy refusal), failed
+    where none shows up otherwise."""
     deadline = time.monotonic() + CLUSTER_UP_S
     workers: list[int] = []
-    while not workers and process.poll() is None and time.monotonic() < deadline:
+    while len(workers) < count and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.5)
         workers = [pid for pid in _session(process.pid) if pid != process.pid
                    and b"spawn_main" in _cmdline(pid)]
-    if not workers:
+    time.sleep(3.0)
+    if len(workers) < count or process.poll() is not None:
         out, err = _finish(process, timeout=ENDED_S)
         if process.returncode == EXIT_EXECUTOR_FAILED:
             pytest.skip(f"no Dask LocalCluster could start here: {err.strip()}")
@@ -254,17 +256,17 @@ def _dask_workers(process) -> list[int]:
     return workers
 
 
+@pytest.mark.slow
 def test_a_killed_dask_worker_does_not_change_the_result(tmp_path):
     """A LocalCluster worker killed mid-run: Dask runs its tasks again elsewhere, and the
     seeded tasks give the same result as a run in one process."""
     pytest.importorskip("distributed")
-    argv = ["verify", "--bounds", "tight", "--units", "6000", "--states", "500",
-            "--adversarial", "0", "--format", "csv"]
+    argv = ["verify", "--bounds", "tight", "--units", "60000", "--states", "500",
+            "--adversarial", "0", "--format", "csv"]  # seconds of work once the cluster is up
     expected = subprocess.run([sys.executable, "-m", "gfimu_design", *argv, "--workers", "1"],
                               capture_output=True, text=True, check=True).stdout
     process = _start([*argv, "--executor", "dask", "--workers", "2"], tmp_path)
     workers = _dask_workers(process)
-    time.sleep(1.0)
     os.kill(workers[-1], signal.SIGKILL)
     out, err = _finish(process, timeout=CLUSTER_UP_S + 120)
     assert process.returncode == 0, err
