@@ -251,7 +251,7 @@ def test_witness_replays_through_an_independent_reading_model(name):
     angle = np.arctan2(np.linalg.norm(np.cross(array.axes, axes), axis=-1),
                        np.sum(array.axes * axes, -1))
     assert np.all(angle <= TOLERANCES["misalignment"] * (1 + 1e-9))  # the cone, every axis
-    assert np.allclose(np.linalg.norm(axes, axis=-1), 1.0, rtol=1e-12)
+    assert np.all(np.abs(np.linalg.norm(axes, axis=-1) - 1.0) <= 1e-12)  # unit, to rounding
     assert illegal(witness) == []
     value = witness["rate_error_rad_s"]
     assert replay(witness) == pytest.approx(value, rel=1e-12)
