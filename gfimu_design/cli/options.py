@@ -17,7 +17,7 @@ from ..io.fields import FIELDS, quantity
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.grades import BOUNDS, DEFAULT_BOUND
+from ..physics.grades import BOUNDS, DEFAULT_BOUND, GRADES, JOINT_DEFAULT_SECONDS
 
 
 @dataclass(frozen=True)
@@ -82,8 +82,11 @@ def add_relative_error(parser):
 
 def add_bound(parser, default=DEFAULT_BOUND):
     """``--bound``, the installation-bound grade."""
+    grades = "; ".join(f"{name}: {grade.label}" for name, grade in GRADES.items())
     parser.add_argument("--bound", choices=BOUNDS, default=default,
-                        help=f"installation bound grade; default {DEFAULT_BOUND}")
+                        help=f"installation bound grade ({grades}; joint takes about "
+                             f"{JOINT_DEFAULT_SECONDS} s on the built-in design, measured, "
+                             f"and tens of seconds where ω̇ is large); default {default}")
 
 
 def add_array(parser):

@@ -44,3 +44,6 @@ BOUNDS = tuple(GRADES)
 SEPARATE_BOUNDS = tuple(name for name, grade in GRADES.items() if not grade.certified)
 """The grades that bound each term of the reading error by its own maximum."""
 DEFAULT_BOUND = "paper"
+JOINT_DEFAULT_SECONDS = 0.6
+"""How long one joint allocation of the built-in design takes (s), as ``--help`` says:
+0.51-0.63 s measured on a 2-core AMD EPYC (docs/performance.md), 12,768 boxes."""

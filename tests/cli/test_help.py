@@ -65,3 +65,16 @@ def test_top_level_help_lists_every_command_whatever_follows(capsys):
     assert main(["--help", "region"]) == 0
     out = capsys.readouterr().out
     assert all(f"    {name}" in out for name in NAMES)
+
+
+def test_bound_help_says_what_each_grade_is_and_how_long_joint_takes(capsys):
+    """``--bound`` names each grade with what it is, and the joint grade's measured time."""
+    import re
+
+    from gfimu_design.physics.grades import GRADES, JOINT_DEFAULT_SECONDS
+
+    assert main(["requirements", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for name, grade in GRADES.items():
+        assert f"{name}: {grade.label}" in text
+    assert re.search(rf"joint takes about {JOINT_DEFAULT_SECONDS} s", text)

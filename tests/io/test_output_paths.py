@@ -108,6 +108,7 @@ def test_an_out_whose_folder_cannot_be_made_is_exit_6_before_any_work(capsys, ar
     assert err.count("\n") == 1 and "--out: expected a place the output can be written" in err
 
 
+@pytest.mark.slow
 def test_a_replaced_output_keeps_its_mode_and_a_read_only_one_is_left(capsys, tmp_path):
     """The user's permissions are theirs: a workbook they made group-readable stays so when
     the tool replaces it; one they made read-only, or a read-only report folder, is refused

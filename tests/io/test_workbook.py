@@ -198,6 +198,7 @@ def test_a_workbook_the_buyer_edited_is_never_replaced(capsys, tmp_path, how):
     assert err.count("\n") == 1 and "changed since" in err and book.read_bytes() == before
 
 
+@pytest.mark.slow
 def test_a_zip_bomb_named_like_its_workbook_is_refused_within_bounded_memory(capsys, tmp_path):
     """A file that claims to be the tool's workbook but decompresses past 50 MiB: refused
     (exit 6) after reading at most that much, not after filling the memory."""

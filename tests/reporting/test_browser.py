@@ -79,6 +79,7 @@ def test_overflow_check_catches_a_wide_table(tmp_path):
 
 
 @pytest.mark.parametrize("study", STUDIES)
+@pytest.mark.slow
 def test_nothing_overflows_at_1280_px_or_on_a4(tmp_path, study):
     page = ROOT / "reports" / study / "report.html"
     assert overflowing(page, tmp_path, 1280, print_layout=False) == "none"
@@ -94,6 +95,7 @@ def test_nothing_overflows_at_1280_px_or_on_a4(tmp_path, study):
 
 @pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 7), ("fig3_region", 1),
                                           ("procurement_spinner", 1), ("layouts_compared", 2)])
+@pytest.mark.slow
 def test_report_renders_in_chromium(tmp_path, study, plots):
     page = ROOT / "reports" / study / "report.html"
     dom = chromium(page, tmp_path / "profile", "--dump-dom")
