@@ -34,7 +34,8 @@ WITNESS_KEYS = ("omega_rad_s", "specific_force_m_s2", "angular_accel_rad_s2", "p
 """The keys of a witness that a replay needs (the contract)."""
 
 
-def _unit(vectors):
+def unit(vectors):
+    """``vectors`` (..., 3) scaled to unit length (zero where they are zero)."""
     norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
     return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
 
@@ -51,12 +52,12 @@ def corner_errors(array: AccelerometerArray, tolerances: dict, noise_sigma: floa
     p, e = array.positions, array.axes
     force = specific_force_at(motion, p)
     along = np.sum(force * e, -1)
-    toward = signs[..., None] * _unit(force - along[..., None] * e)
+    toward = signs[..., None] * unit(force - along[..., None] * e)
     tilt = t["misalignment"] * toward
-    return {"dp": signs[..., None] * t["position"] * _unit(force_gradient(motion, e)),
+    return {"dp": signs[..., None] * t["position"] * unit(force_gradient(motion, e)),
             "tilt": tilt, "bias": signs * t["bias"],
             "scale": signs * t["scale_factor"] * np.sign(along),
-            "cross": t["cross_axis"] * _unit(orthogonal(toward, tilted_axes(e, tilt))),
+            "cross": t["cross_axis"] * unit(orthogonal(toward, tilted_axes(e, tilt))),
             "noise": signs * sigmas * noise_sigma}
 
 

@@ -95,6 +95,14 @@ def _points(points, fields: dict, axes_allowed: bool) -> Designs | DesignGrid:
     return points
 
 
+def _point(named: dict):
+    """The one design point of a function's parameters ``named`` and what its sheet is read
+    over (``range_headroom``, ``temperature``)."""
+    return (design_input.designs(_design_fields(named)),
+            design_input.purchase_terms({"range_headroom": named["range_headroom"],
+                                         "temperature_range": named["temperature"]}))
+
+
 def _flag(value, name: str) -> bool:
     """``value`` if it is True or False, else InputError naming ``name``."""
     if not isinstance(value, bool):
@@ -164,9 +172,7 @@ def requirements(*, lever_arm: Quantity | None = None, omega_min: Quantity | Non
     (``joint_*``, unless ``joint_sheet`` is false), ``witness`` in the joint grade and, where
     infeasible, ``remedies`` (:func:`gfimu_design.derivation.requirement.derive`);
     ``temperature`` is the range ``"LOW:HIGH"`` in °C the residuals must hold over."""
-    designs = design_input.designs(_design_fields(locals()))
-    terms = design_input.purchase_terms({"range_headroom": range_headroom,
-                                         "temperature_range": temperature})
+    designs, terms = _point(locals())
     record, witness = derive(designs, _tolerances(tolerances), terms,
                              joint_sheet=_flag(joint_sheet, "joint_sheet"))
     return pd.DataFrame([{**record, "witness": witness}])
@@ -185,9 +191,7 @@ def parts(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = Non
     """Every catalogue part (the built-in one unless ``builtin_catalogue`` is false, and the
     files ``catalogues``: one path or several) checked against the sheet of one design point,
     ranked, with its re-allocation: one row per part."""
-    designs = design_input.designs(_design_fields(locals()))
-    terms = design_input.purchase_terms({"range_headroom": range_headroom,
-                                         "temperature_range": temperature})
+    designs, terms = _point(locals())
     files = [catalogues] if isinstance(catalogues, (str, Path)) else catalogues
     if not isinstance(files, Iterable) or not all(isinstance(f, (str, Path)) for f in files):
         raise InputError("catalogues", "the path of a catalogue TOML file, or a list of them",

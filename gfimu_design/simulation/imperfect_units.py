@@ -39,7 +39,7 @@ from ..physics.array import AccelerometerArray, tilted_axes
 from ..physics.envelope import MotionEnvelope
 from ..physics.estimator import SQUARES, LeastSquaresEstimator, design_rows, unknowns
 from ..physics.readings import Motion
-from ..physics.witness import corner_errors, imperfect_readings, orthogonal
+from ..physics.witness import corner_errors, imperfect_readings, orthogonal, unit
 from .defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 
 CHUNK_SAMPLES = 1 << 15
@@ -68,11 +68,6 @@ def _unit_vectors(rng, shape):
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
 
 
-def _unit(vectors):
-    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
-    return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
-
-
 def _sample_motion(rng, envelope, count, omega_min, component=None):
     """Motion states: uniform in the envelope, half on its boundary; or, for an adversarial
     draw of ``component``, on the boundary with that component at ±ω* (half of them) or at a
@@ -85,7 +80,7 @@ def _sample_motion(rng, envelope, count, omega_min, component=None):
     motion = envelope.sample(rng, count, on_boundary=True)
     omega = motion.omega
     others = [j for j in range(3) if j != component]
-    direction = _unit(omega[:, others] + 1e-300)
+    direction = unit(omega[:, others] + 1e-300)
     signs = rng.choice([-1.0, 1.0], count)
     magnitude = np.full(count, float(omega_min))
     spread = count // 2  # the second half at every rate from ω* to the largest, log-uniform
@@ -112,13 +107,13 @@ def _random_errors(rng, allocated: Allocated, count: int, statistical: bool):
             return rng.uniform(-limit, limit, size=shape)
         dp = t["position"] * _unit_vectors(rng, (count, n)) * rng.uniform(
             size=(count, n, 1)) ** (1 / 3)
-    toward = _unit(orthogonal(_unit_vectors(rng, (count, n)), axes))
+    toward = unit(orthogonal(_unit_vectors(rng, (count, n)), axes))
     if statistical:  # two independent tilts ⊥ e, each of σ = ε/k
         tilt = orthogonal(rng.normal(scale=t["misalignment"] / k, size=(count, n, 3)), axes)
     else:  # uniform over the disc of tilts (the cone's cross-section)
         tilt = toward * t["misalignment"] * np.sqrt(rng.uniform(size=(count, n, 1)))
     real_axes = tilted_axes(np.broadcast_to(axes, tilt.shape), tilt)
-    cross = _unit(orthogonal(_unit_vectors(rng, (count, n)), real_axes))
+    cross = unit(orthogonal(_unit_vectors(rng, (count, n)), real_axes))
     cross = cross * np.abs(draw(t["cross_axis"], (count, n, 1)))
     return {"dp": dp, "tilt": tilt, "bias": draw(t["bias"], (count, n)),
             "scale": draw(t["scale_factor"], (count, n)), "cross": cross}
