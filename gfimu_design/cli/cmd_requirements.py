@@ -148,12 +148,12 @@ def _sweep(args):
         check_in_memory(grid.count)
     settings = {"layout": grid.layout_name,
                 **{name: grid.settings[name] for name in ("convention", "bound", "combination")}}
-    with executor(args) as runner:
-        local_workers = _local_workers(runner)
-        runner = Progress(runner, "sweep")
+    with executor(args) as pool:
+        local_workers = _local_workers(pool)
+        runner = Progress(pool, "sweep")
         if args.out is not None:
             counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
-            with chunk_folder(args.out, local_workers) as folder:
+            with chunk_folder(args.out, local_workers, pool.close) as folder:
                 pairs = _tables(args, grid, tolerances, lever_arm, runner,
                                 functools.partial(_encoded, fmt=fmt, folder=folder))
                 write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)

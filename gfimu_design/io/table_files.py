@@ -50,10 +50,12 @@ def table_format(path: str | Path) -> str:
 
 
 @contextlib.contextmanager
-def chunk_folder(path: str | Path, local_workers: bool):
+def chunk_folder(path: str | Path, local_workers: bool, workers_done=None):
     """A temporary folder beside the CSV ``path`` for :func:`encode` to put chunks in, where
     the chunks are made by worker processes of this machine (``local_workers``), removed in
-    any case; None otherwise (Parquet, the chunks made here or on a cluster)."""
+    any case — after ``workers_done()`` (the executor's close) where given: a run stopped by
+    SIGTERM lets each worker finish its chunk, and one written while the folder was being
+    removed would keep it; None otherwise (Parquet, the chunks made here or on a cluster)."""
     if not local_workers or table_format(path) != "csv":
         yield None
         return
@@ -61,7 +63,11 @@ def chunk_folder(path: str | Path, local_workers: bool):
     try:
         yield folder
     finally:
-        discard(folder)
+        try:
+            if workers_done is not None:
+                workers_done()
+        finally:
+            discard(folder)
 
 
 def encode(table: pd.DataFrame, fmt: str, folder: Path | None = None) -> Encoded:

@@ -110,3 +110,20 @@ def test_no_chunk_folder_for_parquet_or_chunks_made_elsewhere(tmp_path, name, lo
     with chunk_folder(tmp_path / name, local_workers=local) as folder:
         assert folder is None
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_chunk_folder_is_removed_after_the_workers_are_done(tmp_path):
+    """The folder goes only once ``workers_done`` returned: a worker still finishing its
+    chunk (a stopped run lets it) writes into a folder that is then removed whole, not into
+    one half removed that would be left behind."""
+    path = tmp_path / "out.csv"
+    late = []
+
+    def workers_done():  # the last worker's chunk lands as the pool shuts down
+        (late[0] / "chunk-late.csv").write_text("1,2\n")
+        late.append("done")
+
+    with pytest.raises(KeyboardInterrupt), chunk_folder(path, True, workers_done) as folder:
+        late.append(folder)
+        raise KeyboardInterrupt
+    assert late[-1] == "done" and list(tmp_path.iterdir()) == []
