@@ -224,6 +224,52 @@ def bench_joint(rng, bandwidth):
     return rows
 
 
+BASE_COMMIT = "183bba8"
+"""The version that landed before issue 23 (the joint grade slow, silent and not the
+default): its commands run beside this one's, from a git worktree of it, with the same
+interpreter and packages."""
+JOINT_COMMANDS = (
+    ("requirements, default design", ["requirements"], ["requirements", "--bound", "joint"],
+     5.0, 3),
+    ("requirements, |ω̇| = 50 rad/s²", ["requirements", "--angular-accel", "50"],
+     ["requirements", "--bound", "joint", "--angular-accel", "50"], 4.0, 2),
+    ("sweep --bound joint, 100 lever arms 5–30 cm, 2 workers",
+     ["sweep", "--bound", "joint", "--lever-arm", "5 cm:30 cm:100", "--workers", "2"],
+     ["sweep", "--bound", "joint", "--lever-arm", "5 cm:30 cm:100", "--workers", "2"], 8.0, 1),
+)
+"""(what, this version's arguments, the old version's for the same sheet, the target ratio,
+rounds): the old default was the paper grade, so its joint sheet is asked for by name."""
+
+
+def bench_joint_commands(rng, bandwidth):
+    """Whole commands of the joint grade, this version against BASE_COMMIT's, taking turns
+    (each the best of its rounds; start-up and imports included)."""
+    root = Path(__file__).resolve().parents[1]
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        base = Path(folder) / "base"
+        subprocess.run(["git", "-C", str(root), "worktree", "add", "--detach", str(base),
+                        BASE_COMMIT], check=True, capture_output=True)
+        try:
+            for what, new, old, goal, rounds in JOINT_COMMANDS:
+                times = {}
+                for _ in range(rounds):
+                    for name, where, args in (("old", base, old), ("new", root, new)):
+                        start = time.perf_counter()
+                        subprocess.run([sys.executable, "-m", "gfimu_design", *args], check=True,
+                                       capture_output=True, cwd=folder,
+                                       env={**os.environ, "PYTHONPATH": str(where)})
+                        times[name] = min(times.get(name, np.inf), time.perf_counter() - start)
+                ratio = times["old"] / times["new"]
+                rows.append((f"whole command: {what} (`{' '.join(new)}`)", times["new"],
+                             f"{BASE_COMMIT}, `{' '.join(old)}`", times["old"],
+                             f">= {goal:g}× faster", ratio >= goal, None))
+        finally:
+            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(base)],
+                           check=True, capture_output=True)
+    return rows
+
+
 # -- the verifier ---------------------------------------------------------------------------
 
 def _per_sample_chunk(chunk):
@@ -445,8 +491,8 @@ def plot_scaling(rows, path):
     plt.close(figure)
 
 
-GROUPS = (bench_model, bench_allocation, bench_joint, bench_verification, bench_startup,
-          bench_sweep_files)
+GROUPS = (bench_model, bench_allocation, bench_joint, bench_joint_commands, bench_verification,
+          bench_startup, bench_sweep_files)
 """Each a function of (generator, memory bandwidth) giving speed rows: (what, time, compared
 with, its time, target, met, floor: None or (what it is, its time))."""
 

@@ -98,7 +98,7 @@ def test_the_physics_reads_no_files_and_uses_no_pandas_or_solvers():
             external |= {node.module.split(".")[0] for node in ast.walk(tree)
                          if isinstance(node, ast.ImportFrom) and node.level == 0}
             assert external <= {"numpy", "math", "dataclasses", "functools", "itertools",
-                                "__future__"}, (
+                                "contextlib", "contextvars", "__future__"}, (
                 name, external)
             assert "open(" not in path.read_text("utf-8"), name
 

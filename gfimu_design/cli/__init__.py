@@ -6,8 +6,10 @@ Exit statuses:
 0  done
 1  an internal error (a bug: please report it)
 2  bad input: a value, unit, option or file (one line on stderr naming it; nothing written)
-3  ``requirements``: the design is infeasible (the result, with its reason, is printed)
-4  ``requirements``: the solver failed (status printed; values not to be trusted)
+3  infeasible in the grade asked for (default ``joint``): ``requirements``, ``parts`` (the
+   point) or ``sweep``, ``run`` (any point or row); the result, its reason or count printed,
+   the table or report written whole
+4  ``requirements``, ``parts``: the solver failed (status printed; values not to be trusted)
 5  ``verify``: a worst-case budget was exceeded by a simulated sample (rows printed)
 6  an output could not be written (read-only folder, full disk); the previous one is whole
 7  the executor asked for could not start (a Dask LocalCluster whose workers did not come
@@ -47,6 +49,7 @@ from ..version import __version__
 from . import cmd_array, cmd_parts, cmd_relations, cmd_requirements, cmd_run, cmd_verify
 from .options import option_name
 from .output import PROG, render
+from .progress import SearchProgress
 
 COMMANDS = (*cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
             *cmd_requirements.COMMANDS, *cmd_parts.COMMANDS, *cmd_relations.COMMANDS)
@@ -141,6 +144,18 @@ def _terminated(signum, frame):
     raise KeyboardInterrupt("SIGTERM")
 
 
+def _watched(args):
+    """The command's Output, its certified searches shown on a terminal (SearchProgress)."""
+    from ..physics.search_watch import watched
+
+    shown = SearchProgress(getattr(args, "format", "table"))
+    try:
+        with watched(shown):
+            return args.action(args)
+    finally:
+        shown.close()
+
+
 def main(argv=None) -> int:
     """Run the CLI; returns the exit status (see the module docstring)."""
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -154,7 +169,7 @@ def main(argv=None) -> int:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
     try:
-        output = args.action(args)
+        output = _watched(args)
         print(render(args.command, output, args.format))
     except BrokenPipeError:  # the reader (e.g. `head`) went away: not an error of ours
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet

@@ -4,7 +4,7 @@ sheet, and the allocation re-solved around each part that fits."""
 from __future__ import annotations
 
 from ..derivation.tolerances import TOLERANCE_KEYS
-from ..errors import InputError
+from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from .options import Command, refuse_unused
 from .output import Output, plain
 from .request_options import add_purchase, add_request, purchase_terms, request
@@ -39,6 +39,14 @@ def _parts(args):
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum((c["reallocation"] or {}).get("status") in ACCEPTED
                                    for c in checked))
+    if sheet["status"] == "infeasible":
+        return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
+                      flat_rows=[flat_row(c) for c in checked], exit_status=EXIT_INFEASIBLE,
+                      message=f"infeasible: {sheet['reason']} (no sheet to check parts against)")
+    if sheet["status"] not in ACCEPTED:
+        return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
+                      flat_rows=[flat_row(c) for c in checked], exit_status=EXIT_SOLVER_FAILED,
+                      message=f"{sheet['status']}: {sheet['reason']}")
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
                   flat_rows=[flat_row(c) for c in checked])
 

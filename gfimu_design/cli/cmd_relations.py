@@ -13,6 +13,7 @@ from ..physics.accuracy import (
     region_lower_boundary,
 )
 from ..physics.checks import below
+from ..physics.grades import PAPER_BOUND
 from .options import (
     Command,
     add_bound,
@@ -49,7 +50,7 @@ def _setup_example(p):
         field_option(p, name, default=str(default))
     add_convention(p)
     add_relative_error(p)
-    add_bound(p)
+    add_bound(p, default=PAPER_BOUND)
 
 
 def _region(args):
@@ -119,7 +120,7 @@ def _setup_installation(p):
     field_option(p, "omega_max", required=True)
     field_option(p, "angular_accel", default="0")
     field_option(p, "lever_arm", required=True)
-    add_bound(p)
+    add_bound(p, default=PAPER_BOUND)
 
 
 COMMANDS = (

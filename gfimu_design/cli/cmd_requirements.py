@@ -10,7 +10,7 @@ from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from ..physics.grades import GRADES
 from .options import Command, add_executor, executor, option_name, refuse_unused
-from .output import Output, plain, plain_rows
+from .output import Output, infeasible_status, plain, plain_rows
 from .progress import Progress
 from .request_options import add_purchase, add_request, purchase_terms, request
 
@@ -36,6 +36,11 @@ def _setup_requirements(p):
     p.add_argument("--no-joint-sheet", dest="joint_sheet", action="store_false",
                    help="do not put the joint grade's sheet beside this one (it is searched "
                         "for, at most a few seconds on most envelopes)")
+    p.add_argument("--smallest-lever-arm", action="store_true",
+                   help="also search the smallest feasible lever arm where the grade has no "
+                        "closed form for it (joint, search): a search per grid point, "
+                        "several times the sheet's time (an infeasible point's ways out "
+                        "always include it)")
     p.add_argument("--out", metavar="FILE.xlsx",
                    help="also write the sheet as a workbook a buyer can forward (new, empty, "
                         "or a workbook this tool wrote: nothing else is replaced)")
@@ -54,13 +59,16 @@ def _requirements(args):
         if GRADES[grid.settings["bound"]].certified:
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
         record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
-                                 args.joint_sheet)
+                                 args.joint_sheet, args.smallest_lever_arm)
     else:
-        refuse_unused(args, ["method"], LEVER_ARM_SOLVED)
+        refuse_unused(args, ["method", "smallest_lever_arm"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
                                    with_remedies=False), None
-    row = {"layout": grid.layout_name, **{key: plain(value) for key, value in record.items()}}
+    first = ("bound", "grade", "status", "sheet")  # JSON leads with the sheet to buy against
+    row = {key: plain(record[key]) for key in first if key in record}
+    row.update({"layout": grid.layout_name, **{key: plain(value) for key, value in
+                                               record.items() if key not in row}})
     if witness is not None:
         row["witness"] = witness
     return _answer(row, args.out)
@@ -93,7 +101,14 @@ this tool wrote, which ``--out`` may replace."""
 def _counts(table) -> dict:
     """Rows, feasible rows and Pareto rows of a sweep table."""
     return {"points": len(table), "feasible_points": int((table.status == "optimal").sum()),
+            "infeasible_points": int((table.status == "infeasible").sum()),
             "pareto_points": int(table.pareto.sum())}
+
+
+def _infeasible_points(counts: dict, what: str) -> dict:
+    """The exit status of a sweep: EXIT_INFEASIBLE where any point is infeasible (its table
+    still whole), :func:`~.output.infeasible_status`."""
+    return infeasible_status(counts["infeasible_points"], counts["points"], what)
 
 
 def _encoded(table, fmt: str, folder=None):
@@ -152,17 +167,19 @@ def _sweep(args):
         local_workers = _local_workers(pool)
         runner = Progress(pool, "sweep")
         if args.out is not None:
-            counts = dict.fromkeys(("points", "feasible_points", "pareto_points"), 0)
+            counts = dict.fromkeys(("points", "feasible_points", "infeasible_points",
+                                    "pareto_points"), 0)
             with chunk_folder(args.out, local_workers, pool.close) as folder:
                 pairs = _tables(args, grid, tolerances, lever_arm, runner,
                                 functools.partial(_encoded, fmt=fmt, folder=folder))
                 write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)
-            return Output({**counts, **settings, "out": args.out})
+            return Output({**counts, **settings, "out": args.out},
+                          **_infeasible_points(counts, f"points (the table is in {args.out})"))
         table = pd.concat(list(_tables(args, grid, tolerances, lever_arm, runner)),
                           ignore_index=True)
-    rows = plain_rows(table)
-    return Output({**_counts(table), **settings, "path": rows[0]["path"]}, rows, "points",
-                  row_keys=SWEEP_TABLE_KEYS)
+    rows, counts = plain_rows(table), _counts(table)
+    return Output({**counts, **settings, "path": rows[0]["path"]}, rows, "points",
+                  row_keys=SWEEP_TABLE_KEYS, **_infeasible_points(counts, "points"))
 
 
 def _setup_sweep(p):

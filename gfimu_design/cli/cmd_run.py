@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from .options import Command, add_executor
-from .output import Output
+from .output import Output, infeasible_status
 from .progress import Progress
 
 
@@ -34,9 +34,10 @@ def _run(args):
         bar.update(1)
     infeasible = sum(int((frame.status == "infeasible").sum()) for frame in tables.values()
                      if "status" in frame)
+    rows = sum(len(frame) for frame in tables.values())
     return Output({"study": study.name, "out": str(out_dir), "tables": len(tables),
-                   "rows": sum(len(frame) for frame in tables.values()),
-                   "infeasible_rows": infeasible})
+                   "rows": rows, "infeasible_rows": infeasible},
+                  **infeasible_status(infeasible, rows, f"rows (the report is in {out_dir})"))
 
 
 def _setup_run(p):

@@ -4,7 +4,7 @@ simulation (exit status 5 when a worst-case budget is exceeded)."""
 from __future__ import annotations
 
 from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
-from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
+from ..physics.grades import BOUNDS, SEPARATE_BOUNDS, VERIFIED_BOUNDS
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
@@ -95,7 +95,7 @@ def _replay(path: str):
                   message="verification: " + "; ".join(problems) if problems else "")
 
 
-SAMPLING_DEFAULTS = {"bounds": ",".join(SEPARATE_BOUNDS), "units": DEFAULT_UNITS,
+SAMPLING_DEFAULTS = {"units": DEFAULT_UNITS,
                      "states": DEFAULT_STATES, "adversarial": DEFAULT_ADVERSARIAL,
                      "seed": DEFAULT_SEED}
 """What a verification draws when the options leave it out (left None in the parser, so
@@ -120,7 +120,8 @@ def _verify(args):
         raise InputError("lever_arm_range", "a fixed lever arm to verify (leave out "
                                             "--lever-arm-range)", where="--lever-arm-range")
     refuse_unused(args, ["method"], "in verify (it allocates in closed form)")
-    bounds = _bounds(args.bounds)
+    bounds = _bounds(args.bounds) if args.bounds is not None else list(
+        VERIFIED_BOUNDS if designs.combination == "worst" else SEPARATE_BOUNDS)
     with executor(args) as runner:
         table = verify_point(designs, tolerances, bounds, args.units, args.states, args.adversarial,
                        args.seed, Progress(runner, "verify"))
@@ -140,10 +141,11 @@ def _setup_verify(p):
     add_request(p, axes=False, bound=False)  # --bounds names the grades
     p.add_argument("--bounds",
                    help="bound grades to allocate and verify, comma-separated, among "
-                        f"{', '.join(BOUNDS)} (default {','.join(SEPARATE_BOUNDS)}; joint "
-                        "adds its certified witness, and takes seconds to minutes)")
+                        f"{', '.join(BOUNDS)} (default {','.join(VERIFIED_BOUNDS)}, the "
+                        f"certified one first; {','.join(SEPARATE_BOUNDS)} with --combination "
+                        "rss; joint adds its certified witness)")
     p.add_argument("--witness", metavar="FILE.json",
-                   help="replay a witness (from requirements --bound joint --format json) "
+                   help="replay a witness (from requirements --format json) "
                         "and check its rate error")
     p.add_argument("--units", type=int, help=f"random imperfect units (default {DEFAULT_UNITS})")
     p.add_argument("--states", type=int,

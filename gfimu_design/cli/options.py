@@ -17,7 +17,7 @@ from ..io.fields import FIELDS, quantity
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.grades import BOUNDS, DEFAULT_BOUND, GRADES, JOINT_DEFAULT_SECONDS
+from ..physics.grades import BOUNDS, DEFAULT_BOUND, GRADES, JOINT_DEFAULT_SECONDS, PAPER_BOUND
 
 
 @dataclass(frozen=True)
@@ -80,13 +80,19 @@ def add_relative_error(parser):
     field_option(parser, "relative_error", default=str(DEFAULT_RELATIVE_ERROR))
 
 
-def add_bound(parser, default=DEFAULT_BOUND):
-    """``--bound``, the installation-bound grade."""
+REQUEST_DEFAULT = (f"default {DEFAULT_BOUND}, the certified sheet ({PAPER_BOUND} in sweep, "
+                   "and with --combination rss or a lever-arm range, where the joint grade "
+                   "is not defined)")
+
+
+def add_bound(parser, default=None):
+    """``--bound``, the installation-bound grade; ``default`` None for a request's (the grade
+    is :func:`~gfimu_design.physics.grades.default_bound` of its combination)."""
     grades = "; ".join(f"{name}: {grade.label}" for name, grade in GRADES.items())
     parser.add_argument("--bound", choices=BOUNDS, default=default,
                         help=f"installation bound grade ({grades}; joint takes about "
-                             f"{JOINT_DEFAULT_SECONDS} s on the built-in design, measured, "
-                             f"and tens of seconds where ω̇ is large); default {default}")
+                             f"{JOINT_DEFAULT_SECONDS} s on the built-in design, measured); "
+                             + (f"default {default}" if default else REQUEST_DEFAULT))
 
 
 def add_array(parser):

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import EXIT_OK
+from ..errors import EXIT_INFEASIBLE, EXIT_OK
 from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
 from ..io.units import datasheet
 
@@ -27,6 +27,16 @@ class Output:
     message: str = ""
     row_keys: list[str] = field(default_factory=list)
     flat_rows: list[dict] | None = None  # the rows as a table or CSV shows them, if nested
+
+
+def infeasible_status(infeasible: int, of: int, what: str) -> dict:
+    """The exit status and message of a command whose ``infeasible`` points of ``of`` (its
+    ``what``) are infeasible: EXIT_INFEASIBLE where any is (its output still written), as
+    ``requirements`` exits for its one point."""
+    if not infeasible:
+        return {}
+    return {"exit_status": EXIT_INFEASIBLE,
+            "message": f"infeasible: {infeasible:,} of {of:,} {what}"}
 
 
 def plain(value):

@@ -1,5 +1,7 @@
-"""Progress of long commands: a bar with an ETA per batch of tasks (on a terminal only), and
-one line up front when a run will take more than an hour, estimated from its first tasks."""
+"""Progress of long commands: a bar with an ETA per batch of tasks (on a terminal only), one
+line up front when a run will take more than an hour, estimated from its first tasks, and a
+count of the boxes a certified search bounds (:class:`SearchProgress`), shown once a command
+has run for SEARCH_DELAY_S."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ import time
 
 from .output import PROG
 
+SEARCH_DELAY_S = 2.0
 LONG_RUN_S = 3600.0
 PROBE_S = 2.0  # the estimate is made once the first tasks have taken this long
 
@@ -40,3 +43,28 @@ class Progress:
         if remaining > LONG_RUN_S:
             print(f"{PROG}: {self.label}: about {remaining / 3600:.1f} h to go ({total:,} "
                   f"tasks); Ctrl-C stops it and keeps any previous output", file=sys.stderr)
+
+
+class SearchProgress:
+    """A callback of :func:`gfimu_design.physics.search_watch.watched`: the boxes that
+    the joint grade's searches of this process have bounded, as a bar on stderr once they
+    have run for SEARCH_DELAY_S — on a terminal, and not while JSON or CSV goes to a pipe
+    (tqdm is imported at the first box, so commands that search nothing never load it)."""
+
+    def __init__(self, fmt: str):
+        self.quiet = not sys.stderr.isatty() or (fmt != "table" and not sys.stdout.isatty())
+        self.bar = None
+
+    def __call__(self, boxes: int) -> None:
+        if self.quiet:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(desc="joint grade: certified search", unit=" boxes",
+                            delay=SEARCH_DELAY_S, leave=False, file=sys.stderr)
+        self.bar.update(boxes)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()

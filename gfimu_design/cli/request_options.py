@@ -32,7 +32,7 @@ def add_request(p, axes: bool, bound: bool = True):
         field_option(p, name, axis=axes and name in DESIGN_AXES, shown=str(DEFAULT_DESIGN[name]))
     add_convention(p, default=None)
     if bound:
-        add_bound(p, default=None)
+        add_bound(p)
     p.add_argument("--combination", choices=tuple(COMBINATIONS), default=None,
                    help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms "
                         "(statistical: a k-σ budget, not a bound)")
@@ -199,7 +199,7 @@ def request(args, axes_allowed: bool):
                                     "a design variable)", design["housing"],
                          origins.get("housing"))
     try:
-        grid = design_input.grid(design, axes_allowed)
+        grid = design_input.grid(design, axes_allowed, bool(lever_range) or axes_allowed)
         tolerances = design_input.tolerance_overrides(entries)
         lever_arm = design_input.lever_arm_range(lever_range) if lever_range else None
     except InputError as err:

@@ -18,7 +18,7 @@ from ..physics.accuracy import DEFAULT_CONVENTION, rate_error_coefficient, squar
 from ..physics.array import SIX_UNIT_LAYOUT, AccelerometerArray, is_six_unit
 from ..physics.checks import below, non_negative, not_below, positive
 from ..physics.envelope import MotionEnvelope
-from ..physics.grades import DEFAULT_BOUND
+from ..physics.grades import PAPER_BOUND
 from ..physics.installation import check_bound, installation_terms
 from ..physics.observability import rate_estimator
 from ..physics.sensor import Affine, NoiseModel, sensor_terms
@@ -53,7 +53,8 @@ class Designs:
     omega_max: Any
     angular_accel: Any = 0.0
     convention: str = DEFAULT_CONVENTION
-    bound: str = DEFAULT_BOUND
+    bound: str = PAPER_BOUND  # the paper grade here; a request read by design_input gets
+    # grades.default_bound (joint wherever it is defined)
     combination: str = DEFAULT_COMBINATION
     noise: NoiseModel = field(default_factory=NoiseModel)
     layout: AccelerometerArray = SIX_UNIT_LAYOUT

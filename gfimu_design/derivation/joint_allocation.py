@@ -46,7 +46,7 @@ from .conic_gp import posynomial_value, solve_posynomial
 from .design_points import Designs
 from .tolerances import TOLERANCE_KEYS, Tolerance, resolve
 
-TARGET_MARGIN = 5e-3
+TARGET_MARGIN = 1e-2
 """The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
 the search's relative gap, RTOL) stays at most Δω*."""
 MAX_EXCHANGES = 40

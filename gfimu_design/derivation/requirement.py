@@ -18,32 +18,38 @@ from .tolerances import Tolerance, resolve
 
 
 def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
-           method: str = "auto", joint_sheet: bool = True):
+           method: str = "auto", joint_sheet: bool = True, smallest_lever_arm: bool = False):
     """The requirement of the one point ``designs``: its allocation row (a dict, with the
     complete sheet's keys, ``sheet`` where solved and ``remedies`` where infeasible) and the
-    joint grade's witness (None in other grades)."""
+    joint grade's witness (None in other grades); ``smallest_lever_arm``: search it for a
+    feasible point in a grade without its closed form (:func:`complete`)."""
     tolerances = resolve(tolerances)
     table, (witness,) = allocate_in_grade(designs, tolerances, method)
     if joint_sheet and not GRADES[designs.bound].certified and designs.combination == "worst":
         table = beside_joint(table, designs, tolerances)
-    return complete(table.iloc[0], designs, tolerances, terms), witness
+    return complete(table.iloc[0], designs, tolerances, terms,
+                    smallest_lever_arm=smallest_lever_arm), witness
 
 
 def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: PurchaseTerms,
-             with_remedies: bool = True) -> dict:
+             with_remedies: bool = True, smallest_lever_arm: bool = False) -> dict:
     """Allocation ``row`` as a dict with the complete sheet and, where infeasible (and
-    ``with_remedies``), the remedies."""
-    record = dict(row.items())
+    ``with_remedies``), the remedies, the smallest feasible lever arm among them. A feasible
+    point's smallest lever arm in a grade without its closed form (``search``, ``joint``)
+    costs a search per grid point, several times the sheet's: it is searched only where
+    ``smallest_lever_arm`` asks (else left NaN, and the sheet does not wait for it)."""
+    record = {"grade": GRADES[designs.bound].label, **dict(row.items())}
     record.update(purchase_record(row, designs, terms))
     if row["status"] in ACCEPTED:
         record["sheet"] = sheet_lines(row, designs, terms)
     if row["status"] == "infeasible" and with_remedies:
         record["remedies"] = remedies(row, designs, tolerances)
-    if with_remedies and row["status"] in (*ACCEPTED, "infeasible") \
-            and not np.isfinite(record.get("lever_arm_min_feasible_m", np.nan)):
+    wanted = row["status"] == "infeasible" or (smallest_lever_arm and row["status"] in ACCEPTED)
+    if with_remedies and wanted and not np.isfinite(record.get("lever_arm_min_feasible_m",
+                                                               np.nan)):
         record["lever_arm_min_feasible_m"], record["lever_arm_min_feasible_rtol"] = \
             _smallest_lever_arm(record, designs, tolerances)
-        if record.get("joint_status") == "optimal":
+        if row["status"] == "infeasible" and record.get("joint_status") == "optimal":
             record["remedies"].append({"remedy": "bound", "key": "bound", "value_si": None,
                                        "text": "the joint grade (--bound joint) is feasible "
                                                "here"})

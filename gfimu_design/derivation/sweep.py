@@ -10,7 +10,9 @@ sweep reports the grid's (:func:`grid_lever_arm_min`).
 A big grid runs in chunks of whole lever-arm series (so each chunk holds whole Pareto groups),
 as tasks of an executor (gfimu_design.execution); :func:`sweep_tables` yields them as they
 come, so that a writer (gfimu_design.io.table_files) keeps memory bounded whatever the size
-of the grid.
+of the grid. In the grades without a closed form a point costs a search (0.1 s to tens of
+seconds), so each point is a task of its own, spread over every worker, and the chunks are
+joined from them here (:func:`_joined`).
 """
 
 from __future__ import annotations
@@ -125,6 +127,25 @@ def _chunk(job):
     return table if finish is None else finish(table)
 
 
+def _points(job):
+    """A task of a grade without a closed form: the allocation table of one slice of a grid
+    (a point)."""
+    grid, start, stop, tolerances, method = job
+    return allocate(grid.designs(start, stop), tolerances, method)
+
+
+def _joined(points, tolerances, method, executor, size: int, finish):
+    """The chunks of ``size`` points of a grid in a grade without a closed form: one task per
+    point (on ``executor``), joined here into chunks of whole lever-arm series, each finished
+    (Pareto front, the grid's smallest lever arm; then ``finish``) here."""
+    jobs = [(points, start, start + 1, tolerances, method) for start in range(points.count)]
+    tables = (executor.map if executor else map)(_points, jobs)
+    for start in range(0, points.count, size):
+        count = min(size, points.count - start)
+        table = _finished(pd.concat([next(tables) for _ in range(count)], ignore_index=True))
+        yield table if finish is None else finish(table)
+
+
 def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
                  method: str = "auto", executor=None, chunk: int = DEFAULT_CHUNK,
                  finish=None):
@@ -140,6 +161,8 @@ def sweep_tables(points, tolerances: dict[str, Tolerance] | None = None,
         table = _finished(allocate(points, tolerances, method))
         return iter([table if finish is None else finish(table)])
     size = max(points.block, chunk // points.block * points.block)
+    if not GRADES[points.settings["bound"]].closed_form:
+        return _joined(points, tolerances, method, executor, size, finish)
     jobs = [(points, start, start + size, tolerances, method, finish)
             for start in range(0, points.count, size)]
     return (executor.map if executor else map)(_chunk, jobs)

@@ -20,7 +20,7 @@ from ..physics.accuracy import (
 from ..physics.checks import not_below, positive
 from ..physics.constants import DEG_TO_RAD, REV_TO_RAD
 from ..physics.envelope import MotionEnvelope
-from ..physics.grades import DEFAULT_BOUND
+from ..physics.grades import PAPER_BOUND
 from ..physics.installation import installation_coefficients
 
 WORKED_EXAMPLE = {
@@ -36,7 +36,7 @@ paper's example does not state."""
 
 def design_summary(lever_arm, omega_min, rate_error, envelope: MotionEnvelope,
                    convention=DEFAULT_CONVENTION, relative_error=DEFAULT_RELATIVE_ERROR,
-                   bound=DEFAULT_BOUND) -> dict:
+                   bound=PAPER_BOUND) -> dict:
     """The budget (7), effective region (5)–(6) and installation coefficients (10), SI keys."""
     v = positive(lever_arm, "lever_arm")
     not_below(envelope.omega_max, "omega_max", positive(omega_min, "omega_min"), "omega_min")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from ..derivation.purchase import PURCHASE_KEYS
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
+from ..physics.grades import GRADES
 from .units import (
     ACCELERATION,
     ANGLE,
@@ -28,6 +29,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     # settings
     "convention": ("rate-error convention", None),
     "bound": ("installation bound", None),
+    "grade": ("what the grade is", None),
     "relative_error": ("relative-error limit r of (5)", None),
     # inputs
     "lever_arm_m": ("lever arm v", LENGTH),
@@ -152,6 +154,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "ex": ("e_x", None), "ey": ("e_y", None), "ez": ("e_z", None),
     "lambda_rad": ("λ", ANGLE), "mu_rad": ("μ", ANGLE),
     "feasible_points": ("feasible points", None),
+    "infeasible_points": ("infeasible points", None),
     "pareto_points": ("points on the Pareto front", None),
 }
 COLUMNS.update({f"reallocation_{TOLERANCE_KEYS[name]}": (f"then {short}",
@@ -167,16 +170,19 @@ for _name, _key in TOLERANCE_KEYS.items():
     COLUMNS[f"joint_{_key}"] = (f"{COLUMNS[_key][0]}, joint sheet", COLUMNS[_key][1])
     COLUMNS[f"joint_looser_{_name}"] = ("  looser than this sheet by (×)", None)
 
+SHEET_SECTION = "Requirement sheet (to buy against)"
+DESIGN_SECTION = "Design point"
 REQUIREMENT_SECTIONS = (
-    ("Design point", ("layout", "convention", "bound", "combination", "lever_arm_m",
+    (SHEET_SECTION, ("bound", "grade", *(TOLERANCE_KEYS[n] for n in TOLERANCES))),
+    ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
+                                      "exchange_iterations", "search_nodes")),
+    (DESIGN_SECTION, ("layout", "convention", "combination", "lever_arm_m",
                       "omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
-                      "omega_max_rad_s",
-                      "angular_accel_rad_s2")),
+                      "omega_max_rad_s", "angular_accel_rad_s2")),
     ("Budget (7) and the motion at the accelerometers",
      ("accel_error_budget_m_s2", "accel_error_budget_first_order_m_s2",
       "force_parallel_m_s2", "force_orthogonal_m_s2",
       "noise_gain_rthz", "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2")),
-    ("Requirement sheet", tuple(TOLERANCE_KEYS[n] for n in TOLERANCES)),
     ("What it stands on", PURCHASE_KEYS),
     ("Totals", ("sensor_error_m_s2", "installation_error_m_s2", "total_error_m_s2",
                 "budget_used")),
@@ -184,15 +190,14 @@ REQUIREMENT_SECTIONS = (
                  "budget_marginal_cost_per_m_s2", "budget_elasticity", "binding",
                  "lever_arm_min_feasible_m", "lever_arm_min_feasible_rtol",
                  "rate_error_min_feasible_rad_s")),
-    ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
-                                      "exchange_iterations", "search_nodes")),
-    ("The joint grade's sheet beside it (--bound joint: certified, the sheet to procure "
-     "against)", ("joint_status", "joint_reason",
-                  *(f"joint_{part}" for name in TOLERANCES
-                    for part in (TOLERANCE_KEYS[name], f"looser_{name}")),
-                  "joint_cost", "joint_cost_ratio")),
+    ("The joint grade's sheet beside it (--bound joint, the default: certified, the sheet "
+     "to procure against)", ("joint_status", "joint_reason",
+                             *(f"joint_{part}" for name in TOLERANCES
+                               for part in (TOLERANCE_KEYS[name], f"looser_{name}")),
+                             "joint_cost", "joint_cost_ratio")),
 )
-"""The sections of a requirement record, in the order people read them (terminal, workbook)."""
+"""The sections of a requirement record, in the order people read them (terminal, workbook):
+the sheet to buy against first, with its grade."""
 
 COMPARISONS = {"accel_error_budget_first_order_m_s2": "accel_error_budget_m_s2"}
 """Lines shown only where they differ from the line they compare with."""
@@ -201,8 +206,18 @@ USUAL = {"budget_used": 1.0}
 whole)."""
 
 
+CERTIFIED_UNSHOWN = ("budget_used",)
+"""Lines not shown for a certified grade's sheet: it is held to the certified bound of the
+joint worst case, not to the budget (7) of separately maximised terms, so the share of that
+budget its tolerances would use (above 100 %: the sheet is looser) says nothing of it."""
+
+
 def redundant(key: str, record: dict) -> bool:
-    """Whether line ``key`` only repeats another line or its usual value."""
+    """Whether line ``key`` only repeats another line or its usual value, or says nothing of
+    a certified grade's sheet (CERTIFIED_UNSHOWN)."""
+    if key in CERTIFIED_UNSHOWN and record.get("bound") in GRADES \
+            and GRADES[record["bound"]].certified:
+        return True
     value = record[key]
     if key in COMPARISONS:
         return value == record.get(COMPARISONS[key])

@@ -13,7 +13,9 @@ file)::
     omega_max = "5 rev/s"
     angular_accel = "0 rad/s^2"
     convention = "paper"           # paper | exact
-    bound = "paper"                # paper | tight | search | joint
+    bound = "joint"                # joint | paper | tight | search (default joint; paper
+                                   # with combination = "rss", a [lever_arm_range], or in
+                                   # sweep: grades.default_bound)
     combination = "worst"          # worst | rss
     layout = "six"                 # six | cube | nine | tetrahedron (physics.builtin_layouts),
     # array = "unit.toml"          # or an array file (TOML or CSV; a relative path is
@@ -60,6 +62,7 @@ from ..errors import InputError
 from ..physics.array import SIX_UNIT_LAYOUT, is_six_unit
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.checks import positive
+from ..physics.grades import default_bound
 from ..physics.observability import rate_estimator
 from ..physics.sensor import NoiseModel
 from .array_files import load_array
@@ -126,9 +129,12 @@ def lever_arm_range(fields: dict) -> LeverArmDesign:
     return LeverArmDesign(**values).checked()
 
 
-def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
+def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False) -> DesignGrid:
     """The grid of design points from raw design fields over DEFAULT_DESIGN; with
-    ``axes_allowed`` the quantities may be sweep axes ``START:STOP:N[:lin|log]``."""
+    ``axes_allowed`` the quantities may be sweep axes ``START:STOP:N[:lin|log]``; the grade,
+    where none is given, is :func:`~gfimu_design.physics.grades.default_bound` (of the
+    combination, and of whether the request wants a ``closed_form`` grade: a lever-arm
+    range, a sweep)."""
     if not isinstance(values, Mapping):
         raise InputError("values", "a mapping of design fields to values as typed "
                                    "({\"lever_arm\": \"25 mm\", …})", type(values).__name__)
@@ -137,6 +143,8 @@ def grid(values: dict, axes_allowed: bool = False) -> DesignGrid:
     if array is not None and not is_six_unit(array.layout()):
         given.setdefault("convention", "exact")  # the only one that applies to it
     merged = {**DEFAULT_DESIGN, **given}
+    if "bound" not in given:
+        merged["bound"] = default_bound(merged["combination"], closed_form)
     if array is not None and "lever_arm" not in given and "array" in given:
         merged["lever_arm"] = array.lever_arm  # a file's array keeps its own size
     if "housing" in given:

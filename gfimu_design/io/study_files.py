@@ -193,7 +193,7 @@ def _allocation_params(params: dict) -> dict:
         raise InputError("joint_beside", "false with a lever_arm_range (the joint grade's "
                                          "sheet is of a given lever arm)", True)
     return {
-        "grid": design_input.grid(design, axes_allowed=True),
+        "grid": design_input.grid(design, axes_allowed=True, closed_form=bool(lever_range)),
         "tolerances": design_input.tolerance_overrides(entries),
         "lever_arm_range": design_input.lever_arm_range(lever_range) if lever_range else None,
         "method": params.get("method", "auto"),

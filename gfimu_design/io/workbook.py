@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
+from .columns import COLUMNS, DESIGN_SECTION, REQUIREMENT_SECTIONS, redundant
 from .output_paths import (
     WORKBOOK_CREATOR,
     WORKBOOK_FINGERPRINT,
@@ -34,7 +34,7 @@ from .spreadsheet_safety import as_text_cells
 from .units import datasheet
 
 HEADER = ("line", "value", "SI value", "key")
-SHEET_DESIGN_KEYS = REQUIREMENT_SECTIONS[0][1]
+SHEET_DESIGN_KEYS = ("bound", "grade", *dict(REQUIREMENT_SECTIONS)[DESIGN_SECTION])
 WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60}
 
 

@@ -29,10 +29,12 @@ class Grade:
 
 
 GRADES = {grade.name: grade for grade in (
-    Grade("paper", True, False, "paper", "the paper's published bound (10)"),
-    Grade("tight", True, False, "tight", "first-order, each term at its exact maximum"),
-    Grade("search", False, False, "search",
-          "first-order, each term at a numerically searched maximum (a lower bound)"),
+    Grade("paper", True, False, "paper",
+          "the paper's published bound (10): first order, not certified"),
+    Grade("tight", True, False, "tight",
+          "first order bounds, each term at its exact maximum: not certified"),
+    Grade("search", False, False, "search", "first order bounds, each term at a numerically "
+                                            "searched maximum (a lower bound): not certified"),
     Grade("joint", False, True, "tight",
           "certified joint worst case in the exact model, with a witness"),
 )}
@@ -43,7 +45,29 @@ BOUNDS = tuple(GRADES)
 """Installation-bound grades, by name."""
 SEPARATE_BOUNDS = tuple(name for name, grade in GRADES.items() if not grade.certified)
 """The grades that bound each term of the reading error by its own maximum."""
-DEFAULT_BOUND = "paper"
+DEFAULT_BOUND = "joint"
+"""The grade a request gets when it names none: the certified joint sheet, the one to buy
+against, wherever it is defined (:func:`default_bound`)."""
+VERIFIED_BOUNDS = (DEFAULT_BOUND, *SEPARATE_BOUNDS)
+"""The grades ``verify`` allocates and proves where none are named (the certified one first;
+the separate ones alone with a root-sum-square combination)."""
+PAPER_BOUND = "paper"
+"""The grade where the joint one is not defined (a root-sum-square combination, which is not
+a worst case; the lever arm as a design variable, a closed-form grade's GP), of a ``sweep``
+(a grid of up to 10^7 points, in closed form at millions of points a second; ``--bound
+joint`` certifies every point at a few points a second), and of the commands that evaluate
+the paper's relations (``budget``, ``installation``)."""
+
+
+def default_bound(combination: str, closed_form: bool = False) -> str:
+    """The grade of a request that names none: DEFAULT_BOUND, or PAPER_BOUND with a
+    root-sum-square ``combination`` or where the request wants a ``closed_form`` grade (the
+    lever arm as a design variable, a sweep's grid)."""
+    if combination != "worst" or closed_form:
+        return PAPER_BOUND
+    return DEFAULT_BOUND
+
+
 JOINT_DEFAULT_SECONDS = 0.6
 """How long one joint allocation of the built-in design takes (s), as ``--help`` says:
 0.51-0.63 s measured on a 2-core AMD EPYC (docs/performance.md), 12,768 boxes."""

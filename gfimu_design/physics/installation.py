@@ -57,7 +57,7 @@ from ..errors import InputError
 from .array import SIX_UNIT_LAYOUT, AccelerometerArray, axis_tangents
 from .checks import non_negative, positive
 from .envelope import MotionEnvelope
-from .grades import BOUNDS, DEFAULT_BOUND, GRADES
+from .grades import BOUNDS, GRADES, PAPER_BOUND
 from .readings import Motion, axis_gradient, force_gradient, point_force, specific_force_at
 from .sensor import Affine, force_projections
 
@@ -119,7 +119,7 @@ def installation_terms(layout: AccelerometerArray, envelope: MotionEnvelope, bou
     return {"misalignment": Affine(misalignment), "position": Affine(position)}
 
 
-def installation_coefficients(envelope: MotionEnvelope, lever_arm, bound: str = DEFAULT_BOUND,
+def installation_coefficients(envelope: MotionEnvelope, lever_arm, bound: str = PAPER_BOUND,
                               layout: AccelerometerArray | None = None
                               ) -> InstallationCoefficients:
     """The coefficients of ε and η for ``envelope`` and lever arm ``v`` (m), grade ``bound``.

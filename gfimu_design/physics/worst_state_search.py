@@ -29,6 +29,7 @@ import numpy as np
 
 from .joint_worst_case import JointModel, force_linear, rate_error_bound, state_bounds, turn_linear
 from .reading_change import asymmetry, change_bounds, reach
+from .search_watch import watcher
 
 RTOL = 3e-3
 MAX_NODES = 400_000
@@ -400,8 +401,11 @@ def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: flo
     best_at = (cell, x)
     pruned_upper, nodes = 0.0, 0
     stopped = stop_above is not None and best > stop_above
+    watch = watcher()
     while len(boxes) and not stopped:
         nodes += len(boxes)
+        if watch is not None:
+            watch(len(boxes))
         (lowering, raising), moves, values = _box_bounds(model, boxes, t)
         top = int(np.argmax(values))
         if values[top] > best:

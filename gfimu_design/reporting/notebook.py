@@ -37,7 +37,7 @@ from ..errors import InputError
 from ..execution.executors import Executor
 from ..io import design_input
 from ..io.parts_catalogue import load_catalogues
-from ..physics.grades import SEPARATE_BOUNDS
+from ..physics.grades import VERIFIED_BOUNDS
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify_point
 
@@ -85,7 +85,7 @@ def _tolerances(tolerances: Tolerances | None) -> dict[str, Tolerance]:
 def _points(points, fields: dict, axes_allowed: bool) -> Designs | DesignGrid:
     """``points`` as given (Designs or DesignGrid), else the design of ``fields``."""
     if points is None:
-        return design_input.grid(fields, axes_allowed=axes_allowed)
+        return design_input.grid(fields, axes_allowed, closed_form=axes_allowed)  # a sweep
     if not isinstance(points, (Designs, DesignGrid)):
         raise InputError("points", "design points from gfimu_design.design_points (Designs "
                                    "or DesignGrid)", type(points).__name__)
@@ -140,7 +140,7 @@ def verify(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | 
            bound: str | None = None, combination: str | None = None, layout: str | None = None,
            array: str | Path | None = None, housing: str | None = None,
            noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
-           tolerances: Tolerances | None = None, bounds: str | Iterable[str] = SEPARATE_BOUNDS,
+           tolerances: Tolerances | None = None, bounds: str | Iterable[str] = VERIFIED_BOUNDS,
            units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
            adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
            executor: Executor | None = None) -> pd.DataFrame:

@@ -21,15 +21,21 @@ def run(capsys, *argv):
 
 
 def test_requirements_defaults_json_contract(capsys):
+    """The default is the certified joint sheet (issue 23), and the JSON leads with it: its
+    grade, what the grade is, the status and the sheet's lines; the certified upper bound is
+    within Δω* and the witness attains at least 0.98 of it."""
     status, out, err = run(capsys, "requirements", "--format", "json")
     data = json.loads(out)
     assert status == 0 and err == ""
     assert set(CONTRACT) <= set(data)
-    assert data["status"] == "optimal" and data["path"] == "closed_form"
+    assert list(data)[:4] == ["bound", "grade", "status", "sheet"]
+    assert data["bound"] == "joint" and "certified" in data["grade"]
+    assert data["status"] == "optimal" and data["path"] == "exchange"
+    assert 0.98 * data["rate_error_rad_s"] <= data["witness_rate_error_rad_s"] \
+        <= data["certified_upper_rad_s"] <= data["rate_error_rad_s"]
     assert data["lever_arm_m"] == 0.1 and data["convention"] == "paper"
     sensor_and_installation = data["sensor_error_m_s2"] + data["installation_error_m_s2"]
     assert sensor_and_installation == pytest.approx(data["total_error_m_s2"], rel=1e-12)
-    assert data["total_error_m_s2"] <= data["accel_error_budget_m_s2"] * (1 + 1e-9)
 
 
 def test_requirements_table_for_people(capsys):
@@ -41,7 +47,8 @@ def test_requirements_table_for_people(capsys):
 
 @pytest.mark.slow
 def test_requirements_infeasible_exit_3_with_reason(capsys):
-    status, out, err = run(capsys, "requirements", "--lever-arm", "5 mm", "--format", "json")
+    status, out, err = run(capsys, "requirements", "--bound", "paper", "--lever-arm", "5 mm",
+                           "--format", "json")
     data = json.loads(out)
     assert status == 3 and data["status"] == "infeasible"
     assert err.startswith("gfimu-design: infeasible: the best achievable tolerances need")
@@ -118,9 +125,11 @@ def _run_out(capsys, argv):
 def test_sweep_grid_csv_and_pareto(capsys, tmp_path):
     argv = ["sweep", "--lever-arm", "5 mm:200 mm:12:log", "--omega-min", "1 rev/s:3 rev/s:3",
             "--format", "csv"]
-    status, out, _ = run(capsys, *argv)
+    status, out, err = run(capsys, *argv)
     rows = list(csv.DictReader(io.StringIO(out)))
-    assert status == 0 and len(rows) == 36
+    infeasible = sum(row["status"] == "infeasible" for row in rows)
+    assert status == 3 and len(rows) == 36  # infeasible points: exit 3, the table whole
+    assert f"infeasible: {infeasible} of 36 points" in err
     assert {"infeasible", "optimal"} == {row["status"] for row in rows}
     assert all(row["reason"] for row in rows if row["status"] == "infeasible")
     on_front = [row for row in rows if row["pareto"] == "True"]
@@ -129,10 +138,12 @@ def test_sweep_grid_csv_and_pareto(capsys, tmp_path):
     target = tmp_path / "out" / "sweep.csv"
     status, out, _ = run(capsys, *argv, "--out", str(target), "--workers", "2")
     counts = list(csv.DictReader(io.StringIO(out)))[0]
-    assert status == 0 and counts["points"] == "36"
+    assert status == 3 and counts["points"] == "36"
     assert counts["pareto_points"] == str(len(on_front))
+    assert counts["infeasible_points"] == str(infeasible)
+    assert main(argv) == 3
     pd.testing.assert_frame_equal(pd.read_csv(target), pd.read_csv(io.StringIO(
-        _run_out(capsys, argv))), check_exact=True, check_dtype=False)  # 0.0 reads as 0
+        capsys.readouterr().out)), check_exact=True, check_dtype=False)  # 0.0 reads as 0
     assert [p.name for p in target.parent.iterdir()] == ["sweep.csv"]  # no temporary left
 
 

@@ -66,16 +66,16 @@ def test_requirements_puts_the_joint_sheet_beside_the_chosen_grade(capsys):
     tolerance looser by its factor (joint / chosen, all > 1 on the default design) and the
     cost ratio; `--no-joint-sheet` leaves it out, and a root-sum-square sheet (statistical,
     not a bound) has none."""
-    status, out, err = _run(capsys, "requirements", "--format", "json")
+    status, out, err = _run(capsys, "requirements", "--bound", "paper", "--format", "json")
     assert status == 0, err
     data = json.loads(out)
     assert data["joint_status"] == "optimal" and "joint_reason" not in data
     for name, key in (("bias", "bias_m_s2"), ("misalignment", "misalignment_tol_rad")):
         assert data[f"joint_looser_{name}"] == data[f"joint_{key}"] / data[key] > 1.0
     assert data["joint_cost_ratio"] == data["cost"] / data["joint_cost"] > 1.0
-    status, out, _ = _run(capsys, "requirements")
+    status, out, _ = _run(capsys, "requirements", "--bound", "paper")
     assert "The joint grade's sheet beside it" in out and "looser than this sheet by" in out
-    for argv in (["--no-joint-sheet"], ["--combination", "rss"]):
+    for argv in (["--bound", "paper", "--no-joint-sheet"], ["--combination", "rss"]):
         status, out, err = _run(capsys, "requirements", *argv, "--format", "json")
         assert status == 0, err
         assert not any(key.startswith("joint_") for key in json.loads(out))

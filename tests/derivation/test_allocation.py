@@ -251,7 +251,7 @@ def test_a_solution_that_fails_its_own_check_is_never_optimal(monkeypatch, capsy
     row = allocate(Designs(0.1, **SPINNER)).iloc[0]
     assert row.status == "numerical_error" and "failed its own check" in row.reason
     assert math.isnan(row.cost)
-    assert main(["requirements"]) == 4
+    assert main(["requirements", "--bound", "paper"]) == 4
     assert "numerical_error" in capsys.readouterr().err
 
 

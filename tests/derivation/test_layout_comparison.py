@@ -60,12 +60,12 @@ def test_layouts_command(capsys):
 
 def test_requirements_and_sweep_name_the_layout_and_take_a_housing(capsys):
     status, data, _ = _json(capsys, "requirements", "--layout", "tetrahedron", "--housing",
-                            "60 mm cube", "--no-joint-sheet")
+                            "60 mm cube", "--bound", "paper", "--no-joint-sheet")
     assert status == 0 and data["layout"] == "tetrahedron"
     assert data["lever_arm_m"] == pytest.approx(0.03 * 3**0.5, rel=1e-12)
     status, data, _ = _json(capsys, "sweep", "--housing", "30 mm sphere", "--omega-min",
                             "1 rps:3 rps:3")
-    assert status == 0 and data["layout"] == "six"
+    assert status == (3 if data["infeasible_points"] else 0) and data["layout"] == "six"
     assert {row["lever_arm_m"] for row in data["points"]} == {0.03}
     status, data, _ = _json(capsys, "array", "--layout", "nine", "--housing", "60 mm cube")
     assert data["layout"] == "nine" and data["lever_arm_m"] == pytest.approx(0.03)

@@ -23,7 +23,7 @@ def test_six_layout_through_the_general_path_is_the_default_design():
 def test_any_array_allocates():
     """Requirements for any array: the nine-unit (same gain as the six) and the tetrahedron."""
     for name in ("nine", "tetrahedron"):
-        table = allocate(designs({"layout": name}))
+        table = allocate(designs({"layout": name, "bound": "paper"}))
         assert table.status[0] == "optimal" and table.convention[0] == "exact"
         assert table.total_error_m_s2[0] <= table.accel_error_budget_m_s2[0] * (1 + 1e-9)
 

@@ -67,7 +67,7 @@ def test_residual_rules():
 
 
 def test_check_lines_margins_and_range_choice():
-    designs = make_designs({"lever_arm": "0.05 m"})
+    designs = make_designs({"lever_arm": "0.05 m", "bound": "paper"})
     row = allocate(designs).iloc[0]
     needed = row.force_parallel_m_s2 * 1.25
     part = _part(noise_density=row.noise_density_m_s2_per_rthz / 2, bandwidth=1000.0)
@@ -86,7 +86,7 @@ def test_check_lines_margins_and_range_choice():
 
 def test_reallocation_fixes_the_parts_figures_and_holds_the_budget():
     designs = make_designs({"lever_arm": "0.05 m", "omega_max": "3 rev/s",
-                            "rate_error": "2 deg/s"})
+                            "rate_error": "2 deg/s", "bound": "paper"})
     noise, bias = 20 * UG, 0.1 * MG
     part = _part(noise_density=noise, bias_stability=bias, bandwidth=1000.0)
     sheet, (checked,) = check_parts(designs, None, PurchaseTerms(), [part])
@@ -103,7 +103,7 @@ def test_reallocation_fixes_the_parts_figures_and_holds_the_budget():
 
 
 def test_infeasible_reallocation_says_why_and_ranking():
-    designs = make_designs({"lever_arm": "0.05 m"})
+    designs = make_designs({"lever_arm": "0.05 m", "bound": "paper"})
     row = allocate(designs).iloc[0]
     good = Part("good", 3, (40 * G,), "a test", {
         "noise_density": Figure(row.noise_density_m_s2_per_rthz / 2, "max"),

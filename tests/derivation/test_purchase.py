@@ -2,6 +2,8 @@
 reading of the envelope and a state attains it; the noise line, the counts and how each line
 is read."""
 
+import csv
+import io
 import json
 import math
 
@@ -131,6 +133,6 @@ def test_bad_purchase_options_one_message(capsys, argv, option):
 
 def test_csv_row_leaves_the_lists_to_json(capsys):
     main(["requirements", "--format", "csv", "--no-joint-sheet"])
-    header, row = capsys.readouterr().out.splitlines()
-    assert "measurement_range_m_s2" in header.split(",") and "sheet" not in header.split(",")
-    assert len(header.split(",")) == len(row.split(","))
+    header, row = csv.reader(io.StringIO(capsys.readouterr().out))
+    assert "measurement_range_m_s2" in header and "sheet" not in header
+    assert len(header) == len(row)

@@ -43,7 +43,7 @@ def test_design_remedies_work_and_are_the_smallest(bound):
 
 
 def test_tolerance_remedy_moves_one_limit_just_enough():
-    designs = make_designs({"lever_arm": "5 mm"})
+    designs = make_designs({"lever_arm": "5 mm", "bound": "paper"})
     _, ways = _ways(designs)
     value = ways["position"]["value_si"]
     assert "6.54× better" in ways["position"]["text"]
@@ -56,8 +56,16 @@ def test_tolerance_remedy_moves_one_limit_just_enough():
 
 def test_projectile_no_lever_arm_helps_and_json_says_so(capsys):
     """The issue's case: paper grade infeasible at any lever arm (every term grows with v as
-    the budget does); the JSON lists each way out."""
-    argv = ["requirements", "--format", "json", "--no-joint-sheet"]
+    the budget does); the JSON lists each way out. In the default grade, joint (issue 23),
+    a lever arm does work (the tutorial said "no lever arm works" on defaults)."""
+    argv = ["requirements", "--format", "json"]
+    for name, value in PROJECTILE.items():
+        argv += [f"--{name.replace('_', '-')}", value]
+    assert main(argv) == 3
+    data = json.loads(capsys.readouterr().out)
+    ways = {way["remedy"]: way for way in data["remedies"]}
+    assert data["bound"] == "joint" and ways["lever_arm"]["value_si"] > 0.025
+    argv = ["requirements", "--format", "json", "--bound", "paper", "--no-joint-sheet"]
     for name, value in PROJECTILE.items():
         argv += [f"--{name.replace('_', '-')}", value]
     status = main(argv)

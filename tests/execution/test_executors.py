@@ -15,7 +15,7 @@ from gfimu_design.execution.executors import LocalExecutor, executor
 from gfimu_design.io import design_input
 from gfimu_design.simulation.verification import verify_point
 
-GRID = {"lever_arm": "5 mm:200 mm:30:log", "omega_min": "1 rev/s:5 rev/s:7",
+GRID = {"lever_arm": "5 mm:200 mm:30:log", "omega_min": "1 rev/s:5 rev/s:7", "bound": "paper",
         "rate_error": "0.5 deg/s:2 deg/s:3"}
 VERIFY = dict(bounds=("paper", "tight"), units=40, states=200, adversarial=4000, seed=11)
 

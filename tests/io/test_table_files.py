@@ -34,10 +34,10 @@ def test_tables_stream_into_one_file(tmp_path, name):
 def test_a_sweep_reads_back_bit_identical(tmp_path, name):
     """Every value of a sweep written by ``sweep --out`` equals the table in memory."""
     axes = {"lever_arm": "5 mm:300 mm:37:log", "omega_min": "1 rev/s:5 rev/s:3"}
-    expected = sweep_grid(design_input.grid(axes, axes_allowed=True))
+    expected = sweep_grid(design_input.grid(axes, axes_allowed=True, closed_form=True))
     argv = ["sweep", "--lever-arm", axes["lever_arm"], "--omega-min", axes["omega_min"],
             "--out", str(tmp_path / name), "--workers", "2"]
-    assert main(argv) == 0
+    assert main(argv) == 3  # some points infeasible: exit 3, the table written whole
     back = _read(tmp_path / name)
     assert list(back.columns) == list(expected.columns)
     for column in expected.columns:

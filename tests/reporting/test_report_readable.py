@@ -27,6 +27,7 @@ name = "small"
 kind = "allocation"
 [tables.design]
 lever_arm = "5 mm"
+bound = "paper"
 
 [[tables]]
 name = "grid"
@@ -35,6 +36,7 @@ kind = "allocation"
 lever_arm = "5 mm:300 mm:6:log"
 omega_min = "1 rev/s:5 rev/s:3"
 omega_max = "5 rev/s"
+bound = "paper"
 
 [[tables]]
 name = "proof"
@@ -53,7 +55,7 @@ def report(tmp_path_factory):
     study = folder / "tight_spot.toml"
     study.write_text(INFEASIBLE_STUDY)
     assert main(["run", str(study), "--out", str(folder / "out"), "--workers", "1",
-                 "--quiet"]) == 0
+                 "--quiet"]) == 3  # infeasible rows: the report is written, the exit says so
     return folder / "out"
 
 

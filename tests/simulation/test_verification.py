@@ -76,7 +76,7 @@ def test_seeded_and_reproducible():
 def test_streaming_statistics_equal_those_of_all_samples():
     """verify keeps only the largest errors, yet its 99.9th percentile, maximum and counts
     are those of every sample (numpy on the whole arrays)."""
-    designs = design_input.designs({})
+    designs = design_input.designs({"bound": "paper"})
     row = allocate(designs).iloc[0]
     allocated = Allocated.from_row(designs, row)
     sizes = dict(units=40, states=300, adversarial=3000)
