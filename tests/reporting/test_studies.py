@@ -16,6 +16,7 @@ from gfimu_design.io.study_files import load_study, table_spec
 from gfimu_design.physics.worst_state_search import RTOL
 from gfimu_design.reporting import html_page, report_folder
 from gfimu_design.reporting.studies import run_study, run_table
+from tests.terminal import on_a_terminal
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDIES = sorted((ROOT / "studies").glob("*.toml"))
@@ -266,31 +267,6 @@ bounds = ["paper"]
 """
 
 
-def _on_a_terminal(argv):
-    """Run argv with stderr on a pseudo-terminal of 120 columns; (status, what it showed)."""
-    import fcntl
-    import os
-    import struct
-    import subprocess
-    import termios
-
-    master, slave = os.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-    process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=slave)
-    os.close(slave)
-    shown = b""
-    while True:
-        try:
-            chunk = os.read(master, 4096)
-        except OSError:
-            break
-        if not chunk:
-            break
-        shown += chunk
-    os.close(master)
-    return process.wait(), shown.decode("utf-8", "replace")
-
-
 @pytest.mark.parametrize("quiet", [False, True])
 @pytest.mark.slow
 def test_progress_on_a_terminal_for_long_runs(tmp_path, quiet):
@@ -301,7 +277,7 @@ def test_progress_on_a_terminal_for_long_runs(tmp_path, quiet):
     study.write_text(HEAVY, encoding="utf-8")
     command = [sys.executable, "-m", "gfimu_design", "run", str(study), "--out",
                str(tmp_path / "out"), "--workers", "1"] + (["--quiet"] if quiet else [])
-    status, shown = _on_a_terminal(command)
+    status, shown = on_a_terminal(command)
     assert status == 0
     if quiet:
         assert shown == ""

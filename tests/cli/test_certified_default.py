@@ -1,0 +1,96 @@
+"""Issue 23: the certified joint sheet is what a request gets by default, a joint sweep is
+spread over its workers one point per task, a feasible point's smallest lever arm waits for
+--smallest-lever-arm, and a certified search shows progress on a terminal."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gfimu_design.cli import main
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation.sweep import sweep_tables
+from gfimu_design.io import design_input
+from gfimu_design.physics.grades import VERIFIED_BOUNDS, default_bound
+from tests.terminal import on_a_terminal
+
+
+def test_the_default_grade_is_joint_wherever_it_is_defined():
+    """joint for a worst-case request; paper for a root-sum-square one (not a worst case),
+    with a lever-arm range (a closed-form GP) and in a sweep's grid."""
+    assert design_input.designs({}).bound == "joint"
+    assert design_input.designs({"combination": "rss"}).bound == "paper"
+    assert design_input.grid({}, closed_form=True).settings["bound"] == "paper"
+    assert default_bound("worst") == "joint" and default_bound("worst", True) == "paper"
+    assert VERIFIED_BOUNDS[0] == "joint"
+
+
+class _Counting:
+    """An executor of this process that counts the tasks it is given."""
+
+    def __init__(self):
+        self.tasks = 0
+
+    def map(self, func, items):
+        items = list(items)
+        self.tasks += len(items)
+        return map(func, items)
+
+
+def test_a_joint_sweep_is_one_task_per_point_and_equals_the_whole():
+    """Three lever arms in the joint grade: three tasks (spread over every worker), joined
+    into the table the points give allocated at once, value for value."""
+    grid = design_input.grid({"lever_arm": "8 cm:12 cm:3", "bound": "joint"},
+                             axes_allowed=True)
+    counting = _Counting()
+    (table,) = list(sweep_tables(grid, executor=counting))
+    assert counting.tasks == 3 and len(table) == 3
+    whole = allocate(grid.designs())
+    for column in ("bias_m_s2", "misalignment_tol_rad", "certified_upper_rad_s"):
+        np.testing.assert_array_equal(table[column].to_numpy(), whole[column].to_numpy())
+    assert table["pareto"].any()
+
+
+@pytest.mark.slow
+def test_smallest_lever_arm_only_when_asked(capsys):
+    """The sheet does not wait for the smallest feasible lever arm (several searches): it is
+    null unless --smallest-lever-arm asks, then below the given lever arm."""
+    assert main(["requirements", "--format", "json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert plain["lever_arm_min_feasible_m"] is None
+    assert main(["requirements", "--smallest-lever-arm", "--format", "json"]) == 0
+    asked = json.loads(capsys.readouterr().out)
+    assert 0.0 < asked["lever_arm_min_feasible_m"] < 0.1
+    assert 0.0 < asked["lever_arm_min_feasible_rtol"] < 0.1
+    assert asked["bias_m_s2"] == plain["bias_m_s2"]  # the same sheet
+    status = main(["requirements", "--smallest-lever-arm", "--lever-arm-range", "5 mm:200 mm"])
+    assert status == 2 and "--smallest-lever-arm" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fmt", ["table", "json"])
+def test_a_certified_search_shows_progress_on_a_terminal(fmt):
+    """A command searching for more than 2 s shows the boxes it has bounded on a terminal's
+    stderr; JSON going to a pipe stays quiet."""
+    status, shown = on_a_terminal([sys.executable, "-m", "gfimu_design", "requirements",
+                                   "--smallest-lever-arm", "--format", fmt])
+    assert status == 0
+    if fmt == "table":
+        assert "joint grade: certified search" in shown and "boxes" in shown
+    else:
+        assert shown == ""
+
+
+@pytest.mark.slow
+def test_verify_proves_the_joint_sheet_by_default(capsys):
+    status = main(["verify", "--units", "4", "--states", "20", "--adversarial", "50",
+                   "--format", "json"])
+    rows = pd.DataFrame(json.loads(capsys.readouterr().out)["rows"])
+    assert status == 0 and list(dict.fromkeys(rows.bound)) == list(VERIFIED_BOUNDS)
+    joint = rows[(rows.bound == "joint") & (rows.draws == "all")].iloc[0]
+    assert joint.verdict.startswith("met") and not math.isnan(joint.max_rate_error_rad_s)
