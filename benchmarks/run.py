@@ -155,8 +155,8 @@ def bench_allocation(rng, bandwidth):
                  many.count / closed >= 1e5,
                  traffic(int(table.memory_usage(deep=True).sum()), bandwidth)))
     rows.append(bench_kkt(many, bandwidth))
-    grid = design_input.designs({"lever_arm": "5 mm:200 mm:100:log",
-                         "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
+    grid = design_input.designs({"lever_arm": "5 mm:200 mm:100:log", "bound": "paper",
+                                 "omega_min": "1 rev/s:5 rev/s:100"}, axes_allowed=True)
     swept = best_of(lambda: sweep_grid(grid), 3)
     rows.append(("sweep, 100 lever arms × 100 rates (10^4 points)", swept,
                  "DPP re-solves (scaled)", dpp * grid.count, "< 2 s", swept < 2.0, None))
@@ -296,7 +296,7 @@ def _per_sample_chunk(chunk):
 def bench_verification(rng, bandwidth):
     from gfimu_design.simulation.imperfect_units import Allocated, chunks, run_chunk
 
-    designs = design_input.designs({})
+    designs = design_input.designs({"bound": "paper"})
     allocated = Allocated.from_row(designs, allocate(designs).iloc[0])
     units, states = 2000, 500
     tasks = chunks(allocated, units, states, 0)
@@ -385,7 +385,7 @@ from gfimu_design.cli import main
 argv = ["sweep", "--lever-arm", "5 mm:300 mm:{arms}:log", "--omega-min", "1 rev/s:5 rev/s:{rates}",
         "--rate-error", "0.2 deg/s:2 deg/s:10", "--out", "{path}", "--workers", "2"]
 with contextlib.redirect_stdout(io.StringIO()) as printed:
-    assert main(argv) == 0
+    assert main(argv) == 3  # its smallest lever arms are infeasible: exit 3, the table whole
 assert str({arms} * {rates} * 10) in printed.getvalue().split()  # the points written
 """
 OLD_SWEEP = """
@@ -394,7 +394,8 @@ from gfimu_design.execution.executors import LocalExecutor
 from gfimu_design.derivation.sweep import sweep_tables
 grid = design_input.grid({{"lever_arm": "5 mm:300 mm:1000:log",
                           "omega_min": "1 rev/s:5 rev/s:{rates}",
-                          "rate_error": "0.2 deg/s:2 deg/s:10"}}, axes_allowed=True)
+                          "rate_error": "0.2 deg/s:2 deg/s:10", "bound": "paper"}},
+                         axes_allowed=True)
 with LocalExecutor(2) as local, open("{path}", "w", encoding="utf-8", newline="") as handle:
     for index, table in enumerate(sweep_tables(grid, executor=local)):
         table.to_csv(handle, header=index == 0, index=False)  # formatted in the parent
@@ -491,6 +492,33 @@ def plot_scaling(rows, path):
     plt.close(figure)
 
 
+PROFILE_TOP = 10
+
+
+def profile_joint() -> list[str]:
+    """Where the joint grade's time goes after issue 23: cProfile of one allocation at |ω̇|
+    = 50 rad/s² (own time per function, the largest PROFILE_TOP), as markdown lines."""
+    import cProfile
+    import pstats
+
+    spun = Designs(0.1, 4 * np.pi, np.radians(1.0), 9.80665, 10 * np.pi, 50.0, bound="joint")
+    allocate(spun)  # imports and first calls outside the profile
+    profiler = cProfile.Profile()
+    profiler.runcall(allocate, spun)
+    stats = pstats.Stats(profiler)
+    total = stats.total_tt
+    rows = sorted(stats.stats.items(), key=lambda item: -item[1][2])[:PROFILE_TOP]
+    lines = ["", "## Profile of the joint grade", "",
+             f"One allocation at |ω̇| = 50 rad/s² under cProfile ({total:.2f} s with the "
+             "profiler's overhead), own time of the largest functions:", "",
+             "| function | own time, s | share |", "|---|---:|---:|"]
+    for (filename, line, name), (_, _, own, _, _) in rows:
+        where = (f"{filename.split('gfimu_design/')[-1]}:{line} {name}"
+                 if "gfimu_design/" in filename else name)
+        lines.append(f"| `{where}` | {own:.3f} | {own / total:.0%} |")
+    return lines
+
+
 GROUPS = (bench_model, bench_allocation, bench_joint, bench_joint_commands, bench_verification,
           bench_startup, bench_sweep_files)
 """Each a function of (generator, memory bandwidth) giving speed rows: (what, time, compared
@@ -556,6 +584,7 @@ def write(rows, scaling, bandwidth, path=PERFORMANCE_MD):
     ]
     lines += [f"| {what} | {size:,} | {took:.4g} | {peak:.0f} |"
               for what, size, took, peak in scaling]
+    lines += profile_joint()
     path.parent.mkdir(exist_ok=True)
     plot_scaling(scaling, path.with_name("performance-scaling.png"))
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")

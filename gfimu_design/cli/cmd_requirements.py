@@ -36,11 +36,11 @@ def _setup_requirements(p):
     p.add_argument("--no-joint-sheet", dest="joint_sheet", action="store_false",
                    help="do not put the joint grade's sheet beside this one (it is searched "
                         "for, at most a few seconds on most envelopes)")
-    p.add_argument("--smallest-lever-arm", action="store_true",
-                   help="also search the smallest feasible lever arm where the grade has no "
-                        "closed form for it (joint, search): a search per grid point, "
-                        "several times the sheet's time (an infeasible point's ways out "
-                        "always include it)")
+    p.add_argument("--smallest-feasible", action="store_true",
+                   help="also search the smallest feasible lever arm and Δω* where the grade "
+                        "has no closed form for them (joint; search: the lever arm): a search "
+                        "per grid point, several times the sheet's time (an infeasible "
+                        "point's ways out always include them)")
     p.add_argument("--out", metavar="FILE.xlsx",
                    help="also write the sheet as a workbook a buyer can forward (new, empty, "
                         "or a workbook this tool wrote: nothing else is replaced)")
@@ -59,9 +59,9 @@ def _requirements(args):
         if GRADES[grid.settings["bound"]].certified:
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
         record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
-                                 args.joint_sheet, args.smallest_lever_arm)
+                                 args.joint_sheet, args.smallest_feasible)
     else:
-        refuse_unused(args, ["method", "smallest_lever_arm"], LEVER_ARM_SOLVED)
+        refuse_unused(args, ["method", "smallest_feasible"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
                                    with_remedies=False), None

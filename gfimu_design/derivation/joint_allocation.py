@@ -47,8 +47,11 @@ from .design_points import Designs
 from .tolerances import TOLERANCE_KEYS, Tolerance, resolve
 
 TARGET_MARGIN = 1e-2
-"""The exchange aims at (1 − TARGET_MARGIN)·Δω*, so that the certified upper bound (within
-the search's relative gap, RTOL) stays at most Δω*."""
+"""The exchange aims at (1 − TARGET_MARGIN)·Δω* and the search certifies the sheet at Δω*:
+the witness attains at least about (1 − TARGET_MARGIN)·Δω* (the sheet is within 1 % of the
+loosest certified one) and the gap left to the proof decides the search's work. At 0.5 %
+the default design took 12,768 boxes and |ω̇| = 50 rad/s² 88,624; at 1 %, 8,784 and 12,792
+(issue 23: a certification that stops at the precision the sheet is read to)."""
 MAX_EXCHANGES = 40
 SETTLED = 1e-4
 SETTLE_STEPS = 8
@@ -76,8 +79,10 @@ class JointResult:
     nodes: int
     reason: str = ""
     best_possible: float = float("nan")
-    """The smallest Δω* the best achievable tolerances allow: certified (the search's upper
-    bound) where they meet Δω*; where they do not, the rate error they reach at a state."""
+    """Where the best achievable tolerances do not meet Δω*, the rate error they reach at a
+    state (a Δω* below it is infeasible); NaN where they do (the feasibility search stops
+    once it has proved them below the aim: the smallest feasible Δω* is searched only when
+    asked, :func:`gfimu_design.derivation.remedies.smallest_rate_error`)."""
 
 
 def model_of(designs, row: int) -> JointModel:
@@ -154,7 +159,8 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
     best = np.where(np.isnan(fixed), lower, fixed)
     low, high = best, np.where(np.isnan(fixed), upper, fixed)
     aim = rate_error * (1.0 - TARGET_MARGIN)
-    worst = search(model, best, rtol=1e-2, stop_above=aim, max_nodes=max_nodes)
+    worst = search(model, best, rtol=1e-2, stop_above=aim, certify_at=aim,
+                   max_nodes=max_nodes)  # decided, not maximised (a third of the work)
     nodes = worst.nodes
     if worst.value > aim:  # the search stopped at a state the best tolerances cannot meet
         return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, nodes,
@@ -166,25 +172,23 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
         status, t = _allocation(model, states, aim, t, c, k, low, high)
         if status not in ACCEPTED:
             return JointResult(status, t, None, None, exchange, nodes,
-                               f"the exchange's GP did not solve ({status})", worst.upper)
+                               f"the exchange's GP did not solve ({status})")
         found = search(model, t, stop_above=aim * (1.0 + TARGET_MARGIN / 2),
                        certify_at=rate_error, max_nodes=max_nodes)
         nodes += found.nodes
         if not found.stopped_early and found.upper <= rate_error:
             witness = _witness(model, t, found, noise_sigmas, bandwidth_hz)
-            return JointResult(status, t, found, witness, exchange, nodes,
-                               best_possible=worst.upper)
+            return JointResult(status, t, found, witness, exchange, nodes)
         if not found.stopped_early:  # no state above the aim, but the bound did not close
             if lowered:
                 return JointResult("failed: not certified", np.full(len(c), np.nan), found,
-                                   None, exchange, nodes, _uncertified(found, rate_error),
-                                   worst.upper)
+                                   None, exchange, nodes, _uncertified(found, rate_error))
             aim, lowered = aim * rate_error / found.upper, True
             continue
         states.append(found)
     return JointResult("failed: the exchange did not converge", np.full(len(c), np.nan), None,
                        None, MAX_EXCHANGES, nodes, f"no certified allocation after "
-                       f"{MAX_EXCHANGES} exchanges", worst.upper)
+                       f"{MAX_EXCHANGES} exchanges")
 
 
 def _allocation(model: JointModel, states: list, aim: float, t, c, k, low, high):

@@ -103,6 +103,15 @@ def smallest_lever_arm(designs: Designs, tolerances: dict[str, Tolerance] | None
                      None if GRADES[designs.bound].certified else SEARCH_GRID)
 
 
+def smallest_rate_error(designs: Designs, tolerances: dict[str, Tolerance] | None = None
+                        ) -> float:
+    """The smallest Δω* the best achievable (and fixed) tolerances meet at the one point
+    ``designs``, in the certified grade: the search's certified upper bound of their rate
+    error (to 1 %: a Δω* of it is feasible, one 1 % below it may not be)."""
+    best = np.array([best_achievable(resolve(tolerances))[name] for name in TOLERANCES])
+    return float(search(model_of(designs, 0), best, rtol=1e-2, max_nodes=JOINT_NODES).upper)
+
+
 def _design_remedies(designs: Designs, tolerances) -> list[dict]:
     v, omega, rate = (float(getattr(designs, n)[0]) for n in
                       ("lever_arm", "omega_min", "rate_error"))

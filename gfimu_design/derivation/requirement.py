@@ -13,38 +13,43 @@ from .choices import ACCEPTED
 from .design_points import Designs
 from .joint_allocation import beside_joint
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
-from .remedies import remedies, smallest_lever_arm
+from .remedies import remedies, smallest_lever_arm, smallest_rate_error
 from .tolerances import Tolerance, resolve
 
 
 def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
-           method: str = "auto", joint_sheet: bool = True, smallest_lever_arm: bool = False):
+           method: str = "auto", joint_sheet: bool = True, smallest_feasible: bool = False):
     """The requirement of the one point ``designs``: its allocation row (a dict, with the
     complete sheet's keys, ``sheet`` where solved and ``remedies`` where infeasible) and the
-    joint grade's witness (None in other grades); ``smallest_lever_arm``: search it for a
-    feasible point in a grade without its closed form (:func:`complete`)."""
+    joint grade's witness (None in other grades); ``smallest_feasible``: search the smallest
+    feasible lever arm and Δω* of a feasible point in a grade without their closed form
+    (:func:`complete`)."""
     tolerances = resolve(tolerances)
     table, (witness,) = allocate_in_grade(designs, tolerances, method)
     if joint_sheet and not GRADES[designs.bound].certified and designs.combination == "worst":
         table = beside_joint(table, designs, tolerances)
     return complete(table.iloc[0], designs, tolerances, terms,
-                    smallest_lever_arm=smallest_lever_arm), witness
+                    smallest_feasible=smallest_feasible), witness
 
 
 def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: PurchaseTerms,
-             with_remedies: bool = True, smallest_lever_arm: bool = False) -> dict:
+             with_remedies: bool = True, smallest_feasible: bool = False) -> dict:
     """Allocation ``row`` as a dict with the complete sheet and, where infeasible (and
     ``with_remedies``), the remedies, the smallest feasible lever arm among them. A feasible
     point's smallest lever arm in a grade without its closed form (``search``, ``joint``)
-    costs a search per grid point, several times the sheet's: it is searched only where
-    ``smallest_lever_arm`` asks (else left NaN, and the sheet does not wait for it)."""
+    costs a search per grid point, several times the sheet's, and its smallest Δω* in the
+    certified grade a search to 1 %: they are searched only where ``smallest_feasible`` asks
+    (else left NaN, and the sheet does not wait for them)."""
     record = {"grade": GRADES[designs.bound].label, **dict(row.items())}
     record.update(purchase_record(row, designs, terms))
     if row["status"] in ACCEPTED:
         record["sheet"] = sheet_lines(row, designs, terms)
     if row["status"] == "infeasible" and with_remedies:
         record["remedies"] = remedies(row, designs, tolerances)
-    wanted = row["status"] == "infeasible" or (smallest_lever_arm and row["status"] in ACCEPTED)
+    asked = smallest_feasible and row["status"] in ACCEPTED
+    if with_remedies and asked and GRADES[designs.bound].certified:
+        record["rate_error_min_feasible_rad_s"] = smallest_rate_error(designs, tolerances)
+    wanted = row["status"] == "infeasible" or asked
     if with_remedies and wanted and not np.isfinite(record.get("lever_arm_min_feasible_m",
                                                                np.nan)):
         record["lever_arm_min_feasible_m"], record["lever_arm_min_feasible_rtol"] = \

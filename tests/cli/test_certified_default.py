@@ -1,6 +1,6 @@
 """Issue 23: the certified joint sheet is what a request gets by default, a joint sweep is
 spread over its workers one point per task, a feasible point's smallest lever arm waits for
---smallest-lever-arm, and a certified search shows progress on a terminal."""
+--smallest-feasible, and a certified search shows progress on a terminal."""
 
 from __future__ import annotations
 
@@ -57,19 +57,21 @@ def test_a_joint_sweep_is_one_task_per_point_and_equals_the_whole():
 
 
 @pytest.mark.slow
-def test_smallest_lever_arm_only_when_asked(capsys):
-    """The sheet does not wait for the smallest feasible lever arm (several searches): it is
-    null unless --smallest-lever-arm asks, then below the given lever arm."""
+def test_smallest_feasible_only_when_asked(capsys):
+    """The sheet does not wait for the smallest feasible lever arm and Δω* (several
+    searches): they are null unless --smallest-feasible asks, then below the given ones."""
     assert main(["requirements", "--format", "json"]) == 0
     plain = json.loads(capsys.readouterr().out)
     assert plain["lever_arm_min_feasible_m"] is None
-    assert main(["requirements", "--smallest-lever-arm", "--format", "json"]) == 0
+    assert plain["rate_error_min_feasible_rad_s"] is None
+    assert main(["requirements", "--smallest-feasible", "--format", "json"]) == 0
     asked = json.loads(capsys.readouterr().out)
     assert 0.0 < asked["lever_arm_min_feasible_m"] < 0.1
     assert 0.0 < asked["lever_arm_min_feasible_rtol"] < 0.1
+    assert 0.0 < asked["rate_error_min_feasible_rad_s"] < asked["rate_error_rad_s"]
     assert asked["bias_m_s2"] == plain["bias_m_s2"]  # the same sheet
-    status = main(["requirements", "--smallest-lever-arm", "--lever-arm-range", "5 mm:200 mm"])
-    assert status == 2 and "--smallest-lever-arm" in capsys.readouterr().err
+    status = main(["requirements", "--smallest-feasible", "--lever-arm-range", "5 mm:200 mm"])
+    assert status == 2 and "--smallest-feasible" in capsys.readouterr().err
 
 
 @pytest.mark.slow
@@ -78,7 +80,7 @@ def test_a_certified_search_shows_progress_on_a_terminal(fmt):
     """A command searching for more than 2 s shows the boxes it has bounded on a terminal's
     stderr; JSON going to a pipe stays quiet."""
     status, shown = on_a_terminal([sys.executable, "-m", "gfimu_design", "requirements",
-                                   "--smallest-lever-arm", "--format", fmt])
+                                   "--smallest-feasible", "--format", fmt])
     assert status == 0
     if fmt == "table":
         assert "joint grade: certified search" in shown and "boxes" in shown

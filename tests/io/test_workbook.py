@@ -50,6 +50,7 @@ def test_workbook_holds_the_json_values_with_meanings(capsys, tmp_path):
     assert book.properties.creator == "gfimu-design"
 
 
+@pytest.mark.slow
 def test_infeasible_workbook_lists_the_ways_out(capsys, tmp_path):
     status, record, book, _ = _written(capsys, tmp_path, "--config",
                                        str(EXAMPLES / "unit.toml"))
@@ -109,8 +110,8 @@ def test_config_purchase_section_and_options_over_it(capsys, tmp_path):
 
 def test_config_array_path_is_relative_to_the_file(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # not where examples/ is
-    status = main(["requirements", "--config", str(EXAMPLES / "unit.toml"), "--no-joint-sheet",
-                   "--format", "json"])
+    status = main(["requirements", "--config", str(EXAMPLES / "unit.toml"), "--bound", "paper",
+                   "--no-joint-sheet", "--format", "json"])
     record = json.loads(capsys.readouterr().out)
     assert status == 3 and record["accelerometers"] == 6
 
@@ -132,8 +133,8 @@ def test_text_a_user_typed_never_reaches_a_spreadsheet_as_a_formula(capsys, tmp_
     shutil.copy(EXAMPLES / "array.toml", tmp_path / array)
     monkeypatch.chdir(tmp_path)
     book = tmp_path / "book.xlsx"
-    assert main(["requirements", f"--array={array}", "--no-joint-sheet", "--out", str(book),
-                 "--format", "json"]) in (0, 3)
+    assert main(["requirements", f"--array={array}", "--bound", "paper", "--no-joint-sheet",
+                 "--out", str(book), "--format", "json"]) in (0, 3)
     capsys.readouterr()
     with zipfile.ZipFile(book) as archive:
         sheets = [archive.read(n).decode() for n in archive.namelist() if "worksheets/" in n]
@@ -141,7 +142,8 @@ def test_text_a_user_typed_never_reaches_a_spreadsheet_as_a_formula(capsys, tmp_
     texts = [c.value for s in openpyxl.load_workbook(book) for r in s.iter_rows() for c in r]
     # the name itself, as a text cell (XML reads a carriage return back as a line feed)
     assert array.strip() in [t.strip() for t in texts if isinstance(t, str)]
-    main(["requirements", f"--array={array}", "--no-joint-sheet", "--format", "csv"])
+    main(["requirements", f"--array={array}", "--bound", "paper", "--no-joint-sheet",
+          "--format", "csv"])
     out = capsys.readouterr().out
     fields = [f for row in csv.reader(io.StringIO(out, newline="")) for f in row]
     assert fields and not any(f.startswith(("=", "+", "-", "@", "\t", "\r")) and

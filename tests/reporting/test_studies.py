@@ -170,7 +170,8 @@ def test_user_text_is_escaped(tmp_path):
 
 def test_report_from_notebook_dataframes():
     """Python API parity: tables computed in a notebook make a report without a study file."""
-    spec = table_spec("split", "allocation", {"design": {"lever_arm": "20 mm:200 mm:6:log"}})
+    spec = table_spec("split", "allocation", {"design": {"lever_arm": "20 mm:200 mm:6:log",
+                                                              "bound": "paper"}})
     frame = run_table(spec)
     budget = run_table(table_spec("fig5", "budget", {
         "lever_arm": "0.1 m", "omega_min": ["1 rad/s", "10 rad/s"],
