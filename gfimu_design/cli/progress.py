@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import Any
 
 from .output import PROG
 
@@ -53,7 +54,7 @@ class SearchProgress:
 
     def __init__(self, fmt: str):
         self.quiet = not sys.stderr.isatty() or (fmt != "table" and not sys.stdout.isatty())
-        self.bar = None
+        self.bar: Any = None  # a tqdm bar, made at the first box
 
     def __call__(self, boxes: int) -> None:
         if self.quiet:

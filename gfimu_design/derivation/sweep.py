@@ -127,6 +127,12 @@ def _chunk(job):
     return table if finish is None else finish(table)
 
 
+POINT_WINDOW = 64
+"""Tasks in flight in a sweep of one point per task: results come in grid order and a point's
+search takes from 0.1 s to seconds, so with one task per worker a worker idles behind a slow
+point (a 20-point joint sweep: 1.3x faster on 2 workers than on 1); its results are small."""
+
+
 def _points(job):
     """A task of a grade without a closed form: the allocation table of one slice of a grid
     (a point)."""
@@ -139,7 +145,8 @@ def _joined(points, tolerances, method, executor, size: int, finish):
     point (on ``executor``), joined here into chunks of whole lever-arm series, each finished
     (Pareto front, the grid's smallest lever arm; then ``finish``) here."""
     jobs = [(points, start, start + 1, tolerances, method) for start in range(points.count)]
-    tables = (executor.map if executor else map)(_points, jobs)
+    tables = (executor.map(_points, jobs, window=POINT_WINDOW) if executor else
+              map(_points, jobs))
     for start in range(0, points.count, size):
         count = min(size, points.count - start)
         table = _finished(pd.concat([next(tables) for _ in range(count)], ignore_index=True))

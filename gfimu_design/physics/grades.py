@@ -68,6 +68,7 @@ def default_bound(combination: str, closed_form: bool = False) -> str:
     return DEFAULT_BOUND
 
 
-JOINT_DEFAULT_SECONDS = 0.6
+JOINT_DEFAULT_SECONDS = 0.3
 """How long one joint allocation of the built-in design takes (s), as ``--help`` says:
-0.51-0.63 s measured on a 2-core AMD EPYC (docs/performance.md), 12,768 boxes."""
+0.30 s measured on a 2-core AMD EPYC (docs/performance.md), 5,184 boxes; the whole
+``requirements`` command 1.1 s with its imports."""

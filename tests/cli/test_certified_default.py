@@ -36,7 +36,7 @@ class _Counting:
     def __init__(self):
         self.tasks = 0
 
-    def map(self, func, items):
+    def map(self, func, items, window=None):
         items = list(items)
         self.tasks += len(items)
         return map(func, items)
