@@ -56,8 +56,8 @@ def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: Pur
             _smallest_lever_arm(record, designs, tolerances)
         if row["status"] == "infeasible" and record.get("joint_status") == "optimal":
             record["remedies"].append({"remedy": "bound", "key": "bound", "value_si": None,
-                                       "text": "the joint grade (--bound joint) is feasible "
-                                               "here"})
+                                       "text": "the joint grade (the default, certified) is "
+                                               "feasible here"})
     return record
 
 

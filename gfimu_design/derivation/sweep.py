@@ -129,8 +129,8 @@ def _chunk(job):
 
 POINT_WINDOW = 64
 """Tasks in flight in a sweep of one point per task: results come in grid order and a point's
-search takes from 0.1 s to seconds, so with one task per worker a worker idles behind a slow
-point (a 20-point joint sweep: 1.3x faster on 2 workers than on 1); its results are small."""
+search takes from 0.1 s to seconds, so that no worker waits behind a slow point (one task per
+worker would let it); a point's result is one small row."""
 
 
 def _points(job):

@@ -95,7 +95,8 @@ def project(tmp_path):
     (tmp_path / "long.toml").write_text(LONG_STUDY, "utf-8")
     assert main(["run", str(ROOT / "studies" / "fig5_budget.toml"), "--out",
                  str(tmp_path / "out"), "--quiet"]) == 0
-    assert main(["sweep", "--lever-arm", "5 mm:20 mm:3", "--out", str(tmp_path / "out.csv")]) == 0
+    assert main(["sweep", "--lever-arm", "50 mm:200 mm:3", "--out",
+                 str(tmp_path / "out.csv")]) == 0  # every point feasible: exit 0
     return tmp_path
 
 
@@ -140,7 +141,7 @@ def test_a_killed_run_leaves_the_previous_output_and_no_workers(project, argv, t
     if target == "out.csv":
         assert _leftovers(project)  # the killed run could not clean up its stream …
     rerun = (["run", str(ROOT / "studies" / "fig5_budget.toml"), "--out", "out", "--quiet"]
-             if target == "out" else ["sweep", "--lever-arm", "5 mm:20 mm:3", "--out", target])
+             if target == "out" else ["sweep", "--lever-arm", "50 mm:200 mm:3", "--out", target])
     rerun_process = _start(rerun, project)
     _finish(rerun_process)
     assert rerun_process.returncode == 0
@@ -206,7 +207,7 @@ def test_a_read_only_folder_fails_cleanly(small_disk, capsys, command):
     subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
     argv = (["run", str(ROOT / "studies" / "fig5_budget.toml"), "--quiet", "--out",
              str(small_disk / "out")] if command == "run" else
-            ["sweep", "--lever-arm", "5 mm:20 mm:3", "--out", str(small_disk / "out.csv")])
+            ["sweep", "--lever-arm", "50 mm:200 mm:3", "--out", str(small_disk / "out.csv")])
     status = main(argv)
     err = capsys.readouterr().err
     assert status == 6 and err.count("\n") == 1 and "Read-only" in err, err

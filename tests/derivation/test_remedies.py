@@ -97,10 +97,11 @@ def test_joint_remedies_work():
 @pytest.mark.slow
 def test_smallest_lever_arm_is_reported_in_the_grades_without_a_closed_form(capsys, bound):
     """Issue 11, item 5: `requirements` reports the smallest feasible lever arm in the search
-    and joint grades too (a grid below the tight grade's closed form): the allocation at it
-    is feasible, and just below its stated precision it is not."""
-    assert main(["requirements", "--bound", bound, "--no-joint-sheet", "--format",
-                 "json"]) == 0
+    and joint grades too (a grid below the tight grade's closed form), asked for with
+    --smallest-feasible (issue 23): the allocation at it is feasible, and just below its
+    stated precision it is not."""
+    assert main(["requirements", "--bound", bound, "--no-joint-sheet", "--smallest-feasible",
+                 "--format", "json"]) == 0
     record = json.loads(capsys.readouterr().out)
     value, rtol = record["lever_arm_min_feasible_m"], record["lever_arm_min_feasible_rtol"]
     assert value is not None and 0 < rtol < (0.02 if bound == "joint" else 2e-3)
