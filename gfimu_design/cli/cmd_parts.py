@@ -39,16 +39,15 @@ def _parts(args):
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum((c["reallocation"] or {}).get("status") in ACCEPTED
                                    for c in checked))
+    ending = {}  # as requirements ends: 3 infeasible, 4 the solver failed
     if sheet["status"] == "infeasible":
-        return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
-                      flat_rows=[flat_row(c) for c in checked], exit_status=EXIT_INFEASIBLE,
-                      message=f"infeasible: {sheet['reason']} (no sheet to check parts against)")
-    if sheet["status"] not in ACCEPTED:
-        return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
-                      flat_rows=[flat_row(c) for c in checked], exit_status=EXIT_SOLVER_FAILED,
-                      message=f"{sheet['status']}: {sheet['reason']}")
+        ending = {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "
+                                                             "(no sheet to check parts against)"}
+    elif sheet["status"] not in ACCEPTED:
+        ending = {"exit_status": EXIT_SOLVER_FAILED,
+                  "message": f"{sheet['status']}: {sheet['reason']}"}
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
-                  flat_rows=[flat_row(c) for c in checked])
+                  flat_rows=[flat_row(c) for c in checked], **ending)
 
 
 def _setup_parts(p):

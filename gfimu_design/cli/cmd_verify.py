@@ -4,7 +4,7 @@ simulation (exit status 5 when a worst-case budget is exceeded)."""
 from __future__ import annotations
 
 from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
-from ..physics.grades import BOUNDS, SEPARATE_BOUNDS, VERIFIED_BOUNDS
+from ..physics.grades import BOUNDS, SEPARATE_BOUNDS, VERIFIED_BOUNDS, verified_bounds
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
@@ -121,7 +121,7 @@ def _verify(args):
                                             "--lever-arm-range)", where="--lever-arm-range")
     refuse_unused(args, ["method"], "in verify (it allocates in closed form)")
     bounds = _bounds(args.bounds) if args.bounds is not None else list(
-        VERIFIED_BOUNDS if designs.combination == "worst" else SEPARATE_BOUNDS)
+        verified_bounds(designs.combination))
     with executor(args) as runner:
         table = verify_point(designs, tolerances, bounds, args.units, args.states, args.adversarial,
                        args.seed, Progress(runner, "verify"))

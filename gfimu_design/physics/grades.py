@@ -50,7 +50,15 @@ DEFAULT_BOUND = "joint"
 against, wherever it is defined (:func:`default_bound`)."""
 VERIFIED_BOUNDS = (DEFAULT_BOUND, *SEPARATE_BOUNDS)
 """The grades ``verify`` allocates and proves where none are named (the certified one first;
-the separate ones alone with a root-sum-square combination)."""
+the separate ones alone with a root-sum-square combination: :func:`verified_bounds`)."""
+
+
+def verified_bounds(combination: str) -> tuple[str, ...]:
+    """The grades a verification of a ``combination`` proves where none are named:
+    VERIFIED_BOUNDS for a worst case, SEPARATE_BOUNDS for a root-sum-square one (the joint
+    grade is a worst case)."""
+    return VERIFIED_BOUNDS if combination == "worst" else SEPARATE_BOUNDS
+
 PAPER_BOUND = "paper"
 """The grade where the joint one is not defined (a root-sum-square combination, which is not
 a worst case; the lever arm as a design variable, a closed-form grade's GP), of a ``sweep``

@@ -37,7 +37,7 @@ from ..errors import InputError
 from ..execution.executors import Executor
 from ..io import design_input
 from ..io.parts_catalogue import load_catalogues
-from ..physics.grades import VERIFIED_BOUNDS
+from ..physics.grades import verified_bounds
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify_point
 
@@ -140,15 +140,18 @@ def verify(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | 
            bound: str | None = None, combination: str | None = None, layout: str | None = None,
            array: str | Path | None = None, housing: str | None = None,
            noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
-           tolerances: Tolerances | None = None, bounds: str | Iterable[str] = VERIFIED_BOUNDS,
+           tolerances: Tolerances | None = None, bounds: str | Iterable[str] | None = None,
            units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
            adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
            executor: Executor | None = None) -> pd.DataFrame:
     """One design point (``points`` or the design fields) allocated in each grade of
-    ``bounds`` (a name or several) and proved by simulation
+    ``bounds`` (a name or several; default ``verified_bounds`` of its combination: the joint
+    grade first, for a worst case) and proved by simulation
     (:func:`gfimu_design.simulation.verification.verify_point`)."""
     design = _points(points, _design_fields(locals()), axes_allowed=False)
     designs = design.designs() if isinstance(design, DesignGrid) else design
+    if bounds is None:
+        bounds = verified_bounds(designs.combination)
     grades = (bounds,) if isinstance(bounds, str) else tuple(
         bounds if isinstance(bounds, Iterable) else ())
     if not grades or not all(isinstance(grade, str) for grade in grades):

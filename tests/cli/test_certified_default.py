@@ -96,3 +96,12 @@ def test_verify_proves_the_joint_sheet_by_default(capsys):
     assert status == 0 and list(dict.fromkeys(rows.bound)) == list(VERIFIED_BOUNDS)
     joint = rows[(rows.bound == "joint") & (rows.draws == "all")].iloc[0]
     assert joint.verdict.startswith("met") and not math.isnan(joint.max_rate_error_rad_s)
+
+
+def test_a_root_sum_square_verification_leaves_the_joint_grade_out():
+    """The joint grade is a worst case: a root-sum-square request's default grades are the
+    separate ones, in the notebook as on the command line (verified_bounds)."""
+    import gfimu_design
+
+    table = gfimu_design.verify(combination="rss", units=2, states=10, adversarial=0)
+    assert "joint" not in set(table.bound) and set(table.bound) == {"paper", "tight", "search"}
