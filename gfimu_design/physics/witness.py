@@ -52,13 +52,32 @@ def corner_errors(array: AccelerometerArray, tolerances: dict, noise_sigma: floa
     p, e = array.positions, array.axes
     force = specific_force_at(motion, p)
     along = np.sum(force * e, -1)
-    toward = signs[..., None] * unit(force - along[..., None] * e)
+    toward = signs[..., None] * across(force, e)
     tilt = t["misalignment"] * toward
     return {"dp": signs[..., None] * t["position"] * unit(force_gradient(motion, e)),
             "tilt": tilt, "bias": signs * t["bias"],
             "scale": signs * t["scale_factor"] * np.sign(along),
             "cross": t["cross_axis"] * unit(orthogonal(toward, tilted_axes(e, tilt))),
             "noise": signs * sigmas * noise_sigma}
+
+
+ACROSS_RTOL = 1e-12
+"""A part of a vector across an axis below this fraction of the vector is rounding: its
+direction is noise, and may lie along the axis."""
+
+
+def across(vectors, axes):
+    """Unit vectors ⊥ the unit ``axes`` (both (..., 3)): the direction of the part of
+    ``vectors`` across them where it stands above rounding (ACROSS_RTOL of |vectors|); else a
+    fixed direction across the axis (where a⊥ = 0 a tilt changes the reading at second order
+    only, the same way in every direction)."""
+    part = orthogonal(vectors, axes)
+    size = np.linalg.norm(part, axis=-1, keepdims=True)
+    other = np.eye(3)[np.argmin(np.abs(axes), axis=-1)]  # the basis vector least along e
+    fallback = unit(orthogonal(other, axes))
+    scale = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return np.where(size > ACROSS_RTOL * scale, part / np.where(size > 0, size, 1.0),
+                    fallback)
 
 
 def orthogonal(vectors, axes):
