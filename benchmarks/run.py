@@ -221,6 +221,10 @@ def bench_joint(rng, bandwidth):
                                              10 * np.pi, bound="tight")), 3)
     rows.append(("joint grade, 100 lever arms 5–30 cm (one process)", swept,
                  "tight grade, closed form", tight, "<= 60 s", swept <= 60.0, None))
+    afresh = best_of(lambda: [allocate(Designs(arm, 4 * np.pi, np.radians(1.0), 9.80665,
+                                               10 * np.pi, bound="joint")) for arm in arms], 1)
+    rows.append(("joint grade, the same 100 lever arms, each warm-started from the one before",
+                 swept, "each point allocated afresh", afresh, "", True, None))
     return rows
 
 

@@ -23,6 +23,9 @@ correction of each state's room, taken at its last solution and settled by solvi
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -85,6 +88,21 @@ class JointResult:
     asked, :func:`gfimu_design.derivation.remedies.smallest_rate_error`)."""
 
 
+HEAP_PAD = 64 << 20
+M_TOP_PAD = -2  # glibc's mallopt parameter
+
+
+@functools.cache
+def _keep_heap() -> None:
+    """Let the C library keep HEAP_PAD bytes of freed memory at the top of its heap (glibc's
+    ``mallopt(M_TOP_PAD)``): each round of a search allocates and frees arrays of a few MB,
+    and handing them back to the system every time took 1.3 s of a 10 s run in system time
+    (0.3 s kept). Once per process that searches (not in a closed-form sweep, whose memory
+    is held to a bound); nothing where the C library has no mallopt."""
+    with contextlib.suppress(AttributeError, OSError):
+        ctypes.CDLL(None).mallopt(M_TOP_PAD, HEAP_PAD)
+
+
 def model_of(designs, row: int) -> JointModel:
     """The joint model of design point ``row``."""
     array = AccelerometerArray(designs.layout.positions * float(designs.lever_arm[row]),
@@ -139,6 +157,7 @@ def worst_case_of(designs, t, max_nodes: int = MAX_NODES) -> tuple[WorstState, d
     """The joint worst case of any sheet ``t`` (by GAIN_NAMES, SI) at the single design point
     of ``designs``: the certified search (its ``value`` and ``upper``) and the witness of its
     worst state — what a legal unit attains, whatever grade issued the sheet."""
+    _keep_heap()
     model = model_of(designs, 0)
     found = search(model, np.asarray(t, dtype=float), max_nodes=max_nodes)
     return found, _witness(model, np.asarray(t, dtype=float), found, designs.noise.sigmas,
@@ -153,29 +172,46 @@ def _uncertified(found: WorstState, rate_error: float) -> str:
 
 def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fixed,
                    noise_sigmas: float, bandwidth_hz: float,
-                   max_nodes: int = MAX_NODES) -> JointResult:
+                   max_nodes: int = MAX_NODES, warm: JointResult | None = None) -> JointResult:
     """The joint allocation of one design point (tolerance arrays by GAIN_NAMES, SI); each
-    search held to ``max_nodes`` boxes."""
+    search held to ``max_nodes`` boxes. Given ``warm``, a solved point of the same envelope
+    and ω* (a neighbour in a sweep), the exchange starts from its worst state, its sheet and
+    its search's boxes, without the feasibility search (step 1); where that does not end in
+    a certified sheet, the point is allocated afresh."""
+    _keep_heap()
     best = np.where(np.isnan(fixed), lower, fixed)
     low, high = best, np.where(np.isnan(fixed), upper, fixed)
     aim = rate_error * (1.0 - TARGET_MARGIN)
+    if warm is not None and warm.worst is not None and warm.witness is not None:
+        result = _exchange(model, rate_error, [warm.worst], warm.t, 0, c, k, low, high,
+                           noise_sigmas, bandwidth_hz, max_nodes)
+        if result.witness is not None:
+            return result
     worst = search(model, best, rtol=1e-2, stop_above=aim, certify_at=aim,
                    max_nodes=max_nodes)  # decided, not maximised (a third of the work)
-    nodes = worst.nodes
     if worst.value > aim:  # the search stopped at a state the best tolerances cannot meet
-        return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, nodes,
+        return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, worst.nodes,
                            f"the best achievable tolerances reach a rate error of "
                            f"{worst.value:.4g} rad/s at a legal state against Δω* = "
                            f"{rate_error:.4g} rad/s", worst.value)
-    states, t, lowered = [worst], best, False
+    return _exchange(model, rate_error, [worst], best, worst.nodes, c, k, low, high,
+                     noise_sigmas, bandwidth_hz, max_nodes)
+
+
+def _exchange(model: JointModel, rate_error: float, states: list, t, nodes: int, c, k, low,
+              high, noise_sigmas: float, bandwidth_hz: float, max_nodes: int) -> JointResult:
+    """Steps 2 and 3 of the exchange from ``states`` (searches, the last one's boxes where
+    the next search starts) and tolerances ``t`` (where the GP's corrections are first
+    taken), ``nodes`` boxes already searched."""
+    aim, lowered, start = rate_error * (1.0 - TARGET_MARGIN), False, states[-1].start
     for exchange in range(1, MAX_EXCHANGES + 1):
         status, t = _allocation(model, states, aim, t, c, k, low, high)
         if status not in ACCEPTED:
             return JointResult(status, t, None, None, exchange, nodes,
                                f"the exchange's GP did not solve ({status})")
         found = search(model, t, stop_above=aim * (1.0 + TARGET_MARGIN / 2),
-                       certify_at=rate_error, max_nodes=max_nodes)
-        nodes += found.nodes
+                       certify_at=rate_error, max_nodes=max_nodes, start=start)
+        nodes, start = nodes + found.nodes, found.start
         if not found.stopped_early and found.upper <= rate_error:
             witness = _witness(model, t, found, noise_sigmas, bandwidth_hz)
             return JointResult(status, t, found, witness, exchange, nodes)
@@ -222,6 +258,22 @@ def saving(chosen: dict, joint: dict) -> dict:
 
 # -- the joint grade's allocation table ---------------------------------------------------
 
+def _series(designs: Designs) -> list[list[int]]:
+    """The rows of ``designs`` as series that share ω*, Δω* and the envelope (the same state
+    space and a like sheet), each from its largest lever arm down: a smaller lever arm needs
+    finer boxes, so a point warm-started from the one before refines its boxes where it
+    must, while one started from a smaller lever arm's would bound every box that point
+    needed and never coarsen them (a 40-point series up from 5 mm carried 160,000 boxes to
+    a point that needs 3,000 afresh)."""
+    keys = np.stack([designs.omega_min, designs.rate_error, designs.specific_force,
+                     designs.omega_max, designs.angular_accel], axis=1)
+    series: dict[tuple, list[int]] = {}
+    for row in range(designs.count):
+        series.setdefault(tuple(float(value) for value in keys[row]), []).append(row)
+    return [sorted(rows, key=lambda row: -float(designs.lever_arm[row]))
+            for rows in series.values()]
+
+
 def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
                    max_nodes: int = MAX_NODES):
     """The ``joint`` grade at every design point (module
@@ -232,10 +284,13 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
         raise InputError("combination", "worst with the joint bound (a guaranteed worst "
                                          "case, not a root-sum-square)", designs.combination)
     lower, upper, c, k, fixed = tolerance_table(tolerances)
-    results = [allocate_point(model_of(designs, row), float(designs.rate_error[row]), lower,
-                              upper, c, k, fixed, designs.noise.sigmas,
-                              designs.noise.bandwidth_hz, max_nodes)
-               for row in range(designs.count)]
+    results: list[JointResult] = [None] * designs.count  # type: ignore[list-item]
+    for series in _series(designs):
+        warm = None  # each point after the first warm-started from the one before
+        for row in series:
+            warm = results[row] = allocate_point(
+                model_of(designs, row), float(designs.rate_error[row]), lower, upper, c, k,
+                fixed, designs.noise.sigmas, designs.noise.bandwidth_hz, max_nodes, warm)
     t = np.array([r.t for r in results])
     status = np.array([r.status for r in results], dtype=object)
     frame = result_table(designs, designs.terms(), tolerances, t, np.full(designs.count, np.nan),

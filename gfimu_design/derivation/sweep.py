@@ -127,29 +127,37 @@ def _chunk(job):
     return table if finish is None else finish(table)
 
 
-POINT_WINDOW = 64
-"""Tasks in flight in a sweep of one point per task: results come in grid order and a point's
-search takes from 0.1 s to seconds, so that no worker waits behind a slow point (one task per
-worker would let it); a point's result is one small row."""
+POINT_GROUP = 8
+"""Points per task in a grade without a closed form: a point's search takes from 0.1 s to
+seconds, and each point of a group after the first starts its search from the one before
+(the joint grade's warm start: half the boxes, benchmarks/run.py), while a 100-point sweep
+still makes 13 tasks to spread over the workers."""
+GROUP_WINDOW = 16
+"""Groups in flight: results come in grid order, so that no worker waits behind a slow
+group (one task per worker would let it); a group's result is a few small rows."""
 
 
 def _points(job):
     """A task of a grade without a closed form: the allocation table of one slice of a grid
-    (a point)."""
+    (a group of POINT_GROUP points)."""
     grid, start, stop, tolerances, method = job
     return allocate(grid.designs(start, stop), tolerances, method)
 
 
 def _joined(points, tolerances, method, executor, size: int, finish):
     """The chunks of ``size`` points of a grid in a grade without a closed form: one task per
-    point (on ``executor``), joined here into chunks of whole lever-arm series, each finished
-    (Pareto front, the grid's smallest lever arm; then ``finish``) here."""
-    jobs = [(points, start, start + 1, tolerances, method) for start in range(points.count)]
-    tables = (executor.map(_points, jobs, window=POINT_WINDOW) if executor else
+    group of up to POINT_GROUP points of a chunk (on ``executor``), joined here into the
+    chunks (whole lever-arm series), each finished (Pareto front, the grid's smallest lever
+    arm; then ``finish``) here."""
+    chunks = [range(start, min(start + size, points.count))
+              for start in range(0, points.count, size)]
+    groups = [[(points, first, min(first + POINT_GROUP, chunk.stop), tolerances, method)
+               for first in chunk[::POINT_GROUP]] for chunk in chunks]
+    jobs = [job for chunk in groups for job in chunk]
+    tables = (executor.map(_points, jobs, window=GROUP_WINDOW) if executor else
               map(_points, jobs))
-    for start in range(0, points.count, size):
-        count = min(size, points.count - start)
-        table = _finished(pd.concat([next(tables) for _ in range(count)], ignore_index=True))
+    for chunk in groups:
+        table = _finished(pd.concat([next(tables) for _ in chunk], ignore_index=True))
         yield table if finish is None else finish(table)
 
 

@@ -97,8 +97,14 @@ class LocalExecutor(Executor):
 
 
 def _worker_start(parent: int) -> None:
-    """In each worker process: leave Ctrl-C to the parent (which ends the workers), and exit
-    by itself when the parent is gone (killed), instead of waiting forever for tasks."""
+    """In each worker process: one BLAS thread (a worker is one core's work: OpenBLAS's own
+    threads, one per core in every worker, spin-waited and took 28 % of a 2-worker joint
+    sweep's wall time, benchmarks/run.py), leave Ctrl-C to the parent (which ends the
+    workers), and exit by itself when the parent is gone (killed), instead of waiting
+    forever for tasks."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's clean-up handler
 

@@ -21,6 +21,7 @@ per-state bound) and the certified upper bound over all states.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -34,9 +35,14 @@ from .search_watch import watcher
 RTOL = 3e-3
 MAX_NODES = 400_000
 PHI_PIECES = 8
-LOCAL_DRAWS = 64  # random points per initial box
-LOCAL_STARTS = 48
-LOCAL_ROUNDS = 40
+LOCAL_DRAWS = 16  # random points per initial box
+LOCAL_STARTS = 16
+LOCAL_ROUNDS = 12
+LOCAL_TRIALS = 8
+"""The local search (:func:`_local_best`): LOCAL_STARTS of the draws refined in LOCAL_ROUNDS
+rounds of LOCAL_TRIALS steps each. It found as good a worst state as 64 draws per box and
+48 starts refined one step at a time in 40 rounds, in a quarter of the time (65 ms less per
+search at the default design: the rounds, not the states, cost; benchmarks/run.py)."""
 JOINT_SEARCH_SEED = 20261214
 
 
@@ -328,6 +334,18 @@ def _moves(half, values, slack, excess):
 
 
 @dataclass(frozen=True)
+class SearchStart:
+    """A warm start of :func:`search`: a partition of the state space into ``boxes`` (those
+    a search ended with: it bounded and pruned them, or had them left) and a state, given by
+    its ``cell`` (one box) and parameters ``x`` (1, 7). The state space depends on the
+    envelope and ω* only, so it serves any sheet and lever arm of the same envelope."""
+
+    boxes: Boxes
+    cell: Boxes
+    x: np.ndarray
+
+
+@dataclass(frozen=True)
 class WorstState:
     """The result of :func:`search`: the best state found (its rate error bound ``value``,
     rad/s), the certified upper bound over every state (``upper``), the nodes evaluated,
@@ -341,6 +359,9 @@ class WorstState:
     upper: float
     nodes: int
     stopped_early: bool = False
+    start: SearchStart | None = None
+    """Where a search of a nearby sheet may start (the boxes this one ended with, and its
+    best state's box and parameters)."""
 
     @property
     def state(self) -> tuple:
@@ -359,8 +380,7 @@ def _values(model: JointModel, boxes: Boxes, x, t):
 
 def _local_best(model: JointModel, boxes: Boxes, t, rng):
     """A good state to start the pruning from: random points of the state space, the best
-    refined by shrinking random steps (kept within their boxes). Returns (E, parameters,
-    index of its box)."""
+    LOCAL_STARTS refined (:func:`_refined`). Returns (E, its box, its parameters (1, 7))."""
     for accel, face in ((False, boxes.face_force), (True, boxes.face_accel)):
         if np.all(face == SPHERE):
             boxes = boxes.on_faces(np.full(len(boxes), accel))
@@ -369,13 +389,24 @@ def _local_best(model: JointModel, boxes: Boxes, t, rng):
     x = cells.lower + rng.uniform(size=cells.lower.shape) * (cells.upper - cells.lower)
     values, _ = _values(model, cells, x, t)
     top = np.argsort(values)[-LOCAL_STARTS:]
-    cells, x, values = cells.take(top), x[top], values[top]
+    return _refined(model, cells.take(top), x[top], values[top], t, rng)
+
+
+def _refined(model: JointModel, cells: Boxes, x, values, t, rng):
+    """The states at parameters ``x`` (of ``cells``, E ``values``) refined by shrinking
+    random steps, LOCAL_TRIALS per state and round, each kept in its box; the best of them
+    (E, its box, its parameters (1, 7))."""
+    starts = np.arange(len(x))
+    trials = cells.take(np.repeat(starts, LOCAL_TRIALS))
     span = _initial_span(model)
     for step in np.geomspace(0.2, 1e-5, LOCAL_ROUNDS):
-        trial = np.clip(x + step * span * rng.normal(size=x.shape), cells.lower, cells.upper)
-        trial_values, _ = _values(model, cells, trial, t)
-        better = trial_values > values
-        x[better], values[better] = trial[better], trial_values[better]
+        steps = step * span * rng.normal(size=trials.lower.shape)
+        flat = np.clip(np.repeat(x, LOCAL_TRIALS, 0) + steps, trials.lower, trials.upper)
+        trial = flat.reshape(len(x), LOCAL_TRIALS, -1)
+        trial_values = _values(model, trials, flat, t)[0].reshape(len(x), LOCAL_TRIALS)
+        pick = np.argmax(trial_values, 1)
+        better = trial_values[starts, pick] > values
+        x[better], values[better] = trial[starts, pick][better], trial_values[starts, pick][better]
     best = int(np.argmax(values))
     return float(values[best]), cells.take([best]), x[best:best + 1]
 
@@ -388,18 +419,25 @@ def _initial_span(model: JointModel) -> np.ndarray:
 
 def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: float | None = None,
            certify_at: float = 0.0, max_nodes: int = MAX_NODES,
-           seed: int = JOINT_SEARCH_SEED) -> WorstState:
+           seed: int = JOINT_SEARCH_SEED, start: SearchStart | None = None) -> WorstState:
     """Branch-and-bound for the largest rate error bound E over the envelope, tolerances
-    ``t`` (by GAIN_NAMES). Starts from a local search's best state; prunes every box whose
+    ``t`` (by GAIN_NAMES). Starts from a local search's best state (given a ``start``: its
+    state refined, and its boxes instead of the whole state space); prunes every box whose
     bound is at most ``certify_at`` or within ``rtol`` (relative) of the best state; stops
     when none is left, or, given ``stop_above``, as soon as a state exceeds it, or after
     ``max_nodes`` boxes (``upper`` is then the bound over the boxes left, still
-    rigorous)."""
-    boxes = _initial_boxes(model)
-    omega_max = model.envelope.omega_max
-    best, cell, x = _local_best(model, boxes, t, np.random.default_rng(seed))
+    rigorous). The result's ``start`` is where a search of a nearby sheet may start."""
+    rng = np.random.default_rng(seed)
+    if start is None:
+        boxes = _initial_boxes(model)
+        best, cell, x = _local_best(model, boxes, t, rng)
+    else:
+        boxes = start.boxes
+        values, _ = _values(model, start.cell, start.x, t)
+        best, cell, x = _refined(model, start.cell, start.x.copy(), values, t, rng)
     best_at = (cell, x)
-    pruned_upper, nodes = 0.0, 0
+    omega_max = model.envelope.omega_max
+    pruned_upper, nodes, leaves = 0.0, 0, []
     stopped = stop_above is not None and best > stop_above
     watch = watcher()
     while len(boxes) and not stopped:
@@ -420,13 +458,15 @@ def search(model: JointModel, t: np.ndarray, rtol: float = RTOL, stop_above: flo
             break
         if np.any(~keep):
             pruned_upper = max(pruned_upper, float(upper[~keep].max()))
+            leaves.append(boxes.take(~keep))
         kept = np.flatnonzero(keep)
         boxes = _split(boxes.take(kept), moves[kept])
     cell, x = best_at
     _, (w0, omega, alpha) = _values(model, cell, x, t)
+    partition = functools.reduce(Boxes.join, leaves, boxes)
     return WorstState(w0[0], omega[0], alpha[0], int(cell.component[0]), best,
                       max(pruned_upper, best) if not stopped or nodes else np.inf, nodes,
-                      stopped)
+                      stopped, SearchStart(partition, cell, x))
 
 
 def _split(boxes: Boxes, moves: np.ndarray) -> Boxes:

@@ -1,5 +1,6 @@
 """Issue 23: the certified joint sheet is what a request gets by default, a joint sweep is
-spread over its workers one point per task, a feasible point's smallest lever arm waits for
+spread over its workers a small group of points per task (each warm-started from the one
+before), a feasible point's smallest lever arm waits for
 --smallest-feasible, and a certified search shows progress on a terminal."""
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import pytest
 
 from gfimu_design.cli import main
 from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation import sweep
 from gfimu_design.derivation.sweep import sweep_tables
 from gfimu_design.io import design_input
 from gfimu_design.physics.grades import VERIFIED_BOUNDS, default_bound
@@ -42,18 +44,35 @@ class _Counting:
         return map(func, items)
 
 
-def test_a_joint_sweep_is_one_task_per_point_and_equals_the_whole():
-    """Three lever arms in the joint grade: three tasks (spread over every worker), joined
-    into the table the points give allocated at once, value for value."""
+def test_a_joint_sweep_is_one_task_per_group_and_equals_its_groups(monkeypatch):
+    """Three lever arms in the joint grade, groups of two: two tasks (spread over every
+    worker), joined into the table each group gives allocated at once, value for value."""
+    monkeypatch.setattr(sweep, "POINT_GROUP", 2)
     grid = design_input.grid({"lever_arm": "8 cm:12 cm:3", "bound": "joint"},
                              axes_allowed=True)
     counting = _Counting()
     (table,) = list(sweep_tables(grid, executor=counting))
-    assert counting.tasks == 3 and len(table) == 3
-    whole = allocate(grid.designs())
+    assert counting.tasks == 2 and len(table) == 3
+    groups = pd.concat([allocate(grid.designs(0, 2)), allocate(grid.designs(2, 3))],
+                       ignore_index=True)
     for column in ("bias_m_s2", "misalignment_tol_rad", "certified_upper_rad_s"):
-        np.testing.assert_array_equal(table[column].to_numpy(), whole[column].to_numpy())
+        np.testing.assert_array_equal(table[column].to_numpy(), groups[column].to_numpy())
     assert table["pareto"].any()
+
+
+def test_a_warm_started_point_is_certified_with_fewer_boxes():
+    """The second of two neighbouring lever arms, warm-started from the first, gets a
+    certified sheet (upper bound ≤ Δω*, witness ≥ 0.98 Δω*) within 0.1 % of the cost of the
+    same point allocated afresh (both are within TARGET_MARGIN of the loosest certified
+    sheet), from fewer boxes than afresh."""
+    grid = design_input.grid({"lever_arm": "20 cm:21 cm:2", "bound": "joint"},
+                             axes_allowed=True)
+    warm = allocate(grid.designs(0, 2)).iloc[1]
+    afresh = allocate(grid.designs(1, 2)).iloc[0]
+    assert warm["certified_upper_rad_s"] <= warm["rate_error_rad_s"]
+    assert warm["witness_rate_error_rad_s"] >= 0.98 * warm["rate_error_rad_s"]
+    assert warm["cost"] == pytest.approx(afresh["cost"], rel=1e-3)
+    assert warm["search_nodes"] < afresh["search_nodes"]
 
 
 @pytest.mark.slow
