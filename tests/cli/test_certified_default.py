@@ -61,14 +61,14 @@ def test_a_joint_sweep_is_one_task_per_group_and_equals_its_groups(monkeypatch):
 
 
 def test_a_warm_started_point_is_certified_with_fewer_boxes():
-    """The second of two neighbouring lever arms, warm-started from the first, gets a
-    certified sheet (upper bound ≤ Δω*, witness ≥ 0.98 Δω*) within 0.1 % of the cost of the
+    """The smaller of two neighbouring lever arms, warm-started from the larger (a series
+    runs from its largest lever arm down), gets a certified sheet (upper bound ≤ Δω*, witness ≥ 0.98 Δω*) within 0.1 % of the cost of the
     same point allocated afresh (both are within TARGET_MARGIN of the loosest certified
     sheet), from fewer boxes than afresh."""
     grid = design_input.grid({"lever_arm": "20 cm:21 cm:2", "bound": "joint"},
                              axes_allowed=True)
-    warm = allocate(grid.designs(0, 2)).iloc[1]
-    afresh = allocate(grid.designs(1, 2)).iloc[0]
+    warm = allocate(grid.designs(0, 2)).iloc[0]
+    afresh = allocate(grid.designs(0, 1)).iloc[0]
     assert warm["certified_upper_rad_s"] <= warm["rate_error_rad_s"]
     assert warm["witness_rate_error_rad_s"] >= 0.98 * warm["rate_error_rad_s"]
     assert warm["cost"] == pytest.approx(afresh["cost"], rel=1e-3)
