@@ -7,11 +7,18 @@ from ..derivation.tolerances import TOLERANCE_KEYS
 from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
 from .options import Command, refuse_unused
 from .output import Output, plain
-from .request_options import add_purchase, add_request, purchase_terms, request
+from .request_options import (
+    add_purchase,
+    add_request,
+    calibration_routes,
+    purchase_terms,
+    request,
+)
 
-PARTS_TABLE_KEYS = ["part", "meets", "failing", "range_m_s2", "reallocation_status",
-                    "reallocation_misalignment_tol_rad", "reallocation_position_tol_m",
-                    "reallocation_cost"]
+PARTS_TABLE_KEYS = ["part", "verdict", "best_rate_error_rad_s", "lever_arm_min_m",
+                    "bias_margin", "noise_density_margin", "scale_factor_margin",
+                    "misalignment_tol_rad", "position_tol_m", "cross_axis_residual",
+                    "calibration_route"]
 SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_error_rad_s",
               "accel_error_budget_m_s2",
               *TOLERANCE_KEYS.values())
@@ -19,8 +26,9 @@ SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_er
 
 def _parts(args):
     from ..derivation.choices import ACCEPTED
-    from ..derivation.parts import check_parts, flat_row
+    from ..derivation.parts import flat_row
     from ..derivation.purchase import purchase_record
+    from ..io.part_verdicts import judge_parts
     from ..io.parts_catalogue import load_catalogues
 
     grid, tolerances, lever_arm = request(args, False)
@@ -32,13 +40,13 @@ def _parts(args):
                                                  "one there is no part to check)", True,
                          "--no-builtin-catalogue")
     catalogue = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+    routes = calibration_routes(args)
     designs, terms = grid.designs(), purchase_terms(args)
-    sheet, checked = check_parts(designs, tolerances, terms, catalogue)
+    sheet, checked = judge_parts(designs, tolerances, terms, catalogue, routes)
     record = {"layout": grid.layout_name, **{key: plain(sheet[key]) for key in SHEET_KEYS}}
     record.update(purchase_record(sheet, designs, terms))
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
-                  parts_usable=sum((c["reallocation"] or {}).get("status") in ACCEPTED
-                                   for c in checked))
+                  parts_usable=sum(c["usable"] for c in checked))
     ending = {}  # as requirements ends: 3 infeasible, 4 the solver failed
     if sheet["status"] == "infeasible":
         ending = {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "

@@ -12,7 +12,13 @@ from ..physics.grades import GRADES
 from .options import Command, add_executor, executor, option_name, refuse_unused
 from .output import Output, infeasible_status, plain, plain_rows
 from .progress import Progress
-from .request_options import add_purchase, add_request, purchase_terms, request
+from .request_options import (
+    add_purchase,
+    add_request,
+    calibration_routes,
+    purchase_terms,
+    request,
+)
 
 LEVER_ARM_SOLVED = "with --lever-arm-range (the lever-arm GP is solved by cvxpy in this process)"
 
@@ -59,12 +65,13 @@ def _requirements(args):
         if GRADES[grid.settings["bound"]].certified:
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
         record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
-                                 args.joint_sheet, args.smallest_feasible)
+                                 args.joint_sheet, args.smallest_feasible,
+                                 calibration_routes(args))
     else:
         refuse_unused(args, ["method", "smallest_feasible"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
-                                   with_remedies=False), None
+                                   with_remedies=False, routes=calibration_routes(args)), None
     first = ("bound", "grade", "status", "sheet")  # JSON leads with the sheet to buy against
     row = {key: plain(record[key]) for key in first if key in record}
     row.update({"layout": grid.layout_name, **{key: plain(value) for key, value in

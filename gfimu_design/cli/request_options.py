@@ -53,11 +53,22 @@ def add_request(p, axes: bool, bound: bool = True):
 
 
 def add_purchase(p):
-    """``--range-headroom`` and ``--temperature``: what the complete sheet is read over."""
+    """``--range-headroom`` and ``--temperature``: what the complete sheet is read over;
+    ``--routes``: the calibration routes its ε and η are read against."""
     field_option(p, "range_headroom", shown="0.25, i.e. 25 %")
     p.add_argument("--temperature", metavar="LOW:HIGH",
                    help="temperature range (°C) the residuals hold over (default -40:85); "
                         "a negative LOW needs '=': --temperature=-20:60")
+    p.add_argument("--routes", action="append", metavar="FILE.toml",
+                   help="calibration routes of your own (schema in "
+                        "gfimu_design/io/calibration_routes.py), after the built-in ones")
+
+
+def calibration_routes(args):
+    """The built-in calibration routes and those of ``--routes`` files."""
+    from ..io.calibration_routes import load_routes
+
+    return load_routes(args.routes or ())
 
 
 def purchase_terms(args):

@@ -36,9 +36,12 @@ import math
 from dataclasses import dataclass, field, replace
 
 from .allocation import allocate
+from .calibration import Routes
 from .choices import ACCEPTED
 from .design_points import Designs
+from .joint_allocation import TARGET_MARGIN
 from .purchase import PurchaseTerms, measurement_range
+from .remedies import smallest_lever_arm, smallest_rate_error
 from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
 
 SPECS = ("max", "typ", "3sigma", "rms", "residual", "setting", "unstated")
@@ -207,10 +210,19 @@ def rank_key(checked: dict):
             again.get("cost") or math.inf, checked["part"])
 
 
+PART_KEYS = ("part", "verdict", "reason", "meets", "usable", "best_rate_error_rad_s",
+             "lever_arm_min_m", "misalignment_tol_rad", "position_tol_m",
+             "scale_factor_residual", "cross_axis_residual", "calibration_route",
+             "calibration_reason", "axes", "range_m_s2", "source")
+"""The keys of a checked part's row, first (a JSON contract: ``part``, ``meets``, ``usable``,
+``best_rate_error_rad_s``, ``lever_arm_min_m``, ``misalignment_tol_rad``,
+``position_tol_m``, ``verdict``, ``reason``, ``source``)."""
+
+
 def flat_row(checked: dict) -> dict:
-    """A checked part as one flat row (a table or CSV): lists joined, each line's margin and
-    the re-allocation's values under ``reallocation_*``."""
-    row = {key: checked[key] for key in ("part", "meets", "axes", "range_m_s2", "source")}
+    """A checked part as one flat row (a table or CSV): PART_KEYS (those it has), lists
+    joined, each line's margin and the re-allocation's values under ``reallocation_*``."""
+    row = {key: checked[key] for key in PART_KEYS if key in checked}
     row["failing"] = "; ".join(checked["failing"])
     row["not_given"] = "; ".join(checked["not_given"])
     row.update({f"{line['line']}_margin": line["margin"] for line in checked["lines"]})
@@ -221,10 +233,50 @@ def flat_row(checked: dict) -> dict:
     return row
 
 
+def calibration_needs(checked: dict, sheet) -> dict:
+    """What calibration and assembly must reach with the part (SI; None where nothing
+    says): ε and η of its re-allocation where solved, else of the sheet where the part meets
+    it as bought; the residual scale factor where the datasheet gives none (calibration
+    sets it), and the residual cross-axis (no part fixes it)."""
+    again = checked.get("reallocation") or {}
+    if again.get("status") in ACCEPTED:
+        source = again
+    elif checked["meets"]:
+        source = {key: float(sheet[key]) for key in TOLERANCE_KEYS.values()}
+    else:
+        source = {}
+    needs = {key: source.get(TOLERANCE_KEYS[name])
+             for key, name in (("misalignment_tol_rad", "misalignment"),
+                               ("position_tol_m", "position"))}
+    needs["scale_factor_residual"] = (None if "scale_factor" in checked["fixed"]
+                                      else source.get(TOLERANCE_KEYS["scale_factor"]))
+    needs["cross_axis_residual"] = source.get(TOLERANCE_KEYS["cross_axis"])
+    return needs
+
+
+def what_it_reaches(designs: Designs, tolerances: dict[str, Tolerance], checked: dict) -> dict:
+    """With the part's figures fixed, at this design, certified (the joint grade's search,
+    whatever grade the sheet is in): the smallest Δω* it reaches (``best_rate_error_rad_s``)
+    and its smallest feasible lever arm (``lever_arm_min_m``; above the given one where it
+    cannot meet Δω* there), where its range and bandwidth fit and its noise is given; None
+    elsewhere, and for a root-sum-square request (no worst case to certify)."""
+    if unsolved_because(checked) or designs.combination != "worst":
+        return {"best_rate_error_rad_s": None, "lever_arm_min_m": None}
+    fixed = fixed_tolerances(tolerances, checked["fixed"])
+    joint = replace(designs, bound="joint")
+    best = smallest_rate_error(joint, fixed)
+    feasible = best <= float(designs.rate_error[0]) * (1.0 - TARGET_MARGIN)
+    lever_arm, _ = smallest_lever_arm(joint, fixed, feasible=feasible)
+    return {"best_rate_error_rad_s": best, "lever_arm_min_m": lever_arm}
+
+
 def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
-                terms: PurchaseTerms, parts: list[Part]):
+                terms: PurchaseTerms, parts: list[Part], routes: Routes | None = None):
     """The sheet of ``designs`` (one point) and every part checked against it, ranked, each
-    that fits with its re-allocation (``reallocation``: status, reason, tolerances, cost)."""
+    that fits with its re-allocation (``reallocation``: status, reason, tolerances, cost),
+    what it reaches (:func:`what_it_reaches`), what calibration must reach with it
+    (:func:`calibration_needs`), ``usable`` (it meets the sheet, as bought or re-allocated)
+    and, given ``routes``, the calibration route those needs call for."""
     tolerances = resolve(tolerances)
     sheet = allocate(designs, tolerances).iloc[0]
     solved = sheet["status"] in ACCEPTED
@@ -238,5 +290,13 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
         if not unsolved_because(checked):
             again = allocate(designs, fixed_tolerances(tolerances, checked["fixed"])).iloc[0]
             checked["reallocation"] = reallocation_summary(again)
+        checked["usable"] = checked["meets"] or (checked["reallocation"] or {}).get(
+            "status") in ACCEPTED
+        checked.update(what_it_reaches(designs, tolerances, checked))
+        checked.update(calibration_needs(checked, sheet))
+        if routes is not None:
+            checked.update(routes.route_for(*(
+                math.nan if checked[key] is None else checked[key]
+                for key in ("misalignment_tol_rad", "position_tol_m"))))
         results.append(checked)
     return sheet, sorted(results, key=rank_key)

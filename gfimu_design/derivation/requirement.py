@@ -9,6 +9,7 @@ import numpy as np
 
 from ..physics.grades import GRADES
 from .allocation import allocate_in_grade
+from .calibration import Routes
 from .choices import ACCEPTED
 from .design_points import Designs
 from .joint_allocation import beside_joint
@@ -18,32 +19,38 @@ from .tolerances import Tolerance, resolve
 
 
 def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
-           method: str = "auto", joint_sheet: bool = True, smallest_feasible: bool = False):
+           method: str = "auto", joint_sheet: bool = True, smallest_feasible: bool = False,
+           routes: Routes | None = None):
     """The requirement of the one point ``designs``: its allocation row (a dict, with the
     complete sheet's keys, ``sheet`` where solved and ``remedies`` where infeasible) and the
     joint grade's witness (None in other grades); ``smallest_feasible``: search the smallest
-    feasible lever arm and Δω* of a feasible point in a grade without their closed form
-    (:func:`complete`)."""
+    feasible lever arm and Δω* of a feasible point in a grade without their closed form;
+    ``routes``: the calibration route the sheet's ε and η call for (:func:`complete`)."""
     tolerances = resolve(tolerances)
     table, (witness,) = allocate_in_grade(designs, tolerances, method)
     if joint_sheet and not GRADES[designs.bound].certified and designs.combination == "worst":
         table = beside_joint(table, designs, tolerances)
     return complete(table.iloc[0], designs, tolerances, terms,
-                    smallest_feasible=smallest_feasible), witness
+                    smallest_feasible=smallest_feasible, routes=routes), witness
 
 
 def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: PurchaseTerms,
-             with_remedies: bool = True, smallest_feasible: bool = False) -> dict:
+             with_remedies: bool = True, smallest_feasible: bool = False,
+             routes: Routes | None = None) -> dict:
     """Allocation ``row`` as a dict with the complete sheet and, where infeasible (and
     ``with_remedies``), the remedies, the smallest feasible lever arm among them. A feasible
     point's smallest lever arm in a grade without its closed form (``search``, ``joint``)
     costs a search per grid point, several times the sheet's, and its smallest Δω* in the
     certified grade a search to 1 %: they are searched only where ``smallest_feasible`` asks
-    (else left NaN, and the sheet does not wait for them)."""
+    (else left NaN, and the sheet does not wait for them). Given ``routes``, the
+    calibration route its ε and η call for (:meth:`~.calibration.Routes.route_for`)."""
     record = {"grade": GRADES[designs.bound].label, **dict(row.items())}
     record.update(purchase_record(row, designs, terms))
     if row["status"] in ACCEPTED:
         record["sheet"] = sheet_lines(row, designs, terms)
+        if routes is not None:
+            record.update(routes.route_for(float(row["misalignment_tol_rad"]),
+                                           float(row["position_tol_m"])))
     if row["status"] == "infeasible" and with_remedies:
         record["remedies"] = remedies(row, designs, tolerances)
     asked = smallest_feasible and row["status"] in ACCEPTED

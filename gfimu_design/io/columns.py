@@ -98,6 +98,13 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     **{f"{line}_margin": (f"{label} margin (×)", None) for line, label in (
         ("range", "range"), ("noise_density", "noise"), ("bandwidth", "bandwidth"),
         ("bias", "bias"), ("scale_factor", "scale-factor"))},
+    "usable": ("usable", None),
+    "best_rate_error_rad_s": ("smallest Δω* it reaches here", ANGULAR_RATE),
+    "lever_arm_min_m": ("smallest lever arm it needs", LENGTH),
+    "scale_factor_residual": ("scale factor left by calibration", RATIO),
+    "cross_axis_residual": ("cross-axis left by calibration", RATIO),
+    "calibration_route": ("calibration route", None),
+    "calibration_reason": ("calibration: what it reaches, or why none", None),
     "reallocation_status": ("re-allocated", None),
     "reallocation_reason": ("why not", None), "reallocation_cost": ("then cost", None),
     "parts_checked": ("parts checked", None), "parts_meeting": ("parts meeting the sheet", None),
@@ -173,7 +180,8 @@ for _name, _key in TOLERANCE_KEYS.items():
 SHEET_SECTION = "Requirement sheet (to buy against)"
 DESIGN_SECTION = "Design point"
 REQUIREMENT_SECTIONS = (
-    (SHEET_SECTION, ("bound", "grade", *(TOLERANCE_KEYS[n] for n in TOLERANCES))),
+    (SHEET_SECTION, ("bound", "grade", *(TOLERANCE_KEYS[n] for n in TOLERANCES),
+                     "calibration_route", "calibration_reason")),
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
                                       "exchange_iterations", "search_nodes")),
     (DESIGN_SECTION, ("layout", "convention", "combination", "lever_arm_m",

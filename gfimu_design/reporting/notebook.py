@@ -29,13 +29,15 @@ from pathlib import Path
 import pandas as pd
 
 from ..derivation.design_points import DesignGrid, Designs
-from ..derivation.parts import check_parts, flat_row
+from ..derivation.parts import flat_row
 from ..derivation.requirement import derive
 from ..derivation.sweep import sweep_grid
 from ..derivation.tolerances import Tolerance, resolve
 from ..errors import InputError
 from ..execution.executors import Executor
 from ..io import design_input
+from ..io.calibration_routes import load_routes
+from ..io.part_verdicts import judge_parts
 from ..io.parts_catalogue import load_catalogues
 from ..physics.grades import verified_bounds
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
@@ -190,16 +192,25 @@ def parts(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = Non
           noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
           tolerances: Tolerances | None = None, range_headroom: Quantity | None = None,
           temperature: str | None = None, catalogues: str | Path | Iterable[str | Path] = (),
-          builtin_catalogue: bool = True) -> pd.DataFrame:
+          builtin_catalogue: bool = True, routes: str | Path | Iterable[str | Path] = ()
+          ) -> pd.DataFrame:
     """Every catalogue part (the built-in one unless ``builtin_catalogue`` is false, and the
     files ``catalogues``: one path or several) checked against the sheet of one design point,
-    ranked, with its re-allocation: one row per part."""
+    ranked, with its re-allocation, what it reaches, what calibration must reach with it
+    (and the route, from the built-in table and the files ``routes``), its verdict and
+    reason: one row per part."""
     designs, terms = _point(locals())
-    files = [catalogues] if isinstance(catalogues, (str, Path)) else catalogues
-    if not isinstance(files, Iterable) or not all(isinstance(f, (str, Path)) for f in files):
-        raise InputError("catalogues", "the path of a catalogue TOML file, or a list of them",
-                         type(catalogues).__name__)
-    _, checked = check_parts(designs, _tolerances(tolerances), terms,
-                             load_catalogues(files, builtin=_flag(builtin_catalogue,
-                                                                  "builtin_catalogue")))
+    parts = load_catalogues(_paths(catalogues, "catalogues"),
+                            builtin=_flag(builtin_catalogue, "builtin_catalogue"))
+    _, checked = judge_parts(designs, _tolerances(tolerances), terms, parts,
+                             load_routes(_paths(routes, "routes")))
     return pd.DataFrame([flat_row(c) for c in checked])
+
+
+def _paths(given, field: str) -> list:
+    """One path or several, as a list; InputError naming ``field`` otherwise."""
+    files = [given] if isinstance(given, (str, Path)) else given
+    if not isinstance(files, Iterable) or not all(isinstance(f, (str, Path)) for f in files):
+        raise InputError(field, "the path of a TOML file, or a list of them",
+                         type(given).__name__)
+    return list(files)

@@ -14,12 +14,13 @@ import pandas as pd
 from ..derivation.joint_allocation import beside_joint
 from ..derivation.layout_comparison import compare
 from ..derivation.lever_arm_allocation import allocate_lever_arm
-from ..derivation.parts import check_parts, flat_row
+from ..derivation.parts import flat_row
 from ..derivation.requirement import derive
 from ..derivation.sweep import pareto_front, sweep_grid
 from ..errors import InputError
 from ..execution.executors import executor as make_executor
 from ..io.columns import COLUMNS
+from ..io.part_verdicts import judge_parts
 from ..io.study_files import Study, TableSpec
 from ..io.toml_files import find_line
 from ..io.units import datasheet
@@ -107,7 +108,7 @@ def _verification(p: dict, executor) -> pd.DataFrame:
 
 def _parts(p: dict, executor) -> pd.DataFrame:
     """The catalogue's parts checked against one point's sheet, each re-allocated."""
-    _, checked = check_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
+    _, checked = judge_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
     return pd.DataFrame([flat_row(c) for c in checked])
 
 

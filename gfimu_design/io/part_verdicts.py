@@ -1,0 +1,110 @@
+"""The buyer's verdict on each checked catalogue part, in words read without a legend.
+
+From a part checked by :func:`gfimu_design.derivation.parts.check_parts`, ``verdict`` is one
+line: ``meets as bought``; ``meets after calibration to ε …, η …`` (the re-allocation around
+its figures is feasible); ``cannot: range 528 g needed, part has 200 g`` (or its bandwidth,
+or the smallest Δω* it reaches here, and the lever arm at which it would); ``cannot tell:
+…`` (the datasheet lacks the noise density, or the re-allocation failed). ``reason`` says
+why whenever it cannot, and where it meets only after calibration, which lines it fails as
+bought and the calibration route its ε and η call for.
+"""
+
+from __future__ import annotations
+
+from ..derivation.calibration import Routes
+from ..derivation.choices import ACCEPTED
+from ..derivation.parts import check_parts
+from .calibration_routes import load_routes
+from .fields import FREQUENCY
+from .units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, NOISE_DENSITY, RATIO, datasheet
+
+LINE_KINDS = {"range": ACCELERATION, "noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
+              "bias": ACCELERATION, "scale_factor": RATIO}
+LINE_LABELS = {"range": "range", "noise_density": "noise density", "bandwidth": "bandwidth",
+               "bias": "bias", "scale_factor": "scale factor"}
+
+
+def _value(value: float, kind) -> str:
+    return datasheet(value, kind, 3) if kind is not FREQUENCY else f"{value:.3g} Hz"
+
+
+def _lines(checked: dict) -> dict:
+    return {line["line"]: line for line in checked["lines"]}
+
+
+def _fails(checked: dict) -> str:
+    """The lines it fails as bought, each: what it offers against what the sheet needs."""
+    lines = _lines(checked)
+    words = []
+    for name in checked["failing"]:
+        if name not in lines:  # "no sheet (…)"
+            words.append(name)
+            continue
+        line, kind = lines[name], LINE_KINDS[name]
+        words.append(f"{LINE_LABELS[name]} {_value(line['part_si'], kind)} against "
+                     f"{_value(line['required_si'], kind)} ({line['margin']:.2g}×)")
+    words += [f"{LINE_LABELS[name]} not given" for name in checked["not_given"]]
+    return "; ".join(words)
+
+
+def _calibration(checked: dict) -> str:
+    route = checked.get("calibration_route")
+    if route:
+        return f"calibration: {route} ({checked['calibration_reason']})"
+    reason = checked.get("calibration_reason")
+    return f"calibration: no route in the table reaches it ({reason})" if reason else ""
+
+
+def _cannot(checked: dict, rate_error: float) -> tuple[str, str]:
+    lines = _lines(checked)
+    for name in ("range", "bandwidth"):
+        line = lines[name]
+        if line["passes"] is False:
+            kind = LINE_KINDS[name]
+            return (f"cannot: {LINE_LABELS[name]} {_value(line['required_si'], kind)} needed, "
+                    f"part has {_value(line['part_si'], kind)}", _fails(checked))
+    if "noise_density" in checked["not_given"]:
+        return ("cannot tell: the datasheet gives no noise density",
+                "without it the sheet cannot be re-solved around the part")
+    again = checked.get("reallocation") or {}
+    if again.get("status") not in (None, "infeasible"):
+        return (f"cannot tell: the re-allocation around it failed ({again['status']})",
+                again.get("reason") or "")
+    best, lever_arm = checked.get("best_rate_error_rad_s"), checked.get("lever_arm_min_m")
+    verdict = "cannot here"
+    if best is not None:
+        verdict += (f": the smallest Δω* it reaches is {_value(best, ANGULAR_RATE)} "
+                    f"(asked {_value(rate_error, ANGULAR_RATE)})")
+    if lever_arm is not None:
+        verdict += f"; it would at a lever arm of {_value(lever_arm, LENGTH)}"
+    return verdict, "; ".join(filter(None, [again.get("reason"), _fails(checked)]))
+
+
+def verdict(checked: dict, rate_error: float) -> dict:
+    """``verdict`` and ``reason`` of a checked part (module docstring), at a design point of
+    Δω* ``rate_error`` (rad/s)."""
+    if checked["meets"]:
+        margins = [(line["margin"], LINE_LABELS[line["line"]]) for line in checked["lines"]
+                   if line["margin"] is not None]
+        smallest = min(margins)
+        return {"verdict": "meets as bought",
+                "reason": "; ".join(filter(None, [
+                    f"every line passes (the smallest margin {smallest[0]:.3g}× on "
+                    f"{smallest[1]})", _calibration(checked)]))}
+    if (checked.get("reallocation") or {}).get("status") in ACCEPTED:
+        needs = ", ".join(f"{symbol} {_value(checked[key], kind)}" for symbol, key, kind in (
+            ("ε", "misalignment_tol_rad", ANGLE), ("η", "position_tol_m", LENGTH)))
+        return {"verdict": f"meets after calibration to {needs}",
+                "reason": "; ".join(filter(None, [f"as bought: {_fails(checked)}",
+                                                  _calibration(checked)]))}
+    text, reason = _cannot(checked, rate_error)
+    return {"verdict": text, "reason": reason}
+
+
+def judge_parts(designs, tolerances, terms, parts, routes: Routes | None = None):
+    """The sheet of the one point ``designs`` and every part checked against it
+    (:func:`~gfimu_design.derivation.parts.check_parts`, with ``routes``, the built-in ones
+    unless given), each with its ``verdict`` and ``reason``."""
+    sheet, checked = check_parts(designs, tolerances, terms, parts, routes or load_routes())
+    rate_error = float(designs.rate_error[0])
+    return sheet, [{**part, **verdict(part, rate_error)} for part in checked]

@@ -1,0 +1,106 @@
+"""What a part can reach (issue 24 item 1): for every part, whether it meets the sheet as
+bought (each line's margin), the smallest Δω* and lever arm it reaches with its figures
+fixed (certified in the joint grade), what calibration must then reach, and one verdict a
+buyer reads without a legend, with the reason whenever it cannot."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from gfimu_design.cli import main
+from gfimu_design.derivation.parts import Figure, Part, fixed_tolerances
+from gfimu_design.derivation.purchase import PurchaseTerms
+from gfimu_design.derivation.remedies import smallest_rate_error
+from gfimu_design.derivation.tolerances import resolve
+from gfimu_design.io.design_input import designs as make_designs
+from gfimu_design.io.part_verdicts import judge_parts
+from gfimu_design.io.parts_catalogue import load_catalogues
+
+G = 9.80665
+UG = 1e-6 * G
+CONTRACT = ("part", "meets", "usable", "best_rate_error_rad_s", "lever_arm_min_m",
+            "misalignment_tol_rad", "position_tol_m", "verdict", "reason", "source")
+
+SUPERB = Part("superb part", 3, (100 * G,), "a test", {
+    "noise_density": Figure(1 * UG, "max"), "bandwidth": Figure(1000.0, "max"),
+    "bias_stability": Figure(1 * UG, "max"), "scale_factor_stability": Figure(1e-6, "max")})
+
+
+@pytest.fixture(scope="module")
+def judged():
+    """The built-in catalogue and a part that beats every line, at the default design."""
+    designs = make_designs({})
+    sheet, checked = judge_parts(designs, None, PurchaseTerms(), [*load_catalogues(), SUPERB])
+    return designs, sheet, {part["part"]: part for part in checked}
+
+
+def test_every_part_answers_with_a_verdict_and_the_contract_keys(judged):
+    _, _, parts = judged
+    assert len(parts) == 16
+    for part in parts.values():
+        assert set(CONTRACT) <= set(part) and part["verdict"]
+        if not part["usable"]:
+            assert part["verdict"].startswith("cannot") and part["reason"]
+
+
+def test_a_part_that_beats_every_line_meets_as_bought(judged):
+    _, sheet, parts = judged
+    superb = parts["superb part"]
+    assert superb["meets"] and superb["usable"] and superb["verdict"] == "meets as bought"
+    assert "smallest margin" in superb["reason"]
+    # its re-allocation, around figures better than the sheet's, asks less of calibration
+    assert superb["misalignment_tol_rad"] >= float(sheet["misalignment_tol_rad"])
+    assert superb["position_tol_m"] >= float(sheet["position_tol_m"])
+
+
+def test_range_rules_a_part_out_in_the_buyers_words(judged):
+    """The default envelope needs 13.8 g of range (F∥ = 11.06 g with 25 % headroom); the
+    ADXL355's largest is 8 g."""
+    verdict = judged[2]["ADI ADXL355"]["verdict"]
+    assert verdict == "cannot: range 13.8 g needed, part has 8 g"
+
+
+def test_no_noise_density_cannot_be_told(judged):
+    assert judged[2]["ADI ADXL372"]["verdict"] == \
+        "cannot tell: the datasheet gives no noise density"
+
+
+def test_a_part_usable_after_calibration_says_to_what_and_what_it_fails_as_bought(judged):
+    """The ST IIS3DWB (range and bandwidth fit, bias and noise fail as bought): its
+    re-allocation is feasible; the verdict gives ε and η; η 1.83 µm lies beyond every
+    route of the table (the rate table reaches 10 µm), which the route's reason says."""
+    part = judged[2]["ST IIS3DWB"]
+    assert part["usable"] and not part["meets"]
+    assert part["verdict"].startswith("meets after calibration to ε ")
+    assert "as bought: " in part["reason"] and "bias" in part["reason"]
+    assert part["calibration_route"] is None
+    assert "beyond published practice" in part["calibration_reason"]
+
+
+def test_what_a_part_reaches_is_certified_and_near_the_limit(judged):
+    """The ADXL357 cannot meet 1 °/s here: the smallest Δω* it reaches, with its figures
+    fixed and every other tolerance at its technology limit, is the certified upper bound
+    (1 % search): a Δω* 3 % above it is feasible in the joint grade, one 3 % below is not;
+    the verdict gives it, in °/s, and the lever arm at which it would meet 1 °/s."""
+    designs, _, parts = judged
+    part = parts["ADI ADXL357"]
+    best = part["best_rate_error_rad_s"]
+    assert best > float(designs.rate_error[0]) and not part["usable"]
+    assert "the smallest Δω* it reaches is" in part["verdict"] and "°/s" in part["verdict"]
+    assert part["lever_arm_min_m"] > float(designs.lever_arm[0])
+    fixed = fixed_tolerances(resolve(None), {"noise_density": 75 * UG,
+                                             "bias": part["lines"][3]["part_si"]})
+    assert smallest_rate_error(replace(designs, rate_error=best * 1.03), fixed) <= best * 1.03
+    assert smallest_rate_error(replace(designs, rate_error=best * 0.97), fixed) > best * 0.97
+
+
+def test_the_parts_command_leads_with_the_verdict(capsys):
+    assert main(["parts", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["parts"]
+    assert all(set(CONTRACT) <= set(row) for row in rows)
+    assert main(["parts"]) == 0
+    table = capsys.readouterr().out
+    assert "verdict" in table and "cannot: range 13.8 g needed, part has 8 g" in table
