@@ -139,6 +139,16 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "worst_to_prediction": ("worst / exact first-order prediction", None),
     "verdict": ("verdict", None),
     "seed": ("seed", None),
+    # a part characterized from its bench log
+    "log": ("bench log", None), "rate_hz": ("sample rate (Hz)", None),
+    "uncertainty": ("uncertainty of the Allan deviation asked for", RATIO),
+    "worst_axis": ("worst axis (noise)", None), "axis": ("axis", None),
+    "bias_instability_m_s2": ("bias instability (Allan minimum / 0.664)", ACCELERATION),
+    "bias_instability_tau_s": ("at τ (s)", None),
+    "bias_instability_is_upper_bound": ("upper bound only (record too short)", None),
+    "record_length_s": ("record length (s)", None),
+    "record_length_needed_s": ("record needed for that uncertainty (s)", None),
+    "catalogue_entry": ("catalogue entry", None),
     # arrays
     "layout": ("layout", None),
     "housing": ("housing the layout fits", None),

@@ -88,6 +88,9 @@ def _report_files(path: Path) -> set[str]:
     if not isinstance(manifest, dict) or manifest.get("package") != PACKAGE:
         return set()
     listed = {MANIFEST, "report.html"}
+    files = manifest.get("files")  # a report's other files (characterize: allan.csv, …)
+    if isinstance(files, list):
+        listed |= {name for name in files if isinstance(name, str)}
     for table in (manifest.get("tables") or {}).values():
         if isinstance(table, dict):
             listed |= {table[key] for key in ("csv", "sheet_csv") if isinstance(table.get(key),

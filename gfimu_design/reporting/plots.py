@@ -2,7 +2,8 @@
 
 One function per picture a reader would rather look at than read: the effective region
 (Fig. 3), Ω_minmin against ΔA^max (Fig. 4), the budget against Δω* (Fig. 5), the budget split
-per lever arm, the size–cost Pareto front and the feasibility map of a two-quantity sweep.
+per lever arm, the size–cost Pareto front, the feasibility map of a two-quantity sweep and
+the Allan deviation of a bench log.
 Each takes the study table it draws, and draws in the datasheet units its table shows (°/s,
 mm, and g, mg or µg as the values' size asks).
 """
@@ -75,6 +76,21 @@ def _unit(values, kind: Kind) -> tuple[str, float]:
     values = np.abs(np.asarray(values, dtype=float))
     values = values[np.isfinite(values) & (values > 0)]
     return datasheet_unit(float(np.median(values)) if values.size else 0.0, kind)
+
+
+@_styled
+def allan_plot(curves: dict) -> str:
+    """The overlapping Allan deviation of each axis of a bench log (axis name -> (τ in s,
+    σ_A in m/s²)), log-log, in the datasheet unit the values ask for."""
+    fig, ax = _figure()
+    unit, per = _unit(np.concatenate([deviation for _, deviation in curves.values()]),
+                      ACCELERATION)
+    for name, (taus, deviations) in curves.items():
+        ax.loglog(taus, np.asarray(deviations) / per, marker="o", markersize=3, label=name)
+    ax.set(xlabel="averaging time τ, s", ylabel=f"Allan deviation, {unit}",
+           title="Allan deviation of the bench log")
+    ax.legend()
+    return _svg(fig)
 
 
 @_styled

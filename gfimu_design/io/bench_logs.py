@@ -1,0 +1,90 @@
+"""Bench logs: CSV files of an accelerometer's readings at rest, read into SI.
+
+The first column is the time in seconds (``t``, ``time``; a unit in its header, ``time
+[ms]``, is read); every other column is one axis, in m/s² unless its header names a unit
+(``x [mg]``, ``ay (g)``, ``z [m/s^2]``). Samples must be evenly spaced (each step within
+STEP_RTOL of the median) and at least MIN_SAMPLES long.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .units import ACCELERATION, Kind, parse_quantity
+
+TIME = Kind("a time", (0, 1, 0), "s", "'s' or 'ms'")
+HEADER = re.compile(r"^\s*(?P<name>[^\[\(]*?)\s*(?:[\[\(](?P<unit>[^\]\)]*)[\]\)])?\s*$")
+STEP_RTOL = 0.01
+MIN_SAMPLES = 64
+
+
+@dataclass(frozen=True)
+class BenchLog:
+    """A bench log: its rate (Hz) and each axis's samples (SI), by column name."""
+
+    path: str
+    rate_hz: float
+    axes: dict[str, np.ndarray]
+
+    @property
+    def samples(self) -> int:
+        """Samples per axis."""
+        return len(next(iter(self.axes.values())))
+
+
+def _unit(header: str, kind: Kind, default: str, where: str) -> tuple[str, float]:
+    """The column's name and the SI value of one of its units (from ``name [unit]``)."""
+    match = HEADER.match(header)
+    name, unit = (match["name"], match["unit"]) if match else (header, None)
+    try:
+        return name or header, parse_quantity(f"1 {unit.strip() or default}" if unit else
+                                              f"1 {default}", kind, where)
+    except InputError:
+        raise InputError(where, f"a column header 'name [unit]' with a unit of {kind.name} "
+                                f"({kind.examples})", header) from None
+
+
+def read_log(path: str | Path) -> BenchLog:
+    """The bench log at ``path`` (module docstring), or InputError naming the file and the
+    column or row that is wrong."""
+    import pandas as pd
+
+    where = str(path)
+    try:
+        frame = pd.read_csv(path)
+    except FileNotFoundError:
+        raise InputError("log", "an existing CSV file", where) from None
+    except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
+        raise InputError("log", "a CSV file (a header row, then numbers)",
+                         f"{where} ({err})") from None
+    if frame.shape[1] < 2:
+        raise InputError("log", "a time column and at least one axis column", where)
+    columns = list(frame.columns)
+    _, time_unit = _unit(str(columns[0]), TIME, "s", f"{where}: column {columns[0]!r}")
+    values = {}
+    for column in columns:
+        numbers = pd.to_numeric(frame[column], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(numbers))
+        if bad.size:
+            raise InputError(f"{where}: column {column!r}", "a number in every row",
+                             f"row {bad[0] + 2}: {frame[column].iloc[bad[0]]!r}")
+        values[column] = numbers
+    time = values.pop(columns[0]) * time_unit
+    if len(time) < MIN_SAMPLES:
+        raise InputError("log", f"at least {MIN_SAMPLES} samples", f"{where} ({len(time)})")
+    steps = np.diff(time)
+    step = float(np.median(steps))
+    if not step > 0 or np.any(np.abs(steps - step) > STEP_RTOL * step):
+        row = int(np.argmax(np.abs(steps - step))) + 3
+        raise InputError(f"{where}: column {columns[0]!r}", "evenly spaced times (each step "
+                         f"within {STEP_RTOL:.0%} of the median {step:.6g} s)", f"row {row}")
+    axes = {}
+    for column, numbers in values.items():
+        name, unit = _unit(str(column), ACCELERATION, "m/s^2", f"{where}: column {column!r}")
+        axes[name] = numbers * unit
+    return BenchLog(where, 1.0 / step, axes)

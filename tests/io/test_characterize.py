@@ -1,0 +1,101 @@
+"""A part from its bench log (issue 24 item 6): the noise density in the sheet's convention
+(σ = N·√B, one-sided: σ_A(τ) = N/√(2τ) for white noise), the bias instability, the record
+a stated uncertainty needs, and a catalogue entry the parts check reads; tested on
+synthetic logs of known white noise and bias random walk."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gfimu_design.cli import main
+from gfimu_design.derivation.characterization import FLICKER_FACTOR, characterize
+from gfimu_design.io.parts_catalogue import load_catalogue
+
+G = 9.80665
+UG = 1e-6 * G
+RATE = 200.0
+
+
+def _log(seconds: float, density: float, walk: float, seed: int) -> np.ndarray:
+    """Samples at RATE of white noise of one-sided density ``density`` (σ = N·√(f/2)) and a
+    bias random walk of ``walk`` (m/s²/√s)."""
+    rng = np.random.default_rng(seed)
+    count = int(seconds * RATE)
+    return (rng.normal(size=count) * density * np.sqrt(RATE / 2)
+            + np.cumsum(rng.normal(size=count)) * walk / np.sqrt(RATE))
+
+
+@pytest.mark.parametrize("density, walk, seed", [(25 * UG, 0.0, 1), (80 * UG, 0.0, 2),
+                                                  (25 * UG, 1 * UG, 3), (80 * UG, 5 * UG, 4)])
+def test_the_noise_density_of_a_known_log_within_ten_percent(density, walk, seed):
+    """White noise with and without a bias random walk, 10 minutes at 200 Hz: the density
+    within ±10 % (the issue's tolerance; a 10-minute log's white part averages thousands of
+    clusters, good to about 1 %)."""
+    found = characterize(_log(600.0, density, walk, seed), RATE)
+    assert found["noise_density_m_s2_per_rthz"] == pytest.approx(density, rel=0.10)
+
+
+def test_the_bias_instability_is_the_curves_minimum_and_white_noise_has_none_in_the_record():
+    """White noise alone falls to the end of the record: its 'instability' is an upper
+    bound only (flagged); with a random walk the curve turns up, the minimum lies inside
+    and the figure is that minimum over 0.664."""
+    white = characterize(_log(600.0, 25 * UG, 0.0, 5), RATE)
+    assert white["bias_instability_is_upper_bound"]
+    walked = characterize(_log(600.0, 25 * UG, 5 * UG, 6), RATE)
+    assert not walked["bias_instability_is_upper_bound"]
+    assert walked["bias_instability_m_s2"] == pytest.approx(
+        walked["allan_deviation"].min() / FLICKER_FACTOR, rel=1e-12)
+    tau = walked["bias_instability_tau_s"]
+    assert walked["record_length_needed_s"] == pytest.approx(tau * (1 + 1 / (2 * 0.1**2)))
+
+
+def _write(path, columns: dict):
+    pd.DataFrame(columns).to_csv(path, index=False)
+    return path
+
+
+def test_characterize_writes_a_report_and_a_catalogue_entry_parts_reads(tmp_path, capsys):
+    """Two axes, one in mg: the worst (noisier) axis gives the entry's density; the entry
+    loads as a catalogue part; the report folder holds the plot, the table and the entry."""
+    count = int(300 * RATE)
+    log = _write(tmp_path / "bench.csv", {
+        "time [s]": np.arange(count) / RATE, "x": _log(300.0, 40 * UG, 0.0, 7),
+        "y [mg]": _log(300.0, 20 * UG, 0.0, 8) / (1e-3 * G)})
+    out = tmp_path / "report"
+    assert main(["characterize", str(log), "--range", "8 g", "--name", 'our "355"',
+                 "--out", str(out), "--format", "json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["worst_axis"] == "x"
+    assert record["noise_density_m_s2_per_rthz"] == pytest.approx(40 * UG, rel=0.10)
+    y = next(row for row in record["axes"] if row["axis"] == "y")
+    assert y["noise_density_m_s2_per_rthz"] == pytest.approx(20 * UG, rel=0.10)
+    (part,) = load_catalogue(out / "part.toml")
+    assert part.name == 'our "355"' and part.axes == 2
+    assert part.figure("noise_density").value == pytest.approx(
+        record["noise_density_m_s2_per_rthz"], rel=1e-3)
+    page = (out / "report.html").read_text("utf-8")
+    assert "<svg" in page and "[[part]]" in page
+    assert {"allan.csv", "part.toml", "report.html", "manifest.json"} <= {
+        p.name for p in out.iterdir()}
+    assert main(["characterize", str(log), "--out", str(out)]) == 0  # its own: replaced
+    (out / "mine.txt").write_text("mine", encoding="utf-8")
+    assert main(["characterize", str(log), "--out", str(out)]) == 2  # not its own
+    assert (out / "mine.txt").read_text("utf-8") == "mine"
+
+
+@pytest.mark.parametrize("columns, field", [
+    ({"time [s]": [0.0, 1.0]}, "log"),
+    ({"time [s]": np.arange(100) / RATE, "x [kg]": np.zeros(100)}, "column 'x [kg]'"),
+    ({"time [s]": np.r_[np.arange(99), 150.0] / RATE, "x": np.zeros(100)}, "time [s]"),
+    ({"time [s]": np.arange(100) / RATE, "x": ["a", *np.zeros(99)]}, "column 'x'"),
+    ({"time [s]": np.arange(10) / RATE, "x": np.zeros(10)}, "log"),
+])
+def test_a_malformed_log_names_the_column(tmp_path, capsys, columns, field):
+    log = _write(tmp_path / "bad.csv", columns)
+    assert main(["characterize", str(log)]) == 2
+    error = capsys.readouterr().err
+    assert field in error and "Traceback" not in error
