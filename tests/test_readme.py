@@ -44,6 +44,13 @@ def test_examples_run_as_the_tutorial_says(capsys, monkeypatch):
                    "examples/my_parts.toml", "--format", "json"])
     parts = json.loads(capsys.readouterr().out)["parts"]
     assert status == 3 and parts[0]["part"].startswith("Example") and len(parts) == 16  # no sheet
+    status = main(["parts", "--config", "examples/unit.toml", "--lever-arm", "40 mm",
+                   "--catalogue", "examples/my_parts.toml", "--format", "json"])
+    captured = capsys.readouterr()
+    parts = json.loads(captured.out)["parts"]  # step 4: the range rules out every part
+    assert status == 0 and all(p["verdict"].startswith("cannot: range 528 g needed")
+                               for p in parts)
+    assert "(528 g) rules out every part" in captured.err
 
 
 def test_readme_test_command_is_what_ci_runs():

@@ -30,6 +30,7 @@ def _parts(args):
     from ..derivation.purchase import purchase_record
     from ..io.part_verdicts import judge_parts
     from ..io.parts_catalogue import load_catalogues
+    from ..io.units import ACCELERATION, datasheet
 
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
@@ -48,6 +49,9 @@ def _parts(args):
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum(c["usable"] for c in checked))
     ending = {}  # as requirements ends: 3 infeasible, 4 the solver failed
+    if checked and all(c["verdict"].startswith("cannot: range") for c in checked):
+        needed = datasheet(checked[0]["lines"][0]["required_si"], ACCELERATION, 3)
+        ending = {"message": f"the range this envelope needs ({needed}) rules out every part"}
     if sheet["status"] == "infeasible":
         ending = {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "
                                                              "(no sheet to check parts against)"}
