@@ -9,8 +9,11 @@ from .options import Command, refuse_unused
 from .output import Output, plain
 from .request_options import (
     add_purchase,
+    add_report,
     add_request,
     calibration_routes,
+    check_report,
+    point_tables,
     purchase_terms,
     request,
 )
@@ -24,40 +27,64 @@ SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_er
               *TOLERANCE_KEYS.values())
 
 
-def _parts(args):
+def _catalogue(args):
+    """The parts of the built-in catalogue (unless --no-builtin-catalogue) and --catalogue."""
+    from ..io.parts_catalogue import load_catalogues
+
+    if args.no_builtin_catalogue and not args.catalogue:
+        raise InputError("no_builtin_catalogue", "a --catalogue of your own beside it (without "
+                                                 "one there is no part to check)", True,
+                         "--no-builtin-catalogue")
+    return load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+
+
+def _ending(sheet, checked: list[dict]) -> dict:
+    """As requirements ends: 3 infeasible, 4 the solver failed; and where the range rules
+    out every part, the message that says so."""
     from ..derivation.choices import ACCEPTED
+    from ..io.units import ACCELERATION, datasheet
+
+    if sheet["status"] == "infeasible":
+        return {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "
+                                                           "(no sheet to check parts against)"}
+    if sheet["status"] not in ACCEPTED:
+        return {"exit_status": EXIT_SOLVER_FAILED,
+                "message": f"{sheet['status']}: {sheet['reason']}"}
+    if checked and all(c["verdict"].startswith("cannot: range") for c in checked):
+        needed = datasheet(checked[0]["lines"][0]["required_si"], ACCELERATION, 3)
+        return {"message": f"the range this envelope needs ({needed}) rules out every part"}
+    return {}
+
+
+def _parts(args):
     from ..derivation.parts import flat_row
     from ..derivation.purchase import purchase_record
     from ..io.part_verdicts import judge_parts
-    from ..io.parts_catalogue import load_catalogues
-    from ..io.units import ACCELERATION, datasheet
 
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
         refuse_unused(args, ["lever_arm_range"], "with parts (the lever arm is given)")
     refuse_unused(args, ["method"], "with parts (the closed form, or the joint exchange)")
-    if args.no_builtin_catalogue and not args.catalogue:
-        raise InputError("no_builtin_catalogue", "a --catalogue of your own beside it (without "
-                                                 "one there is no part to check)", True,
-                         "--no-builtin-catalogue")
-    catalogue = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
-    routes = calibration_routes(args)
+    check_report(args)
+    catalogue, routes = _catalogue(args), calibration_routes(args)
     designs, terms = grid.designs(), purchase_terms(args)
     sheet, checked = judge_parts(designs, tolerances, terms, catalogue, routes)
     record = {"layout": grid.layout_name, **{key: plain(sheet[key]) for key in SHEET_KEYS}}
     record.update(purchase_record(sheet, designs, terms))
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum(c["usable"] for c in checked))
-    ending = {}  # as requirements ends: 3 infeasible, 4 the solver failed
-    if checked and all(c["verdict"].startswith("cannot: range") for c in checked):
-        needed = datasheet(checked[0]["lines"][0]["required_si"], ACCELERATION, 3)
-        ending = {"message": f"the range this envelope needs ({needed}) rules out every part"}
-    if sheet["status"] == "infeasible":
-        ending = {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "
-                                                             "(no sheet to check parts against)"}
-    elif sheet["status"] not in ACCEPTED:
-        ending = {"exit_status": EXIT_SOLVER_FAILED,
-                  "message": f"{sheet['status']}: {sheet['reason']}"}
+    ending = _ending(sheet, checked)
+    if args.report is not None:
+        from ..io.study_files import TableSpec
+        from ..reporting.report_folder import write_point_report
+
+        specs = [*point_tables(grid, tolerances, terms), TableSpec("parts", "parts", {
+            "grid": grid, "tolerances": tolerances, "terms": terms, "parts": catalogue,
+            "routes": routes})]
+        written = write_point_report("parts", "Parts against the requirement sheet", specs,
+                                     args.report)
+        ending["message"] = "; ".join(filter(None, [ending.get("message"),
+                                                    f"the report is in {written}"]))
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
                   flat_rows=[flat_row(c) for c in checked], **ending)
 
@@ -70,6 +97,7 @@ def _setup_parts(p):
                         "gfimu_design/io/parts_catalogue.py), beside the built-in one")
     p.add_argument("--no-builtin-catalogue", action="store_true",
                    help="check only the parts of --catalogue files")
+    add_report(p)
 
 
 COMMANDS = (

@@ -14,8 +14,11 @@ from .output import Output, infeasible_status, plain, plain_rows
 from .progress import Progress
 from .request_options import (
     add_purchase,
+    add_report,
     add_request,
     calibration_routes,
+    check_report,
+    point_tables,
     purchase_terms,
     request,
 )
@@ -50,6 +53,7 @@ def _setup_requirements(p):
     p.add_argument("--out", metavar="FILE.xlsx",
                    help="also write the sheet as a workbook a buyer can forward (new, empty, "
                         "or a workbook this tool wrote: nothing else is replaced)")
+    add_report(p)
 
 
 def _requirements(args):
@@ -61,6 +65,7 @@ def _requirements(args):
     terms = purchase_terms(args)
     if args.out is not None:  # before any work
         check_workbook_file(args.out)
+    check_report(args)
     if lever_arm is None:
         if GRADES[grid.settings["bound"]].certified:
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
@@ -78,17 +83,26 @@ def _requirements(args):
                                                record.items() if key not in row}})
     if witness is not None:
         row["witness"] = witness
-    return _answer(row, args.out)
+    report = None
+    if args.report is not None:
+        from ..reporting.report_folder import write_point_report
+
+        report = write_point_report("requirements", "Requirement sheet", point_tables(
+            grid, tolerances, terms, args.method or "auto", lever_arm), args.report)
+    return _answer(row, args.out, report)
 
 
-def _answer(row: dict, out: str | None) -> Output:
+def _answer(row: dict, out: str | None, report=None) -> Output:
     """The Output of a requirement record, its workbook written to ``out`` (if given) unless
-    the solver failed (values not to be trusted are not forwarded)."""
+    the solver failed (values not to be trusted are not forwarded); ``report``, the report
+    folder written."""
     status, wrote = row["status"], ""
     if out is not None and status in (*ACCEPTED, "infeasible"):
         from ..io.workbook import write_workbook
 
         wrote = f"; the sheet is in {write_workbook(row, out)}"
+    if report is not None:
+        wrote += f"; the report is in {report}"
     if status == "infeasible":
         return Output(row, exit_status=EXIT_INFEASIBLE,
                       message=f"infeasible: {row['reason']}{wrote}")

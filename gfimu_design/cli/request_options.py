@@ -64,6 +64,31 @@ def add_purchase(p):
                         "gfimu_design/io/calibration_routes.py), after the built-in ones")
 
 
+def add_report(p):
+    """``--report DIR``: the report folder a study would write, from this command."""
+    p.add_argument("--report", metavar="DIR",
+                   help="also write a report folder to forward (report.html, a CSV per "
+                        "table, the requirement sheet, a manifest): new, empty, or a report "
+                        "this tool wrote")
+
+
+def check_report(args) -> None:
+    """``--report``'s folder checked before any work (InputError where it is not ours)."""
+    if getattr(args, "report", None) is not None:
+        from ..io.output_paths import check_report_folder
+
+        check_report_folder(args.report, "--report")
+
+
+def point_tables(grid, tolerances, terms, method: str = "auto", lever_arm=None) -> list:
+    """The study table of one design point's requirement (kind ``allocation``)."""
+    from ..io.study_files import TableSpec
+
+    return [TableSpec("requirements", "allocation", {
+        "grid": grid, "tolerances": tolerances, "lever_arm_range": lever_arm,
+        "method": method, "joint_beside": False, "terms": terms})]
+
+
 def calibration_routes(args):
     """The built-in calibration routes and those of ``--routes`` files."""
     from ..io.calibration_routes import load_routes

@@ -55,8 +55,9 @@ KINDS:
     ``adversarial``, ``seed`` (whole numbers).
 ``parts`` (catalogue parts checked against one design point's sheet, each re-allocated)
     sub-tables ``design``, ``tolerances``; ``temperature_range`` ("LOW:HIGH" in °C),
-    ``range_headroom``, ``parts`` (a list of part names of the built-in catalogue; default
-    every part).
+    ``range_headroom``, ``catalogues`` (a list of your own catalogue files, beside the built-in
+    one; paths relative to the study file), ``parts`` (a list of part names among them;
+    default every part). Each part with its verdict (:mod:`gfimu_design.io.part_verdicts`).
 ``layouts`` (built-in layouts compared like for like: gfimu_design.derivation.layout_comparison)
     ``layouts`` (a list; default all), ``lever_arm`` or ``housing`` ("60 mm cube": each
     layout at the largest lever arm that fits), ``specific_force``, ``omega_max``,
@@ -221,12 +222,12 @@ def _parts_params(params: dict) -> dict:
     if allocation["grid"].count != 1:
         raise InputError("design", "a single design point to check parts against (no axes)")
     terms = design_input.purchase_terms(params)
-    catalogue = load_catalogues()
+    catalogue = load_catalogues(params.get("catalogues", ()))
     names = params.get("parts", [part.name for part in catalogue])
     known = {part.name: part for part in catalogue}
     for name in names:
         if name not in known:
-            raise InputError("parts", f"names of the built-in catalogue ({', '.join(known)})",
+            raise InputError("parts", f"names of the catalogues' parts ({', '.join(known)})",
                              name)
     return {"grid": allocation["grid"], "tolerances": allocation["tolerances"],
             "terms": terms, "parts": [known[name] for name in names]}
@@ -283,7 +284,8 @@ KINDS: dict[str, TableKind] = {
                                "adversarial": ("count", False), "seed": ("count", False)},
                               _verification_params, True),
     "parts": TableKind({**_DESIGN_KEYS, "temperature_range": ("text", False),
-                        "range_headroom": ("quantity", False), "parts": ("names", False)},
+                        "range_headroom": ("quantity", False), "parts": ("names", False),
+                        "catalogues": ("names", False)},
                        _parts_params, True),
     "layouts": TableKind({"layouts": ("layouts", False), "lever_arm": ("quantity", False),
                           "housing": ("housing", False), "specific_force": ("quantity", True),
@@ -375,17 +377,27 @@ def _study_key_expected(key: str, value) -> str | None:
     return None
 
 
-def _beside(path: Path, entries: dict) -> tuple[dict, dict | None]:
-    """``entries`` with a design's array file resolved against the study file's folder (as a
-    ``--config`` file's is), and that file's record (absolute path and content hash)."""
+def _beside(path: Path, entries: dict) -> tuple[dict, list[dict]]:
+    """``entries`` with a design's array file and a parts table's ``catalogues`` resolved
+    against the study file's folder (as a ``--config`` file's are), and those files' records
+    (absolute path and content hash)."""
+    records = []
+
+    def resolved(name: str) -> str:
+        where = (path.parent / name).resolve()
+        record = {"path": str(where)}
+        if where.is_file():
+            record["sha256"] = hashlib.sha256(read_bytes(where)).hexdigest()
+        records.append(record)
+        return str(where)
+
     design = entries.get("design")
-    if not (isinstance(design, dict) and isinstance(design.get("array"), str)):
-        return entries, None
-    array = (path.parent / design["array"]).resolve()
-    record = {"path": str(array)}
-    if array.is_file():
-        record["sha256"] = hashlib.sha256(read_bytes(array)).hexdigest()
-    return {**entries, "design": {**design, "array": str(array)}}, record
+    if isinstance(design, dict) and isinstance(design.get("array"), str):
+        entries = {**entries, "design": {**design, "array": resolved(design["array"])}}
+    catalogues = entries.get("catalogues")
+    if isinstance(catalogues, list) and all(isinstance(c, str) for c in catalogues):
+        entries = {**entries, "catalogues": [resolved(c) for c in catalogues]}
+    return entries, records
 
 
 def _table_specs(path: Path, tables: list) -> tuple[tuple[TableSpec, ...], tuple[dict, ...]]:
@@ -405,8 +417,7 @@ def _table_specs(path: Path, tables: list) -> tuple[tuple[TableSpec, ...], tuple
                                             name), headers, prefix)
         names.add(name)
         entries, read = _beside(path, entries)
-        if read is not None:
-            inputs.append({"table": name, **read})
+        inputs += [{"table": name, **record} for record in read]
         try:
             specs.append(table_spec(name, kind, entries))
         except InputError as err:

@@ -71,3 +71,15 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
                 "seeds": _seeds(study), "executor": executor}
     (folder / MANIFEST).write_text(dumps(manifest, indent=2, default=str),
                                    encoding="utf-8")
+
+
+def write_point_report(name: str, title: str, specs: list, out_dir: str | Path,
+                       notes: str = "") -> Path:
+    """The report folder a study of the tables ``specs`` (io.study_files.TableSpec) would
+    write, from one command (``requirements --report DIR``, ``parts --report DIR``): the
+    tables computed as a study computes them, then :func:`write_report`."""
+    from ..io.study_files import Study
+    from .studies import run_study
+
+    study = Study(name, title, tuple(specs), notes)
+    return write_report(study, run_study(study), out_dir)

@@ -108,7 +108,8 @@ def _verification(p: dict, executor) -> pd.DataFrame:
 
 def _parts(p: dict, executor) -> pd.DataFrame:
     """The catalogue's parts checked against one point's sheet, each re-allocated."""
-    _, checked = judge_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"])
+    _, checked = judge_parts(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"],
+                             p.get("routes"))
     return pd.DataFrame([flat_row(c) for c in checked])
 
 

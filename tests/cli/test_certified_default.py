@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
-from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation import sweep
+from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation.sweep import sweep_tables
 from gfimu_design.io import design_input
 from gfimu_design.physics.grades import VERIFIED_BOUNDS, default_bound
@@ -62,7 +62,8 @@ def test_a_joint_sweep_is_one_task_per_group_and_equals_its_groups(monkeypatch):
 
 def test_a_warm_started_point_is_certified_with_fewer_boxes():
     """The smaller of two neighbouring lever arms, warm-started from the larger (a series
-    runs from its largest lever arm down), gets a certified sheet (upper bound ≤ Δω*, witness ≥ 0.98 Δω*) within 0.1 % of the cost of the
+    runs from its largest lever arm down), gets a certified sheet (upper bound ≤ Δω*,
+    witness ≥ 0.98 Δω*) within 0.1 % of the cost of the
     same point allocated afresh (both are within TARGET_MARGIN of the loosest certified
     sheet), from fewer boxes than afresh."""
     grid = design_input.grid({"lever_arm": "20 cm:21 cm:2", "bound": "joint"},
