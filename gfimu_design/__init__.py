@@ -14,6 +14,7 @@ The few functions a notebook needs, importable from here (loaded on first use, s
     g.sweep(lever_arm="5 mm:200 mm:40:log", rate_error="1 dps")  # or fields, with units
     g.requirements(lever_arm="25 mm", rate_error="2 dps")       # one point, complete sheet
     g.parts(lever_arm="150 mm", specific_force="5 g")            # catalogue parts checked
+    g.choose(rate_error="10 dps", housing="100 mm cube")         # designs a buyer can order
 
 Everything else lives in the layers, each importing only those listed before it:
 :mod:`.physics` (the paper's relations, SI floats), :mod:`.derivation` (design points,
@@ -51,6 +52,7 @@ if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads 
     from .physics.envelope import MotionEnvelope as MotionEnvelope
     from .physics.installation import installation_coefficients as installation_coefficients
     from .reporting.html_page import render_html as render_html
+    from .reporting.notebook import choose as choose
     from .reporting.notebook import parts as parts
     from .reporting.notebook import requirements as requirements
     from .reporting.notebook import sweep as sweep
@@ -71,6 +73,7 @@ _API = {
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",
     "requirements": "reporting.notebook", "parts": "reporting.notebook",
+    "choose": "reporting.notebook",
     "DesignGrid": "derivation.design_points", "LeverArmDesign": "derivation.tolerances",
     "Executor": "execution.executors", "LocalExecutor": "execution.executors",
     "DaskExecutor": "execution.executors",

@@ -139,6 +139,12 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "worst_to_prediction": ("worst / exact first-order prediction", None),
     "verdict": ("verdict", None),
     "seed": ("seed", None),
+    # designs chosen (derivation.design_choice)
+    "parts_considered": ("parts considered", None),
+    "candidates_searched": ("candidates searched (certified)", None),
+    "designs_found": ("designs certified to meet Δω*", None),
+    "pareto_designs": ("on the Pareto front (size, calibration)", None),
+    "packages": ("packages of the part", None),
     # a part characterized from its bench log
     "log": ("bench log", None), "rate_hz": ("sample rate (Hz)", None),
     "uncertainty": ("uncertainty of the Allan deviation asked for", RATIO),

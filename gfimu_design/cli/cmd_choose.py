@@ -1,0 +1,90 @@
+"""The ``choose`` command: over the catalogue's parts × the built-in layouts × lever arms that
+fit the housing × calibration routes, the complete designs certified to meet Δω*, ranked,
+with their Pareto front (:mod:`gfimu_design.derivation.design_choice`)."""
+
+from __future__ import annotations
+
+from ..errors import EXIT_INFEASIBLE, InputError
+from .options import Command, refuse_unused
+from .output import Output, plain
+from .request_options import (
+    add_purchase,
+    add_request,
+    calibration_routes,
+    purchase_terms,
+    request,
+)
+
+CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "lever_arm_m",
+                     "calibration_route", "misalignment_tol_rad", "position_tol_m",
+                     "certified_upper_rad_s", "margin", "pareto"]
+
+
+def _housing(args):
+    """The housing of ``--housing`` (or the config file's design), None where not given."""
+    from ..io.fields import housing
+    from ..io.toml_files import load_toml
+
+    raw = args.housing
+    if raw is None and args.config:
+        raw = (load_toml(args.config).get("design") or {}).get("housing")
+    return None if raw is None else housing(raw, "housing")
+
+
+def _closest_text(closest: dict | None) -> str:
+    from ..io.units import ANGULAR_RATE, LENGTH, datasheet
+
+    if closest is None:
+        return "no part's range and bandwidth fit any layout here, or none gives its noise"
+    return (f"the closest, {closest['part']} on {closest['layout']} at "
+            f"{datasheet(closest['lever_arm_m'], LENGTH, 3)} with {closest['calibration_route']}"
+            f", reaches {datasheet(closest['certified_upper_rad_s'], ANGULAR_RATE, 3)}")
+
+
+def _choose(args):
+    from ..derivation.design_choice import LAYOUTS, choose
+    from ..io.parts_catalogue import load_catalogues
+
+    grid, tolerances, lever_arm = request(args, False)
+    if lever_arm is not None:
+        refuse_unused(args, ["lever_arm_range"], "with choose (it tries the lever arms)")
+    layouts = tuple(args.layouts.split(",")) if args.layouts else LAYOUTS
+    if not set(layouts) <= set(LAYOUTS):
+        raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)} (the "
+                                    "built-in layouts that observe the rate)", args.layouts,
+                         "--layouts")
+    parts = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+    if not parts:
+        raise InputError("catalogue", "at least one part", "none", "--catalogue")
+    designs = grid.designs()
+    table, searched = choose(designs, tolerances, purchase_terms(args), parts,
+                             calibration_routes(args), _housing(args), layouts)
+    record = {"rate_error_rad_s": float(designs.rate_error[0]), "parts_considered": len(parts),
+              "layouts": ",".join(layouts), "candidates_searched":
+              searched["candidates_searched"], "designs_found": len(table),
+              "pareto_designs": int(table.pareto.sum()) if len(table) else 0}
+    rows = [{key: plain(value) for key, value in row.items()}
+            for row in table.to_dict("records")]
+    ending = {} if len(table) else {
+        "exit_status": EXIT_INFEASIBLE,
+        "message": f"infeasible: no design meets Δω*; {_closest_text(searched['closest'])}"}
+    return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, **ending)
+
+
+def _setup_choose(p):
+    add_request(p, axes=False)
+    add_purchase(p)
+    p.add_argument("--catalogue", action="append", metavar="FILE.toml",
+                   help="a parts catalogue of your own, beside the built-in one")
+    p.add_argument("--no-builtin-catalogue", action="store_true",
+                   help="choose only among the parts of --catalogue files")
+    p.add_argument("--layouts", metavar="NAMES",
+                   help="built-in layouts to try (default six,nine,tetrahedron)")
+
+
+COMMANDS = (
+    Command("choose", "the designs a buyer can order (part, layout, lever arm, calibration "
+                      "route) certified to meet Δω*, ranked, with their Pareto front",
+            _setup_choose, _choose,
+            "choose --omega-min '2 rev/s' --rate-error '10 deg/s' --housing '100 mm cube'"),
+)

@@ -1,0 +1,98 @@
+"""Synthesis (issue 24 item 2): ``choose`` lists the designs — part × layout × lever arm ×
+calibration route — certified to meet Δω*, ranked, with their Pareto front; each row's
+design, allocated independently by the joint grade's exchange with the part's figures and
+the route's ε and η fixed, is feasible; where none is, the answer says which came closest."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from gfimu_design.cli import main
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation.design_choice import CHOICE_KEYS, choose, distinct_routes
+from gfimu_design.derivation.parts import Figure, Part, fixed_tolerances
+from gfimu_design.derivation.purchase import PurchaseTerms
+from gfimu_design.derivation.tolerances import resolve
+from gfimu_design.io.calibration_routes import load_routes
+from gfimu_design.io.design_input import designs as make_designs
+from gfimu_design.io.fields import housing
+from gfimu_design.physics.builtin_layouts import layout
+
+G = 9.80665
+UG = 1e-6 * G
+GOOD = Part("good part", 3, (16 * G,), "a test", {
+    "noise_density": Figure(60 * UG, "max"), "bandwidth": Figure(1000.0, "max"),
+    "bias_stability": Figure(50 * UG, "max")})
+NOISY = Part("noisy part", 1, (16 * G,), "a test", {
+    "noise_density": Figure(2000 * UG, "max"), "bandwidth": Figure(1000.0, "max")})
+DESIGN = {"omega_min": "2 rev/s", "rate_error": "10 deg/s", "specific_force": "2 g"}
+
+
+@pytest.fixture(scope="module")
+def chosen():
+    designs = make_designs(DESIGN)
+    table, searched = choose(designs, None, PurchaseTerms(), [GOOD, NOISY], load_routes(),
+                             housing("100 mm cube"), ("six", "tetrahedron"))
+    return designs, table, searched
+
+
+def test_routes_are_tried_finest_first_one_per_pair_of_figures():
+    names = [route.name for route in distinct_routes(load_routes())]
+    assert names == ["rate table, centripetal terms", "precision two-axis stage",
+                     "as assembled"]
+
+
+def test_every_design_is_certified_and_feasible_when_allocated_afresh(chosen):
+    """Each row: certified upper bound ≤ Δω* (margin ≥ 1); the joint grade's exchange, given
+    the part's noise and bias and the route's ε and η as fixed tolerances at that layout and
+    lever arm, finds an optimal (certified) sheet. Two rows checked (a second each)."""
+    designs, table, _ = chosen
+    assert len(table) and (table.part == "good part").all()  # the noisy part never meets it
+    assert (table.certified_upper_rad_s <= table.rate_error_rad_s).all()
+    assert (table.margin >= 1.0).all()
+    for _, row in table.iloc[[0, -1]].iterrows():
+        point = replace(designs, layout=layout(row.layout, 1.0), bound="joint",
+                        lever_arm=np.array([row.lever_arm_m]),
+                        convention="paper" if row.layout == "six" else "exact")
+        fixed = fixed_tolerances(resolve(None), {
+            "noise_density": 60 * UG, "bias": 50 * UG,
+            "misalignment": row.misalignment_tol_rad, "position": row.position_tol_m})
+        assert allocate(point, fixed).status.iloc[0] == "optimal"
+
+
+def test_designs_fit_the_housing_and_are_ranked_least_calibration_first(chosen):
+    _, table, searched = chosen
+    largest = {name: housing("100 mm cube").lever_arm(layout(name, 1.0))
+               for name in ("six", "tetrahedron")}
+    assert all(row.lever_arm_m <= largest[row.layout] * (1 + 1e-12)
+               for row in table.itertuples())
+    order = {name: rank for rank, name in enumerate(
+        ["as assembled", "precision two-axis stage", "rate table, centripetal terms"])}
+    demand = [order[name] for name in table.calibration_route]
+    assert demand == sorted(demand) and table.pareto.any()
+    assert list(table.columns) == list(CHOICE_KEYS)
+    assert searched["candidates_searched"] >= len(table)
+
+
+def test_choose_command_answers_with_the_contract_and_says_when_nothing_works(tmp_path,
+                                                                             capsys):
+    catalogue = tmp_path / "mine.toml"
+    catalogue.write_text('[[part]]\nname = "good part"\naxes = 3\nranges = ["16 g"]\n'
+                         'source = "a test"\nnoise_density = { value = "60 ug/rtHz", spec = '
+                         '"max" }\nbandwidth = { value = "1 kHz", spec = "max" }\n'
+                         'bias_stability = { value = "50 ug", spec = "max" }\n',
+                         encoding="utf-8")
+    base = ["choose", "--no-builtin-catalogue", "--catalogue", str(catalogue), "--layouts",
+            "six", "--housing", "100 mm cube", "--specific-force", "2 g", "--omega-min",
+            "2 rev/s"]
+    assert main([*base, "--rate-error", "10 deg/s", "--format", "json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["designs_found"] == len(record["designs"]) >= 1
+    assert all(set(CHOICE_KEYS) <= set(row) for row in record["designs"])
+    assert main([*base, "--rate-error", "0.1 deg/s"]) == 3
+    error = capsys.readouterr().err
+    assert "infeasible: no design meets Δω*; the closest, good part on six" in error
