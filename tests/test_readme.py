@@ -1,5 +1,6 @@
 """README.md's Python example runs as written."""
 
+import math
 import re
 from pathlib import Path
 
@@ -62,3 +63,34 @@ def test_readme_test_command_is_what_ci_runs():
     assert command.replace("pip install -q ", "pip install ") in text
     assert "ruff check ." in command and ".venv/bin/mypy" in command
     assert 'pytest -q -m "not slow"' in text
+
+
+@pytest.mark.slow
+def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
+    """The three commands of "What to order": choose ranks the IIS3DWB on the six-unit at
+    37.5 mm with the precision stage first (certified to 6.96 °/s, to 1 %: the search's own
+    5 % sits below it), writes its report; parts at that size says the IIS3DWB meets after
+    calibration; requirements writes the workbook."""
+    import json
+
+    from gfimu_design.cli import main
+
+    monkeypatch.chdir(README.parent)
+    text = README.read_text("utf-8")
+    assert 'choose --config examples/order.toml --housing "100 mm cube"' in text
+    out = tmp_path / "order"
+    assert main(["choose", "--config", "examples/order.toml", "--housing", "100 mm cube",
+                 "--report", str(out), "--format", "json"]) == 0
+    first = json.loads(capsys.readouterr().out)["designs"][0]
+    assert (first["part"], first["layout"], first["calibration_route"]) == (
+        "ST IIS3DWB", "six", "precision two-axis stage")
+    assert first["lever_arm_m"] == pytest.approx(0.0375, rel=1e-12)
+    assert math.degrees(first["certified_upper_rad_s"]) == pytest.approx(6.96, rel=0.01)
+    assert (out / "report.html").is_file() and (out / "designs.csv").is_file()
+    assert main(["parts", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
+                 "--report", str(tmp_path / "parts"), "--format", "json"]) == 0
+    parts = {p["part"]: p for p in json.loads(capsys.readouterr().out)["parts"]}
+    assert parts["ST IIS3DWB"]["verdict"].startswith("meets after calibration to ε 116")
+    assert main(["requirements", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
+                 "--out", str(tmp_path / "order.xlsx")]) == 0
+    assert (tmp_path / "order.xlsx").is_file()

@@ -9,8 +9,10 @@ from .options import Command, refuse_unused
 from .output import Output, plain
 from .request_options import (
     add_purchase,
+    add_report,
     add_request,
     calibration_routes,
+    check_report,
     purchase_terms,
     request,
 )
@@ -53,12 +55,13 @@ def _choose(args):
         raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)} (the "
                                     "built-in layouts that observe the rate)", args.layouts,
                          "--layouts")
+    check_report(args)
     parts = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
     if not parts:
         raise InputError("catalogue", "at least one part", "none", "--catalogue")
-    designs = grid.designs()
-    table, searched = choose(designs, tolerances, purchase_terms(args), parts,
-                             calibration_routes(args), _housing(args), layouts)
+    designs, terms, routes, box = grid.designs(), purchase_terms(args), calibration_routes(
+        args), _housing(args)
+    table, searched = choose(designs, tolerances, terms, parts, routes, box, layouts)
     record = {"rate_error_rad_s": float(designs.rate_error[0]), "parts_considered": len(parts),
               "layouts": ",".join(layouts), "candidates_searched":
               searched["candidates_searched"], "designs_found": len(table),
@@ -68,7 +71,23 @@ def _choose(args):
     ending = {} if len(table) else {
         "exit_status": EXIT_INFEASIBLE,
         "message": f"infeasible: no design meets Δω*; {_closest_text(searched['closest'])}"}
+    if args.report is not None:
+        written = _report(args.report, table, grid, tolerances, terms, parts, routes, box,
+                          layouts)
+        ending["message"] = "; ".join(filter(None, [ending.get("message"),
+                                                    f"the report is in {written}"]))
     return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, **ending)
+
+
+def _report(out, table, grid, tolerances, terms, parts, routes, box, layouts):
+    """The report folder of a choice: its designs ``table``, as a study's table would be."""
+    from ..io.study_files import TableSpec
+    from ..reporting.report_folder import write_point_report
+
+    specs = [TableSpec("designs", "choose", {
+        "grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
+        "routes": routes, "housing": box, "layouts": layouts})]
+    return write_point_report("choose", "Designs to order", specs, out, {"designs": table})
 
 
 def _setup_choose(p):
@@ -80,6 +99,7 @@ def _setup_choose(p):
                    help="choose only among the parts of --catalogue files")
     p.add_argument("--layouts", metavar="NAMES",
                    help="built-in layouts to try (default six,nine,tetrahedron)")
+    add_report(p)
 
 
 COMMANDS = (

@@ -75,18 +75,29 @@ def _parts(args):
                   parts_usable=sum(c["usable"] for c in checked))
     ending = _ending(sheet, checked)
     if args.report is not None:
-        from ..io.study_files import TableSpec
-        from ..reporting.report_folder import write_point_report
-
-        specs = [*point_tables(grid, tolerances, terms), TableSpec("parts", "parts", {
-            "grid": grid, "tolerances": tolerances, "terms": terms, "parts": catalogue,
-            "routes": routes})]
-        written = write_point_report("parts", "Parts against the requirement sheet", specs,
-                                     args.report)
+        written = _report(args.report, grid, tolerances, terms, catalogue, routes,
+                          [flat_row(c) for c in checked])
         ending["message"] = "; ".join(filter(None, [ending.get("message"),
                                                     f"the report is in {written}"]))
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
                   flat_rows=[flat_row(c) for c in checked], **ending)
+
+
+def _report(out, grid, tolerances, terms, catalogue, routes, rows: list[dict]):
+    """The report folder of a parts check: the point's requirement and the parts ``rows``
+    this run made, as a study's tables would be."""
+    import pandas as pd
+
+    from ..io.study_files import TableSpec
+    from ..reporting.report_folder import write_point_report
+    from ..reporting.studies import run_table
+
+    specs = [*point_tables(grid, tolerances, terms), TableSpec("parts", "parts", {
+        "grid": grid, "tolerances": tolerances, "terms": terms, "parts": catalogue,
+        "routes": routes})]
+    tables = {"requirements": run_table(specs[0]), "parts": pd.DataFrame(rows)}
+    return write_point_report("parts", "Parts against the requirement sheet", specs, out,
+                              tables)
 
 
 def _setup_parts(p):

@@ -58,6 +58,9 @@ KINDS:
     ``range_headroom``, ``catalogues`` (a list of your own catalogue files, beside the built-in
     one; paths relative to the study file), ``parts`` (a list of part names among them;
     default every part). Each part with its verdict (:mod:`gfimu_design.io.part_verdicts`).
+``choose`` (the designs a buyer can order: gfimu_design.derivation.design_choice)
+    the keys of ``parts``, and ``housing`` ("60 mm cube"; without it, lever arms up to the
+    design's), ``layouts`` (among six, nine, tetrahedron; default all three).
 ``layouts`` (built-in layouts compared like for like: gfimu_design.derivation.layout_comparison)
     ``layouts`` (a list; default all), ``lever_arm`` or ``housing`` ("60 mm cube": each
     layout at the largest lever arm that fits), ``specific_force``, ``omega_max``,
@@ -233,6 +236,17 @@ def _parts_params(params: dict) -> dict:
             "terms": terms, "parts": [known[name] for name in names]}
 
 
+def _choose_params(params: dict) -> dict:
+    from ..derivation.design_choice import LAYOUTS as OBSERVING
+
+    parts = _parts_params({k: v for k, v in params.items() if k != "layouts" and k != "housing"})
+    layouts = params.get("layouts", list(OBSERVING))
+    if not set(layouts) <= set(OBSERVING):
+        raise InputError("layouts", f"layouts among {', '.join(OBSERVING)} (those that observe "
+                                    "the rate)", layouts)
+    return {**parts, "layouts": tuple(layouts), "housing": params.get("housing")}
+
+
 def _layouts_params(params: dict) -> dict:
     if ("lever_arm" in params) == ("housing" in params):
         raise InputError("lever_arm", "either lever_arm or housing (one of them)")
@@ -287,6 +301,10 @@ KINDS: dict[str, TableKind] = {
                         "range_headroom": ("quantity", False), "parts": ("names", False),
                         "catalogues": ("names", False)},
                        _parts_params, True),
+    "choose": TableKind({**_DESIGN_KEYS, "temperature_range": ("text", False),
+                         "range_headroom": ("quantity", False), "parts": ("names", False),
+                         "catalogues": ("names", False), "housing": ("housing", False),
+                         "layouts": ("layouts", False)}, _choose_params, True),
     "layouts": TableKind({"layouts": ("layouts", False), "lever_arm": ("quantity", False),
                           "housing": ("housing", False), "specific_force": ("quantity", True),
                           "omega_max": ("quantity", True), "angular_accel": ("quantity", False),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..derivation.design_choice import choose
 from ..derivation.joint_allocation import beside_joint
 from ..derivation.layout_comparison import compare
 from ..derivation.lever_arm_allocation import allocate_lever_arm
@@ -19,6 +20,7 @@ from ..derivation.requirement import derive
 from ..derivation.sweep import pareto_front, sweep_grid
 from ..errors import InputError
 from ..execution.executors import executor as make_executor
+from ..io.calibration_routes import load_routes
 from ..io.columns import COLUMNS
 from ..io.part_verdicts import judge_parts
 from ..io.study_files import Study, TableSpec
@@ -113,6 +115,13 @@ def _parts(p: dict, executor) -> pd.DataFrame:
     return pd.DataFrame([flat_row(c) for c in checked])
 
 
+def _choose(p: dict, executor) -> pd.DataFrame:
+    """The designs a buyer can order, certified, ranked, with their Pareto front."""
+    table, _ = choose(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"],
+                      p.get("routes") or load_routes(), p["housing"], p["layouts"])
+    return table
+
+
 def _layouts(p: dict, executor) -> pd.DataFrame:
     """Built-in layouts compared like for like."""
     return compare(p["layouts"],
@@ -123,7 +132,8 @@ def _layouts(p: dict, executor) -> pd.DataFrame:
 
 RUNNERS = {"omega_minmin": _omega_minmin, "region": _region, "budget": _budget,
            "installation": _installation, "allocation": _allocation,
-           "verification": _verification, "parts": _parts, "layouts": _layouts}
+           "verification": _verification, "parts": _parts, "choose": _choose,
+           "layouts": _layouts}
 """The runner of each table kind (io.study_files.KINDS): ``run(params, executor)``."""
 
 

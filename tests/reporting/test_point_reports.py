@@ -58,3 +58,29 @@ def test_a_studys_parts_table_takes_the_users_catalogue_beside_the_study(tmp_pat
     table = run_table(study.tables[0])
     assert set(table.part) == {"Example high-g part (invented figures)", "ADI ADXL355"}
     assert table.verdict.notna().all()
+
+
+def test_choose_writes_its_report_and_is_a_study_table_kind(tmp_path, capsys):
+    """choose --report writes the designs table it printed; a study's ``choose`` table takes
+    the same inputs (a catalogue beside the study, layouts, a housing)."""
+    catalogue = tmp_path / "mine.toml"
+    catalogue.write_text('[[part]]\nname = "good part"\naxes = 3\nranges = ["16 g"]\n'
+                         'source = "a test"\nnoise_density = { value = "60 ug/rtHz", spec = '
+                         '"max" }\nbandwidth = { value = "1 kHz", spec = "max" }\n'
+                         'bias_stability = { value = "50 ug", spec = "max" }\n',
+                         encoding="utf-8")
+    out = tmp_path / "order"
+    assert main(["choose", "--config", str(EXAMPLES / "order.toml"), "--housing",
+                 "100 mm cube", "--no-builtin-catalogue", "--catalogue", str(catalogue),
+                 "--layouts", "six", "--report", str(out), "--format", "json"]) == 0
+    printed = json.loads(capsys.readouterr().out)["designs"]
+    written = pd.read_csv(out / "designs.csv")
+    assert len(written) == len(printed) >= 1 and set(written.part) == {"good part"}
+    study_file = tmp_path / "buy.toml"
+    study_file.write_text('[study]\ntitle = "Buy"\n\n[[tables]]\nname = "d"\nkind = "choose"\n'
+                          'catalogues = ["mine.toml"]\nparts = ["good part"]\nlayouts = '
+                          '["six"]\nhousing = "100 mm cube"\n[tables.design]\nomega_min = '
+                          '"2 rev/s"\nrate_error = "10 deg/s"\nspecific_force = "2 g"\n',
+                          encoding="utf-8")
+    table = run_table(load_study(study_file).tables[0])
+    assert list(table.lever_arm_m) == [row["lever_arm_m"] for row in printed]
