@@ -5,8 +5,13 @@ digits, as openpyxl writes numbers) and key (:mod:`gfimu_design.io.columns`), so
 reader and a tool read the same numbers:
 
 ``Requirement``
-    The design point, then one row per line a purchase order carries (measurement range,
-    the six tolerances): the value, what it means and the datasheet figure to read it against.
+    The buy sheet: the design point and the quantities an order needs (how many
+    accelerometers, at how many points, the noise bandwidth and k, the temperature span),
+    then one row per line a purchase order carries (measurement range, the six tolerances):
+    the value, what it means, the datasheet figure to read it against, and the value again
+    as a number in its datasheet unit (``number``, ``unit``: a spreadsheet computes with
+    it); the calibration route its ε and η call for; the tool, its version and the date
+    last; set up to print on A4, landscape, one page wide, the header on every page.
 ``All values``
     Every line of the requirement record, by section, as the terminal prints it.
 ``Ways out``
@@ -20,8 +25,10 @@ buyer edited (a sheet of quotes added, a cell changed) is never lost
 
 from __future__ import annotations
 
+from datetime import date
 from pathlib import Path
 
+from ..version import __version__
 from .columns import COLUMNS, DESIGN_SECTION, REQUIREMENT_SECTIONS, redundant
 from .output_paths import (
     WORKBOOK_CREATOR,
@@ -31,11 +38,14 @@ from .output_paths import (
     workbook_fingerprint,
 )
 from .spreadsheet_safety import as_text_cells
-from .units import datasheet
+from .units import datasheet, datasheet_unit
 
 HEADER = ("line", "value", "SI value", "key")
 SHEET_DESIGN_KEYS = ("bound", "grade", *dict(REQUIREMENT_SECTIONS)[DESIGN_SECTION])
-WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60}
+ORDER_KEYS = ("accelerometers", "accelerometer_sites", "noise_bandwidth_hz", "noise_sigmas",
+              "temperature_low_c", "temperature_high_c")
+"""The quantities of an order beside the sheet's lines (derivation.purchase.PURCHASE_KEYS)."""
+WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60, "G": 12, "H": 10}
 
 
 def _shown(record: dict, key: str) -> bool:
@@ -72,14 +82,41 @@ def _append(sheet, values: tuple) -> None:
     as_text_cells(sheet[sheet.max_row])
 
 
+def _number(key: str, value) -> tuple:
+    """(number in its datasheet unit, the unit) of a line; () where it has no unit."""
+    kind = COLUMNS.get(key, (key, None))[1]
+    if kind is None or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return ()
+    unit, factor = datasheet_unit(float(value), kind)
+    return (float(value) / factor, unit)
+
+
 def _requirement(book, record: dict) -> None:
-    sheet = _sheet(book, "Requirement", (*HEADER, "what it means", "read it against"))
-    for key in ("status", "reason", *SHEET_DESIGN_KEYS):
+    sheet = _sheet(book, "Requirement", (*HEADER, "what it means", "read it against",
+                                         "number", "unit"))
+    for key in ("status", "reason", *SHEET_DESIGN_KEYS, *ORDER_KEYS):
         if _shown(record, key):
-            _append(sheet, _cells(key, record[key]))
+            _append(sheet, (*_cells(key, record[key]), "", "", *_number(key, record[key])))
     for line in record.get("sheet") or ():
         _append(sheet, (*_cells(line["key"], line["value_si"]), line["meaning"],
-                      line["read_against"]))
+                        line["read_against"], *_number(line["key"], line["value_si"])))
+    for key in ("calibration_route", "calibration_reason"):
+        if _shown(record, key):
+            _append(sheet, _cells(key, record[key]))
+    made = f"gfimu-design {__version__}, {date.today().isoformat()}"
+    _append(sheet, ("made by", made, None, "made_by"))
+    _print_setup(sheet, made)
+
+
+def _print_setup(sheet, made: str) -> None:
+    """A4, landscape, one page wide, the header row on every page, the maker in the footer."""
+    sheet.page_setup.paperSize = sheet.PAPERSIZE_A4
+    sheet.page_setup.orientation = sheet.ORIENTATION_LANDSCAPE
+    sheet.page_setup.fitToWidth, sheet.page_setup.fitToHeight = 1, 0
+    sheet.sheet_properties.pageSetUpPr.fitToPage = True
+    sheet.print_title_rows = "1:1"
+    sheet.oddFooter.left.text = made
+    sheet.oddFooter.right.text = "page &P of &N"
 
 
 def _all_values(book, record: dict) -> None:

@@ -222,3 +222,23 @@ def test_a_zip_bomb_named_like_its_workbook_is_refused_within_bounded_memory(cap
     assert main(["requirements", "--no-joint-sheet", "--out", str(bomb)]) == 6
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak < 200 * 1024  # kB
     assert "changed since" in capsys.readouterr().err
+
+
+def test_the_first_tab_is_the_complete_buy_sheet(capsys, tmp_path):
+    """Issue 24 item 5: the quantities of an order (accelerometers, points, B, k, the
+    temperature span), each line's value also as a number in its datasheet unit (195.1 µg
+    as 195.1…, 'µg'), the calibration route's reason, the maker and date, A4 print set-up."""
+    _, record, book, _ = _written(capsys, tmp_path)
+    rows = _rows(book["Requirement"])
+    for key in ("accelerometers", "accelerometer_sites", "noise_bandwidth_hz", "noise_sigmas",
+                "temperature_low_c", "temperature_high_c"):
+        assert rows[key][2] == record[key]
+    number, unit = rows["bias_m_s2"][6:8]
+    assert unit == "µg" and number == pytest.approx(record["bias_m_s2"] / 9.80665e-6,
+                                                    rel=1e-12)
+    assert isinstance(rows["position_tol_m"][6], float) and rows["position_tol_m"][7] == "µm"
+    assert rows["calibration_reason"][1] == record["calibration_reason"]
+    assert rows["made_by"][1].startswith("gfimu-design ")
+    sheet = book["Requirement"]
+    assert str(sheet.page_setup.paperSize) == sheet.PAPERSIZE_A4  # 9, A4 in OOXML
+    assert sheet.page_setup.orientation == "landscape" and sheet.print_title_rows == "$1:$1"
