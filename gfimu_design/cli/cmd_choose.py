@@ -13,6 +13,7 @@ from .request_options import (
     add_request,
     calibration_routes,
     check_report,
+    housing_of,
     purchase_terms,
     request,
 )
@@ -20,17 +21,6 @@ from .request_options import (
 CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "lever_arm_m",
                      "calibration_route", "misalignment_tol_rad", "position_tol_m",
                      "certified_upper_rad_s", "margin", "pareto"]
-
-
-def _housing(args):
-    """The housing of ``--housing`` (or the config file's design), None where not given."""
-    from ..io.fields import housing
-    from ..io.toml_files import load_toml
-
-    raw = args.housing
-    if raw is None and args.config:
-        raw = (load_toml(args.config).get("design") or {}).get("housing")
-    return None if raw is None else housing(raw, "housing")
 
 
 def _closest_text(closest: dict | None) -> str:
@@ -60,7 +50,7 @@ def _choose(args):
     if not parts:
         raise InputError("catalogue", "at least one part", "none", "--catalogue")
     designs, terms, routes, box = grid.designs(), purchase_terms(args), calibration_routes(
-        args), _housing(args)
+        args), housing_of(args)
     table, searched = choose(designs, tolerances, terms, parts, routes, box, layouts)
     record = {"rate_error_rad_s": float(designs.rate_error[0]), "parts_considered": len(parts),
               "layouts": ",".join(layouts), "candidates_searched":

@@ -20,6 +20,7 @@ from .request_options import (
     check_report,
     point_tables,
     purchase_terms,
+    remedy_limits,
     request,
 )
 
@@ -71,7 +72,7 @@ def _requirements(args):
             refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
         record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
                                  args.joint_sheet, args.smallest_feasible,
-                                 calibration_routes(args))
+                                 calibration_routes(args), remedy_limits(args, grid))
     else:
         refuse_unused(args, ["method", "smallest_feasible"], LEVER_ARM_SOLVED)
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")

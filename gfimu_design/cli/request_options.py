@@ -89,6 +89,30 @@ def point_tables(grid, tolerances, terms, method: str = "auto", lever_arm=None) 
         "method": method, "joint_beside": False, "terms": terms})]
 
 
+def housing_of(args):
+    """The housing of ``--housing`` (or the config file's design), None where not given."""
+    from ..io.fields import housing
+    from ..io.toml_files import load_toml
+
+    raw = args.housing
+    if raw is None and getattr(args, "config", None):
+        raw = (load_toml(args.config).get("design") or {}).get("housing")
+    return None if raw is None else housing(raw, "housing")
+
+
+def remedy_limits(args, grid):
+    """What an infeasible point's ways out are held to: the housing (its largest lever arm
+    for the layout: the grid's, where a housing is given), the largest range of the built-in
+    catalogue's parts, the calibration routes (derivation.remedy_limits)."""
+    from ..derivation.remedy_limits import Limits
+    from ..io.parts_catalogue import load_catalogues
+
+    box = housing_of(args)
+    return Limits(float(grid.designs().lever_arm[0]) if box is not None else None,
+                  max(max(part.ranges) for part in load_catalogues()),
+                  calibration_routes(args), str(box) if box is not None else "")
+
+
 def calibration_routes(args):
     """The built-in calibration routes and those of ``--routes`` files."""
     from ..io.calibration_routes import load_routes

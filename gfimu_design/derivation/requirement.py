@@ -15,35 +15,38 @@ from .design_points import Designs
 from .joint_allocation import beside_joint
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
 from .remedies import remedies, smallest_lever_arm, smallest_rate_error
+from .remedy_limits import Limits, held_to
 from .tolerances import Tolerance, resolve
 
 
 def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
            method: str = "auto", joint_sheet: bool = True, smallest_feasible: bool = False,
-           routes: Routes | None = None):
+           routes: Routes | None = None, limits: Limits | None = None):
     """The requirement of the one point ``designs``: its allocation row (a dict, with the
     complete sheet's keys, ``sheet`` where solved and ``remedies`` where infeasible) and the
     joint grade's witness (None in other grades); ``smallest_feasible``: search the smallest
     feasible lever arm and Δω* of a feasible point in a grade without their closed form;
-    ``routes``: the calibration route the sheet's ε and η call for (:func:`complete`)."""
+    ``routes``: the calibration route the sheet's ε and η call for; ``limits``: what the
+    ways out are held to (:func:`complete`)."""
     tolerances = resolve(tolerances)
     table, (witness,) = allocate_in_grade(designs, tolerances, method)
     if joint_sheet and not GRADES[designs.bound].certified and designs.combination == "worst":
         table = beside_joint(table, designs, tolerances)
     return complete(table.iloc[0], designs, tolerances, terms,
-                    smallest_feasible=smallest_feasible, routes=routes), witness
+                    smallest_feasible=smallest_feasible, routes=routes, limits=limits), witness
 
 
 def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: PurchaseTerms,
              with_remedies: bool = True, smallest_feasible: bool = False,
-             routes: Routes | None = None) -> dict:
+             routes: Routes | None = None, limits: Limits | None = None) -> dict:
     """Allocation ``row`` as a dict with the complete sheet and, where infeasible (and
     ``with_remedies``), the remedies, the smallest feasible lever arm among them. A feasible
     point's smallest lever arm in a grade without its closed form (``search``, ``joint``)
     costs a search per grid point, several times the sheet's, and its smallest Δω* in the
     certified grade a search to 1 %: they are searched only where ``smallest_feasible`` asks
     (else left NaN, and the sheet does not wait for them). Given ``routes``, the
-    calibration route its ε and η call for (:meth:`~.calibration.Routes.route_for`)."""
+    calibration route its ε and η call for (:meth:`~.calibration.Routes.route_for`); given
+    ``limits``, each way out says which of them it breaks (:mod:`.remedy_limits`)."""
     record = {"grade": GRADES[designs.bound].label, **dict(row.items())}
     record.update(purchase_record(row, designs, terms))
     if row["status"] in ACCEPTED:
@@ -53,6 +56,9 @@ def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: Pur
                                            float(row["position_tol_m"])))
     if row["status"] == "infeasible" and with_remedies:
         record["remedies"] = remedies(row, designs, tolerances)
+        if limits is not None:
+            record["remedies"] = held_to(record["remedies"], designs, tolerances, terms,
+                                         limits)
     asked = smallest_feasible and row["status"] in ACCEPTED
     if with_remedies and asked and GRADES[designs.bound].certified:
         record["rate_error_min_feasible_rad_s"] = smallest_rate_error(designs, tolerances)

@@ -3,6 +3,7 @@ is feasible) and is the smallest to the precision it states (just below it is no
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -112,3 +113,26 @@ def test_smallest_lever_arm_is_reported_in_the_grades_without_a_closed_form(caps
         else _status
     assert status(replace(designs, lever_arm=value)) == "optimal"
     assert status(replace(designs, lever_arm=value / (1 + rtol) / 1.001)) == "infeasible"
+
+
+@pytest.mark.slow
+def test_ways_out_say_which_limit_they_break(capsys):
+    """Issue 24 item 4, the tutorial's projectile (25 mm, 10–50 rev/s, 20 g, 2 °/s): the
+    smallest lever arm that works needs 514 g of range (F∥ at that lever arm plus 25 %),
+    beyond every catalogue part (the largest, the ADXL372's 200 g), and a calibration no
+    route reaches; in a 50 mm cube (the six-unit then has 25 mm) it breaks the housing too."""
+    config = str(Path(__file__).resolve().parents[2] / "examples" / "unit.toml")
+    projectile = ["--omega-min", "10 rev/s", "--omega-max", "50 rev/s", "--specific-force",
+                  "20 g", "--rate-error", "2 deg/s", "--no-joint-sheet", "--format", "json"]
+    assert main(["requirements", "--config", config, "--no-joint-sheet", "--format",
+                 "json"]) == 3
+    ways = {w["remedy"]: w for w in json.loads(capsys.readouterr().out)["remedies"]}
+    lever = ways["lever_arm"]
+    assert lever["within_limits"] is False
+    assert any(b.startswith("the range: 514 g needed, no catalogue part has more than 200 g")
+               for b in lever["breaks"])
+    assert any(b.startswith("calibration: ") for b in lever["breaks"])
+    assert main(["requirements", *projectile, "--housing", "50 mm cube"]) == 3
+    ways = {w["remedy"]: w for w in json.loads(capsys.readouterr().out)["remedies"]}
+    assert ways["lever_arm"]["breaks"][0].startswith("the housing: ")
+    assert "cube of edge 50 mm holds at most 25 mm" in ways["lever_arm"]["breaks"][0]
