@@ -8,10 +8,12 @@ from ..errors import EXIT_INFEASIBLE, InputError
 from .options import Command, refuse_unused
 from .output import Output, plain
 from .request_options import (
+    add_catalogue,
     add_purchase,
     add_report,
     add_request,
     calibration_routes,
+    catalogue,
     check_report,
     housing_of,
     purchase_terms,
@@ -35,7 +37,6 @@ def _closest_text(closest: dict | None) -> str:
 
 def _choose(args):
     from ..derivation.design_choice import LAYOUTS, choose
-    from ..io.parts_catalogue import load_catalogues
 
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
@@ -46,9 +47,7 @@ def _choose(args):
                                     "built-in layouts that observe the rate)", args.layouts,
                          "--layouts")
     check_report(args)
-    parts = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
-    if not parts:
-        raise InputError("catalogue", "at least one part", "none", "--catalogue")
+    parts = catalogue(args)
     designs, terms, routes, box = grid.designs(), purchase_terms(args), calibration_routes(
         args), housing_of(args)
     table, searched = choose(designs, tolerances, terms, parts, routes, box, layouts)
@@ -83,10 +82,7 @@ def _report(out, table, grid, tolerances, terms, parts, routes, box, layouts):
 def _setup_choose(p):
     add_request(p, axes=False)
     add_purchase(p)
-    p.add_argument("--catalogue", action="append", metavar="FILE.toml",
-                   help="a parts catalogue of your own, beside the built-in one")
-    p.add_argument("--no-builtin-catalogue", action="store_true",
-                   help="choose only among the parts of --catalogue files")
+    add_catalogue(p, "choose only among the parts of --catalogue files")
     p.add_argument("--layouts", metavar="NAMES",
                    help="built-in layouts to try (default six,nine,tetrahedron)")
     add_report(p)

@@ -4,14 +4,16 @@ sheet, and the allocation re-solved around each part that fits."""
 from __future__ import annotations
 
 from ..derivation.tolerances import TOLERANCE_KEYS
-from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED, InputError
+from ..errors import EXIT_INFEASIBLE, EXIT_SOLVER_FAILED
 from .options import Command, refuse_unused
 from .output import Output, plain
 from .request_options import (
+    add_catalogue,
     add_purchase,
     add_report,
     add_request,
     calibration_routes,
+    catalogue,
     check_report,
     point_tables,
     purchase_terms,
@@ -25,17 +27,6 @@ PARTS_TABLE_KEYS = ["part", "verdict", "best_rate_error_rad_s", "lever_arm_min_m
 SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_error_rad_s",
               "accel_error_budget_m_s2",
               *TOLERANCE_KEYS.values())
-
-
-def _catalogue(args):
-    """The parts of the built-in catalogue (unless --no-builtin-catalogue) and --catalogue."""
-    from ..io.parts_catalogue import load_catalogues
-
-    if args.no_builtin_catalogue and not args.catalogue:
-        raise InputError("no_builtin_catalogue", "a --catalogue of your own beside it (without "
-                                                 "one there is no part to check)", True,
-                         "--no-builtin-catalogue")
-    return load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
 
 
 def _ending(sheet, checked: list[dict]) -> dict:
@@ -66,16 +57,16 @@ def _parts(args):
         refuse_unused(args, ["lever_arm_range"], "with parts (the lever arm is given)")
     refuse_unused(args, ["method"], "with parts (the closed form, or the joint exchange)")
     check_report(args)
-    catalogue, routes = _catalogue(args), calibration_routes(args)
+    parts, routes = catalogue(args), calibration_routes(args)
     designs, terms = grid.designs(), purchase_terms(args)
-    sheet, checked = judge_parts(designs, tolerances, terms, catalogue, routes)
+    sheet, checked = judge_parts(designs, tolerances, terms, parts, routes)
     record = {"layout": grid.layout_name, **{key: plain(sheet[key]) for key in SHEET_KEYS}}
     record.update(purchase_record(sheet, designs, terms))
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum(c["usable"] for c in checked))
     ending = _ending(sheet, checked)
     if args.report is not None:
-        written = _report(args.report, grid, tolerances, terms, catalogue, routes,
+        written = _report(args.report, grid, tolerances, terms, parts, routes,
                           [flat_row(c) for c in checked])
         ending["message"] = "; ".join(filter(None, [ending.get("message"),
                                                     f"the report is in {written}"]))
@@ -83,7 +74,7 @@ def _parts(args):
                   flat_rows=[flat_row(c) for c in checked], **ending)
 
 
-def _report(out, grid, tolerances, terms, catalogue, routes, rows: list[dict]):
+def _report(out, grid, tolerances, terms, parts, routes, rows: list[dict]):
     """The report folder of a parts check: the point's requirement and the parts ``rows``
     this run made, as a study's tables would be."""
     import pandas as pd
@@ -93,7 +84,7 @@ def _report(out, grid, tolerances, terms, catalogue, routes, rows: list[dict]):
     from ..reporting.studies import run_table
 
     specs = [*point_tables(grid, tolerances, terms), TableSpec("parts", "parts", {
-        "grid": grid, "tolerances": tolerances, "terms": terms, "parts": catalogue,
+        "grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
         "routes": routes})]
     tables = {"requirements": run_table(specs[0]), "parts": pd.DataFrame(rows)}
     return write_point_report("parts", "Parts against the requirement sheet", specs, out,
@@ -103,11 +94,7 @@ def _report(out, grid, tolerances, terms, catalogue, routes, rows: list[dict]):
 def _setup_parts(p):
     add_request(p, axes=False)
     add_purchase(p)
-    p.add_argument("--catalogue", action="append", metavar="FILE.toml",
-                   help="a parts catalogue of your own (schema in "
-                        "gfimu_design/io/parts_catalogue.py), beside the built-in one")
-    p.add_argument("--no-builtin-catalogue", action="store_true",
-                   help="check only the parts of --catalogue files")
+    add_catalogue(p, "check only the parts of --catalogue files")
     add_report(p)
 
 

@@ -89,6 +89,26 @@ def point_tables(grid, tolerances, terms, method: str = "auto", lever_arm=None) 
         "method": method, "joint_beside": False, "terms": terms})]
 
 
+def add_catalogue(p, only: str):
+    """``--catalogue`` (files of the user's parts, beside the built-in catalogue) and
+    ``--no-builtin-catalogue`` (``only``: what the command then does with theirs alone)."""
+    p.add_argument("--catalogue", action="append", metavar="FILE.toml",
+                   help="a parts catalogue of your own (schema in "
+                        "gfimu_design/io/parts_catalogue.py), beside the built-in one")
+    p.add_argument("--no-builtin-catalogue", action="store_true", help=only)
+
+
+def catalogue(args) -> list:
+    """The parts of the built-in catalogue (unless --no-builtin-catalogue) and --catalogue."""
+    from ..io.parts_catalogue import load_catalogues
+
+    if args.no_builtin_catalogue and not args.catalogue:
+        raise InputError("no_builtin_catalogue", "a --catalogue of your own beside it (without "
+                                                 "one there is no part)", True,
+                         "--no-builtin-catalogue")
+    return load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+
+
 def housing_of(args):
     """The housing of ``--housing`` (or the config file's design), None where not given."""
     from ..io.fields import housing

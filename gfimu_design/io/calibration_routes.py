@@ -31,7 +31,7 @@ from ..derivation.calibration import Practice, Reach, Route, Routes
 from ..errors import InputError
 from ..physics.checks import positive
 from .fields import quantity
-from .toml_files import find_line, load_toml
+from .toml_files import load_toml, read_entries
 from .units import ANGLE, LENGTH
 
 BASES = ("V", "D", "U")
@@ -90,15 +90,7 @@ def load_route_file(path: str | Path, builtin: bool = False):
     if set(data) - allowed or not isinstance(data.get("route"), list):
         raise InputError("route", "a table of [[route]] entries and nothing else",
                          ", ".join(data) or "an empty file", str(path))
-    routes = []
-    for index, raw in enumerate(data["route"]):
-        try:
-            routes.append(_route(raw, f"route[{index}]"))
-        except InputError as err:
-            key = err.field.split(".")[1] if "." in err.field else "name"
-            line = find_line(path, ["[[route]]"] * (index + 1), key)
-            raise err.at(f"{path}:{line}: {err.field}" if line else f"{path}: {err.field}") \
-                from None
+    routes = read_entries(path, data["route"], "route", _route)
     return routes, _practice(data["practice"]) if builtin else None
 
 

@@ -34,7 +34,7 @@ from ..derivation.parts import FIGURES, SPECS, Figure, Part
 from ..errors import InputError
 from ..physics.checks import positive
 from .fields import FREQUENCY, quantity
-from .toml_files import find_line, load_toml
+from .toml_files import load_toml, read_entries
 from .units import ACCELERATION, NOISE_DENSITY, RATIO
 
 FIGURE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
@@ -94,16 +94,7 @@ def load_catalogue(path: str | Path) -> list[Part]:
     if set(data) != {"part"} or not isinstance(data["part"], list):
         raise InputError("part", "a catalogue of [[part]] tables and nothing else",
                          ", ".join(data) or "an empty file", str(path))
-    parts = []
-    for index, raw in enumerate(data["part"]):
-        try:
-            parts.append(_part(raw, f"part[{index}]"))
-        except InputError as err:
-            key = err.field.split(".")[1] if "." in err.field else "name"
-            line = find_line(path, ["[[part]]"] * (index + 1), key)
-            raise err.at(f"{path}:{line}: {err.field}" if line else f"{path}: {err.field}") \
-                from None
-    return parts
+    return read_entries(path, data["part"], "part", _part)
 
 
 def load_catalogues(paths=(), builtin: bool = True) -> list[Part]:

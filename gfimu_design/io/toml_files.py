@@ -75,3 +75,18 @@ def key_line(path: str | Path, dotted: str) -> int | None:
     """The line of ``dotted`` (``section.key`` or ``tolerances.NAME.key``) in a TOML file."""
     *sections, key = dotted.split(".")
     return find_line(path, [f"[{'.'.join(sections)}]"] if sections else [], key)
+
+
+def read_entries(path: str | Path, entries: list, header: str, read) -> list:
+    """Each entry of a file's ``[[header]]`` array read by ``read(raw, field)`` (field
+    ``header[i]``); an InputError of one names the file, its line and key."""
+    items = []
+    for index, raw in enumerate(entries):
+        try:
+            items.append(read(raw, f"{header}[{index}]"))
+        except InputError as err:
+            key = err.field.split(".")[1] if "." in err.field else "name"
+            line = find_line(path, [f"[[{header}]]"] * (index + 1), key)
+            raise err.at(f"{path}:{line}: {err.field}" if line else f"{path}: {err.field}") \
+                from None
+    return items
