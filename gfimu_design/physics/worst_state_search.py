@@ -155,7 +155,7 @@ def _rate_models(model: JointModel, omega, d_omega):
     d_squared = 2.0 * np.matmul(omega[:, None, :], d_omega)[:, :, None, :]  # (N, 1, 1, 3)
     along_p, d_along_p = (omega @ p.T)[..., None], np.matmul(p, d_omega)[:, :, None, :]
     on_frame = np.einsum("ifc,nc->nif", frame, omega)
-    d_on_frame = np.einsum("ifc,nck->nifk", frame, d_omega)
+    d_on_frame = np.matmul(frame[None], d_omega[:, None])  # (N, n, 3, 3): f, then k
     frame_p = model.frame_p
     force = along_p * on_frame - squared * frame_p
     d_force = (d_along_p * on_frame[..., None] + along_p[..., None] * d_on_frame
@@ -244,9 +244,10 @@ def _chunk_bounds(model: JointModel, boxes: Boxes, t: np.ndarray):
     rate_part, d_rate = _rate_models(model, omega, d_omega)
     w0_hull = _cone_hulls(boxes.face_force, boxes.lower[:, 3:5], boxes.upper[:, 3:5])
     alpha_hull = _cone_hulls(boxes.face_accel, boxes.lower[:, 5:7], boxes.upper[:, 5:7])
-    rate = rate_part[:, None] + np.einsum("vk,nk,nick->nvic", VERTICES, half[:, :3], d_rate)
+    steps = VERTICES.T[None] * half[:, :3, None]  # (N, 3, 8): the rate vertices' steps
+    rate = rate_part[..., None] + np.matmul(d_rate, steps[:, None])  # (N, n, 12, 8)
     # parts first, then boxes, accelerometers, rate vertices, W0's and ω̇'s hull vertices
-    rate = np.transpose(rate, (3, 0, 2, 1))[..., None, None]  # (12, N, n, 8, 1, 1)
+    rate = np.transpose(rate, (2, 0, 1, 3))[..., None, None]  # (12, N, n, 8, 1, 1)
     from_w0_accel = force_linear(model, env.specific_force * w0_hull[:, :, None],
                                  env.angular_accel * alpha_hull[:, None, :])
     from_w0_accel = np.transpose(from_w0_accel, (4, 0, 3, 1, 2))[:, :, :, None]
