@@ -20,7 +20,7 @@ from .request_options import (
     request,
 )
 
-CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "lever_arm_m",
+CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "parts_cost", "lever_arm_m",
                      "calibration_route", "misalignment_tol_rad", "position_tol_m",
                      "certified_upper_rad_s", "margin", "pareto"]
 

@@ -9,6 +9,10 @@ certified upper bound of the joint grade's search over the envelope, to SEARCH_R
 (:func:`certified_rate_error`); it is feasible where that is at most Δω*, and its
 ``margin`` is Δω* over it.
 
+``parts_cost`` is the packages times the part's price where the catalogue gives one (none is
+invented); the Pareto front is over lever arm, calibration demand and, where every design
+has a price, that cost.
+
 Pruning, cheapest first, so that only what can win is searched: a part whose range (at that
 layout and lever arm, :func:`.purchase.measurement_range`) or bandwidth fails, or whose
 datasheet gives no noise density, is out; routes are tried from the finest, and where the
@@ -37,7 +41,6 @@ from .joint_allocation import model_of
 from .parts import Part, check, fixed_tolerances, unsolved_because
 from .purchase import PurchaseTerms
 from .remedies import JOINT_NODES
-from .sweep import pareto_front
 from .tolerances import TOLERANCES, Tolerance, best_achievable, resolve
 
 LAYOUTS = ("six", "nine", "tetrahedron")
@@ -46,8 +49,8 @@ LEVER_ARM_SHARES = (1.0, 0.75, 0.5)
 SEARCH_RTOL = 0.05
 """Each candidate's rate error is certified to 5 % (a 1 % search took 1.8 s a candidate,
 this one a tenth of that: boxes grow as the gap closes)."""
-CHOICE_KEYS = ("part", "layout", "accelerometers", "packages", "lever_arm_m",
-               "calibration_route", "misalignment_tol_rad", "position_tol_m",
+CHOICE_KEYS = ("part", "layout", "accelerometers", "packages", "parts_cost", "currency",
+               "lever_arm_m", "calibration_route", "misalignment_tol_rad", "position_tol_m",
                "rate_error_rad_s", "certified_upper_rad_s", "margin", "pareto")
 """The columns of a design row (a JSON contract: ``part``, ``layout``, ``accelerometers``,
 ``lever_arm_m``, ``calibration_route``, ``misalignment_tol_rad``, ``position_tol_m``,
@@ -134,8 +137,11 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
             for lever_arm in _lever_arms(designs, housing, array):
                 point = _point(designs, name, array, lever_arm)
                 met = _routes_met(part, point, tolerances, terms, ordered)
+                packages = _packages(array, part)
                 tried += [{"part": part.name, "layout": name, "accelerometers": array.size,
-                           "packages": _packages(array, part), "lever_arm_m": lever_arm,
+                           "packages": packages, "parts_cost": math.nan if part.price is None
+                           else packages * part.price, "currency": part.currency,
+                           "lever_arm_m": lever_arm,
                            "calibration_route": route.name, "route_rank": rank,
                            "misalignment_tol_rad": route.misalignment.value,
                            "position_tol_m": route.position.value, "rate_error_rad_s":
@@ -150,18 +156,25 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     return _ranked(feasible), {"candidates_searched": len(table), "closest": closest}
 
 
+def non_dominated(objectives: np.ndarray) -> np.ndarray:
+    """True for the rows of ``objectives`` (N, k; each minimised) that no other row beats:
+    at most as large in every objective and smaller in one."""
+    at_most = np.all(objectives[:, None, :] <= objectives[None, :, :], axis=2)  # [j, i]
+    smaller = np.any(objectives[:, None, :] < objectives[None, :, :], axis=2)
+    return ~np.any(at_most & smaller, axis=0)
+
+
 def _ranked(table: pd.DataFrame) -> pd.DataFrame:
     """The designs ranked: least calibration demand (the coarsest route) first, then the
     fewest accelerometers, the smallest lever arm, the largest margin; ``pareto`` over
-    lever arm and calibration demand."""
+    lever arm, calibration demand and, where every design has a price, parts cost."""
     if table.empty:
         return table.assign(pareto=pd.Series(dtype=bool)).drop(columns="route_rank")
     demand = table["route_rank"].max() - table["route_rank"]  # finer route, more demand
-    front = pareto_front(table.assign(demand=demand.astype(float), omega_min_rad_s=0.0,
-                                      specific_force_m_s2=0.0, omega_max_rad_s=0.0,
-                                      angular_accel_rad_s2=0.0),
-                         size="lever_arm_m", cost="demand")
-    table = table.assign(pareto=front, demand=demand)
+    objectives = [table["lever_arm_m"].to_numpy(float), demand.to_numpy(float)]
+    if table["parts_cost"].notna().all():
+        objectives.append(table["parts_cost"].to_numpy(float))
+    table = table.assign(pareto=non_dominated(np.stack(objectives, axis=1)), demand=demand)
     table = table.sort_values(["demand", "accelerometers", "lever_arm_m", "margin"],
                               ascending=[True, True, True, False], kind="stable")
     return table.drop(columns=["route_rank", "demand"]).reset_index(drop=True)

@@ -72,7 +72,8 @@ class Figure:
 
 @dataclass(frozen=True)
 class Part:
-    """An accelerometer part: its ranges (m/s², full scale), figures and source."""
+    """An accelerometer part: its ranges (m/s², full scale), figures and source, and the
+    price of one package where the user gives it (in ``currency``; none is invented)."""
 
     name: str
     axes: int
@@ -81,6 +82,8 @@ class Part:
     figures: dict[str, Figure] = field(default_factory=dict)
     package: str = ""
     blank: str = ""
+    price: float | None = None
+    currency: str = ""
 
     def figure(self, name: str) -> Figure | None:
         """Figure ``name``, or None where the datasheet gives none."""

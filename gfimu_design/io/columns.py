@@ -145,6 +145,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "designs_found": ("designs certified to meet Δω*", None),
     "pareto_designs": ("on the Pareto front (size, calibration)", None),
     "packages": ("packages of the part", None),
+    "parts_cost": ("parts cost (packages × price)", None), "currency": ("currency", None),
     # a part characterized from its bench log
     "log": ("bench log", None), "rate_hz": ("sample rate (Hz)", None),
     "uncertainty": ("uncertainty of the Allan deviation asked for", RATIO),

@@ -15,6 +15,8 @@ which its test checks); a user adds their own files in the same schema::
     bias_tempco = { value = "0.15 mg", spec = "max", note = "per °C" }
     package = "hermetic LCC"              # optional text
     blank = "scale-factor stability: not in the datasheet"  # which figures are left out, why
+    price = 38.5                          # optional: one package, in your currency
+    currency = "EUR"                      # with a price: what it is in
 
 Figures (each ``{ value, spec, note }``; ``spec`` one of max, typ, 3sigma, rms, residual,
 setting, unstated): ``noise_density`` (a noise density), ``bandwidth`` and
@@ -44,7 +46,7 @@ FIGURE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
                 "scale_factor_tempco": RATIO, "scale_factor_nonlinearity": RATIO,
                 "cross_axis": RATIO}
 REQUIRED = ("name", "axes", "ranges", "source")
-TEXTS = ("package", "blank")
+TEXTS = ("package", "blank", "currency")
 
 
 def builtin_catalogue() -> Path:
@@ -66,7 +68,7 @@ def _figure(raw, field: str) -> Figure:
 def _part(raw: dict, field: str) -> Part:
     if not isinstance(raw, dict):
         raise InputError(field, "a table of name, axes, ranges, source and figures", raw)
-    known = {*REQUIRED, *TEXTS, *FIGURES}
+    known = {*REQUIRED, *TEXTS, *FIGURES, "price"}
     for key in raw:
         if key not in known:
             raise InputError(f"{field}.{key}", f"a key among {', '.join(sorted(known))}", key)
@@ -85,7 +87,23 @@ def _part(raw: dict, field: str) -> Part:
     full_scale = tuple(quantity(r, f"{field}.ranges", ACCELERATION, positive) for r in ranges)
     figures = {key: _figure(raw[key], f"{field}.{key}") for key in FIGURES if key in raw}
     return Part(raw["name"], axes, full_scale, raw["source"], figures,
-                raw.get("package", ""), raw.get("blank", ""))
+                raw.get("package", ""), raw.get("blank", ""), *_price(raw, field))
+
+
+def _price(raw: dict, field: str) -> tuple[float | None, str]:
+    """(price of one package, its currency) of a part, (None, "") where none is given."""
+    if "price" not in raw:
+        if "currency" in raw:
+            raise InputError(f"{field}.price", "a price beside the currency", None)
+        return None, ""
+    price = raw["price"]
+    if isinstance(price, bool) or not isinstance(price, (int, float)) or not price > 0 \
+            or price == float("inf"):
+        raise InputError(f"{field}.price", "a positive number (one package, in the "
+                                           "currency given)", price)
+    if "currency" not in raw:
+        raise InputError(f"{field}.currency", "a currency beside the price ('EUR')", None)
+    return float(price), raw["currency"]
 
 
 def load_catalogue(path: str | Path) -> list[Part]:

@@ -96,3 +96,50 @@ def test_choose_command_answers_with_the_contract_and_says_when_nothing_works(tm
     assert main([*base, "--rate-error", "0.1 deg/s"]) == 3
     error = capsys.readouterr().err
     assert "infeasible: no design meets Δω*; the closest, good part on six" in error
+
+
+def test_the_front_is_every_design_no_other_beats_on_every_objective():
+    from gfimu_design.derivation.design_choice import non_dominated
+
+    objectives = np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.0, 3.0], [1.0, 3.0]])
+    assert non_dominated(objectives).tolist() == [True, True, True, False, True]
+
+
+def test_priced_parts_put_cost_on_the_front(tmp_path):
+    """Two parts that both meet 10 °/s, one ten times dearer and quieter (20 against 150
+    µg/√Hz): with prices, the parts cost (packages × price) is a third objective; the dear
+    part's smallest design (25 mm on the stage, which the cheap one cannot reach) is on the
+    front, and where both meet at the same size and route the dear one is not."""
+    import dataclasses
+
+    cheap = dataclasses.replace(GOOD, name="cheap part", price=5.0, currency="EUR",
+                                figures={**GOOD.figures, "noise_density": Figure(150 * UG,
+                                                                                 "max")})
+    dear = dataclasses.replace(GOOD, name="dear part", price=50.0, currency="EUR",
+                               figures={**GOOD.figures, "noise_density": Figure(20 * UG,
+                                                                                "max")})
+    table, _ = choose(make_designs(DESIGN), None, PurchaseTerms(), [cheap, dear],
+                      load_routes(), housing("100 mm cube"), ("six",))
+    assert set(table.currency) == {"EUR"}
+    assert (table.parts_cost == table.packages * table.part.map(
+        {"cheap part": 5.0, "dear part": 50.0})).all()
+    front = table[table.pareto]
+    assert {"cheap part", "dear part"} <= set(front.part)
+    both = table[np.isclose(table.lever_arm_m, 0.0375, rtol=1e-12)
+                 & (table.calibration_route == "precision two-axis stage")]
+    assert dict(zip(both.part, both.pareto)) == {"cheap part": True, "dear part": False}
+
+
+def test_a_price_needs_its_currency(tmp_path):
+    from gfimu_design.errors import InputError
+    from gfimu_design.io.parts_catalogue import load_catalogue
+
+    path = tmp_path / "priced.toml"
+    path.write_text('[[part]]\nname = "p"\naxes = 3\nranges = ["16 g"]\nsource = "s"\n'
+                    'price = 12.0\n', encoding="utf-8")
+    with pytest.raises(InputError) as caught:
+        load_catalogue(path)
+    assert "currency" in str(caught.value)
+    path.write_text(path.read_text("utf-8") + 'currency = "EUR"\n', encoding="utf-8")
+    (part,) = load_catalogue(path)
+    assert (part.price, part.currency) == (12.0, "EUR")
