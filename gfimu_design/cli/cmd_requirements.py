@@ -18,6 +18,7 @@ from .request_options import (
     add_request,
     calibration_routes,
     check_report,
+    in_typed_units,
     point_tables,
     purchase_terms,
     remedy_limits,
@@ -84,6 +85,8 @@ def _requirements(args):
                                                record.items() if key not in row}})
     if witness is not None:
         row["witness"] = witness
+    if row.get("remedies"):
+        row["remedies"] = in_typed_units(row["remedies"], args)
     report = None
     if args.report is not None:
         from ..reporting.report_folder import write_point_report

@@ -109,6 +109,32 @@ def catalogue(args) -> list:
     return load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
 
 
+REMEDY_FIELDS = {"lever_arm_m": "lever_arm", "rate_error_rad_s": "rate_error",
+                 "omega_min_rad_s": "omega_min"}
+
+
+def in_typed_units(remedies: list[dict], args) -> list[dict]:
+    """The ways out, each whose field the user typed with a unit (an option, or the config
+    file's design) also in that unit: ``value_typed`` ("38.9 mm", "0.43 rev/s"), appended
+    to its text."""
+    from ..io.fields import FIELDS
+    from ..io.units import typed_unit
+
+    design = (_config(args.config)[0].get("design") or {}) if args.config else {}
+    shown = []
+    for way in remedies:
+        field = REMEDY_FIELDS.get(way["key"], "")
+        raw = getattr(args, field, None) if field else None
+        raw = design.get(field) if raw is None and field else raw
+        unit = typed_unit(raw, FIELDS[field].kind, field) if raw is not None else None
+        if unit is None or way["value_si"] is None:
+            shown.append(way)
+            continue
+        typed = f"{way['value_si'] / unit[1]:.4g} {unit[0]}"
+        shown.append({**way, "value_typed": typed, "text": f"{way['text']} ({typed})"})
+    return shown
+
+
 def housing_of(args):
     """The housing of ``--housing`` (or the config file's design), None where not given."""
     from ..io.fields import housing

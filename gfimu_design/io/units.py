@@ -174,6 +174,18 @@ _DATASHEET: dict[str, tuple[tuple[str, float], ...]] = {
 }
 
 
+def typed_unit(text, kind: Kind, field: str) -> tuple[str, float] | None:
+    """The unit a user typed in ``text`` (``"5 rev/s"`` -> ``("rev/s", 2π)``: its text and
+    the SI value of one), None for a bare number (SI); InputError as :func:`parse_quantity`."""
+    if not isinstance(text, str):
+        return None
+    match = _NUMBER.match(text)
+    rest = text[match.end():].strip() if match else ""
+    if not rest:
+        return None
+    return rest, parse_quantity(f"1 {rest}", kind, field)
+
+
 def datasheet_unit(value: float, kind: Kind) -> tuple[str, float]:
     """The datasheet unit (label, SI value of one unit) that suits ``value`` (SI): the largest
     not above it, e.g. µg for 3.66e-4 m/s²; the SI unit itself where the kind has none."""

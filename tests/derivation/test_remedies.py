@@ -120,7 +120,8 @@ def test_ways_out_say_which_limit_they_break(capsys):
     """Issue 24 item 4, the tutorial's projectile (25 mm, 10–50 rev/s, 20 g, 2 °/s): the
     smallest lever arm that works needs 514 g of range (F∥ at that lever arm plus 25 %),
     beyond every catalogue part (the largest, the ADXL372's 200 g), and a calibration no
-    route reaches; in a 50 mm cube (the six-unit then has 25 mm) it breaks the housing too."""
+    route reaches; in a 50 mm cube (the six-unit then has 25 mm) it breaks the housing too.
+    Each way out is also given in the unit the user typed."""
     config = str(Path(__file__).resolve().parents[2] / "examples" / "unit.toml")
     projectile = ["--omega-min", "10 rev/s", "--omega-max", "50 rev/s", "--specific-force",
                   "20 g", "--rate-error", "2 deg/s", "--no-joint-sheet", "--format", "json"]
@@ -129,6 +130,11 @@ def test_ways_out_say_which_limit_they_break(capsys):
     ways = {w["remedy"]: w for w in json.loads(capsys.readouterr().out)["remedies"]}
     lever = ways["lever_arm"]
     assert lever["within_limits"] is False
+    # in the units the file typed: mm, rps, dps
+    assert lever["value_typed"] == f"{lever['value_si'] * 1e3:.4g} mm"
+    assert ways["omega_min"]["value_typed"].endswith(" rps")
+    assert ways["rate_error"]["value_typed"].endswith(" dps")
+    assert lever["text"].endswith(f"({lever['value_typed']})")
     assert any(b.startswith("the range: 514 g needed, no catalogue part has more than 200 g")
                for b in lever["breaks"])
     assert any(b.startswith("calibration: ") for b in lever["breaks"])
