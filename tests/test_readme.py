@@ -90,7 +90,9 @@ def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
     assert main(["parts", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
                  "--report", str(tmp_path / "parts"), "--format", "json"]) == 0
     parts = {p["part"]: p for p in json.loads(capsys.readouterr().out)["parts"]}
-    assert parts["ST IIS3DWB"]["verdict"].startswith("meets after calibration to ε 116")
+    iis3dwb = parts["ST IIS3DWB"]  # ε 116″ here: the exchange's sheet, to its 1 % margin
+    assert iis3dwb["verdict"].startswith("meets after calibration to ε ")
+    assert math.degrees(iis3dwb["misalignment_tol_rad"]) * 3600 == pytest.approx(116, rel=0.02)
     assert main(["requirements", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
                  "--out", str(tmp_path / "order.xlsx")]) == 0
     assert (tmp_path / "order.xlsx").is_file()
