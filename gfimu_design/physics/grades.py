@@ -76,7 +76,7 @@ def default_bound(combination: str, closed_form: bool = False) -> str:
     return DEFAULT_BOUND
 
 
-JOINT_DEFAULT_SECONDS = 0.3
+JOINT_DEFAULT_SECONDS = 0.2
 """How long one joint allocation of the built-in design takes (s), as ``--help`` says:
-0.30 s measured on a 2-core AMD EPYC (docs/performance.md), 5,184 boxes; the whole
-``requirements`` command 1.1 s with its imports."""
+0.20 s measured on an idle 2-core AMD EPYC (docs/performance.md), 5,184 boxes; the whole
+``requirements`` command 1.0 s with its imports."""
