@@ -15,11 +15,11 @@ has a price, that cost.
 
 Pruning, cheapest first, so that only what can win is searched: a part whose range (at that
 layout and lever arm, :func:`.purchase.measurement_range`) or bandwidth fails, or whose
-datasheet gives no noise density, is out; routes are tried from the finest, and where the
-finest is infeasible the coarser ones (larger ε and η: a larger error at every state) are
-not searched; lever arms from the largest down, and below the first infeasible one the
+datasheet gives no noise density, is out; routes are tried from the finest, and none at
+least as coarse in both ε and η as one that fails (a larger error at every state) is
+searched; lever arms from the largest down, and below the first at which no route works the
 smaller ones are not searched (the error grows as v falls in every case tried, but that is
-not proved: ``searched`` counts what was). Lever arms: the largest that fits the housing
+not proved: ``candidates_searched`` counts what was). Lever arms: the largest that fits the housing
 for each layout (or the given one), and LEVER_ARM_SHARES of it.
 """
 
@@ -91,23 +91,27 @@ def _point(designs: Designs, name: str, array, lever_arm: float) -> Designs:
 
 
 def _routes_met(part: Part, point: Designs, tolerances, terms, ordered) -> list[tuple]:
-    """(rank, route, certified upper bound) of each route with which ``part`` meets Δω* at
-    ``point``, from the finest route until the first that does not; [] where its range or
-    bandwidth fails or its noise is not given. Also the number of searches made."""
+    """(rank, route, certified upper bound) of each route searched for ``part`` at
+    ``point``, from the finest: every route but those at least as coarse, in both ε and η,
+    as one that fails (a larger error at every state); [] where the part's range or
+    bandwidth fails or its noise is not given."""
     row = allocate(replace(point, bound="paper")).iloc[0]  # F∥ of the point, closed form
     checked = {**check(part, row, point, terms), "reallocation": None}
     if unsolved_because(checked):
         return []
-    met = []
+    searched: list[tuple] = []
+    failed: list[tuple[float, float]] = []
     for rank, route in enumerate(ordered):
-        fixed = fixed_tolerances(tolerances, {**checked["fixed"],
-                                              "misalignment": route.misalignment.value,
-                                              "position": route.position.value})
+        figures = (route.misalignment.value, route.position.value)
+        if any(eps <= figures[0] and eta <= figures[1] for eps, eta in failed):
+            continue
+        fixed = fixed_tolerances(tolerances, {**checked["fixed"], "misalignment": figures[0],
+                                              "position": figures[1]})
         upper = certified_rate_error(point, fixed)
-        met.append((rank, route, upper))
+        searched.append((rank, route, upper))
         if upper > float(point.rate_error[0]):
-            break  # coarser routes leave a larger error
-    return met
+            failed.append(figures)
+    return searched
 
 
 def certified_rate_error(point: Designs, tolerances: dict[str, Tolerance]) -> float:

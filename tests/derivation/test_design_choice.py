@@ -143,3 +143,29 @@ def test_a_price_needs_its_currency(tmp_path):
     path.write_text(path.read_text("utf-8") + 'currency = "EUR"\n', encoding="utf-8")
     (part,) = load_catalogue(path)
     assert (part.price, part.currency) == (12.0, "EUR")
+
+
+def test_a_route_is_skipped_only_when_coarser_in_both_than_one_that_fails(monkeypatch):
+    """Routes tried finest first: after one fails, those at least as coarse in ε and in η are
+    not searched, but one finer in either still is (a user's table need not be a chain).
+    The search is replaced by a rule: feasible where η ≤ 30 µm."""
+    from gfimu_design.derivation import design_choice
+    from gfimu_design.derivation.calibration import Practice, Reach, Route, Routes
+
+    def route(name, arcsec, um):
+        return Route(name, Reach(arcsec * 4.84813681109536e-06, "V"), Reach(um * 1e-6, "V"),
+                     "test", "test")
+
+    table = Routes((route("a", 5, 60), route("b", 10, 80), route("c", 20, 20)),
+                   Practice(1e-5, 1e-6, ""))
+    searched = []
+
+    def rule(point, tolerances):
+        searched.append(round(tolerances["position"].fixed * 1e6))
+        return 0.1 if tolerances["position"].fixed <= 30e-6 else 1.0
+
+    monkeypatch.setattr(design_choice, "certified_rate_error", rule)
+    rows, _ = choose(make_designs(DESIGN), None, PurchaseTerms(), [GOOD], table,
+                     housing("100 mm cube"), ("six",))
+    assert searched[:2] == [60, 20]  # b (coarser than a in both) skipped, c searched
+    assert set(rows.calibration_route) == {"c"}
