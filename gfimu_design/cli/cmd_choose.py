@@ -50,9 +50,10 @@ def _choose(args):
     parts = catalogue(args)
     designs, terms, routes, box = grid.designs(), purchase_terms(args), calibration_routes(
         args), housing_of(args)
-    table, searched = choose(designs, tolerances, terms, parts, routes, box, layouts)
+    arrays = {grid.layout_name: designs.layout} if "layout" in grid.settings else {}
+    table, searched = choose(designs, tolerances, terms, parts, routes, box, layouts, arrays)
     record = {"rate_error_rad_s": float(designs.rate_error[0]), "parts_considered": len(parts),
-              "layouts": ",".join(layouts), "candidates_searched":
+              "layouts": ",".join([*layouts, *arrays]), "candidates_searched":
               searched["candidates_searched"], "designs_found": len(table),
               "pareto_designs": int(table.pareto.sum()) if len(table) else 0}
     rows = [{key: plain(value) for key, value in row.items()}
@@ -62,20 +63,20 @@ def _choose(args):
         "message": f"infeasible: no design meets Δω*; {_closest_text(searched['closest'])}"}
     if args.report is not None:
         written = _report(args.report, table, grid, tolerances, terms, parts, routes, box,
-                          layouts)
+                          layouts, arrays)
         ending["message"] = "; ".join(filter(None, [ending.get("message"),
                                                     f"the report is in {written}"]))
     return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, **ending)
 
 
-def _report(out, table, grid, tolerances, terms, parts, routes, box, layouts):
+def _report(out, table, grid, tolerances, terms, parts, routes, box, layouts, arrays):
     """The report folder of a choice: its designs ``table``, as a study's table would be."""
     from ..io.study_files import TableSpec
     from ..reporting.report_folder import write_point_report
 
     specs = [TableSpec("designs", "choose", {
         "grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
-        "routes": routes, "housing": box, "layouts": layouts})]
+        "routes": routes, "housing": box, "layouts": layouts, "arrays": arrays})]
     return write_point_report("choose", "Designs to order", specs, out, {"designs": table})
 
 
@@ -84,7 +85,8 @@ def _setup_choose(p):
     add_purchase(p)
     add_catalogue(p, "choose only among the parts of --catalogue files")
     p.add_argument("--layouts", metavar="NAMES",
-                   help="built-in layouts to try (default six,nine,tetrahedron)")
+                   help="built-in layouts to try (default six,nine,tetrahedron); an --array "
+                        "file of yours is tried beside them")
     add_report(p)
 
 

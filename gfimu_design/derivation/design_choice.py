@@ -127,17 +127,20 @@ def certified_rate_error(point: Designs, tolerances: dict[str, Tolerance]) -> fl
 
 def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
            parts: list[Part], routes: Routes, housing: Housing | None = None,
-           layouts=LAYOUTS) -> tuple[pd.DataFrame, dict]:
+           layouts=LAYOUTS, arrays: dict | None = None) -> tuple[pd.DataFrame, dict]:
     """The certified feasible designs for the one point ``designs`` (its envelope, ω* and
-    Δω*), ranked (:func:`_ranked`) with a ``pareto`` column; and what the search did:
-    ``candidates_searched``, and the ``closest`` candidate (the smallest rate error found,
-    feasible or not; None where no part fits any layout)."""
+    Δω*) over the built-in ``layouts`` and the user's ``arrays`` (name -> an
+    AccelerometerArray: its shape, sized as the lever arms are), ranked (:func:`_ranked`)
+    with a ``pareto`` column; and what the search did: ``candidates_searched``, and the
+    ``closest`` candidate (the smallest rate error found, feasible or not; None where no
+    part fits any layout)."""
     tolerances, ordered = resolve(tolerances), distinct_routes(routes)
     rate_error = float(designs.rate_error[0])
+    shapes = [(name, builtin_layout(name, 1.0)) for name in layouts]
+    shapes += [(name, array.layout()) for name, array in (arrays or {}).items()]
     tried = []
     for part in parts:
-        for name in layouts:
-            array = builtin_layout(name, 1.0)
+        for name, array in shapes:
             for lever_arm in _lever_arms(designs, housing, array):
                 point = _point(designs, name, array, lever_arm)
                 met = _routes_met(part, point, tolerances, terms, ordered)

@@ -286,6 +286,9 @@ def displayed_params(spec_params: dict) -> dict:
             shown[key] = str(value)
         elif key == "parts":
             shown[key] = ", ".join(part.name for part in value)
+        elif key == "arrays":
+            if value:
+                shown["arrays of yours"] = ", ".join(value)
         elif key == "routes" and value is not None:
             shown["calibration routes"] = ", ".join(route.name for route in value.routes)
         elif value is not None:

@@ -211,29 +211,32 @@ def choose(*, omega_min: Quantity | None = None, rate_error: Quantity | None = N
            specific_force: Quantity | None = None, omega_max: Quantity | None = None,
            angular_accel: Quantity | None = None, lever_arm: Quantity | None = None,
            housing: str | None = None, layouts: Iterable[str] | None = None,
+           array: str | Path | None = None,
            noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
            tolerances: Tolerances | None = None, range_headroom: Quantity | None = None,
            temperature: str | None = None, catalogues: str | Path | Iterable[str | Path] = (),
            builtin_catalogue: bool = True, routes: str | Path | Iterable[str | Path] = ()
            ) -> pd.DataFrame:
     """The designs a buyer can order for an envelope, ω* and Δω* — part × built-in layout ×
-    lever arm (that fits ``housing``, else up to ``lever_arm``) × calibration route —
+    lever arm (that fits ``housing``, else up to ``lever_arm``) × calibration route, and
+    the ``array`` file of yours beside the built-in layouts —
     certified to meet Δω*, ranked, with a ``pareto`` column: one row per design
     (:func:`gfimu_design.derivation.design_choice.choose`); empty where none is."""
     from ..derivation.design_choice import LAYOUTS
     from ..derivation.design_choice import choose as choose_designs
     from ..io.fields import housing as housing_of
 
-    named = {**locals(), "layout": None, "array": None, "convention": None, "bound": None,
+    named = {**locals(), "layout": None, "convention": None, "bound": None,
              "combination": None}
     named.pop("layouts")
     designs, terms = _point(named)
+    arrays = {str(array): designs.layout} if array is not None else {}
     parts = load_catalogues(_paths(catalogues, "catalogues"),
                             builtin=_flag(builtin_catalogue, "builtin_catalogue"))
     table, _ = choose_designs(designs, _tolerances(tolerances), terms, parts,
                               load_routes(_paths(routes, "routes")),
                               None if housing is None else housing_of(housing),
-                              tuple(layouts) if layouts is not None else LAYOUTS)
+                              tuple(layouts) if layouts is not None else LAYOUTS, arrays)
     return table
 
 

@@ -117,8 +117,12 @@ def _parts(p: dict, executor) -> pd.DataFrame:
 
 def _choose(p: dict, executor) -> pd.DataFrame:
     """The designs a buyer can order, certified, ranked, with their Pareto front."""
-    table, _ = choose(p["grid"].designs(), p["tolerances"], p["terms"], p["parts"],
-                      p.get("routes") or load_routes(), p["housing"], p["layouts"])
+    grid = p["grid"]
+    arrays = p.get("arrays")
+    if arrays is None:  # a study's design array is tried beside the built-in layouts
+        arrays = {grid.layout_name: grid.designs().layout} if "layout" in grid.settings else {}
+    table, _ = choose(grid.designs(), p["tolerances"], p["terms"], p["parts"],
+                      p.get("routes") or load_routes(), p["housing"], p["layouts"], arrays)
     return table
 
 

@@ -169,3 +169,30 @@ def test_a_route_is_skipped_only_when_coarser_in_both_than_one_that_fails(monkey
                      housing("100 mm cube"), ("six",))
     assert searched[:2] == [60, 20]  # b (coarser than a in both) skipped, c searched
     assert set(rows.calibration_route) == {"c"}
+
+
+def test_a_users_array_is_tried_beside_the_builtin_layouts(tmp_path, capsys):
+    """examples/array.toml is the six-unit written out: tried beside the built-in six, at
+    the same lever arms (the same shape fits the housing alike), it gets the same certified
+    rate errors (to 1e-9: the same search on the same numbers, the array read from text)."""
+    from pathlib import Path
+
+    array = str(Path(__file__).resolve().parents[2] / "examples" / "array.toml")
+    catalogue = tmp_path / "mine.toml"
+    catalogue.write_text('[[part]]\nname = "good part"\naxes = 3\nranges = ["16 g"]\n'
+                         'source = "a test"\nnoise_density = { value = "60 ug/rtHz", spec = '
+                         '"max" }\nbandwidth = { value = "1 kHz", spec = "max" }\n'
+                         'bias_stability = { value = "50 ug", spec = "max" }\n',
+                         encoding="utf-8")
+    assert main(["choose", "--no-builtin-catalogue", "--catalogue", str(catalogue),
+                 "--layouts", "six", "--array", array, "--housing", "100 mm cube",
+                 "--specific-force", "2 g", "--omega-min", "2 rev/s", "--rate-error",
+                 "10 deg/s", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["designs"]
+    mine = {(r["lever_arm_m"], r["calibration_route"]): r["certified_upper_rad_s"]
+            for r in rows if r["layout"] == array}
+    builtin = {(r["lever_arm_m"], r["calibration_route"]): r["certified_upper_rad_s"]
+               for r in rows if r["layout"] == "six"}
+    assert mine and mine.keys() == builtin.keys()
+    for key, value in mine.items():
+        assert value == pytest.approx(builtin[key], rel=1e-9)
