@@ -55,7 +55,7 @@ def _calibration(checked: dict) -> str:
     return f"calibration: no route in the table reaches it ({reason})" if reason else ""
 
 
-def _cannot(checked: dict, rate_error: float) -> tuple[str, str]:
+def _cannot(checked: dict, rate_error: float, lever_arm_given: float) -> tuple[str, str]:
     lines = _lines(checked)
     for name in ("range", "bandwidth"):
         line = lines[name]
@@ -76,13 +76,15 @@ def _cannot(checked: dict, rate_error: float) -> tuple[str, str]:
         verdict += (f": the smallest Δω* it reaches is {_value(best, ANGULAR_RATE)} "
                     f"(asked {_value(rate_error, ANGULAR_RATE)})")
     if lever_arm is not None:
-        verdict += f"; it would at a lever arm of {_value(lever_arm, LENGTH)}"
+        verdict += (f"; it would at a lever arm of {_value(lever_arm, LENGTH)} (this design "
+                    f"has {_value(lever_arm_given, LENGTH)})")
     return verdict, "; ".join(filter(None, [again.get("reason"), _fails(checked)]))
 
 
-def verdict(checked: dict, rate_error: float) -> dict:
+def verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
     """``verdict`` and ``reason`` of a checked part (module docstring), at a design point of
-    Δω* ``rate_error`` (rad/s)."""
+    Δω* ``rate_error`` (rad/s) and lever arm ``lever_arm`` (m: with a housing, the largest
+    it holds)."""
     if checked["meets"]:
         margins = [(line["margin"], LINE_LABELS[line["line"]]) for line in checked["lines"]
                    if line["margin"] is not None]
@@ -97,7 +99,7 @@ def verdict(checked: dict, rate_error: float) -> dict:
         return {"verdict": f"meets after calibration to {needs}",
                 "reason": "; ".join(filter(None, [f"as bought: {_fails(checked)}",
                                                   _calibration(checked)]))}
-    text, reason = _cannot(checked, rate_error)
+    text, reason = _cannot(checked, rate_error, lever_arm)
     return {"verdict": text, "reason": reason}
 
 
@@ -106,5 +108,5 @@ def judge_parts(designs, tolerances, terms, parts, routes: Routes | None = None)
     (:func:`~gfimu_design.derivation.parts.check_parts`, with ``routes``, the built-in ones
     unless given), each with its ``verdict`` and ``reason``."""
     sheet, checked = check_parts(designs, tolerances, terms, parts, routes or load_routes())
-    rate_error = float(designs.rate_error[0])
-    return sheet, [{**part, **verdict(part, rate_error)} for part in checked]
+    at = float(designs.rate_error[0]), float(designs.lever_arm[0])
+    return sheet, [{**part, **verdict(part, *at)} for part in checked]
