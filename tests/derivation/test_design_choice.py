@@ -21,6 +21,7 @@ from gfimu_design.io.calibration_routes import load_routes
 from gfimu_design.io.design_input import designs as make_designs
 from gfimu_design.io.fields import housing
 from gfimu_design.physics.builtin_layouts import layout
+from tests.catalogue_files import good_catalogue
 
 G = 9.80665
 UG = 1e-6 * G
@@ -30,6 +31,7 @@ GOOD = Part("good part", 3, (16 * G,), "a test", {
 NOISY = Part("noisy part", 1, (16 * G,), "a test", {
     "noise_density": Figure(2000 * UG, "max"), "bandwidth": Figure(1000.0, "max")})
 DESIGN = {"omega_min": "2 rev/s", "rate_error": "10 deg/s", "specific_force": "2 g"}
+
 
 
 @pytest.fixture(scope="module")
@@ -80,12 +82,7 @@ def test_designs_fit_the_housing_and_are_ranked_least_calibration_first(chosen):
 
 def test_choose_command_answers_with_the_contract_and_says_when_nothing_works(tmp_path,
                                                                              capsys):
-    catalogue = tmp_path / "mine.toml"
-    catalogue.write_text('[[part]]\nname = "good part"\naxes = 3\nranges = ["16 g"]\n'
-                         'source = "a test"\nnoise_density = { value = "60 ug/rtHz", spec = '
-                         '"max" }\nbandwidth = { value = "1 kHz", spec = "max" }\n'
-                         'bias_stability = { value = "50 ug", spec = "max" }\n',
-                         encoding="utf-8")
+    catalogue = good_catalogue(tmp_path)
     base = ["choose", "--no-builtin-catalogue", "--catalogue", str(catalogue), "--layouts",
             "six", "--housing", "100 mm cube", "--specific-force", "2 g", "--omega-min",
             "2 rev/s"]
@@ -178,12 +175,7 @@ def test_a_users_array_is_tried_beside_the_builtin_layouts(tmp_path, capsys):
     from pathlib import Path
 
     array = str(Path(__file__).resolve().parents[2] / "examples" / "array.toml")
-    catalogue = tmp_path / "mine.toml"
-    catalogue.write_text('[[part]]\nname = "good part"\naxes = 3\nranges = ["16 g"]\n'
-                         'source = "a test"\nnoise_density = { value = "60 ug/rtHz", spec = '
-                         '"max" }\nbandwidth = { value = "1 kHz", spec = "max" }\n'
-                         'bias_stability = { value = "50 ug", spec = "max" }\n',
-                         encoding="utf-8")
+    catalogue = good_catalogue(tmp_path)
     assert main(["choose", "--no-builtin-catalogue", "--catalogue", str(catalogue),
                  "--layouts", "six", "--array", array, "--housing", "100 mm cube",
                  "--specific-force", "2 g", "--omega-min", "2 rev/s", "--rate-error",

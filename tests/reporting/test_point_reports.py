@@ -13,6 +13,7 @@ import pandas as pd
 from gfimu_design.cli import main
 from gfimu_design.io.study_files import load_study
 from gfimu_design.reporting.studies import run_table
+from tests.catalogue_files import good_catalogue
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -63,12 +64,7 @@ def test_a_studys_parts_table_takes_the_users_catalogue_beside_the_study(tmp_pat
 def test_choose_writes_its_report_and_is_a_study_table_kind(tmp_path, capsys):
     """choose --report writes the designs table it printed; a study's ``choose`` table takes
     the same inputs (a catalogue beside the study, layouts, a housing)."""
-    catalogue = tmp_path / "mine.toml"
-    catalogue.write_text('[[part]]\nname = "good part"\naxes = 3\nranges = ["16 g"]\n'
-                         'source = "a test"\nnoise_density = { value = "60 ug/rtHz", spec = '
-                         '"max" }\nbandwidth = { value = "1 kHz", spec = "max" }\n'
-                         'bias_stability = { value = "50 ug", spec = "max" }\n',
-                         encoding="utf-8")
+    catalogue = good_catalogue(tmp_path)
     out = tmp_path / "order"
     assert main(["choose", "--config", str(EXAMPLES / "order.toml"), "--housing",
                  "100 mm cube", "--no-builtin-catalogue", "--catalogue", str(catalogue),
