@@ -300,7 +300,9 @@ def test_a_witness_tilts_across_the_axis_where_the_force_lies_along_it():
     witness = make_witness(array, tolerances, tolerances["noise_density"]
                            * np.sqrt(BANDWIDTH_HZ), SIGMAS, state, 1)
     axes = np.asarray(witness["axes"])
+    # a rotation of unit vectors, exact to rounding (1e-16) on any CPU: 1e-12 leaves room
     np.testing.assert_allclose(np.linalg.norm(axes, axis=-1), 1.0, rtol=1e-12)
+    # an angle of 8e-5 rad from rounded components: about 1e-12 relative, checked to 1e-9
     angles = np.arctan2(np.linalg.norm(np.cross(array.axes, axes), axis=-1),
                         np.sum(array.axes * axes, -1))
     np.testing.assert_allclose(angles, TOLERANCES["misalignment"], rtol=1e-9)
