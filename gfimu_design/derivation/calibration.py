@@ -66,6 +66,19 @@ def _micrometres(value: float) -> str:
 LINES = (("misalignment", "ε", _arcsec), ("position", "η", _micrometres))
 
 
+def _reached(route: Route) -> str:
+    """What a route reaches, each figure's basis, and its source."""
+    lines = [(symbol, text, getattr(route, line)) for line, symbol, text in LINES]
+    return ("reaches " + ", ".join(f"{symbol} {text(reach.value)} ({BASES[reach.basis]})"
+                                   for symbol, text, reach in lines)
+            + f"; source: {route.source}")
+
+
+BASES = {"V": "read in the source", "D": "derived from the source's data",
+         "U": "from a secondary source"}
+"""How a route's figure is known (the table's ``basis``)."""
+
+
 @dataclass(frozen=True)
 class Routes:
     """A table of routes, from the least demanding, and the limits of published practice."""
@@ -82,9 +95,7 @@ class Routes:
             return {"calibration_route": None, "calibration_reason": "no sheet"}
         for route in self.routes:
             if route.reaches(misalignment_tol, position_tol):
-                return {"calibration_route": route.name, "calibration_reason": (
-                    f"reaches ε {_arcsec(route.misalignment.value)}, "  # type: ignore[union-attr]
-                    f"η {_micrometres(route.position.value)}")}  # type: ignore[union-attr]
+                return {"calibration_route": route.name, "calibration_reason": _reached(route)}
         required = {"misalignment": misalignment_tol, "position": position_tol}
         reasons = [self._unreached(line, symbol, text, required[line])
                    for line, symbol, text in LINES]

@@ -27,14 +27,13 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from ..derivation.calibration import Practice, Reach, Route, Routes
+from ..derivation.calibration import BASES, Practice, Reach, Route, Routes
 from ..errors import InputError
 from ..physics.checks import positive
 from .fields import quantity
 from .toml_files import load_toml, read_entries
 from .units import ANGLE, LENGTH
 
-BASES = ("V", "D", "U")
 LINE_KINDS = {"misalignment": ANGLE, "position": LENGTH}
 REQUIRED = ("name", "limit", "source")
 

@@ -41,8 +41,12 @@ def test_a_sheet_gets_the_least_demanding_route_that_reaches_it():
     assert table.route_for(2 * DEG_TO_RAD, 100 * UM)["calibration_route"] == "as assembled"
     assert table.route_for(1 * DEG_TO_RAD, 100 * UM)["calibration_route"] == \
         "precision two-axis stage"
-    assert table.route_for(30 * ARCSEC, 12 * UM)["calibration_route"] == \
-        "rate table, centripetal terms"
+    rate_table = table.route_for(30 * ARCSEC, 12 * UM)
+    assert rate_table["calibration_route"] == "rate table, centripetal terms"
+    assert rate_table["calibration_reason"] == (
+        "reaches ε 18″ (derived from the source's data), η 10 µm (derived from the source's "
+        "data); source: Nieminen et al. (Tampere), multi-position rate-table calibration of "
+        "alignment and position (abstract)")
 
 
 def test_a_sheet_beyond_every_route_says_which_line_and_whether_practice_reaches_it():
