@@ -109,18 +109,26 @@ def make_witness(array: AccelerometerArray, tolerances: dict, noise_sigma: float
     for direction in (-1.0, 1.0):
         signs = direction * np.where(gains >= 0, 1.0, -1.0)[None, :]
         errors = corner_errors(array, tolerances, noise_sigma, sigmas, motion, signs)
-        real, _, sensor = imperfect_readings(array, motion, errors)
-        witness = {"omega_rad_s": motion.omega[0].tolist(),
-                   "specific_force_m_s2": motion.specific_force[0].tolist(),
-                   "angular_accel_rad_s2": motion.angular_accel[0].tolist(),
-                   "positions_m": real.positions[0].tolist(), "axes": real.axes[0].tolist(),
-                   "reading_errors_m_s2": sensor[0].tolist(), "component": int(component),
-                   "nominal_positions_m": array.positions.tolist(),
-                   "nominal_axes": array.axes.tolist(),
-                   "tolerances": witness_tolerances(tolerances, sigmas * noise_sigma)}
-        witness["rate_error_rad_s"] = replay(witness)
-        found.append(witness)
+        found.append(unit_witness(array, errors, motion, component,
+                                  witness_tolerances(tolerances, sigmas * noise_sigma)))
     return max(found, key=lambda w: w["rate_error_rad_s"])
+
+
+def unit_witness(array: AccelerometerArray, errors: dict, motion: Motion, component: int,
+                 box: dict) -> dict:
+    """The witness of one imperfect unit of ``array`` (``errors`` of one unit, with its
+    noise, as :func:`imperfect_readings` takes them) at one state ``motion`` for
+    ``component``, legal for the sheet ``box`` (WITNESS_TOLERANCE_KEYS)."""
+    real, _, sensor = imperfect_readings(array, motion, errors)
+    witness = {"omega_rad_s": motion.omega[0].tolist(),
+               "specific_force_m_s2": motion.specific_force[0].tolist(),
+               "angular_accel_rad_s2": motion.angular_accel[0].tolist(),
+               "positions_m": real.positions[0].tolist(), "axes": real.axes[0].tolist(),
+               "reading_errors_m_s2": sensor[0].tolist(), "component": int(component),
+               "nominal_positions_m": array.positions.tolist(),
+               "nominal_axes": array.axes.tolist(), "tolerances": box}
+    witness["rate_error_rad_s"] = replay(witness)
+    return witness
 
 
 WITNESS_TOLERANCE_KEYS = ("bias_m_s2", "scale_factor", "cross_axis", "noise_k_sigma_m_s2",

@@ -1,0 +1,291 @@
+"""The ``yield`` grade: the cheapest sheet for which at least the fraction P of production
+units meets Δω* at every state of the envelope, certified by units drawn from a stated
+production model (:mod:`gfimu_design.simulation.production`).
+
+A unit is one draw of its static errors; it meets Δω* when its own worst state, found by
+the certified search over states with the unit fixed
+(:mod:`gfimu_design.physics.unit_worst_case`), stays within Δω*. Noise takes its worst sign
+at k·σ, as in the joint grade.
+
+**Getting near: a root-sum-square surrogate.** At a state, the change of ω_j² is a sum of
+independent terms, one per scalar error of each accelerometer, of standard deviation
+``t·v·|g_i|·S``: S is 1 for the bias, |a·e| for the scale factor, |a⊥| for each cross-axis
+component and each tilt angle, |k_e| for each position coordinate, and v² the variance of
+the production model at unit tolerance (1/9 for σ = tolerance/3). The surrogate asks, at a
+set of states, ``z·sqrt(Σ_k V_k t_k²) + N·t_noise ≤ room``: a geometric program with one
+auxiliary variable per state (cvxpy, solved with Clarabel). The factor z is what a unit's
+own choice of its worst state adds to a fixed state's spread, and is calibrated on drawn
+units: each round draws DESIGN_UNITS units (one seed, the same units in proportion for every
+sheet), finds their worst errors, adds the worst units' states to the set and moves z so
+that a fraction DESIGN_SHARE·(1 − P) of them fails.
+
+**Certifying.** A fresh sample of units, independent of those the sheet was designed on,
+is searched unit by unit; ``yield_lower_bound`` is the one-sided 95 % Clopper–Pearson bound
+of the fraction meeting Δω* (a unit left undecided counts as failing). Its size is the
+least for which DESIGN_SHARE·(1 − P) failures, two standard deviations up, still clear P.
+Where a sample does not clear P, the sheet is tightened by the ratio its units ask for and
+certified again on a fresh sample (at most CERTIFY_ROUNDS times); ``path`` says what was done.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics.joint_worst_case import JointModel
+from ..physics.readings import Motion, force_gradient, specific_force_at
+from ..physics.unit_worst_case import UnitWorst, unit_forms, unit_worst_errors, worst_state
+from ..physics.witness import orthogonal, unit_witness, witness_tolerances
+from .production import ProductionModel, scaled, standard_units
+from .tolerances import TOLERANCES
+
+CONFIDENCE = 0.95
+DESIGN_UNITS = 2000
+DESIGN_SHARE = 0.2
+"""The sheet is designed so that DESIGN_SHARE·(1 − P) of the design units fail: the
+certification sample then clears P with room for its own spread."""
+DESIGN_ROUNDS = 6
+DESIGN_RTOL = 1e-2
+"""The design rounds stop when the share failing is met to within this (relative, in z)."""
+CERTIFY_ROUNDS = 3
+MAX_UNITS = 200_000
+STATES_ADDED = 3
+"""The worst units' states each design round adds to the surrogate's set."""
+SEED = 20261218
+VARIANCE = {"uniform": np.array([1 / 3, 1 / 3, 1 / 4, 0.0, 1 / 4, 1 / 5])}
+"""Variance of each scalar error at unit tolerance, by TOLERANCES (noise: none, it takes its
+worst sign), for the uniform model: ±1, the disc, the ball; a normal model's is 1/sigmas²."""
+
+
+def lower_bound(meeting: int, drawn: int, confidence: float = CONFIDENCE) -> float:
+    """The one-sided Clopper–Pearson lower bound of a fraction: ``meeting`` of ``drawn``."""
+    from scipy.stats import beta
+
+    if meeting == 0:
+        return 0.0
+    return float(beta.ppf(1.0 - confidence, meeting, drawn - meeting + 1))
+
+
+def certification_units(fraction: float) -> int:
+    """How many units to certify on: the least count for which the failures the sheet is
+    designed for (DESIGN_SHARE·(1 − P) of them, plus two standard deviations) still give a
+    lower bound above P."""
+    rate = DESIGN_SHARE * (1.0 - fraction)
+    drawn = 100
+    while drawn < MAX_UNITS:
+        failing = math.ceil(drawn * rate + 2.0 * math.sqrt(drawn * rate))
+        if lower_bound(drawn - failing, drawn) >= fraction:
+            return drawn
+        drawn = int(drawn * 1.25)
+    return MAX_UNITS
+
+
+def allowed_failures(drawn: int, fraction: float) -> int:
+    """The most units of ``drawn`` that may fail with the lower bound still at ``fraction``."""
+    failing = 0
+    while failing < drawn and lower_bound(drawn - failing - 1, drawn) >= fraction:
+        failing += 1
+    return failing
+
+
+def _variance(model: ProductionModel) -> np.ndarray:
+    """Each scalar error's variance at unit tolerance (by TOLERANCES)."""
+    if model.distribution in VARIANCE:
+        return VARIANCE[model.distribution]
+    return np.where(np.array(TOLERANCES) == "noise_density", 0.0, 1.0 / model.sigmas**2)
+
+
+def state_spreads(model: JointModel, states: list, variance: np.ndarray):
+    """Per state (component j, state): the variance gains V (6,) of the change of ω_j² (its
+    variance is Σ V_k t_k²), the noise gain N (t_noise·N is its k·σ worst part) and the room
+    ``Δω*(2|ω_j| − Δω*)`` is read against (the caller's)."""
+    array = model.array
+    gains, noise = [], []
+    for component, (w0, omega, alpha) in states:
+        motion = Motion(w0[None], omega[None], alpha[None])
+        force = specific_force_at(motion, array.positions)[0]
+        turn = np.linalg.norm(force_gradient(motion, array.axes)[0], axis=-1)
+        along = np.sum(force * array.axes, -1)
+        across = np.linalg.norm(orthogonal(force, array.axes), axis=-1)
+        g2 = model.weights[component] ** 2
+        sens = np.array([np.sum(g2), np.sum(g2 * along**2), np.sum(g2 * across**2), 0.0,
+                         np.sum(g2 * across**2), np.sum(g2 * turn**2)])
+        gains.append(sens * variance)
+        noise.append(model.noise_gain_rthz * float(np.sum(model.weights[component])))
+    return np.array(gains), np.array(noise)
+
+
+def surrogate_sheet(spreads, noise, rooms, z: float, c, k, low, high):
+    """The sheet (by TOLERANCES) of the root-sum-square surrogate at factor ``z`` (module
+    docstring): its status and tolerances."""
+    import cvxpy as cp
+
+    t = cp.Variable(len(c), pos=True)
+    r = cp.Variable(len(rooms), pos=True)
+    cost = cp.sum([c[j] * t[j] ** (-k[j]) for j in range(len(c))])
+    constraints = [low[j] <= t[j] for j in range(len(c))]
+    constraints += [t[j] <= high[j] for j in range(len(c)) if np.isfinite(high[j])]
+    noise_index = TOLERANCES.index("noise_density")
+    for s in range(len(rooms)):
+        terms = [z**2 * spreads[s, j] * t[j] ** 2 for j in range(len(c)) if spreads[s, j] > 0]
+        constraints.append(cp.sum(terms) / r[s] ** 2 <= 1.0)
+        constraints.append((r[s] + noise[s] * t[noise_index]) / rooms[s] <= 1.0)
+    problem = cp.Problem(cp.Minimize(cost), constraints)
+    try:
+        problem.solve(gp=True, solver="CLARABEL")
+    except cp.error.SolverError as err:
+        return f"solver_error: {err}", np.full(len(c), np.nan)
+    status = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}.get(
+        problem.status, problem.status)
+    if t.value is None:
+        return status, np.full(len(c), np.nan)
+    return status, np.asarray(t.value, dtype=float)
+
+
+@dataclass(frozen=True)
+class UnitsCheck:
+    """Units drawn and searched at one sheet: their static errors, forms and worst cases."""
+
+    errors: dict
+    forms: object
+    worst: UnitWorst
+
+
+def check_units(model: JointModel, production: ProductionModel, t: np.ndarray, units: int,
+                seed, rate_error: float, noise_k_sigma: float, rtol: float = 1e-2):
+    """``units`` units drawn from ``production`` under sheet ``t`` (by TOLERANCES, SI), each
+    one's worst case over the envelope searched (k·σ noise ``noise_k_sigma``)."""
+    tolerances = dict(zip(TOLERANCES, t))
+    standard = standard_units(production, units, model.array.size, seed)
+    errors = scaled(standard, model.array, tolerances)
+    forms = unit_forms(model.array, errors, model.envelope, noise_k_sigma)
+    worst = unit_worst_errors(forms, model.omega_min, model.envelope.omega_max, rate_error,
+                              rtol=rtol)
+    return UnitsCheck(errors, forms, worst)
+
+
+def unit_states(check: UnitsCheck, envelope, units) -> list:
+    """(component, state) of each of ``units`` (indices) at its worst."""
+    return [(int(check.worst.component[u]), worst_state(check.forms, check.worst, u,
+                                                        envelope)[0]) for u in units]
+
+
+def witness_of(check: UnitsCheck, model: JointModel, unit: int, t, noise_k_sigma) -> dict:
+    """The replayable witness (the joint grade's contract) of ``unit`` at its worst state."""
+    state, noise_signs = worst_state(check.forms, check.worst, unit, model.envelope)
+    errors = {name: value[unit:unit + 1] for name, value in check.errors.items()}
+    errors["noise"] = noise_k_sigma * noise_signs[None, :]
+    motion = Motion(*(np.asarray(x, dtype=float)[None, :] for x in state))
+    box = witness_tolerances(dict(zip(TOLERANCES, t)), noise_k_sigma)
+    return unit_witness(model.array, errors, motion, int(check.worst.component[unit]), box)
+
+
+@dataclass(frozen=True)
+class YieldResult:
+    """One design point's yield allocation: status (and reason), the sheet (by TOLERANCES),
+    what was done (``path``), the certification's figures and the check of its units."""
+
+    status: str
+    t: np.ndarray
+    path: str
+    reason: str = ""
+    figures: dict | None = None
+    check: UnitsCheck | None = None
+
+
+def _rooms(states: list, rate_error: float) -> np.ndarray:
+    """The room ``Δω*(2|ω_j| − Δω*)`` of each (component, state)."""
+    return np.array([rate_error * (2.0 * abs(float(state[1][j])) - rate_error)
+                     for j, state in states])
+
+
+def _asked_ratio(worst: UnitWorst, failing: int, rate_error: float) -> float:
+    """How far the sheet must shrink (> 1) or may grow (< 1) for at most ``failing`` of the
+    units to exceed Δω*: the (failing + 1)-th largest certified upper bound over Δω*."""
+    ordered = np.sort(worst.upper)
+    return float(ordered[max(len(ordered) - 1 - failing, 0)]) / rate_error
+
+
+def design_sheet(model: JointModel, production: ProductionModel, rate_error: float, states,
+                 c, k, low, high, seed):
+    """The surrogate's sheet with z calibrated on DESIGN_UNITS units (module docstring):
+    (status, t, rounds, states used)."""
+    variance = _variance(production)
+    allowed = int(DESIGN_SHARE * (1.0 - production.fraction) * DESIGN_UNITS)
+    z, states = float(production.sigmas), list(states)
+    status, t = "infeasible", np.full(len(c), np.nan)
+    for rounds in range(1, DESIGN_ROUNDS + 1):
+        spreads, noise = state_spreads(model, states, variance)
+        status, t = surrogate_sheet(spreads, noise, _rooms(states, rate_error), z, c, k, low,
+                                    high)
+        if status not in ("optimal", "optimal_inaccurate"):
+            return status, t, rounds, states
+        check = check_units(model, production, t, DESIGN_UNITS, seed, rate_error,
+                            _noise_k_sigma(model, t), DESIGN_RTOL)
+        ratio = _asked_ratio(check.worst, allowed, rate_error)
+        states += unit_states(check, model.envelope,
+                              np.argsort(check.worst.upper)[-STATES_ADDED:])
+        if abs(ratio - 1.0) <= DESIGN_RTOL:
+            break
+        z *= ratio
+    return status, t, rounds, states
+
+
+def _noise_k_sigma(model: JointModel, t) -> float:
+    """k·σ of the noise of sheet ``t`` (m/s²)."""
+    return float(t[TOLERANCES.index("noise_density")]) * model.noise_gain_rthz
+
+
+def _tightened(t, ratio: float, low, fixed) -> np.ndarray:
+    """The free tolerances of ``t`` divided by ``ratio`` (each held to its lower limit)."""
+    return np.where(np.isnan(fixed), np.maximum(t / ratio, low), t)
+
+
+def allocate_yield_point(model: JointModel, rate_error: float, lower, upper, c, k, fixed,
+                         production: ProductionModel, states: list,
+                         seed: int = SEED) -> YieldResult:
+    """The yield allocation of one design point (tolerance arrays by TOLERANCES, SI) from the
+    surrogate's first ``states`` (component, (W0, ω, ω̇)): designed, then certified on fresh
+    units (module docstring)."""
+    low = np.where(np.isnan(fixed), lower, fixed)
+    high = np.where(np.isnan(fixed), upper, fixed)
+    design_seed, *certify_seeds = np.random.SeedSequence(seed).spawn(1 + CERTIFY_ROUNDS)
+    status, t, rounds, states = design_sheet(model, production, rate_error, states, c, k,
+                                             low, high, design_seed)
+    if status not in ("optimal", "optimal_inaccurate"):
+        return YieldResult("infeasible" if status == "infeasible" else status, t, "",
+                           f"the surrogate GP finds no sheet ({status}): even the best "
+                           "achievable tolerances leave too many units beyond Δω*")
+    drawn = certification_units(production.fraction)
+    allowed = allowed_failures(drawn, production.fraction)
+    path = (f"root-sum-square surrogate GP, z calibrated on {DESIGN_UNITS} units in {rounds} "
+            f"round{'s' * (rounds > 1)}; certified on {drawn} fresh units")
+    for attempt, certify_seed in enumerate(certify_seeds, 1):
+        check = check_units(model, production, t, drawn, certify_seed, rate_error,
+                            _noise_k_sigma(model, t))
+        failing = int(np.sum(~check.worst.meets(rate_error)))
+        bound = lower_bound(drawn - failing, drawn)
+        if bound >= production.fraction:
+            return YieldResult(status, t, path, figures=_figures(check, rate_error, drawn,
+                                                                 failing, bound), check=check)
+        if np.all(t[np.isnan(fixed)] <= low[np.isnan(fixed)]):
+            break
+        t = _tightened(t, _asked_ratio(check.worst, allowed // 2, rate_error) * (
+            1.0 + DESIGN_RTOL), low, fixed)
+        path += f"; tightened and certified again on fresh units ({attempt + 1})"
+    return YieldResult("infeasible", np.full(len(c), np.nan), path,
+                       f"the sheet could not be certified: {failing} of {drawn} units beyond "
+                       f"Δω*, lower bound {bound:.5f} < {production.fraction}")
+
+
+def _figures(check: UnitsCheck, rate_error: float, drawn: int, failing: int,
+             bound: float) -> dict:
+    """The certification's figures (JSON keys)."""
+    undecided = int(np.sum((check.worst.value <= rate_error)
+                           & ~check.worst.meets(rate_error)))
+    return {"yield_estimate": (drawn - failing) / drawn, "yield_lower_bound": bound,
+            "units_drawn": drawn, "units_failing": failing, "units_undecided": undecided,
+            "ppm_out_of_spec": 1e6 * failing / drawn, "ppm_upper_bound": 1e6 * (1.0 - bound),
+            "worst_unit_rate_error_rad_s": float(np.max(check.worst.value))}
