@@ -12,14 +12,14 @@ import os
 from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES
+from ..io.fields import CHOICES, DEFAULT_DESIGN, DESIGN_AXES
 from .options import add_array, add_bound, add_convention, add_housing, field_option, option_name
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
 PURCHASE_FIELDS = ("range_headroom", "temperature_range")
 """Keys of a config file's ``[purchase]`` section (read by ``requirements`` and ``parts``)."""
 DESIGN_OPTIONS = (*DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
-                  "bound", "combination", "layout", "array", "housing")
+                  "bound", "combination", "layout", "array", "housing", "yield", "yield_model")
 
 
 def add_request(p, axes: bool, bound: bool = True):
@@ -33,6 +33,7 @@ def add_request(p, axes: bool, bound: bool = True):
     add_convention(p, default=None)
     if bound:
         add_bound(p)
+        add_yield(p)
     p.add_argument("--combination", choices=tuple(COMBINATIONS), default=None,
                    help="worst: sum of worst cases (default); rss: root-sum-square of k-σ terms "
                         "(statistical: a k-σ budget, not a bound)")
@@ -50,6 +51,15 @@ def add_request(p, axes: bool, bound: bool = True):
                    help="size cost of the lever arm: weight·(v/upper)^exponent")
     p.add_argument("--method", choices=METHODS, default=None,
                    help="solution path (default auto: the vectorised closed form)")
+
+
+def add_yield(p):
+    """``--yield`` and ``--yield-model``: what the ``yield`` grade asks and assumes."""
+    field_option(p, "yield", shown="0.9973, i.e. 99.73 %")
+    p.add_argument("--yield-model", choices=CHOICES["yield_model"], default=None,
+                   help="with --bound yield: how each error spreads over production, "
+                        "independently per accelerometer: normal (default: σ = tolerance/3, "
+                        "units outside the box screened out) or uniform over the box")
 
 
 def add_purchase(p):

@@ -54,6 +54,7 @@ from .cvxpy_path import cvxpy_solve
 from .design_points import Designs
 from .joint_allocation import allocate_joint
 from .tolerances import Tolerance, resolve
+from .yield_allocation import allocate_yield
 
 PATHS = {"auto": "closed_form", "closed_form": "closed_form", "clarabel": "clarabel",
          "cvxpy": "cvxpy_dpp", "cvxpy_rebuild": "cvxpy_rebuild"}
@@ -81,6 +82,8 @@ def allocate_in_grade(designs: Designs, tolerances: dict[str, Tolerance] | None 
     tolerances = resolve(tolerances)
     if GRADES[designs.bound].certified:
         return allocate_joint(designs, tolerances)
+    if GRADES[designs.bound].statistical:
+        return allocate_yield(designs, tolerances)
     return _allocate_separate(designs, tolerances, method), [None] * designs.count
 
 

@@ -23,6 +23,7 @@ from ..physics.installation import check_bound, installation_terms
 from ..physics.observability import rate_estimator
 from ..physics.sensor import Affine, NoiseModel, sensor_terms
 from .choices import COMBINATIONS, DEFAULT_COMBINATION
+from .production import ProductionModel
 from .tolerances import TOLERANCES
 
 
@@ -58,6 +59,9 @@ class Designs:
     combination: str = DEFAULT_COMBINATION
     noise: NoiseModel = field(default_factory=NoiseModel)
     layout: AccelerometerArray = SIX_UNIT_LAYOUT
+    production: ProductionModel = field(default_factory=ProductionModel)
+    """The yield asked and the production model (the ``yield`` grade's; other grades ignore
+    it)."""
     _coefficient: float = field(init=False, repr=False, compare=False, default=0.0)
 
     def __post_init__(self):

@@ -38,8 +38,11 @@ from ..physics.joint_worst_case import JointModel
 from ..physics.readings import Motion, force_gradient, specific_force_at
 from ..physics.unit_worst_case import UnitWorst, unit_forms, unit_worst_errors, worst_state
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
+from .allocation_table import result_table, tolerance_table
+from .joint_allocation import allocate_point, model_of
 from .production import ProductionModel, scaled, standard_units
 from .tolerances import TOLERANCES
+from .yield_statistics import CONTRIBUTOR_UNITS, contributions, cpk, yield_curve
 
 CONFIDENCE = 0.95
 DESIGN_UNITS = 2000
@@ -289,3 +292,72 @@ def _figures(check: UnitsCheck, rate_error: float, drawn: int, failing: int,
             "units_drawn": drawn, "units_failing": failing, "units_undecided": undecided,
             "ppm_out_of_spec": 1e6 * failing / drawn, "ppm_upper_bound": 1e6 * (1.0 - bound),
             "worst_unit_rate_error_rad_s": float(np.max(check.worst.value))}
+
+
+YIELD_COLUMNS = ("yield_asked", "yield_estimate", "yield_lower_bound", "units_drawn",
+                 "units_failing", "units_undecided", "ppm_out_of_spec", "ppm_upper_bound",
+                 "cpk", "worst_unit_rate_error_rad_s", "witness_rate_error_rad_s",
+                 "yield_model", "yield_contributors", "yield_curve")
+"""The columns a yield row adds to ALLOCATION_COLUMNS (the contract: JSON keys)."""
+
+
+def _start_states(model: JointModel, designs, row: int, lower, upper, c, k, fixed) -> list:
+    """The surrogate's first state: where the joint grade's sheet (or, where that is
+    infeasible, the best achievable tolerances) does worst."""
+    joint = allocate_point(model, float(designs.rate_error[row]), lower, upper, c, k, fixed,
+                           designs.noise.sigmas, designs.noise.bandwidth_hz)
+    if joint.worst is None:
+        joint = allocate_point(model, float(designs.rate_error[row]), lower, lower, c, k,
+                               np.full(len(c), np.nan), designs.noise.sigmas,
+                               designs.noise.bandwidth_hz)
+    return [(joint.worst.component, joint.worst.state)] if joint.worst is not None else []
+
+
+def _row_extra(result: YieldResult, model: JointModel, rate_error: float, production) -> dict:
+    """The YIELD_COLUMNS of one point, and its witness (the worst unit at its worst state)."""
+    extra = dict.fromkeys(YIELD_COLUMNS, np.nan)
+    extra.update(yield_asked=production.fraction, yield_model=production.record()["text"])
+    if result.check is None or result.figures is None:
+        return extra | {"yield_contributors": None, "yield_curve": None}, None
+    worst = result.check.worst
+    noise = _noise_k_sigma(model, result.t)
+    failing = np.flatnonzero(~worst.meets(rate_error))
+    chosen = failing if len(failing) >= CONTRIBUTOR_UNITS else np.argsort(worst.upper)[
+        -CONTRIBUTOR_UNITS:]
+    witness = witness_of(result.check, model, int(np.argmax(worst.value)), result.t, noise)
+    extra.update(result.figures, cpk=cpk(worst.value, rate_error),
+                 witness_rate_error_rad_s=witness["rate_error_rad_s"],
+                 yield_contributors=contributions(result.check, model, chosen, noise),
+                 yield_curve=yield_curve(worst.upper, rate_error))
+    return extra, witness
+
+
+def allocate_yield(designs, tolerances) -> tuple:
+    """The ``yield`` grade at every design point: the allocation table (ALLOCATION_COLUMNS
+    and YIELD_COLUMNS) and each point's witness (the worst unit of its certification at its
+    worst state; None where unsolved)."""
+    lower, upper, c, k, fixed = tolerance_table(tolerances)
+    results, extras, witnesses = [], [], []
+    for row in range(designs.count):
+        model, rate_error = model_of(designs, row), float(designs.rate_error[row])
+        states = _start_states(model, designs, row, lower, upper, c, k, fixed)
+        result = allocate_yield_point(model, rate_error, lower, upper, c, k, fixed,
+                                      designs.production, states) if states else YieldResult(
+            "infeasible", np.full(len(c), np.nan), "", "no state to design against")
+        extra, witness = _row_extra(result, model, rate_error, designs.production)
+        results.append(result)
+        extras.append(extra)
+        witnesses.append(witness)
+    t = np.array([r.t for r in results])
+    status = np.array([r.status for r in results], dtype=object)
+    frame = result_table(designs, designs.terms(), tolerances, t, np.full(designs.count, np.nan),
+                         status, "yield", designs.budget(), checked_budget=False)
+    frame["path"] = [r.path or "yield" for r in results]
+    solved = np.array([r.check is not None for r in results])
+    frame.loc[~solved, "reason"] = [r.reason for r in results if r.check is None]
+    frame.loc[solved, "binding"] = "yield lower bound"
+    frame["rate_error_min_feasible_rad_s"] = np.nan  # the closed form's, not this grade's
+    frame["lever_arm_min_feasible_m"] = np.nan
+    for column in YIELD_COLUMNS:
+        frame[column] = [extra[column] for extra in extras]
+    return frame, witnesses

@@ -24,6 +24,9 @@ file)::
                                    # (edge) or a sphere ("30 mm sphere", radius)
     noise_bandwidth = "100 Hz"
     noise_sigmas = 3
+    # yield = "99.73 %"            # bound = "yield" only: the fraction P of units that must
+    # yield_model = "normal"       # meet Δω*, and how errors spread: normal (σ = tolerance/3,
+                                   # screened to the box) | uniform
 
     [tolerances.position]          # any of bias, scale_factor, cross_axis, noise_density,
     lower = "1 um"                 # misalignment, position; keys lower, upper, reference,
@@ -50,6 +53,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..derivation.design_points import DesignGrid, Designs
+from ..derivation.production import ProductionModel
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.tolerances import (
     DEFAULT_TOLERANCES,
@@ -62,7 +66,7 @@ from ..errors import InputError
 from ..physics.array import SIX_UNIT_LAYOUT, is_six_unit
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.checks import positive
-from ..physics.grades import default_bound
+from ..physics.grades import YIELD_BOUND, default_bound
 from ..physics.observability import rate_estimator
 from ..physics.sensor import NoiseModel
 from .array_files import load_array
@@ -163,12 +167,27 @@ def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False) ->
     settings = {"convention": choice(merged["convention"], "convention"),
                 "bound": choice(merged["bound"], "bound"),
                 "combination": choice(merged["combination"], "combination"), "noise": noise,
+                "production": _production(merged, given),
                 **({"layout": array.layout()} if array is not None else {})}
     try:
         return DesignGrid(axes, settings,  # every point checked, whatever the grid's size
                           str(given.get("array", given.get("layout", "six"))))
     except InputError as err:
         raise _blamed(err, given) from None
+
+
+def _production(merged: dict, given: dict) -> ProductionModel:
+    """The yield and production model of the ``yield`` grade; InputError where they are given
+    with another grade (they would do nothing)."""
+    for key in ("yield", "yield_model"):
+        if key in given and merged["bound"] != YIELD_BOUND:
+            raise InputError(key, f"no {key} with bound {merged['bound']} (only the yield grade "
+                                  "reads it: bound = yield)", given[key])
+    fraction = quantity(merged["yield"], "yield")
+    if not fraction < 1.0:
+        raise InputError("yield", "a fraction of units below 1 (100 % is the joint grade's "
+                                  "worst case)", merged["yield"])
+    return ProductionModel(fraction, choice(merged["yield_model"], "yield_model"))
 
 
 def _housed(given: dict, array) -> float:

@@ -19,13 +19,16 @@ class Grade:
     every state and error pattern at once, allocated by the exchange method against a
     certified search, with a witness (else it bounds each term by its own maximum and adds
     them); ``figures``: the grade whose installation coefficients (c_ε, c_η) it reports;
-    ``label``: what it is, in a reader's words."""
+    ``label``: what it is, in a reader's words; ``statistical``: it bounds the fraction of
+    production units that meet Δω*, not every unit (:mod:`gfimu_design.derivation.
+    yield_allocation`), certified by units drawn from a production model."""
 
     name: str
     closed_form: bool
     certified: bool
     figures: str
     label: str
+    statistical: bool = False
 
 
 GRADES = {grade.name: grade for grade in (
@@ -37,13 +40,19 @@ GRADES = {grade.name: grade for grade in (
                                             "searched maximum (a lower bound): not certified"),
     Grade("joint", False, True, "tight",
           "certified joint worst case in the exact model, with a witness"),
+    Grade("yield", False, False, "tight",
+          "a fraction of production units within Δω* at every state (the yield, --yield), "
+          "its 95 % lower bound certified unit by unit on units drawn from a stated model",
+          statistical=True),
 )}
 """Every grade by name (:mod:`gfimu_design.physics.installation`; ``joint`` is the joint worst
 case of :mod:`gfimu_design.physics.joint_worst_case`, whose separate-maxima figures are
-``tight``'s)."""
+``tight``'s; ``yield`` the fraction of units of :mod:`gfimu_design.physics.unit_worst_case`)."""
+YIELD_BOUND = "yield"
 BOUNDS = tuple(GRADES)
 """Installation-bound grades, by name."""
-SEPARATE_BOUNDS = tuple(name for name, grade in GRADES.items() if not grade.certified)
+SEPARATE_BOUNDS = tuple(name for name, grade in GRADES.items()
+                        if not (grade.certified or grade.statistical))
 """The grades that bound each term of the reading error by its own maximum."""
 DEFAULT_BOUND = "joint"
 """The grade a request gets when it names none: the certified joint sheet, the one to buy

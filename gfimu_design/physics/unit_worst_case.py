@@ -105,12 +105,45 @@ class UnitWorst:
 
 
 def _in_frame(quadratic: np.ndarray) -> np.ndarray:
-    """Q_j (U, 3, 3, 3) in the coordinates (w, y_1, y_2) = (ω_j, ω_{j+1}, ω_{j+2}) of each j."""
-    found = np.empty_like(quadratic)
+    """Q_j (U, 3, 3, 3) in the coordinates (w, y_1, y_2) = (ω_j, ω_{j+1}, ω_{j+2}) of each j,
+    as its six entries (U, 3, 6): the diagonal, then (0, 1), (0, 2), (1, 2)."""
+    found = np.empty(quadratic.shape[:2] + (6,))
     for j in range(3):
         order = [j, (j + 1) % 3, (j + 2) % 3]
-        found[:, j] = quadratic[:, j][:, order][:, :, order]
+        q = quadratic[:, j][:, order][:, :, order]
+        found[:, j] = np.stack([q[:, 0, 0], q[:, 1, 1], q[:, 2, 2], q[:, 0, 1], q[:, 0, 2],
+                                q[:, 1, 2]], -1)
     return found
+
+
+def _quadratic(f: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """xᵀQx (B,) for the six entries ``f`` (B, 6) of symmetric Q and points x (B, 3)."""
+    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+    return (f[:, 0] * x0 * x0 + f[:, 1] * x1 * x1 + f[:, 2] * x2 * x2
+            + 2.0 * (f[:, 3] * x0 * x1 + f[:, 4] * x0 * x2 + f[:, 5] * x1 * x2))
+
+
+def _slopes(f: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """|Q·x| (B, 3) for the six entries ``f`` (B, 6) of symmetric Q."""
+    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+    return np.abs(np.stack([f[:, 0] * x0 + f[:, 3] * x1 + f[:, 4] * x2,
+                            f[:, 3] * x0 + f[:, 1] * x1 + f[:, 5] * x2,
+                            f[:, 4] * x0 + f[:, 5] * x1 + f[:, 2] * x2], -1))
+
+
+def _box_bounds(f, offset, reach, lower, upper):
+    """Upper bounds (B,) on the rate error over boxes [lower, upper] (B, 3) of (w, y), for
+    forms of six entries ``f`` (B, 6), ``offset`` and ``reach`` (B,): q within its centre
+    value ± (2|Qx|·h + hᵀ|Q|h) (exact for a quadratic). Also |Qx|·h (B, 3), the centre's q
+    and what moves the bound across each side, to split by."""
+    centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
+    slope = _slopes(f, centre) * half
+    spread = 2.0 * np.sum(slope, -1) + _quadratic(np.abs(f), half)
+    middle = _quadratic(f, centre) + offset
+    bound = rate_error_bound(np.maximum(reach - middle + spread, 0.0), lower[:, 0],
+                             upper[:, 0], np.maximum(middle + spread + reach, 0.0))
+    slope[:, 0] += half[:, 0] * np.abs(middle + reach) / np.maximum(lower[:, 0], 1e-300)
+    return bound, slope, centre
 
 
 def _errors_at(w, q, reach):
@@ -170,74 +203,63 @@ def _search(forms: UnitForms, omega_min: float, omega_max: float, rate_error: fl
             rtol: float, max_rounds: int) -> UnitWorst:
     """:func:`unit_worst_errors` of one chunk of units."""
     units = forms.offset.shape[0]
-    frame_q = _in_frame(forms.quadratic).reshape(units * 3, 3, 3)
+    entries = _in_frame(forms.quadratic).reshape(units * 3, 6)
     offset, reach = forms.offset.reshape(-1), forms.reach.reshape(-1)
     problems, lower, upper = _initial(units, omega_min, omega_max)
-    best = np.full(units, -1.0)
-    best_point = np.zeros((units, 3))
-    best_problem = np.zeros(units, dtype=int)
-    best_raising = np.zeros(units, dtype=bool)
+    best = _Best(units)
     pruned = np.zeros(units)
     for _ in range(max_rounds):
         if not len(problems) or len(problems) > MAX_BOXES:
             break
-        centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
-        q_form = frame_q[problems]
+        f, unit = entries[problems], problems // 3
+        bound, moves, centre = _box_bounds(f, offset[problems], reach[problems], lower, upper)
         point = _legal(centre, omega_max)
-        values, raising = _errors_at(point[:, 0], np.einsum(
-            "bi,bij,bj->b", point, q_form, point) + offset[problems], reach[problems])
-        unit = problems // 3
-        _keep_best(values, unit, point, problems, raising, best, best_point, best_problem,
-                   best_raising)
-        slope = np.abs(np.einsum("bij,bj->bi", q_form, centre))
-        spread = 2.0 * np.sum(slope * half, -1) + np.einsum(
-            "bi,bij,bj->b", half, np.abs(q_form), half)
-        q_mid = np.einsum("bi,bij,bj->b", centre, q_form, centre) + offset[problems]
-        bound = rate_error_bound(np.maximum(-(q_mid - spread - reach[problems]), 0.0),
-                                 lower[:, 0], upper[:, 0],
-                                 np.maximum(q_mid + spread + reach[problems], 0.0))
-        settled = best[unit] * (1.0 + rtol)
-        undecided = (best[unit] <= rate_error) & (bound > rate_error)
-        keep = (bound > settled) | undecided
+        values, raising = _errors_at(point[:, 0], _quadratic(f, point) + offset[problems],
+                                     reach[problems])
+        best.update(values, unit, point, problems, raising)
+        undecided = (best.value[unit] <= rate_error) & (bound > rate_error)
+        keep = (bound > best.value[unit] * (1.0 + rtol)) | undecided
         np.maximum.at(pruned, unit[~keep], bound[~keep])
-        inside = _reaches(lower, upper, omega_max)
-        keep &= inside
-        problems, lower, upper = _split(problems[keep], lower[keep], upper[keep],
-                                        slope[keep] * half[keep] + half[keep] * np.abs(
-                                            q_mid[keep] + reach[problems[keep]])[:, None]
-                                        * np.array([1.0 / omega_min, 0.0, 0.0]))
-    left = np.zeros(units)
+        keep &= _reaches(lower, upper, omega_max)
+        problems, lower, upper = _split(problems[keep], lower[keep], upper[keep], moves[keep])
     if len(problems):  # the rounds ran out: bound what is left
-        centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
-        q_form = frame_q[problems]
-        spread = (2.0 * np.sum(np.abs(np.einsum("bij,bj->bi", q_form, centre)) * half, -1)
-                  + np.einsum("bi,bij,bj->b", half, np.abs(q_form), half))
-        q_mid = np.einsum("bi,bij,bj->b", centre, q_form, centre) + offset[problems]
-        np.maximum.at(left, problems // 3, rate_error_bound(
-            np.maximum(-(q_mid - spread - reach[problems]), 0.0), lower[:, 0], upper[:, 0],
-            np.maximum(q_mid + spread + reach[problems], 0.0)))
-    component = best_problem % 3
-    omega = np.zeros((units, 3))
-    rows = np.arange(units)
-    for axis in range(3):
-        omega[rows, (component + axis) % 3] = best_point[:, axis]
-    return UnitWorst(best, np.maximum.reduce([best, pruned, left]), component, omega,
-                     best_raising)
+        left, _, _ = _box_bounds(entries[problems], offset[problems], reach[problems], lower,
+                                 upper)
+        np.maximum.at(pruned, problems // 3, left)
+    return best.found(pruned)
 
 
-def _keep_best(values, unit, point, problems, raising, best, best_point, best_problem,
-               best_raising) -> None:
-    """Each unit's best state so far updated, in place, from the states ``values`` of boxes
-    of ``unit``."""
-    order = np.lexsort((values, unit))
-    last = np.r_[unit[order][1:] != unit[order][:-1], True]
-    top = order[last]
-    better = values[top] > best[unit[top]]
-    chosen, owner = top[better], unit[top][better]
-    best[owner] = values[chosen]
-    best_point[owner] = point[chosen]
-    best_problem[owner] = problems[chosen]
-    best_raising[owner] = raising[chosen]
+class _Best:
+    """Each unit's best state so far: its rate error, point (w, y), problem (unit·3 + j) and
+    which end of the change it is at."""
+
+    def __init__(self, units: int):
+        self.value = np.full(units, -1.0)
+        self.point = np.zeros((units, 3))
+        self.problem = np.zeros(units, dtype=int)
+        self.raising = np.zeros(units, dtype=bool)
+
+    def update(self, values, unit, point, problems, raising) -> None:
+        """Kept where the states ``values`` of boxes of ``unit`` beat it."""
+        top = np.full(len(self.value), -np.inf)
+        np.maximum.at(top, unit, values)
+        hit = np.flatnonzero((values >= top[unit]) & (top[unit] > self.value[unit]))
+        owner, first = np.unique(unit[hit], return_index=True)
+        chosen = hit[first]
+        self.value[owner] = values[chosen]
+        self.point[owner] = point[chosen]
+        self.problem[owner] = problems[chosen]
+        self.raising[owner] = raising[chosen]
+
+    def found(self, pruned: np.ndarray) -> UnitWorst:
+        """The UnitWorst of these states, with ``pruned`` the bound over the boxes let go."""
+        component = self.problem % 3
+        omega = np.zeros((len(self.value), 3))
+        rows = np.arange(len(self.value))
+        for axis in range(3):
+            omega[rows, (component + axis) % 3] = self.point[:, axis]
+        return UnitWorst(self.value, np.maximum(self.value, pruned), component, omega,
+                         self.raising)
 
 
 def _reaches(lower, upper, omega_max: float) -> np.ndarray:
