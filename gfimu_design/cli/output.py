@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..derivation.tolerances import TOLERANCE_KEYS
+from ..derivation.yield_statistics import CONTRIBUTOR_UNITS
 from ..errors import EXIT_INFEASIBLE, EXIT_OK
 from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
 from ..io.units import datasheet
@@ -72,6 +74,8 @@ def _csv(rows: list[dict]) -> str:
 
 def _line(key: str, value, width: int) -> str:
     label, kind = COLUMNS[key]
+    if isinstance(value, dict) and "text" in value:  # a record with its own words
+        value = value["text"]
     if isinstance(value, float) and kind is None:
         return f"  {label:<{width}}  {value:.6g}"
     if kind is None or not isinstance(value, float):
@@ -110,7 +114,7 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
                      for line in [header, *cells])
 
 
-LISTS = ("sheet", "witness", "remedies")
+LISTS = ("sheet", "witness", "remedies", "yield_model", "yield_contributors", "yield_curve")
 """Keys whose values are lists or objects: in JSON, not in a CSV row."""
 
 def _sheet_lines(lines: list[dict]) -> str:
@@ -135,6 +139,17 @@ def _remedy_lines(ways: list[dict]) -> str:
     return "\n".join(text)
 
 
+def _contributor_lines(shares: list[dict]) -> str:
+    """Each tolerance's share of the failures (or of the worst units), ranked."""
+    text = [f"\nWhat the failures come from (each tolerance's share of the change of ω_j² at "
+            "the failing units' worst states; where fewer than {CONTRIBUTOR_UNITS} fail, the "
+            f"{CONTRIBUTOR_UNITS} worst units')"]
+    for share in shares:
+        label = COLUMNS[TOLERANCE_KEYS[share["tolerance"]]][0]
+        text.append(f"  {label:<38} {100.0 * share['share']:>6.1f} %")
+    return "\n".join(text)
+
+
 def _requirements_table(record: dict) -> str:
     parts = [f"{PROG} requirements"]
     for title, keys in REQUIREMENT_SECTIONS:
@@ -144,6 +159,8 @@ def _requirements_table(record: dict) -> str:
             parts.append(_table(f"\n{title}", present))
         if title == "What it stands on" and record.get("sheet"):
             parts.append(_sheet_lines(record["sheet"]))
+        if title.startswith("Yield") and record.get("yield_contributors"):
+            parts.append(_contributor_lines(record["yield_contributors"]))
         if title == "Optimum" and record.get("remedies"):
             parts.append(_remedy_lines(record["remedies"]))
     return "\n".join(parts)

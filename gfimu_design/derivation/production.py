@@ -61,13 +61,14 @@ class ProductionModel:
 
     def record(self) -> dict:
         """The model as the JSON records it (``yield_model``)."""
-        spread = (f"normal, σ = tolerance/{self.sigmas:g}, screened to the box"
-                  if self.distribution == "normal" else "uniform over the box")
+        spread = (f"normal, σ = tolerance/{self.sigmas:g}" if self.distribution == "normal"
+                  else "uniform over its box")
         return {"distribution": self.distribution, "sigma_per_tolerance":
                 1.0 / self.sigmas if self.distribution == "normal" else None,
                 "independent": True, "screened": True, "noise": "k·σ, worst sign",
-                "text": f"each error of each accelerometer independent, {spread}; "
-                        "out-of-box units screened out; noise at k·σ of worst sign"}
+                "text": f"each error of each accelerometer independent, {spread}; a unit "
+                        "with any error outside its box screened out; noise at k·σ of worst "
+                        "sign"}
 
 
 def _screened_normal(rng, count: int, width: int, sigmas: float) -> np.ndarray:

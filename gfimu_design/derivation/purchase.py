@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
+from ..physics.grades import GRADES
 from .tolerances import TOLERANCE_KEYS, TOLERANCES
 
 if TYPE_CHECKING:  # annotations only: this module stays light for the command line
@@ -86,12 +87,21 @@ def purchase_record(row, designs: Designs, terms: PurchaseTerms) -> dict:
     }
 
 
-def read_against(name: str, combination: str, sigmas: float) -> str:
-    """Which datasheet figure tolerance ``name`` is compared with, for ``combination``."""
-    if name in ("misalignment", "position"):
-        return "the calibration report of the assembled unit (not a datasheet figure)"
+def read_against(name: str, combination: str, sigmas: float, production=None) -> str:
+    """Which datasheet figure tolerance ``name`` is compared with, for ``combination`` (and,
+    for a yield sheet, its ``production`` model)."""
     if name == "noise_density":
         return "typ (datasheets give a typical density; k·σ covers the spread)"
+    if production is not None:
+        spread = (f"a ±{production.sigmas:g}σ limit of the production spread (the yield "
+                  f"assumes σ = this line/{production.sigmas:g}, out-of-box units screened out)"
+                  if production.distribution == "normal" else
+                  "the limit of a spread uniform up to this line (out-of-box units screened)")
+        where = ("the calibration report of the assembled units: "
+                 if name in ("misalignment", "position") else "")
+        return where + spread
+    if name in ("misalignment", "position"):
+        return "the calibration report of the assembled unit (not a datasheet figure)"
     if combination == "rss":
         return f"a ±{sigmas:g}σ limit (a statistical budget: a typ figure is not enough)"
     return "max (a guaranteed limit; a ±3σ limit only if 0.3 % of parts may exceed it)"
@@ -122,6 +132,7 @@ def sheet_lines(row, designs: Designs, terms: PurchaseTerms) -> list[dict]:
     """The lines of the complete sheet: key, value (SI), what it means, read against what."""
     record = purchase_record(row, designs, terms)
     meaning = meanings(terms, record)
+    production = designs.production if GRADES[designs.bound].statistical else None
     lines = [{"key": "measurement_range_m_s2", "value_si": record["measurement_range_m_s2"],
               "meaning": meaning["measurement_range"],
               "read_against": "the datasheet's full-scale range (nominal)"}]
@@ -129,5 +140,5 @@ def sheet_lines(row, designs: Designs, terms: PurchaseTerms) -> list[dict]:
         key = TOLERANCE_KEYS[name]
         lines.append({"key": key, "value_si": float(row[key]), "meaning": meaning[name],
                       "read_against": read_against(name, designs.combination,
-                                                   designs.noise.sigmas)})
+                                                   designs.noise.sigmas, production)})
     return lines

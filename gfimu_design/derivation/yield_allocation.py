@@ -296,7 +296,7 @@ def _figures(check: UnitsCheck, rate_error: float, drawn: int, failing: int,
 
 YIELD_COLUMNS = ("yield_asked", "yield_estimate", "yield_lower_bound", "units_drawn",
                  "units_failing", "units_undecided", "ppm_out_of_spec", "ppm_upper_bound",
-                 "cpk", "worst_unit_rate_error_rad_s", "witness_rate_error_rad_s",
+                 "cpk", "worst_unit_rate_error_rad_s",
                  "yield_model", "yield_contributors", "yield_curve")
 """The columns a yield row adds to ALLOCATION_COLUMNS (the contract: JSON keys)."""
 
@@ -316,7 +316,7 @@ def _start_states(model: JointModel, designs, row: int, lower, upper, c, k, fixe
 def _row_extra(result: YieldResult, model: JointModel, rate_error: float, production) -> dict:
     """The YIELD_COLUMNS of one point, and its witness (the worst unit at its worst state)."""
     extra = dict.fromkeys(YIELD_COLUMNS, np.nan)
-    extra.update(yield_asked=production.fraction, yield_model=production.record()["text"])
+    extra.update(yield_asked=production.fraction, yield_model=production.record())
     if result.check is None or result.figures is None:
         return extra | {"yield_contributors": None, "yield_curve": None}, None
     worst = result.check.worst
@@ -326,7 +326,6 @@ def _row_extra(result: YieldResult, model: JointModel, rate_error: float, produc
         -CONTRIBUTOR_UNITS:]
     witness = witness_of(result.check, model, int(np.argmax(worst.value)), result.t, noise)
     extra.update(result.figures, cpk=cpk(worst.value, rate_error),
-                 witness_rate_error_rad_s=witness["rate_error_rad_s"],
                  yield_contributors=contributions(result.check, model, chosen, noise),
                  yield_curve=yield_curve(worst.upper, rate_error))
     return extra, witness

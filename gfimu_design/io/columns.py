@@ -115,6 +115,21 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "exchange_iterations": ("exchange iterations", None),
     "search_nodes": ("branch-and-bound nodes", None),
     "witness": ("witness (a unit and state attaining it)", None),
+    # the yield grade (derivation.yield_allocation)
+    "yield_asked": ("yield asked: fraction of units within Δω*", RATIO),
+    "yield_estimate": ("fraction of the drawn units proved within Δω*", RATIO),
+    "yield_lower_bound": ("its 95 % lower bound (Clopper–Pearson)", RATIO),
+    "units_drawn": ("units drawn to certify it (fresh)", None),
+    "units_failing": ("units beyond Δω* (undecided ones counted)", None),
+    "units_undecided": ("units left undecided by the search", None),
+    "ppm_out_of_spec": ("out of spec, estimate (ppm)", None),
+    "ppm_upper_bound": ("out of spec, 95 % upper bound (ppm)", None),
+    "cpk": ("Cpk of the units' worst rate error (upper limit Δω*)", None),
+    "worst_unit_rate_error_rad_s": ("worst unit drawn, at its worst state (the witness)",
+                                    ANGULAR_RATE),
+    "yield_model": ("production model", None),
+    "yield_contributors": ("contributions to the failures", None),
+    "yield_curve": ("yield against Δω*", None),
     "replayed_rate_error_rad_s": ("rate error replayed", ANGULAR_RATE),
     "claimed_rate_error_rad_s": ("rate error the witness claims", ANGULAR_RATE),
     "agrees": ("agrees to 1e-9", None),
@@ -201,6 +216,10 @@ REQUIREMENT_SECTIONS = (
                      "calibration_route", "calibration_reason")),
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
                                       "exchange_iterations", "search_nodes")),
+    ("Yield (certified unit by unit on units drawn from the production model)",
+     ("yield_asked", "yield_estimate", "yield_lower_bound", "units_drawn", "units_failing",
+      "units_undecided", "ppm_out_of_spec", "ppm_upper_bound", "cpk",
+      "worst_unit_rate_error_rad_s", "yield_model")),
     (DESIGN_SECTION, ("layout", "convention", "combination", "lever_arm_m",
                       "omega_min_rad_s", "rate_error_rad_s", "specific_force_m_s2",
                       "omega_max_rad_s", "angular_accel_rad_s2")),
@@ -232,16 +251,18 @@ whole)."""
 
 
 CERTIFIED_UNSHOWN = ("budget_used",)
-"""Lines not shown for a certified grade's sheet: it is held to the certified bound of the
-joint worst case, not to the budget (7) of separately maximised terms, so the share of that
-budget its tolerances would use (above 100 %: the sheet is looser) says nothing of it."""
+"""Lines not shown for a certified (or the yield) grade's sheet: it is held to the certified
+bound of the joint worst case (or of each unit's), not to the budget (7) of separately
+maximised terms, so the share of that budget its tolerances would use (above 100 %: the
+sheet is looser) says nothing of it."""
 
 
 def redundant(key: str, record: dict) -> bool:
     """Whether line ``key`` only repeats another line or its usual value, or says nothing of
     a certified grade's sheet (CERTIFIED_UNSHOWN)."""
-    if key in CERTIFIED_UNSHOWN and record.get("bound") in GRADES \
-            and GRADES[record["bound"]].certified:
+    grade = GRADES.get(record.get("bound", ""))
+    if key in CERTIFIED_UNSHOWN and grade is not None and (grade.certified
+                                                           or grade.statistical):
         return True
     value = record[key]
     if key in COMPARISONS:

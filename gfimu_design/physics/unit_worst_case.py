@@ -20,8 +20,9 @@ quasi-convex in D, so its largest value at ω is at one of the two ends.
 :func:`unit_worst_errors` runs a branch-and-bound over boxes of (w, y_1, y_2), for every
 unit and component at once. Over a box of centre x and half-widths h, ``q`` lies within
 ``q(x) ± (2|Q_jx|·h + hᵀ|Q_j|h)`` (exact for a quadratic), which bounds the rate error over
-the box by :func:`~gfimu_design.physics.joint_worst_case.rate_error_bound`; the box's centre,
-pulled inside |ω| ≤ Ω, is a legal state whose error is a per-unit lower bound. The bound
+the box by :func:`~gfimu_design.physics.joint_worst_case.rate_error_bound`; the point of the
+box at its least w (the error grows as the rate falls) and the centre of its y, pulled
+inside |ω| ≤ Ω, is a legal state whose error is a per-unit lower bound. The bound
 closes quadratically as boxes shrink.
 """
 
@@ -213,7 +214,7 @@ def _search(forms: UnitForms, omega_min: float, omega_max: float, rate_error: fl
             break
         f, unit = entries[problems], problems // 3
         bound, moves, centre = _box_bounds(f, offset[problems], reach[problems], lower, upper)
-        point = _legal(centre, omega_max)
+        point = _legal(np.concatenate([lower[:, :1], centre[:, 1:]], 1), omega_max)
         values, raising = _errors_at(point[:, 0], _quadratic(f, point) + offset[problems],
                                      reach[problems])
         best.update(values, unit, point, problems, raising)
