@@ -4,7 +4,7 @@ simulation (exit status 5 when a worst-case budget is exceeded)."""
 from __future__ import annotations
 
 from ..errors import EXIT_OK, EXIT_VERIFY_FAILED, InputError
-from ..physics.grades import BOUNDS, SEPARATE_BOUNDS, VERIFIED_BOUNDS, verified_bounds
+from ..physics.grades import PROVED_BOUNDS, SEPARATE_BOUNDS, VERIFIED_BOUNDS, verified_bounds
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from .options import Command, add_executor, executor, refuse_unused
 from .output import Output, plain_rows
@@ -17,8 +17,10 @@ VERIFY_TABLE_KEYS = ["bound", "draws", "samples", "components", "max_rate_error_
 
 def _bounds(text: str) -> list[str]:
     bounds = [b.strip() for b in text.split(",")]
-    if any(bound not in BOUNDS for bound in bounds):
-        raise InputError("bounds", f"a comma-separated list of {', '.join(BOUNDS)}", text,
+    if any(bound not in PROVED_BOUNDS for bound in bounds):
+        raise InputError("bounds", f"a comma-separated list of {', '.join(PROVED_BOUNDS)} "
+                                   "(the yield grade is certified by units of its own "
+                                   "production model: requirements --bound yield)", text,
                          "--bounds")
     return bounds
 
@@ -141,7 +143,7 @@ def _setup_verify(p):
     add_request(p, axes=False, bound=False)  # --bounds names the grades
     p.add_argument("--bounds",
                    help="bound grades to allocate and verify, comma-separated, among "
-                        f"{', '.join(BOUNDS)} (default {','.join(VERIFIED_BOUNDS)}, the "
+                        f"{', '.join(PROVED_BOUNDS)} (default {','.join(VERIFIED_BOUNDS)}, the "
                         f"certified one first; {','.join(SEPARATE_BOUNDS)} with --combination "
                         "rss; joint adds its certified witness)")
     p.add_argument("--witness", metavar="FILE.json",

@@ -17,6 +17,7 @@ from .purchase import PurchaseTerms, purchase_record, sheet_lines
 from .remedies import remedies, smallest_lever_arm, smallest_rate_error
 from .remedy_limits import Limits, held_to
 from .tolerances import Tolerance, resolve
+from .yield_allocation import decoded
 
 
 def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
@@ -47,7 +48,7 @@ def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: Pur
     (else left NaN, and the sheet does not wait for them). Given ``routes``, the
     calibration route its ε and η call for (:meth:`~.calibration.Routes.route_for`); given
     ``limits``, each way out says which of them it breaks (:mod:`.remedy_limits`)."""
-    record = {"grade": GRADES[designs.bound].label, **dict(row.items())}
+    record = decoded({"grade": GRADES[designs.bound].label, **dict(row.items())})
     record.update(purchase_record(row, designs, terms))
     if row["status"] in ACCEPTED:
         record["sheet"] = sheet_lines(row, designs, terms)

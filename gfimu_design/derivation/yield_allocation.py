@@ -29,14 +29,22 @@ certified again on a fresh sample (at most CERTIFY_ROUNDS times); ``path`` says 
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..physics.joint_worst_case import JointModel
 from ..physics.readings import Motion, force_gradient, specific_force_at
-from ..physics.unit_worst_case import UnitWorst, unit_forms, unit_worst_errors, worst_state
+from ..physics.unit_worst_case import (
+    UnitForms,
+    UnitWorst,
+    unit_forms,
+    unit_worst_errors,
+    worst_state,
+)
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
 from .allocation_table import result_table, tolerance_table
 from .joint_allocation import allocate_point, model_of
@@ -152,7 +160,7 @@ class UnitsCheck:
     """Units drawn and searched at one sheet: their static errors, forms and worst cases."""
 
     errors: dict
-    forms: object
+    forms: UnitForms
     worst: UnitWorst
 
 
@@ -294,11 +302,20 @@ def _figures(check: UnitsCheck, rate_error: float, drawn: int, failing: int,
             "worst_unit_rate_error_rad_s": float(np.max(check.worst.value))}
 
 
+YIELD_STRUCTURES = ("yield_model", "yield_contributors", "yield_curve")
+"""Columns that hold a structure (an object or a list), as JSON text in a table (one flat
+cell a CSV or Parquet file keeps) and as the structure in a record (:func:`decoded`)."""
 YIELD_COLUMNS = ("yield_asked", "yield_estimate", "yield_lower_bound", "units_drawn",
                  "units_failing", "units_undecided", "ppm_out_of_spec", "ppm_upper_bound",
                  "cpk", "worst_unit_rate_error_rad_s",
                  "yield_model", "yield_contributors", "yield_curve")
 """The columns a yield row adds to ALLOCATION_COLUMNS (the contract: JSON keys)."""
+
+
+def decoded(record: dict) -> dict:
+    """``record`` (an allocation row as a dict) with its YIELD_STRUCTURES as structures."""
+    return {key: json.loads(value) if key in YIELD_STRUCTURES and isinstance(value, str)
+            else value for key, value in record.items()}
 
 
 def _start_states(model: JointModel, designs, row: int, lower, upper, c, k, fixed) -> list:
@@ -313,10 +330,10 @@ def _start_states(model: JointModel, designs, row: int, lower, upper, c, k, fixe
     return [(joint.worst.component, joint.worst.state)] if joint.worst is not None else []
 
 
-def _row_extra(result: YieldResult, model: JointModel, rate_error: float, production) -> dict:
+def _row_extra(result: YieldResult, model: JointModel, rate_error: float, production):
     """The YIELD_COLUMNS of one point, and its witness (the worst unit at its worst state)."""
-    extra = dict.fromkeys(YIELD_COLUMNS, np.nan)
-    extra.update(yield_asked=production.fraction, yield_model=production.record())
+    extra: dict = dict.fromkeys(YIELD_COLUMNS, np.nan)
+    extra.update(yield_asked=production.fraction, yield_model=json.dumps(production.record()))
     if result.check is None or result.figures is None:
         return extra | {"yield_contributors": None, "yield_curve": None}, None
     worst = result.check.worst
@@ -326,8 +343,9 @@ def _row_extra(result: YieldResult, model: JointModel, rate_error: float, produc
         -CONTRIBUTOR_UNITS:]
     witness = witness_of(result.check, model, int(np.argmax(worst.value)), result.t, noise)
     extra.update(result.figures, cpk=cpk(worst.value, rate_error),
-                 yield_contributors=contributions(result.check, model, chosen, noise),
-                 yield_curve=yield_curve(worst.upper, rate_error))
+                 yield_contributors=json.dumps(contributions(result.check, model, chosen,
+                                                             noise)),
+                 yield_curve=json.dumps(yield_curve(worst.upper, rate_error)))
     return extra, witness
 
 
@@ -335,6 +353,10 @@ def allocate_yield(designs, tolerances) -> tuple:
     """The ``yield`` grade at every design point: the allocation table (ALLOCATION_COLUMNS
     and YIELD_COLUMNS) and each point's witness (the worst unit of its certification at its
     worst state; None where unsolved)."""
+    if designs.combination != "worst":
+        raise InputError("combination", "worst with the yield bound (each unit's own worst "
+                                         "case; the spread is the production model's)",
+                         designs.combination)
     lower, upper, c, k, fixed = tolerance_table(tolerances)
     results, extras, witnesses = [], [], []
     for row in range(designs.count):

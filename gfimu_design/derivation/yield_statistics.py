@@ -27,7 +27,7 @@ def contributions(check, model, units, noise_k_sigma: float) -> list[dict]:
     for row, unit in enumerate(units):
         state, _ = worst_state(check.forms, check.worst, unit, model.envelope)
         j, sign = int(check.worst.component[unit]), 1.0 if check.worst.raising[unit] else -1.0
-        parts = []
+        parts: list[float] = []
         for name in TOLERANCES:
             if name == "noise_density":
                 parts.append(noise_k_sigma * float(np.sum(model.weights[j])))
@@ -40,8 +40,7 @@ def contributions(check, model, units, noise_k_sigma: float) -> list[dict]:
             change = (forms.force_gain[0, j] @ w0 + forms.accel_gain[0, j] @ alpha
                       + omega @ forms.quadratic[0, j] @ omega + forms.offset[0, j])
             parts.append(sign * float(change))
-        parts = np.array(parts)
-        shares[row] = parts / np.sum(parts)
+        shares[row] = np.array(parts) / np.sum(parts)
     mean = shares.mean(axis=0)
     order = np.argsort(-mean)
     return [{"tolerance": TOLERANCES[index], "share": float(mean[index])} for index in order]

@@ -86,7 +86,7 @@ from ..errors import InputError
 from ..execution.executors import EXECUTORS, MAX_WORKERS, SCHEDULER_ADDRESS
 from ..physics.accuracy import DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR
 from ..physics.builtin_layouts import LAYOUTS
-from ..physics.grades import BOUNDS, SEPARATE_BOUNDS
+from ..physics.grades import PROVED_BOUNDS, SEPARATE_BOUNDS
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from . import design_input
 from .fields import axis, choice, housing, quantity
@@ -180,7 +180,7 @@ READERS = {
     "names": _checked(lambda raw: isinstance(raw, list) and bool(raw)
                       and all(isinstance(n, str) for n in raw), "a non-empty list of names"),
     "layouts": _list_of(LAYOUTS, f"layouts among {', '.join(LAYOUTS)}"),
-    "bounds": _list_of(BOUNDS, f"bound grades among {', '.join(BOUNDS)}"),
+    "bounds": _list_of(PROVED_BOUNDS, f"bound grades among {', '.join(PROVED_BOUNDS)}"),
     "table": _checked(lambda raw: isinstance(raw, dict), "a table"),
 }
 """How each key of a table kind is read: reader name -> ``read(raw, key)`` (SI, checked)."""

@@ -49,6 +49,10 @@ GRADES = {grade.name: grade for grade in (
 case of :mod:`gfimu_design.physics.joint_worst_case`, whose separate-maxima figures are
 ``tight``'s; ``yield`` the fraction of units of :mod:`gfimu_design.physics.unit_worst_case`)."""
 YIELD_BOUND = "yield"
+PROVED_BOUNDS = tuple(name for name, grade in GRADES.items() if not grade.statistical)
+"""The grades ``verify`` proves by simulation: each promises every unit inside its box within
+Δω*, which draws can refute. The yield grade promises a fraction, certified by units of its
+own production model (``requirements --bound yield``: ``yield_lower_bound``)."""
 BOUNDS = tuple(GRADES)
 """Installation-bound grades, by name."""
 SEPARATE_BOUNDS = tuple(name for name, grade in GRADES.items()

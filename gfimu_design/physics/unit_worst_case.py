@@ -63,6 +63,11 @@ class UnitForms:
     accel_gain: np.ndarray
     noise_signs: np.ndarray
 
+    def chunk(self, units: slice) -> UnitForms:
+        """The forms of some of the units."""
+        return UnitForms(self.quadratic[units], self.offset[units], self.reach[units],
+                         self.force_gain[units], self.accel_gain[units], self.noise_signs)
+
 
 def unit_forms(array: AccelerometerArray, errors: dict, envelope: MotionEnvelope,
                noise_k_sigma: float) -> UnitForms:
@@ -191,10 +196,8 @@ def unit_worst_errors(forms: UnitForms, omega_min: float, omega_max: float,
     and |ω| ≤ ``omega_max`` (module docstring), to ``rtol``, and decided at ``rate_error``
     (Δω*): refinement goes on for a unit until its upper bound is within ``rtol`` of its best
     state and on the same side of Δω*, or for ``max_rounds`` rounds. CHUNK_UNITS at a time."""
-    parts = [_search(UnitForms(*(getattr(forms, name)[start:start + CHUNK_UNITS]
-                                 for name in ("quadratic", "offset", "reach", "force_gain",
-                                              "accel_gain")), forms.noise_signs),
-                     omega_min, omega_max, rate_error, rtol, max_rounds)
+    parts = [_search(forms.chunk(slice(start, start + CHUNK_UNITS)), omega_min, omega_max,
+                     rate_error, rtol, max_rounds)
              for start in range(0, forms.offset.shape[0], CHUNK_UNITS)]
     return UnitWorst(*(np.concatenate([getattr(part, name) for part in parts])
                        for name in ("value", "upper", "component", "omega", "raising")))

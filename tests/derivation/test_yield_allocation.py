@@ -18,6 +18,7 @@ from gfimu_design.derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from gfimu_design.derivation.yield_allocation import (
     allowed_failures,
     certification_units,
+    decoded,
     lower_bound,
 )
 from gfimu_design.derivation.yield_statistics import cpk
@@ -40,7 +41,8 @@ def allocated(request):
     designs = design_points(POINTS[request.param])
     table, witnesses = allocate_in_grade(designs)
     joint, _ = allocate_in_grade(design_points({**POINTS[request.param], "bound": "joint"}))
-    return request.param, designs, table.iloc[0], witnesses[0], joint.iloc[0]
+    return (request.param, designs, decoded(table.iloc[0].to_dict()), witnesses[0],
+            joint.iloc[0])
 
 
 def _independent_units(sheet: dict, array, count: int, rng) -> dict:
