@@ -90,9 +90,10 @@ def add_bound(parser, default=None):
     is :func:`~gfimu_design.physics.grades.default_bound` of its combination)."""
     grades = "; ".join(f"{name}: {grade.label}" for name, grade in GRADES.items())
     parser.add_argument("--bound", choices=BOUNDS, default=default,
-                        help=f"installation bound grade ({grades}; joint takes about "
+                        help=(f"installation bound grade ({grades}; joint takes about "
                              f"{JOINT_DEFAULT_SECONDS} s on the built-in design, measured); "
-                             + (f"default {default}" if default else REQUEST_DEFAULT))
+                             + (f"default {default}" if default else REQUEST_DEFAULT)
+                        ).replace("%", "%%"))  # argparse formats it
 
 
 def add_array(parser):
