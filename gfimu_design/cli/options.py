@@ -37,10 +37,11 @@ def option_name(name: str) -> str:
 
 
 def field_option(parser, name: str, required: bool = False, default=None, axis=False,
-                 shown: str | None = None):
+                 shown: str | None = None, also: tuple = ()):
     """An option for the design field ``name`` (a quantity, or a sweep axis); its help names
     the SI unit a bare number is in, examples with units, and the default (``shown`` where
-    the option's own default is None because a file or the code supplies it)."""
+    the option's own default is None because a file or the code supplies it); ``also``: other
+    spellings of the option."""
     item = FIELDS[name]
     shape = "Q or START:STOP:N[:lin|log]" if axis else "Q"
     unit = item.kind.si_unit
@@ -50,7 +51,7 @@ def field_option(parser, name: str, required: bool = False, default=None, axis=F
         text += " (required)"
     elif shown is not None:
         text += f" (default: {shown})"
-    parser.add_argument(option_name(name), dest=name, required=required, default=default,
+    parser.add_argument(option_name(name), *also, dest=name, required=required, default=default,
                         metavar=shape, help=text.replace("%", "%%"))  # argparse formats it
 
 

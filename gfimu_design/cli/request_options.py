@@ -19,7 +19,8 @@ CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
 PURCHASE_FIELDS = ("range_headroom", "temperature_range")
 """Keys of a config file's ``[purchase]`` section (read by ``requirements`` and ``parts``)."""
 DESIGN_OPTIONS = (*DESIGN_AXES, "noise_bandwidth", "noise_sigmas", "convention",
-                  "bound", "combination", "layout", "array", "housing", "yield", "yield_model")
+                  "bound", "combination", "layout", "array", "housing", "yield_fraction",
+                  "yield_model")
 
 
 def add_request(p, axes: bool, bound: bool = True):
@@ -54,8 +55,9 @@ def add_request(p, axes: bool, bound: bool = True):
 
 
 def add_yield(p):
-    """``--yield`` and ``--yield-model``: what the ``yield`` grade asks and assumes."""
-    field_option(p, "yield", shown="0.9973, i.e. 99.73 %")
+    """``--yield`` (or ``--yield-fraction``, the field's own name) and ``--yield-model``: what
+    the ``yield`` grade asks and assumes."""
+    field_option(p, "yield_fraction", shown="0.9973, i.e. 99.73 %", also=("--yield",))
     p.add_argument("--yield-model", choices=CHOICES["yield_model"], default=None,
                    help="with --bound yield: how each error spreads over production, "
                         "independently per accelerometer: normal (default: σ = tolerance/3, "
@@ -91,12 +93,15 @@ def check_report(args) -> None:
 
 
 def point_tables(grid, tolerances, terms, method: str = "auto", lever_arm=None) -> list:
-    """The study table of one design point's requirement (kind ``allocation``)."""
+    """The study table of one design point's requirement (kind ``allocation``; a yield
+    sheet's with the joint sheet beside it, and what it saves)."""
     from ..io.study_files import TableSpec
+    from ..physics.grades import GRADES
 
     return [TableSpec("requirements", "allocation", {
         "grid": grid, "tolerances": tolerances, "lever_arm_range": lever_arm,
-        "method": method, "joint_beside": False, "terms": terms})]
+        "method": method, "joint_beside": GRADES[grid.settings["bound"]].statistical,
+        "terms": terms})]
 
 
 def add_catalogue(p, only: str):

@@ -50,7 +50,7 @@ class ProductionModel:
 
     def __post_init__(self):
         if not (isinstance(self.fraction, (int, float)) and 0.0 < self.fraction < 1.0):
-            raise InputError("yield", "a fraction of units above 0 and below 1, e.g. "
+            raise InputError("yield_fraction", "a fraction of units above 0 and below 1, e.g. "
                                       "'99.73 %' or 0.9973", self.fraction)
         if self.distribution not in DISTRIBUTIONS:
             raise InputError("yield_model", f"one of {', '.join(DISTRIBUTIONS)}",

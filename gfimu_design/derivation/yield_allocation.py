@@ -48,7 +48,7 @@ from ..physics.unit_worst_case import (
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
 from .allocation_table import result_table, tolerance_table
 from .joint_allocation import allocate_point, model_of
-from .production import ProductionModel, scaled, standard_units
+from .production import DEFAULT_SIGMAS, ProductionModel, scaled, standard_units
 from .tolerances import TOLERANCES
 from .yield_statistics import CONTRIBUTOR_UNITS, contributions, cpk, yield_curve
 
@@ -316,6 +316,20 @@ def decoded(record: dict) -> dict:
     """``record`` (an allocation row as a dict) with its YIELD_STRUCTURES as structures."""
     return {key: json.loads(value) if key in YIELD_STRUCTURES and isinstance(value, str)
             else value for key, value in record.items()}
+
+
+def encoded(record: dict) -> dict:
+    """``record`` with its YIELD_STRUCTURES as JSON text again (a table's flat cells)."""
+    return {key: json.dumps(value) if key in YIELD_STRUCTURES and isinstance(value, (dict, list))
+            else value for key, value in record.items()}
+
+
+def production_of(record: dict) -> ProductionModel:
+    """The production model a yield record (structures decoded) was allocated under."""
+    model = record["yield_model"]
+    sigmas = model["sigma_per_tolerance"]
+    return ProductionModel(float(record["yield_asked"]), model["distribution"],
+                           1.0 / sigmas if sigmas else DEFAULT_SIGMAS)
 
 
 def _start_states(model: JointModel, designs, row: int, lower, upper, c, k, fixed) -> list:

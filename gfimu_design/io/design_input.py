@@ -24,7 +24,7 @@ file)::
                                    # (edge) or a sphere ("30 mm sphere", radius)
     noise_bandwidth = "100 Hz"
     noise_sigmas = 3
-    # yield = "99.73 %"            # bound = "yield" only: the fraction P of units that must
+    # yield_fraction = "99.73 %"   # bound = "yield" only: the fraction P of units that must
     # yield_model = "normal"       # meet Δω*, and how errors spread: normal (σ = tolerance/3,
                                    # screened to the box) | uniform
 
@@ -179,14 +179,14 @@ def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False) ->
 def _production(merged: dict, given: dict) -> ProductionModel:
     """The yield and production model of the ``yield`` grade; InputError where they are given
     with another grade (they would do nothing)."""
-    for key in ("yield", "yield_model"):
+    for key in ("yield_fraction", "yield_model"):
         if key in given and merged["bound"] != YIELD_BOUND:
             raise InputError(key, f"no {key} with bound {merged['bound']} (only the yield grade "
                                   "reads it: bound = yield)", given[key])
-    fraction = quantity(merged["yield"], "yield")
+    fraction = quantity(merged["yield_fraction"], "yield_fraction")
     if not fraction < 1.0:
-        raise InputError("yield", "a fraction of units below 1 (100 % is the joint grade's "
-                                  "worst case)", merged["yield"])
+        raise InputError("yield_fraction", "a fraction of units below 1 (100 % is the joint "
+                                           "grade's worst case)", merged["yield_fraction"])
     return ProductionModel(fraction, choice(merged["yield_model"], "yield_model"))
 
 

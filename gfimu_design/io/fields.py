@@ -57,8 +57,9 @@ FIELDS: dict[str, Field] = {
     "noise_sigmas": Field(RATIO, positive, "noise multiple k (k·σ)"),
     "range_headroom": Field(RATIO, non_negative, "headroom of the measurement range above "
                                                  "the largest F∥"),
-    "yield": Field(RATIO, positive, "with --bound yield: the fraction P of production units "
-                                    "that must meet Δω* at every state"),
+    "yield_fraction": Field(RATIO, positive, "with --bound yield: the fraction P of "
+                                             "production units that must meet Δω* at every "
+                                             "state"),
 }
 
 CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS),
@@ -72,7 +73,8 @@ DEFAULT_DESIGN = {
     "specific_force": "1 g", "omega_max": "5 rev/s", "angular_accel": "0 rad/s^2",
     "convention": DEFAULT_CONVENTION, "bound": DEFAULT_BOUND,
     "combination": DEFAULT_COMBINATION, "noise_bandwidth": f"{DEFAULT_NOISE_BANDWIDTH_HZ} Hz",
-    "noise_sigmas": DEFAULT_NOISE_SIGMAS, "yield": DEFAULT_FRACTION, "yield_model": "normal",
+    "noise_sigmas": DEFAULT_NOISE_SIGMAS, "yield_fraction": DEFAULT_FRACTION,
+    "yield_model": "normal",
 }
 """Built-in design point: a body spinning at 2 to 5 rev/s under 1 g, whose rate must be known
 within 1 °/s, with accelerometers 0.1 m from its centre (:mod:`.design_input` reads a request

@@ -3,6 +3,7 @@ network) made from DataFrames alone, so a notebook can report tables it computed
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from datetime import UTC, datetime
@@ -14,6 +15,7 @@ import pandas as pd
 from ..derivation.choices import ACCEPTED
 from ..derivation.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
+from ..derivation.yield_allocation import decoded, production_of
 from ..io.columns import COLUMNS
 from ..io.fields import FIELDS
 from ..io.units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, RATIO, Kind, datasheet
@@ -24,7 +26,9 @@ from .requirement_sheet import requirement_sheet
 MAX_ROWS_SHOWN = 60
 ALLOCATION_SHOWN = ("status", "lever_arm_m", "omega_min_rad_s", "rate_error_rad_s",
                     "omega_max_rad_s", "accel_error_budget_m_s2",
-                    *(TOLERANCE_KEYS[n] for n in TOLERANCES), "cost", "pareto")
+                    *(TOLERANCE_KEYS[n] for n in TOLERANCES), "cost", "pareto",
+                    "yield_lower_bound", "units_drawn", "units_failing", "ppm_out_of_spec",
+                    "cpk", "joint_cost_ratio")
 SHOWN = {"allocation": ALLOCATION_SHOWN,
          "parts": ("part", "meets", "failing", "not_given", "range_m_s2",
                    "noise_density_margin", "bias_margin", "scale_factor_margin",
@@ -76,13 +80,23 @@ def _table_view(name: str, kind: str, table: pd.DataFrame) -> dict:
     view = {"name": name, "kind": kind, "rows": len(table), "verdict": verdict(kind, table),
             "truncated": len(table) > MAX_ROWS_SHOWN, "figures": figures(kind, table)}
     if len(table) == 1 and len(keys) > TRANSPOSE_COLUMNS:  # a line per column
-        row = table.iloc[0]
+        row = _readable(table.iloc[0])
         view["lines"] = [(_label(k), _cell(row[k], _kind(k))) for k in keys
-                         if _cell(row[k], _kind(k))["value"] != ""]
+                         if k in row and _cell(row[k], _kind(k))["value"] != ""]
         return view
     view["header"] = [_label(k) for k in keys]
     view["cells"] = [[_cell(row[k], _kind(k)) for k in keys] for _, row in shown.iterrows()]
     return view
+
+
+def _readable(row: pd.Series) -> pd.Series:
+    """A row as people read it: a yield sheet's production model in its words, its curve and
+    contributors left to their plots."""
+    if not isinstance(row.get("yield_model"), str):
+        return row
+    row = row.drop(["yield_curve", "yield_contributors"])
+    row["yield_model"] = json.loads(row["yield_model"])["text"]
+    return row
 
 
 def _label(key: str) -> str:
@@ -144,6 +158,8 @@ def figures(kind: str, table: pd.DataFrame) -> list[str]:
         return [plots.arrays_plot(list(zip(table.layout, table.lever_arm_m)))]
     if kind == "verification" and table.max_rate_error_rad_s.notna().any():
         return [plots.verification_plot(table)]
+    if kind == "allocation" and "yield_curve" in table.columns and len(table) == 1:
+        return _yield_figures(table.iloc[0])
     if kind == "allocation" and table.lever_arm_m.nunique() > 1:
         found = [plots.budget_split_plot(table)]
         if table.pareto.any():
@@ -152,6 +168,25 @@ def figures(kind: str, table: pd.DataFrame) -> list[str]:
             found.append(plots.feasibility_map(table, plots.varying(table)[0]))
         return found
     return []
+
+
+def _yield_figures(row: pd.Series) -> list[str]:
+    """The yield curve and the contributors of a yield sheet (their JSON text in the row)."""
+    if not isinstance(row.yield_curve, str):
+        return []
+    curve, shares = (json.loads(row[key]) for key in ("yield_curve", "yield_contributors"))
+    return [plots.yield_curve_plot(curve, float(row.rate_error_rad_s), float(row.yield_asked)),
+            plots.contributors_plot(shares)]
+
+
+def _yield_summary(row: pd.Series) -> str:
+    """What a yield sheet's certification found, in one sentence."""
+    model = json.loads(row.yield_model)["text"]
+    return (f" Yield: at least {row.yield_lower_bound:.3%} of units meet Δω* at every state "
+            f"(95 % Clopper–Pearson bound; {row.yield_asked:.2%} asked), "
+            f"{row.units_failing:.0f} of {row.units_drawn:.0f} fresh units beyond it, "
+            f"{row.ppm_out_of_spec:.0f} ppm (at most {row.ppm_upper_bound:.0f} ppm), "
+            f"Cpk {row.cpk:.3g}; production model: {model}.")
 
 
 def _shown(row: pd.Series, key: str) -> str:
@@ -180,8 +215,9 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
               else "",
               "looser": f"×{row[f'joint_looser_{name}']:.3g}" if joint else ""}
              for name, r in zip(TOLERANCES, sheet.itertuples())]
-    summary += (f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
-                f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
+    summary += _yield_summary(row) if isinstance(row.get("yield_model"), str) else (
+        f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
+        f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
     stands_on, readings = _purchase_view(row)
     for item, tolerance in zip(items, TOLERANCES):
         item.update(readings.get(tolerance, {}))
@@ -209,8 +245,11 @@ def _purchase_view(row: pd.Series) -> tuple[list[tuple[str, str]], dict]:
     meaning = meanings(terms, record)
     lines = [(_label(k), _cell(row[k], _kind(k))["value"]) for k in PURCHASE_SHOWN]
     lines.append(("measurement range means", meaning["measurement_range"]))
+    production = (production_of(decoded(record)) if isinstance(row.get("yield_model"), str)
+                  else None)
     readings = {name: {"means": meaning[name],
-                       "against": read_against(name, row.combination, float(row.noise_sigmas))}
+                       "against": read_against(name, row.combination, float(row.noise_sigmas),
+                                               production)}
                 for name in TOLERANCES}
     return lines, readings
 

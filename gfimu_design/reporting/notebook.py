@@ -51,13 +51,13 @@ position): each a Tolerance, or a ``[tolerances]`` table of its fields as typed.
 
 DESIGN_FIELDS = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
                  "angular_accel", "convention", "bound", "combination", "layout", "array",
-                 "housing", "noise_bandwidth", "noise_sigmas")
-"""The design fields each function below names as parameters (io.design_input)."""
+                 "housing", "noise_bandwidth", "noise_sigmas", "yield_fraction", "yield_model")
+"""The design fields the functions below name as parameters (io.design_input)."""
 
 
 def _design_fields(named: dict) -> dict:
     """The design fields among a function's parameters ``named`` that were given."""
-    fields = {key: named[key] for key in DESIGN_FIELDS if named[key] is not None}
+    fields = {key: named[key] for key in DESIGN_FIELDS if named.get(key) is not None}
     for key, value in fields.items():
         if key == "array" and isinstance(value, Path):
             fields[key] = str(value)
@@ -127,7 +127,8 @@ def sweep(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | N
           array: str | Path | None = None, housing: str | None = None,
           noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
           tolerances: Tolerances | None = None, method: str = "auto",
-          executor: Executor | None = None) -> pd.DataFrame:
+          executor: Executor | None = None, yield_fraction: Quantity | None = None,
+          yield_model: str | None = None) -> pd.DataFrame:
     """The allocation of every point of a grid: ``points`` (from ``design_points``) or the
     design fields, each a quantity or an axis ``"5 mm:200 mm:40:log"``; one row per point
     with its ``pareto`` column (:func:`gfimu_design.derivation.sweep.sweep_grid`)."""
@@ -145,7 +146,8 @@ def verify(points: Designs | DesignGrid | None = None, *, lever_arm: Quantity | 
            tolerances: Tolerances | None = None, bounds: str | Iterable[str] | None = None,
            units: int = DEFAULT_UNITS, states: int = DEFAULT_STATES,
            adversarial: int = DEFAULT_ADVERSARIAL, seed: int = DEFAULT_SEED,
-           executor: Executor | None = None) -> pd.DataFrame:
+           executor: Executor | None = None, yield_fraction: Quantity | None = None,
+           yield_model: str | None = None) -> pd.DataFrame:
     """One design point (``points`` or the design fields) allocated in each grade of
     ``bounds`` (a name or several; default ``verified_bounds`` of its combination: the joint
     grade first, for a worst case) and proved by simulation
@@ -171,12 +173,16 @@ def requirements(*, lever_arm: Quantity | None = None, omega_min: Quantity | Non
                  array: str | Path | None = None, housing: str | None = None,
                  noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
                  tolerances: Tolerances | None = None, range_headroom: Quantity | None = None,
-                 temperature: str | None = None, joint_sheet: bool = True) -> pd.DataFrame:
+                 temperature: str | None = None, joint_sheet: bool = True,
+                 yield_fraction: Quantity | None = None, yield_model: str | None = None
+                 ) -> pd.DataFrame:
     """The requirement of one design point (the design fields, defaults where left out): one
     row with the complete sheet (``sheet``), the joint grade's sheet beside a worst-case grade
-    (``joint_*``, unless ``joint_sheet`` is false), ``witness`` in the joint grade and, where
-    infeasible, ``remedies`` (:func:`gfimu_design.derivation.requirement.derive`);
-    ``temperature`` is the range ``"LOW:HIGH"`` in °C the residuals must hold over."""
+    (``joint_*``, unless ``joint_sheet`` is false), ``witness`` in the joint grade (in the
+    yield grade, the worst unit certified) and, where infeasible, ``remedies``
+    (:func:`gfimu_design.derivation.requirement.derive`); ``temperature`` is the range
+    ``"LOW:HIGH"`` in °C the residuals must hold over; with ``bound="yield"``,
+    ``yield_fraction`` (P, default 0.9973) and ``yield_model`` (normal or uniform)."""
     designs, terms = _point(locals())
     record, witness = derive(designs, _tolerances(tolerances), terms,
                              joint_sheet=_flag(joint_sheet, "joint_sheet"))
@@ -192,7 +198,8 @@ def parts(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = Non
           noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
           tolerances: Tolerances | None = None, range_headroom: Quantity | None = None,
           temperature: str | None = None, catalogues: str | Path | Iterable[str | Path] = (),
-          builtin_catalogue: bool = True, routes: str | Path | Iterable[str | Path] = ()
+          builtin_catalogue: bool = True, routes: str | Path | Iterable[str | Path] = (),
+          yield_fraction: Quantity | None = None, yield_model: str | None = None
           ) -> pd.DataFrame:
     """Every catalogue part (the built-in one unless ``builtin_catalogue`` is false, and the
     files ``catalogues``: one path or several) checked against the sheet of one design point,

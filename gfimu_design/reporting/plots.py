@@ -2,8 +2,8 @@
 
 One function per picture a reader would rather look at than read: the effective region
 (Fig. 3), Ω_minmin against ΔA^max (Fig. 4), the budget against Δω* (Fig. 5), the budget split
-per lever arm, the size–cost Pareto front, the feasibility map of a two-quantity sweep and
-the Allan deviation of a bench log.
+per lever arm, the size–cost Pareto front, the feasibility map of a two-quantity sweep, the
+Allan deviation of a bench log, and a yield sheet's yield curve and contributors.
 Each takes the study table it draws, and draws in the datasheet units its table shows (°/s,
 mm, and g, mg or µg as the values' size asks).
 """
@@ -21,7 +21,7 @@ import pandas as pd
 from ..derivation.allocation_table import contributions
 from ..derivation.choices import ACCEPTED
 from ..derivation.sweep import GROUP_COLUMNS
-from ..derivation.tolerances import TOLERANCES
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..io.columns import COLUMNS
 from ..io.units import ACCELERATION, Kind, datasheet, datasheet_unit
 from ..physics.builtin_layouts import layout
@@ -275,4 +275,30 @@ def verification_plot(table: pd.DataFrame) -> str:
                label="Δω*")
     ax.set(ylabel="largest rate error, °/s", title="Simulated worst rate error per bound grade")
     ax.legend()
+    return _svg(fig)
+
+
+@_styled
+def yield_curve_plot(curve: dict, rate_error: float, fraction: float) -> str:
+    """The yield of a sheet against Δω (the fraction of its certified units proved within
+    each), with the Δω* it was allocated for and the yield P asked."""
+    fig, ax = _figure()
+    ax.plot(np.asarray(curve["rate_error_rad_s"]) / DEG_TO_RAD,
+            100.0 * np.asarray(curve["yield"]), color="C0", drawstyle="steps-post")
+    ax.axvline(rate_error / DEG_TO_RAD, color="k", linestyle="--", label="Δω*")
+    ax.axhline(100.0 * fraction, color="C1", linestyle=":", label=f"P = {fraction:.2%}")
+    ax.set(xlabel="rate tolerance Δω, °/s", ylabel="units within Δω, %",
+           title="Yield of the sheet against the rate tolerance")
+    ax.legend()
+    return _svg(fig)
+
+
+@_styled
+def contributors_plot(shares: list[dict]) -> str:
+    """Each tolerance's share of the failures, ranked (a tolerance analyst's Pareto chart)."""
+    fig, ax = _figure()
+    labels = [COLUMNS[TOLERANCE_KEYS[entry["tolerance"]]][0] for entry in shares][::-1]
+    ax.barh(labels, [100.0 * entry["share"] for entry in shares][::-1], color="C0")
+    ax.set(xlabel="share of the change of ω_j² at the failing units' worst states, %",
+           title="What the failures come from")
     return _svg(fig)

@@ -18,6 +18,7 @@ from ..derivation.lever_arm_allocation import allocate_lever_arm
 from ..derivation.parts import flat_row
 from ..derivation.requirement import derive
 from ..derivation.sweep import pareto_front, sweep_grid
+from ..derivation.yield_allocation import encoded
 from ..errors import InputError
 from ..execution.executors import executor as make_executor
 from ..io.calibration_routes import load_routes
@@ -158,7 +159,7 @@ def requirement_row(params: dict) -> pd.DataFrame:
     record.pop("sheet", None)
     if "remedies" in record:
         record["remedies"] = remedies_text(record["remedies"])
-    return pd.DataFrame([record])
+    return pd.DataFrame([encoded(record)])
 
 
 def remedies_text(ways: list[dict]) -> str:

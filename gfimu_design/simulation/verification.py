@@ -21,6 +21,7 @@ from ..derivation.design_points import Designs
 from ..derivation.joint_allocation import worst_case_of
 from ..derivation.tolerances import TOLERANCE_KEYS, Tolerance
 from ..errors import InputError
+from ..physics.grades import PROVED_BOUNDS
 from .defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from .imperfect_units import Allocated, check_sampling, chunks, run_chunk
 from .statistics import PERCENTILE, RateErrorStats, promised_fraction, verdict
@@ -64,6 +65,10 @@ def verify_point(designs: Designs, tolerances: dict[str, Tolerance] | None = Non
     if designs.count != 1:
         raise InputError("designs", "a single design point to verify", f"{designs.count}")
     check_sampling(units, states, adversarial, seed)
+    if any(bound not in PROVED_BOUNDS for bound in bounds):
+        raise InputError("bounds", f"grades among {', '.join(PROVED_BOUNDS)} (the yield grade "
+                                   "is certified by units of its own production model)",
+                         ",".join(bounds))
     rows = []
     for bound in bounds:
         graded = replace(designs, bound=bound)
