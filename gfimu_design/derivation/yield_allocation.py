@@ -46,8 +46,9 @@ from ..physics.unit_worst_case import (
     worst_state,
 )
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
+from ..physics.worst_state_search import search
 from .allocation_table import result_table, tolerance_table
-from .joint_allocation import allocate_point, model_of
+from .joint_allocation import model_of
 from .production import DEFAULT_SIGMAS, ProductionModel, scaled, standard_units
 from .tolerances import TOLERANCES
 from .yield_statistics import CONTRIBUTOR_UNITS, contributions, cpk, yield_curve
@@ -71,12 +72,13 @@ worst sign), for the uniform model: ±1, the disc, the ball; a normal model's is
 
 
 def lower_bound(meeting: int, drawn: int, confidence: float = CONFIDENCE) -> float:
-    """The one-sided Clopper–Pearson lower bound of a fraction: ``meeting`` of ``drawn``."""
-    from scipy.stats import beta
+    """The one-sided Clopper–Pearson lower bound of a fraction: ``meeting`` of ``drawn`` (the
+    1 − confidence quantile of Beta(meeting, drawn − meeting + 1))."""
+    from scipy.special import betaincinv
 
     if meeting == 0:
         return 0.0
-    return float(beta.ppf(1.0 - confidence, meeting, drawn - meeting + 1))
+    return float(betaincinv(meeting, drawn - meeting + 1, 1.0 - confidence))
 
 
 def certification_units(fraction: float) -> int:
@@ -332,16 +334,12 @@ def production_of(record: dict) -> ProductionModel:
                            1.0 / sigmas if sigmas else DEFAULT_SIGMAS)
 
 
-def _start_states(model: JointModel, designs, row: int, lower, upper, c, k, fixed) -> list:
-    """The surrogate's first state: where the joint grade's sheet (or, where that is
-    infeasible, the best achievable tolerances) does worst."""
-    joint = allocate_point(model, float(designs.rate_error[row]), lower, upper, c, k, fixed,
-                           designs.noise.sigmas, designs.noise.bandwidth_hz)
-    if joint.worst is None:
-        joint = allocate_point(model, float(designs.rate_error[row]), lower, lower, c, k,
-                               np.full(len(c), np.nan), designs.noise.sigmas,
-                               designs.noise.bandwidth_hz)
-    return [(joint.worst.component, joint.worst.state)] if joint.worst is not None else []
+def _start_states(model: JointModel, lower, fixed) -> list:
+    """The surrogate's first state: where a unit at the corners of the best achievable
+    tolerances does worst, as the joint search's local search finds it (one round of boxes,
+    not certified: the units' own worst states follow)."""
+    found = search(model, np.where(np.isnan(fixed), lower, fixed), max_nodes=1)
+    return [(found.component, found.state)]
 
 
 def _row_extra(result: YieldResult, model: JointModel, rate_error: float, production):
@@ -375,10 +373,8 @@ def allocate_yield(designs, tolerances) -> tuple:
     results, extras, witnesses = [], [], []
     for row in range(designs.count):
         model, rate_error = model_of(designs, row), float(designs.rate_error[row])
-        states = _start_states(model, designs, row, lower, upper, c, k, fixed)
         result = allocate_yield_point(model, rate_error, lower, upper, c, k, fixed,
-                                      designs.production, states) if states else YieldResult(
-            "infeasible", np.full(len(c), np.nan), "", "no state to design against")
+                                      designs.production, _start_states(model, lower, fixed))
         extra, witness = _row_extra(result, model, rate_error, designs.production)
         results.append(result)
         extras.append(extra)
