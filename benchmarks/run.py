@@ -228,6 +228,54 @@ def bench_joint(rng, bandwidth):
     return rows
 
 
+YIELD_SECONDS = 10.0
+"""The target of one yield allocation (issue 26): a requirement a designer waits for, not a
+batch job."""
+
+
+def bench_yield(rng, bandwidth):
+    """The yield grade: one allocation (designed, then certified on about 4,400 fresh units,
+    each unit's worst state searched) beside one joint allocation of the same point, and the
+    certified search of a unit's own worst case per unit."""
+    rows = []
+    for what, extra in (("default design", {}),
+                        ("nine-unit, 50 mm, |ω̇| = 50 rad/s², Δω* 2 °/s",
+                         {"layout": "nine", "lever_arm": "50 mm", "angular_accel": "50",
+                          "rate_error": "2 deg/s"})):
+        point = design_input.designs({"bound": "yield", **extra})
+        joint = design_input.designs({"bound": "joint", **extra})
+        took = best_of(lambda point=point: allocate(point), 2)
+        units = int(allocate(point).units_drawn.iloc[0])
+        rows.append((f"yield grade, one allocation, {what} (certified on {units:,} units)",
+                     took, "one joint allocation", best_of(lambda joint=joint: allocate(joint), 2),
+                     f"<= {YIELD_SECONDS:g} s", took <= YIELD_SECONDS, None))
+    rows.append(_unit_search_row())
+    return rows
+
+
+def _unit_search_row():
+    """The certified search of 4,000 units' own worst cases at the default design's yield
+    sheet, per unit."""
+    from gfimu_design.derivation.joint_allocation import model_of
+    from gfimu_design.derivation.production import ProductionModel
+    from gfimu_design.derivation.yield_allocation import check_units
+    from gfimu_design.physics.worst_state_search import search
+
+    designs = design_input.designs({"bound": "yield"})
+    row = allocate(designs).iloc[0]
+    t = np.array([row[key] for key in ("bias_m_s2", "scale_factor", "cross_axis",
+                                       "noise_density_m_s2_per_rthz", "misalignment_tol_rad",
+                                       "position_tol_m")])
+    model = model_of(designs, 0)
+    noise = float(t[3]) * model.noise_gain_rthz
+    took = best_of(lambda: check_units(model, ProductionModel(), t, 4000, 1,
+                                       float(designs.rate_error[0]), noise), 2)
+    corners = best_of(lambda: search(model, t), 2)
+    return (f"units' own certified worst cases, 4,000 units ({4000 / took:,.0f} units/s)",
+            took, "the joint search of the same sheet (every unit of its box at once)",
+            corners, "", True, None)
+
+
 BASE_COMMIT = "183bba8"
 """The version that landed before issue 23 (the joint grade slow, silent and not the
 default): its commands run beside this one's, from a git worktree of it, with the same
@@ -523,8 +571,8 @@ def profile_joint() -> list[str]:
     return lines
 
 
-GROUPS = (bench_model, bench_allocation, bench_joint, bench_joint_commands, bench_verification,
-          bench_startup, bench_sweep_files)
+GROUPS = (bench_model, bench_allocation, bench_joint, bench_yield, bench_joint_commands,
+          bench_verification, bench_startup, bench_sweep_files)
 """Each a function of (generator, memory bandwidth) giving speed rows: (what, time, compared
 with, its time, target, met, floor: None or (what it is, its time))."""
 
