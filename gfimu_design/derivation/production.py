@@ -37,6 +37,8 @@ DISTRIBUTIONS = ("normal", "uniform")
 DEFAULT_FRACTION = 0.9973
 """The default yield: the fraction of units inside ±3σ of a normal spread."""
 DEFAULT_SIGMAS = 3.0
+MAX_FRACTION = 0.9999
+"""The largest yield asked: its certification draws about 125,000 units (40 s here)."""
 
 
 @dataclass(frozen=True)
@@ -49,9 +51,12 @@ class ProductionModel:
     sigmas: float = DEFAULT_SIGMAS
 
     def __post_init__(self):
-        if not (isinstance(self.fraction, (int, float)) and 0.0 < self.fraction < 1.0):
-            raise InputError("yield_fraction", "a fraction of units above 0 and below 1, e.g. "
-                                      "'99.73 %' or 0.9973", self.fraction)
+        if not (isinstance(self.fraction, (int, float))
+                and 0.0 < self.fraction <= MAX_FRACTION):
+            raise InputError("yield_fraction", f"a fraction of units above 0 and at most "
+                                               f"{MAX_FRACTION} (certifying more takes over "
+                                               "10^5 units), e.g. '99.73 %' or 0.9973",
+                             self.fraction)
         if self.distribution not in DISTRIBUTIONS:
             raise InputError("yield_model", f"one of {', '.join(DISTRIBUTIONS)}",
                              self.distribution)

@@ -1,6 +1,6 @@
 """The ``yield`` grade: the cheapest sheet for which at least the fraction P of production
 units meets Δω* at every state of the envelope, certified by units drawn from a stated
-production model (:mod:`gfimu_design.simulation.production`).
+production model (:mod:`gfimu_design.derivation.production`).
 
 A unit is one draw of its static errors; it meets Δω* when its own worst state, found by
 the certified search over states with the unit fixed
@@ -15,8 +15,8 @@ the production model at unit tolerance (1/9 for σ = tolerance/3). The surrogate
 set of states, ``z·sqrt(Σ_k V_k t_k²) + N·t_noise ≤ room``: a geometric program with one
 auxiliary variable per state (cvxpy, solved with Clarabel). The factor z is what a unit's
 own choice of its worst state adds to a fixed state's spread, and is calibrated on drawn
-units: each round draws DESIGN_UNITS units (one seed, the same units in proportion for every
-sheet), finds their worst errors, adds the worst units' states to the set and moves z so
+units: each round draws :func:`design_units` units (one seed, the same units in proportion
+for every sheet), finds their worst errors, adds the worst units' states to the set and moves z so
 that a fraction DESIGN_SHARE·(1 − P) of them fails.
 
 **Certifying.** A fresh sample of units, independent of those the sheet was designed on,
@@ -55,6 +55,7 @@ from .yield_statistics import CONTRIBUTOR_UNITS, contributions, cpk, yield_curve
 
 CONFIDENCE = 0.95
 DESIGN_UNITS = 2000
+"""The least number of units each design round draws (more where P asks: :func:`design_units`)."""
 DESIGN_SHARE = 0.2
 """The sheet is designed so that DESIGN_SHARE·(1 − P) of the design units fail: the
 certification sample then clears P with room for its own spread."""
@@ -93,6 +94,12 @@ def certification_units(fraction: float) -> int:
             return drawn
         drawn = int(drawn * 1.25)
     return MAX_UNITS
+
+
+def design_units(fraction: float) -> int:
+    """How many units each design round draws: DESIGN_UNITS, or enough for one of them to be
+    expected among the DESIGN_SHARE·(1 − P) that fail."""
+    return max(DESIGN_UNITS, math.ceil(1.0 / (DESIGN_SHARE * (1.0 - fraction))))
 
 
 def allowed_failures(drawn: int, fraction: float) -> int:
@@ -223,10 +230,11 @@ def _asked_ratio(worst: UnitWorst, failing: int, rate_error: float) -> float:
 
 def design_sheet(model: JointModel, production: ProductionModel, rate_error: float, states,
                  c, k, low, high, seed):
-    """The surrogate's sheet with z calibrated on DESIGN_UNITS units (module docstring):
-    (status, t, rounds, states used)."""
+    """The surrogate's sheet with z calibrated on :func:`design_units` units (module
+    docstring): (status, t, rounds, states used)."""
     variance = _variance(production)
-    allowed = int(DESIGN_SHARE * (1.0 - production.fraction) * DESIGN_UNITS)
+    units = design_units(production.fraction)
+    allowed = int(DESIGN_SHARE * (1.0 - production.fraction) * units)
     z, states = float(production.sigmas), list(states)
     status, t = "infeasible", np.full(len(c), np.nan)
     for rounds in range(1, DESIGN_ROUNDS + 1):
@@ -235,7 +243,7 @@ def design_sheet(model: JointModel, production: ProductionModel, rate_error: flo
                                     high)
         if status not in ("optimal", "optimal_inaccurate"):
             return status, t, rounds, states
-        check = check_units(model, production, t, DESIGN_UNITS, seed, rate_error,
+        check = check_units(model, production, t, units, seed, rate_error,
                             _noise_k_sigma(model, t), DESIGN_RTOL)
         ratio = _asked_ratio(check.worst, allowed, rate_error)
         states += unit_states(check, model.envelope,
@@ -273,7 +281,8 @@ def allocate_yield_point(model: JointModel, rate_error: float, lower, upper, c, 
                            "achievable tolerances leave too many units beyond Δω*")
     drawn = certification_units(production.fraction)
     allowed = allowed_failures(drawn, production.fraction)
-    path = (f"root-sum-square surrogate GP, z calibrated on {DESIGN_UNITS} units in {rounds} "
+    path = (f"root-sum-square surrogate GP, z calibrated on {design_units(production.fraction)} "
+            f"units in {rounds} "
             f"round{'s' * (rounds > 1)}; certified on {drawn} fresh units")
     for attempt, certify_seed in enumerate(certify_seeds, 1):
         check = check_units(model, production, t, drawn, certify_seed, rate_error,

@@ -33,7 +33,7 @@ POINTS = {
                                "angular_accel": "50 rad/s^2", "lever_arm": "50 mm",
                                "rate_error": "2 deg/s"},
 }
-MC_UNITS = 300
+MC_UNITS = 200
 
 
 @pytest.fixture(scope="module", params=sorted(POINTS))

@@ -43,10 +43,12 @@ def test_every_study_has_its_committed_report_and_no_report_is_orphaned():
 
 
 def _joint_rows(frame: pd.DataFrame, joint_table: bool) -> np.ndarray:
-    """Which rows of a golden table hold values of the joint grade's search (JOINT_RTOL)."""
+    """Which rows of a golden table hold values of the joint grade's search or of the yield
+grade's (JOINT_RTOL: its units' worst cases are searched to RTOL; its counts of failing
+units are decided with margins far above rounding, and the seeds fix its draws)."""
     rows = np.full(len(frame), joint_table)
-    if "bound" in frame:
-        rows |= (frame["bound"] == "joint").to_numpy()
+    if "bound" in frame:  # a yield sheet starts from the joint search's state, and its
+        rows |= frame["bound"].isin(("joint", "yield")).to_numpy()  # units' searches to RTOL
     if "draws" in frame:  # a verification's witness comes from the joint worst case's search
         rows |= frame["draws"].isin(("witness", "all")).to_numpy()
     return rows
