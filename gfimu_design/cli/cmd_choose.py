@@ -38,6 +38,11 @@ def _closest_text(closest: dict | None) -> str:
 def _choose(args):
     from ..derivation.design_choice import LAYOUTS, choose
 
+    if args.bound not in (None, "joint"):
+        raise InputError("bound", "joint, or none (choose certifies every candidate in the joint "
+                                  "grade; a yield sheet takes seconds a candidate: take the "
+                                  "design chosen to requirements --bound yield)", args.bound,
+                         "--bound")
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
         refuse_unused(args, ["lever_arm_range"], "with choose (it tries the lever arms)")

@@ -181,8 +181,9 @@ def _production(merged: dict, given: dict) -> ProductionModel:
     with another grade (they would do nothing)."""
     for key in ("yield_fraction", "yield_model"):
         if key in given and merged["bound"] != YIELD_BOUND:
-            raise InputError(key, f"no {key} with bound {merged['bound']} (only the yield grade "
-                                  "reads it: bound = yield)", given[key])
+            raise InputError(key, f"no {key} with bound {merged['bound']} (only the yield "
+                                  "grade reads it: --bound yield, or bound = \"yield\" in a "
+                                  "file)", given[key])
     fraction = quantity(merged["yield_fraction"], "yield_fraction")
     if not fraction <= MAX_FRACTION:
         raise InputError("yield_fraction", f"a fraction of units of at most {MAX_FRACTION} "
