@@ -43,8 +43,10 @@ from .units import datasheet, datasheet_unit
 HEADER = ("line", "value", "SI value", "key")
 SHEET_DESIGN_KEYS = ("bound", "grade", *dict(REQUIREMENT_SECTIONS)[DESIGN_SECTION])
 ORDER_KEYS = ("accelerometers", "accelerometer_sites", "noise_bandwidth_hz", "noise_sigmas",
-              "temperature_low_c", "temperature_high_c")
-"""The quantities of an order beside the sheet's lines (derivation.purchase.PURCHASE_KEYS)."""
+              "temperature_low_c", "temperature_high_c", "yield_asked", "yield_lower_bound",
+              "yield_model")
+"""The quantities of an order beside the sheet's lines (derivation.purchase.PURCHASE_KEYS;
+for a yield sheet, the yield asked, what is certified and the production model it assumes)."""
 WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60, "G": 12, "H": 10}
 
 
@@ -56,6 +58,8 @@ def _shown(record: dict, key: str) -> bool:
 def _cells(key: str, value) -> tuple:
     """(label, datasheet text, SI value, key) of one record line."""
     label, kind = COLUMNS.get(key, (key, None))
+    if isinstance(value, dict) and "text" in value:  # a record with its own words
+        value = value["text"]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return label, str(value), None, key
     shown = datasheet(value, kind) if kind is not None else ""
