@@ -47,7 +47,7 @@ from ..physics.unit_worst_case import (
 )
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
 from ..physics.worst_state_search import search
-from .allocation_table import result_table, tolerance_table
+from .allocation_table import binding, result_table, tolerance_table
 from .joint_allocation import model_of
 from .production import DEFAULT_SIGMAS, ProductionModel, scaled, standard_units
 from .tolerances import TOLERANCES
@@ -395,7 +395,8 @@ def allocate_yield(designs, tolerances) -> tuple:
     frame["path"] = [r.path or "yield" for r in results]
     solved = np.array([r.check is not None for r in results])
     frame.loc[~solved, "reason"] = [r.reason for r in results if r.check is None]
-    frame.loc[solved, "binding"] = "yield lower bound"
+    frame["binding"] = binding(t, lower, upper, solved.astype(float), solved)
+    frame["binding"] = frame["binding"].str.replace("budget", "yield lower bound")
     frame["rate_error_min_feasible_rad_s"] = np.nan  # the closed form's, not this grade's
     frame["lever_arm_min_feasible_m"] = np.nan
     for column in YIELD_COLUMNS:
