@@ -16,6 +16,8 @@ inputs held:
     move for it alone to make the point feasible (worst case and root-sum-square grades;
     the joint grade's gains depend on the state and are not split so).
 
+A yield sheet's ways out are the joint grade's: sufficient, not the least.
+
 Each number is found on a geometric grid, refined once (:data:`GRID`): the value reported
 is a grid point that is feasible, at most ``GRID_RTOL`` beyond the true limit. The ``joint``
 grade's feasibility is its search with the best tolerances (to 1 % of the rate error, at
@@ -158,7 +160,18 @@ def remedies(row, designs: Designs, tolerances: dict[str, Tolerance] | None = No
     """The ways out of the infeasible allocation ``row`` of the one point ``designs``: each
     ``{remedy, key, value_si, text}`` (``value_si`` None where there is no such way)."""
     tolerances = resolve(tolerances)
+    if GRADES[designs.bound].statistical:
+        return _yield_remedies(designs, tolerances)
     found = _design_remedies(designs, tolerances)
     if not GRADES[designs.bound].certified:
         found += _tolerance_remedies(row, designs, tolerances)
     return found
+
+
+def _yield_remedies(designs: Designs, tolerances: dict[str, Tolerance]) -> list[dict]:
+    """The ways out of an infeasible yield sheet: the joint grade's (where every unit of the
+    box meets Δω*, the yield is whole: sufficient, though a yield asks less; a search of
+    the yield's own would cost a certification of thousands of units per grid point)."""
+    return [{**way, "text": f"{way['text']} (the joint grade's way out: there every unit "
+                            "meets Δω*, so the yield does)"}
+            for way in _design_remedies(replace(designs, bound="joint"), tolerances)]

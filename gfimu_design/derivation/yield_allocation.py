@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,7 +155,9 @@ def surrogate_sheet(spreads, noise, rooms, z: float, c, k, low, high):
         constraints.append((r[s] + noise[s] * t[noise_index]) / rooms[s] <= 1.0)
     problem = cp.Problem(cp.Minimize(cost), constraints)
     try:
-        problem.solve(gp=True, solver="CLARABEL")
+        with warnings.catch_warnings():  # an inaccurate solution is its status, not a warning
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(gp=True, solver="CLARABEL")
     except cp.error.SolverError as err:
         return f"solver_error: {err}", np.full(len(c), np.nan)
     status = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}.get(
@@ -254,6 +257,32 @@ def design_sheet(model: JointModel, production: ProductionModel, rate_error: flo
     return status, t, rounds, states
 
 
+def upper_bound(meeting: int, drawn: int, confidence: float = CONFIDENCE) -> float:
+    """The one-sided Clopper–Pearson upper bound of a fraction: ``meeting`` of ``drawn``."""
+    from scipy.special import betaincinv
+
+    if meeting == drawn:
+        return 1.0
+    return float(betaincinv(meeting + 1, drawn - meeting, confidence))
+
+
+def _best_achievable(model: JointModel, production: ProductionModel, rate_error: float, best,
+                     seed):
+    """Where the surrogate finds no sheet: the best achievable tolerances ``best`` checked on
+    the design units. Infeasible (status, NaN, reason) where their yield's upper bound is
+    below P; else they are the sheet to certify (status optimal, ``best``, no reason)."""
+    units = design_units(production.fraction)
+    check = check_units(model, production, best, units, seed, rate_error,
+                        _noise_k_sigma(model, best))
+    meeting = int(np.sum(check.worst.meets(rate_error)))
+    most = upper_bound(meeting, units)
+    if most >= production.fraction:
+        return "optimal", best, ""
+    return "infeasible", best, (f"even the best achievable tolerances meet Δω* on only "
+                                f"{meeting} of {units} units drawn: a yield of at most "
+                                f"{most:.4f} (95 %) against {production.fraction} asked")
+
+
 def _noise_k_sigma(model: JointModel, t) -> float:
     """k·σ of the noise of sheet ``t`` (m/s²)."""
     return float(t[TOLERANCES.index("noise_density")]) * model.noise_gain_rthz
@@ -275,10 +304,10 @@ def allocate_yield_point(model: JointModel, rate_error: float, lower, upper, c, 
     design_seed, *certify_seeds = np.random.SeedSequence(seed).spawn(1 + CERTIFY_ROUNDS)
     status, t, rounds, states = design_sheet(model, production, rate_error, states, c, k,
                                              low, high, design_seed)
-    if status not in ("optimal", "optimal_inaccurate"):
-        return YieldResult("infeasible" if status == "infeasible" else status, t, "",
-                           f"the surrogate GP finds no sheet ({status}): even the best "
-                           "achievable tolerances leave too many units beyond Δω*")
+    if status not in ("optimal", "optimal_inaccurate"):  # the surrogate's verdict, checked
+        status, t, reason = _best_achievable(model, production, rate_error, low, design_seed)
+        if reason:
+            return YieldResult(status, np.full(len(c), np.nan), "", reason)
     drawn = certification_units(production.fraction)
     allowed = allowed_failures(drawn, production.fraction)
     path = (f"root-sum-square surrogate GP, z calibrated on {design_units(production.fraction)} "

@@ -59,3 +59,21 @@ def test_requirements_by_yield_gives_the_certified_sheet_the_joint_beside_and_a_
     witness = record["witness"]
     assert contract_problems(witness) == [] and illegal(witness) == []
     assert replay(witness) == pytest.approx(record["worst_unit_rate_error_rad_s"], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_an_infeasible_yield_says_why_and_gives_ways_out(capsys):
+    """Δω* = 0.02 °/s: even the best achievable tolerances leave more units beyond it than
+    P allows (an upper bound of the yield, checked on drawn units, not the surrogate's
+    word); exit 3, one line of reason, and the joint grade's ways out, which suffice."""
+    assert main(["requirements", "--bound", "yield", "--rate-error", "0.02 deg/s",
+                 "--format", "json"]) == 3
+    captured = capsys.readouterr()
+    record = json.loads(captured.out)
+    assert record["status"] == "infeasible"
+    assert "best achievable tolerances meet Δω* on only" in record["reason"]
+    assert "(95 %) against 0.9973 asked" in record["reason"]
+    ways = {way["remedy"]: way for way in record["remedies"]}
+    assert ways["rate_error"]["value_si"] > 0.02 * 3.14159 / 180
+    assert "the joint grade's way out" in ways["rate_error"]["text"]
+    assert "Warning" not in captured.err and len(captured.err.strip().splitlines()) == 1
