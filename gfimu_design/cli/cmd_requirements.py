@@ -90,9 +90,11 @@ def _requirements(args):
     report = None
     if args.report is not None:
         from ..reporting.report_folder import write_point_report
+        from ..reporting.studies import record_row
 
         report = write_point_report("requirements", "Requirement sheet", point_tables(
-            grid, tolerances, terms, args.method or "auto", lever_arm), args.report)
+            grid, tolerances, terms, args.method or "auto", lever_arm), args.report,
+            {"requirements": record_row(record)})  # the record computed, not again
     return _answer(row, args.out, report)
 
 

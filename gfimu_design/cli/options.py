@@ -17,7 +17,14 @@ from ..io.fields import FIELDS, quantity
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RELATIVE_ERROR
 from ..physics.builtin_layouts import LAYOUTS
 from ..physics.envelope import MotionEnvelope
-from ..physics.grades import BOUNDS, DEFAULT_BOUND, GRADES, JOINT_DEFAULT_SECONDS, PAPER_BOUND
+from ..physics.grades import (
+    BOUNDS,
+    DEFAULT_BOUND,
+    GRADES,
+    JOINT_DEFAULT_SECONDS,
+    PAPER_BOUND,
+    YIELD_DEFAULT_SECONDS,
+)
 
 
 @dataclass(frozen=True)
@@ -92,7 +99,8 @@ def add_bound(parser, default=None):
     grades = "; ".join(f"{name}: {grade.label}" for name, grade in GRADES.items())
     parser.add_argument("--bound", choices=BOUNDS, default=default,
                         help=(f"installation bound grade ({grades}; joint takes about "
-                             f"{JOINT_DEFAULT_SECONDS} s on the built-in design, measured); "
+                             f"{JOINT_DEFAULT_SECONDS} s on the built-in design, yield about "
+                             f"{YIELD_DEFAULT_SECONDS:g} s, measured); "
                              + (f"default {default}" if default else REQUEST_DEFAULT)
                         ).replace("%", "%%"))  # argparse formats it
 

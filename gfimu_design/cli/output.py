@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..derivation.choices import CONTRIBUTOR_UNITS
 from ..derivation.tolerances import TOLERANCE_KEYS
-from ..derivation.yield_statistics import CONTRIBUTOR_UNITS
 from ..errors import EXIT_INFEASIBLE, EXIT_OK
 from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
 from ..io.units import datasheet
@@ -142,7 +142,7 @@ def _remedy_lines(ways: list[dict]) -> str:
 def _contributor_lines(shares: list[dict]) -> str:
     """Each tolerance's share of the failures (or of the worst units), ranked."""
     text = [f"\nWhat the failures come from (each tolerance's share of the change of ω_j² at "
-            "the failing units' worst states; where fewer than {CONTRIBUTOR_UNITS} fail, the "
+            f"the failing units' worst states; where fewer than {CONTRIBUTOR_UNITS} fail, the "
             f"{CONTRIBUTOR_UNITS} worst units')"]
     for share in shares:
         label = COLUMNS[TOLERANCE_KEYS[share["tolerance"]]][0]

@@ -1,5 +1,6 @@
 """The named choices of a design request besides its quantities (how the error terms add,
-which path solves the allocation) and the statuses that count as solved — names only, so
+which path solves the allocation, how production spreads) and the statuses that count as
+solved — names only, so
 that building the command line's options imports nothing else (:mod:`.design_points` and
 :mod:`.allocation` act on them)."""
 
@@ -20,6 +21,15 @@ BENCHMARK_METHODS = ("cvxpy_rebuild",)
 """Paths :func:`~gfimu_design.derivation.allocation.allocate` also takes, for the benchmark
 only (not offered by the CLI or study files): ``cvxpy_rebuild`` a new cvxpy problem per
 point, what DPP re-solves are measured against."""
+
+DISTRIBUTIONS = ("normal", "uniform")
+"""How the errors of production units spread, for the yield grade (``--yield-model``;
+:mod:`.production`)."""
+DEFAULT_FRACTION = 0.9973
+"""The default yield: the fraction of units inside ±3σ of a normal spread."""
+CONTRIBUTOR_UNITS = 20
+"""A yield sheet's contributions are those to its failing units, or, where fewer fail, to
+its CONTRIBUTOR_UNITS worst units (:mod:`.yield_statistics`)."""
 
 ACCEPTED = ("optimal", "optimal_inaccurate")
 """The statuses of a solved allocation (``optimal_inaccurate``: the solver's "almost

@@ -32,10 +32,8 @@ import numpy as np
 from ..errors import InputError
 from ..physics.array import AccelerometerArray, axis_frame, tilted_axes
 from ..physics.witness import orthogonal
+from .choices import DEFAULT_FRACTION, DISTRIBUTIONS
 
-DISTRIBUTIONS = ("normal", "uniform")
-DEFAULT_FRACTION = 0.9973
-"""The default yield: the fraction of units inside ±3σ of a normal spread."""
 DEFAULT_SIGMAS = 3.0
 MAX_FRACTION = 0.9999
 """The largest yield asked: its certification draws about 125,000 units (40 s here)."""

@@ -49,10 +49,11 @@ from ..physics.unit_worst_case import (
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
 from ..physics.worst_state_search import search
 from .allocation_table import binding, result_table, tolerance_table
+from .choices import CONTRIBUTOR_UNITS
 from .joint_allocation import model_of
 from .production import DEFAULT_SIGMAS, ProductionModel, scaled, standard_units
 from .tolerances import TOLERANCES
-from .yield_statistics import CONTRIBUTOR_UNITS, contributions, cpk, yield_curve
+from .yield_statistics import contributions, cpk, yield_curve
 
 CONFIDENCE = 0.95
 DESIGN_UNITS = 2000

@@ -13,8 +13,6 @@ from .tolerances import TOLERANCES
 ERROR_OF = {"bias": "bias", "scale_factor": "scale", "cross_axis": "cross",
             "misalignment": "tilt", "position": "dp"}
 """The static error of each tolerance (noise_density: the k·σ noise, of worst sign)."""
-CONTRIBUTOR_UNITS = 20
-"""Where fewer units fail, the contributions are those to the CONTRIBUTOR_UNITS worst."""
 CURVE_POINTS = 41
 
 

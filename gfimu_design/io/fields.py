@@ -11,8 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION
-from ..derivation.production import DEFAULT_FRACTION, DISTRIBUTIONS
+from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION, DEFAULT_FRACTION, DISTRIBUTIONS
 from ..errors import InputError
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION
 from ..physics.checks import non_negative, positive

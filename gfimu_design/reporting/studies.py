@@ -156,7 +156,14 @@ def requirement_row(params: dict) -> pd.DataFrame:
     requirement sheet, its ways out one line of text."""
     record, _ = derive(params["grid"].designs(), params["tolerances"], params["terms"],
                        params["method"], joint_sheet=params["joint_beside"])
-    record.pop("sheet", None)
+    return record_row(record)
+
+
+def record_row(record: dict) -> pd.DataFrame:
+    """A requirement record (:func:`gfimu_design.derivation.requirement.derive`) as the one
+    row of a study's allocation table: its sheet lines left to the report's requirement
+    sheet, its ways out one line of text, its structures as JSON text."""
+    record = {key: value for key, value in record.items() if key != "sheet"}
     if "remedies" in record:
         record["remedies"] = remedies_text(record["remedies"])
     return pd.DataFrame([encoded(record)])
