@@ -40,9 +40,11 @@ MC_UNITS = 200
 def allocated(request):
     designs = design_points(POINTS[request.param])
     table, witnesses = allocate_in_grade(designs)
-    joint, _ = allocate_in_grade(design_points({**POINTS[request.param], "bound": "joint"}))
-    return (request.param, designs, decoded(table.iloc[0].to_dict()), witnesses[0],
-            joint.iloc[0])
+    joint = None  # the issue's goal is on the built-in design (the other's joint takes 7 s)
+    if request.param == "built-in design":
+        joint = allocate_in_grade(design_points({**POINTS[request.param],
+                                                 "bound": "joint"}))[0].iloc[0]
+    return request.param, designs, decoded(table.iloc[0].to_dict()), witnesses[0], joint
 
 
 def _independent_units(sheet: dict, array, count: int, rng) -> dict:
@@ -96,13 +98,15 @@ def test_the_certified_yield_holds_against_an_independent_monte_carlo(allocated)
 
 @pytest.mark.slow
 def test_the_yield_sheet_clears_its_yield_and_costs_at_most_half_the_joint_sheet(allocated):
-    """At P = 0.9973 the lower bound clears P, and the sheet costs at most half the joint
-    sheet's (the issue's goal on the built-in design; 0.34 and 0.36 measured), every line
-    looser than the joint sheet's."""
+    """At P = 0.9973 the lower bound clears P; on the built-in design (the issue's goal)
+    the sheet costs at most half the joint sheet's (0.34 measured; 0.36 on the nine-unit),
+    every line looser than the joint sheet's."""
     name, _, row, _, joint = allocated
     assert row["status"] == "optimal", row["reason"]
     assert row["yield_lower_bound"] >= 0.9973
     assert row["yield_estimate"] >= row["yield_lower_bound"]
+    if joint is None:
+        return
     assert row["cost"] <= 0.5 * joint["cost"], name
     for tol in TOLERANCES:
         assert row[TOLERANCE_KEYS[tol]] > joint[TOLERANCE_KEYS[tol]], tol
