@@ -89,9 +89,10 @@ def default_bound(combination: str, closed_form: bool = False) -> str:
     return DEFAULT_BOUND
 
 
-YIELD_DEFAULT_SECONDS = 3.9
-"""How long one yield allocation of the built-in design takes (s), as ``--help`` says: 3.85 s
-measured on an idle 2-core AMD EPYC (docs/performance.md), certified on 4,385 units."""
+YIELD_DEFAULT_SECONDS = 4.5
+"""How long one yield allocation of the built-in design takes (s), as ``--help`` says: 4.49 s
+measured on a 2-core AMD EPYC (docs/performance.md; 3.85 s in a quieter run), certified on
+4,385 units; the joint allocation of the same point took 0.20 s in that run."""
 JOINT_DEFAULT_SECONDS = 0.2
 """How long one joint allocation of the built-in design takes (s), as ``--help`` says:
 0.20 s measured on an idle 2-core AMD EPYC (docs/performance.md), 5,184 boxes; the whole
