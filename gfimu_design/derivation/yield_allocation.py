@@ -49,7 +49,7 @@ from ..physics.unit_worst_case import (
 from ..physics.witness import orthogonal, unit_witness, witness_tolerances
 from ..physics.worst_state_search import search
 from .allocation_table import binding, result_table, tolerance_table
-from .choices import CONTRIBUTOR_UNITS
+from .choices import ACCEPTED, CONTRIBUTOR_UNITS
 from .joint_allocation import model_of
 from .production import DEFAULT_SIGMAS, ProductionModel, scaled, standard_units
 from .tolerances import TOLERANCES
@@ -65,6 +65,10 @@ DESIGN_ROUNDS = 6
 DESIGN_RTOL = 1e-2
 """The design rounds stop when the share failing is met to within this (relative, in z)."""
 CERTIFY_ROUNDS = 3
+UNIT_RTOL = 1e-2
+"""Each unit's worst case is searched to this relative precision (its pass or fail at Δω*
+is decided exactly, or counted as failing): what the yield curve and the design's ratio
+read."""
 MAX_UNITS = 200_000
 STATES_ADDED = 3
 """The worst units' states each design round adds to the surrogate's set."""
@@ -121,8 +125,7 @@ def _variance(model: ProductionModel) -> np.ndarray:
 
 def state_spreads(model: JointModel, states: list, variance: np.ndarray):
     """Per state (component j, state): the variance gains V (6,) of the change of ω_j² (its
-    variance is Σ V_k t_k²), the noise gain N (t_noise·N is its k·σ worst part) and the room
-    ``Δω*(2|ω_j| − Δω*)`` is read against (the caller's)."""
+    variance is Σ V_k t_k²) and the noise gain N (t_noise·N is its k·σ worst part)."""
     array = model.array
     gains, noise = [], []
     for component, (w0, omega, alpha) in states:
@@ -161,11 +164,9 @@ def surrogate_sheet(spreads, noise, rooms, z: float, c, k, low, high):
             problem.solve(gp=True, solver="CLARABEL")
     except cp.error.SolverError as err:
         return f"solver_error: {err}", np.full(len(c), np.nan)
-    status = {"optimal": "optimal", "optimal_inaccurate": "optimal_inaccurate"}.get(
-        problem.status, problem.status)
     if t.value is None:
-        return status, np.full(len(c), np.nan)
-    return status, np.asarray(t.value, dtype=float)
+        return problem.status, np.full(len(c), np.nan)
+    return problem.status, np.asarray(t.value, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -178,7 +179,7 @@ class UnitsCheck:
 
 
 def check_units(model: JointModel, production: ProductionModel, t: np.ndarray, units: int,
-                seed, rate_error: float, noise_k_sigma: float, rtol: float = 1e-2):
+                seed, rate_error: float, noise_k_sigma: float, rtol: float = UNIT_RTOL):
     """``units`` units drawn from ``production`` under sheet ``t`` (by TOLERANCES, SI), each
     one's worst case over the envelope searched (k·σ noise ``noise_k_sigma``)."""
     tolerances = dict(zip(TOLERANCES, t))
@@ -245,7 +246,7 @@ def design_sheet(model: JointModel, production: ProductionModel, rate_error: flo
         spreads, noise = state_spreads(model, states, variance)
         status, t = surrogate_sheet(spreads, noise, _rooms(states, rate_error), z, c, k, low,
                                     high)
-        if status not in ("optimal", "optimal_inaccurate"):
+        if status not in ACCEPTED:
             return status, t, rounds, states
         check = check_units(model, production, t, units, seed, rate_error,
                             _noise_k_sigma(model, t), DESIGN_RTOL)
@@ -305,15 +306,16 @@ def allocate_yield_point(model: JointModel, rate_error: float, lower, upper, c, 
     design_seed, *certify_seeds = np.random.SeedSequence(seed).spawn(1 + CERTIFY_ROUNDS)
     status, t, rounds, states = design_sheet(model, production, rate_error, states, c, k,
                                              low, high, design_seed)
-    if status not in ("optimal", "optimal_inaccurate"):  # the surrogate's verdict, checked
+    drawn = certification_units(production.fraction)
+    path = (f"root-sum-square surrogate GP, z calibrated on {design_units(production.fraction)} "
+            f"units in {rounds} round{'s' * (rounds > 1)}; certified on {drawn} fresh units")
+    if status not in ACCEPTED:  # the surrogate's verdict, checked
         status, t, reason = _best_achievable(model, production, rate_error, low, design_seed)
         if reason:
             return YieldResult(status, np.full(len(c), np.nan), "", reason)
-    drawn = certification_units(production.fraction)
+        path = (f"the best achievable tolerances (the surrogate GP found no sheet); certified "
+                f"on {drawn} fresh units")
     allowed = allowed_failures(drawn, production.fraction)
-    path = (f"root-sum-square surrogate GP, z calibrated on {design_units(production.fraction)} "
-            f"units in {rounds} "
-            f"round{'s' * (rounds > 1)}; certified on {drawn} fresh units")
     for attempt, certify_seed in enumerate(certify_seeds, 1):
         check = check_units(model, production, t, drawn, certify_seed, rate_error,
                             _noise_k_sigma(model, t))
