@@ -19,11 +19,12 @@ quasi-convex in D, so its largest value at ω is at one of the two ends.
 **Over the rates** ω = w·e_j + y (y ⊥ e_j, |ω| ≤ Ω, w = |ω_j| ≥ ω*; ω and −ω read alike):
 :func:`unit_worst_errors` runs a branch-and-bound over boxes of (w, y_1, y_2), for every
 unit and component at once. Over a box of centre x and half-widths h, ``q`` lies within
-``q(x) ± (2|Q_jx|·h + hᵀ|Q_j|h)`` (exact for a quadratic), which bounds the rate error over
+``q(x) ± (2|Q_jx|·h + hᵀ|Q_j|h)`` (rigorous: a quadratic's expansion ends at its second
+order), which bounds the rate error over
 the box by :func:`~gfimu_design.physics.joint_worst_case.rate_error_bound`; the point of the
 box at its least w (the error grows as the rate falls) and the centre of its y, pulled
-inside |ω| ≤ Ω, is a legal state whose error is a per-unit lower bound. The bound
-closes quadratically as boxes shrink.
+inside |ω| ≤ Ω, is a legal state whose error is a per-unit lower bound. The gap between
+the two closes in proportion to the boxes' size.
 """
 
 from __future__ import annotations
@@ -140,8 +141,8 @@ def _slopes(f: np.ndarray, x: np.ndarray) -> np.ndarray:
 def _box_bounds(f, offset, reach, lower, upper):
     """Upper bounds (B,) on the rate error over boxes [lower, upper] (B, 3) of (w, y), for
     forms of six entries ``f`` (B, 6), ``offset`` and ``reach`` (B,): q within its centre
-    value ± (2|Qx|·h + hᵀ|Q|h) (exact for a quadratic). Also |Qx|·h (B, 3), the centre's q
-    and what moves the bound across each side, to split by."""
+    value ± (2|Qx|·h + hᵀ|Q|h). Also what moves the bound across each side (B, 3), to split
+    by, and the boxes' centres."""
     centre, half = 0.5 * (lower + upper), 0.5 * (upper - lower)
     slope = _slopes(f, centre) * half
     spread = 2.0 * np.sum(slope, -1) + _quadratic(np.abs(f), half)
