@@ -24,7 +24,6 @@ Noise is not drawn: it takes its worst sign at k·σ, as in the joint grade.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,14 +52,12 @@ class ProductionModel:
                 and 0.0 < self.fraction <= MAX_FRACTION):
             raise InputError("yield_fraction", f"a fraction of units above 0 and at most "
                                                f"{MAX_FRACTION} (certifying more takes over "
-                                               "10^5 units), e.g. '99.73 %' or 0.9973",
+                                               "10^5 units; 100 % is the joint grade's worst "
+                                               "case), e.g. '99.73 %' or 0.9973",
                              self.fraction)
         if self.distribution not in DISTRIBUTIONS:
             raise InputError("yield_model", f"one of {', '.join(DISTRIBUTIONS)}",
                              self.distribution)
-        if not (math.isfinite(self.sigmas) and self.sigmas > 0):
-            raise InputError("yield_sigmas", "a positive number of σ per tolerance",
-                             self.sigmas)
 
     def record(self) -> dict:
         """The model as the JSON records it (``yield_model``)."""

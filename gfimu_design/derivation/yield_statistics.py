@@ -21,25 +21,26 @@ def contributions(check, model, units, noise_k_sigma: float) -> list[dict]:
     worst: per unit and tolerance, the change its errors alone give at the unit's worst
     state, signed the way the worst goes, over the sum of them (shares sum to 1, up to the
     second-order products of errors); averaged over the units and ranked."""
-    shares = np.zeros((len(units), len(TOLERANCES)))
-    for row, unit in enumerate(units):
-        state, _ = worst_state(check.forms, check.worst, unit, model.envelope)
-        j, sign = int(check.worst.component[unit]), 1.0 if check.worst.raising[unit] else -1.0
-        parts: list[float] = []
-        for name in TOLERANCES:
-            if name == "noise_density":
-                parts.append(noise_k_sigma * float(np.sum(model.weights[j])))
-                continue
-            alone = {key: np.zeros_like(value[unit:unit + 1])
-                     for key, value in check.errors.items()}
-            alone[ERROR_OF[name]] = check.errors[ERROR_OF[name]][unit:unit + 1]
-            forms = unit_forms(model.array, alone, model.envelope, 0.0)
-            w0, omega, alpha = state
-            change = (forms.force_gain[0, j] @ w0 + forms.accel_gain[0, j] @ alpha
-                      + omega @ forms.quadratic[0, j] @ omega + forms.offset[0, j])
-            parts.append(sign * float(change))
-        shares[row] = np.array(parts) / np.sum(parts)
-    mean = shares.mean(axis=0)
+    units = np.asarray(units)
+    worst = check.worst
+    states = [worst_state(check.forms, worst, unit, model.envelope)[0] for unit in units]
+    w0, omega, alpha = (np.array([state[part] for state in states]) for part in range(3))
+    j, rows = worst.component[units], np.arange(len(units))
+    sign = np.where(worst.raising[units], 1.0, -1.0)
+    parts = np.empty((len(units), len(TOLERANCES)))
+    for column, name in enumerate(TOLERANCES):
+        if name == "noise_density":
+            parts[:, column] = noise_k_sigma * np.sum(model.weights[j], -1)
+            continue
+        alone = {key: np.zeros_like(value[units]) for key, value in check.errors.items()}
+        alone[ERROR_OF[name]] = check.errors[ERROR_OF[name]][units]
+        forms = unit_forms(model.array, alone, model.envelope, 0.0)
+        quadratic = forms.quadratic[rows, j]
+        change = (np.sum(forms.force_gain[rows, j] * w0, -1)
+                  + np.sum(forms.accel_gain[rows, j] * alpha, -1)
+                  + np.einsum("ui,uij,uj->u", omega, quadratic, omega) + forms.offset[rows, j])
+        parts[:, column] = sign * change
+    mean = (parts / np.sum(parts, -1, keepdims=True)).mean(axis=0)
     order = np.argsort(-mean)
     return [{"tolerance": TOLERANCES[index], "share": float(mean[index])} for index in order]
 

@@ -53,7 +53,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..derivation.design_points import DesignGrid, Designs
-from ..derivation.production import MAX_FRACTION, ProductionModel
+from ..derivation.production import ProductionModel
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.tolerances import (
     DEFAULT_TOLERANCES,
@@ -184,12 +184,8 @@ def _production(merged: dict, given: dict) -> ProductionModel:
             raise InputError(key, f"no {key} with bound {merged['bound']} (only the yield "
                                   "grade reads it: --bound yield, or bound = \"yield\" in a "
                                   "file)", given[key])
-    fraction = quantity(merged["yield_fraction"], "yield_fraction")
-    if not fraction <= MAX_FRACTION:
-        raise InputError("yield_fraction", f"a fraction of units of at most {MAX_FRACTION} "
-                                           "(100 % is the joint grade's worst case)",
-                         merged["yield_fraction"])
-    return ProductionModel(fraction, choice(merged["yield_model"], "yield_model"))
+    return ProductionModel(quantity(merged["yield_fraction"], "yield_fraction"),
+                           choice(merged["yield_model"], "yield_model"))
 
 
 def _housed(given: dict, array) -> float:
