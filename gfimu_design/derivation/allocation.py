@@ -53,7 +53,7 @@ from .conic_gp import solve_point
 from .cvxpy_path import cvxpy_solve
 from .design_points import Designs
 from .joint_allocation import allocate_joint
-from .tolerances import Tolerance, resolve
+from .tolerances import TOLERANCES, Tolerance, resolve
 from .yield_allocation import allocate_yield
 
 PATHS = {"auto": "closed_form", "closed_form": "closed_form", "clarabel": "clarabel",
@@ -96,6 +96,23 @@ def allocate(designs: Designs, tolerances: dict[str, Tolerance] | None = None,
 def _allocate_separate(designs: Designs, tolerances: dict[str, Tolerance], method: str
                        ) -> pd.DataFrame:
     """The GP of the module docstring at every point of a separate grade, by ``method``."""
+    t, lam, status, terms, remaining_q = _solve_separate(designs, tolerances, method)
+    return result_table(designs, terms, tolerances, t, lam, status, PATHS[method], remaining_q)
+
+
+def separate_cost(designs: Designs, tolerances: dict[str, Tolerance] | None = None
+                  ) -> np.ndarray:
+    """The cost of the closed-form sheet at every point of a separate grade (NaN where
+    infeasible), without its table: what a search over layouts calls thousands of times."""
+    tolerances = resolve(tolerances)
+    t, _, status, _, _ = _solve_separate(designs, tolerances, "closed_form")
+    cost = sum(tol.cost(t[:, j]) for j, tol in enumerate(tolerances[n] for n in TOLERANCES))
+    return np.where(status == "optimal", cost, np.nan)
+
+
+def _solve_separate(designs: Designs, tolerances: dict[str, Tolerance], method: str):
+    """The tolerances (P, 6), multipliers, statuses, terms and the budget's remainder^q of
+    the GP at every point, by ``method``."""
     lower, upper, c, k, fixed = tolerance_table(tolerances)
     q, budget = designs.power, designs.budget()
     terms = designs.terms()
@@ -124,4 +141,4 @@ def _allocate_separate(designs: Designs, tolerances: dict[str, Tolerance], metho
         for row in rows:
             status[row], t[row, free], lam[row] = cvxpy_solve(
                 g[row], c[free], k[free], lower[free], upper[free], q, path == "cvxpy_rebuild")
-    return result_table(designs, terms, tolerances, t, lam, status, path, remaining_q)
+    return t, lam, status, terms, remaining_q

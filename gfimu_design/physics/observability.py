@@ -18,6 +18,7 @@ from .sensor import force_projections
 
 MIN_ACCELEROMETERS = 6
 COINCIDENT_ATOL = 1e-12
+COINCIDENT_RTOL = 1e-5
 
 
 def check_array(array: AccelerometerArray) -> AccelerometerArray:
@@ -27,13 +28,20 @@ def check_array(array: AccelerometerArray) -> AccelerometerArray:
         raise InputError("array", f"at least {MIN_ACCELEROMETERS} accelerometers (three for "
                                   "the specific force and three for the squares ω_j²)",
                          f"{n} accelerometers")
-    for i in range(n):
-        for j in range(i + 1, n):
-            if np.allclose(array.positions[i], array.positions[j], atol=COINCIDENT_ATOL) and \
-                    np.allclose(array.axes[i], array.axes[j], atol=COINCIDENT_ATOL):
-                raise InputError("array", "accelerometers with distinct positions or axes",
-                                 f"accelerometers {i + 1} and {j + 1} coincide")
+    same = _close_pairs(array.positions) & _close_pairs(array.axes)
+    pairs = np.argwhere(np.triu(same, 1))
+    if pairs.size:
+        i, j = pairs[0]
+        raise InputError("array", "accelerometers with distinct positions or axes",
+                         f"accelerometers {i + 1} and {j + 1} coincide")
     return array
+
+
+def _close_pairs(vectors: np.ndarray) -> np.ndarray:
+    """(n, n): whether vectors i and j agree as ``np.allclose(i, j, atol=COINCIDENT_ATOL)``
+    does (its default relative tolerance too), for every pair at once."""
+    gap = np.abs(vectors[:, None] - vectors[None])
+    return np.all(gap <= COINCIDENT_ATOL + COINCIDENT_RTOL * np.abs(vectors[None]), -1)
 
 
 def rate_estimator(array: AccelerometerArray) -> LeastSquaresEstimator:
