@@ -53,6 +53,7 @@ if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads 
     from .physics.installation import installation_coefficients as installation_coefficients
     from .reporting.html_page import render_html as render_html
     from .reporting.notebook import choose as choose
+    from .reporting.notebook import optimise_layout as optimise_layout
     from .reporting.notebook import parts as parts
     from .reporting.notebook import requirements as requirements
     from .reporting.notebook import sweep as sweep
@@ -73,7 +74,7 @@ _API = {
     "run_study": "reporting.studies", "render_html": "reporting.html_page",
     "write_report": "reporting.report_folder", "InputError": "errors",
     "requirements": "reporting.notebook", "parts": "reporting.notebook",
-    "choose": "reporting.notebook",
+    "choose": "reporting.notebook", "optimise_layout": "reporting.notebook",
     "DesignGrid": "derivation.design_points", "LeverArmDesign": "derivation.tolerances",
     "Executor": "execution.executors", "LocalExecutor": "execution.executors",
     "DaskExecutor": "execution.executors",

@@ -23,7 +23,7 @@ Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare 
 :mod:`gfimu_design.io.columns`); ``csv`` the same as rows; ``table`` (default) is for people.
 
 One module per command group (``cmd_run``, ``cmd_verify``, ``cmd_array``,
-``cmd_requirements``, ``cmd_parts``, ``cmd_choose``, ``cmd_characterize``,
+``cmd_requirements``, ``cmd_parts``, ``cmd_choose``, ``cmd_layout``, ``cmd_characterize``,
 ``cmd_relations``), each a tuple ``COMMANDS`` of :class:`~.options.Command`; options shared
 by several in :mod:`.options` and :mod:`.request_options`; all rendering in
 :mod:`.output`. Heavy modules (pandas, cvxpy) load only in the commands that need them.
@@ -50,6 +50,7 @@ from . import (
     cmd_array,
     cmd_characterize,
     cmd_choose,
+    cmd_layout,
     cmd_parts,
     cmd_relations,
     cmd_requirements,
@@ -62,6 +63,7 @@ from .progress import SearchProgress
 
 COMMANDS = (*cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
             *cmd_requirements.COMMANDS, *cmd_parts.COMMANDS, *cmd_choose.COMMANDS,
+            *cmd_layout.COMMANDS,
             *cmd_characterize.COMMANDS,
             *cmd_relations.COMMANDS)
 TRACEBACK_VARIABLE = "GFIMU_TRACEBACK"

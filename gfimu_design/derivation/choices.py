@@ -34,3 +34,11 @@ its CONTRIBUTOR_UNITS worst units (:mod:`.yield_statistics`)."""
 ACCEPTED = ("optimal", "optimal_inaccurate")
 """The statuses of a solved allocation (``optimal_inaccurate``: the solver's "almost
 solved"); every other is infeasible, unbounded or a failure, with its reason."""
+
+LAYOUT_CRITERIA = ("cost", "crb", "condition")
+"""What ``optimise-layout`` minimises (:mod:`.layout_optimisation`): the closed-form sheet's
+cost, the worst-direction Cramér–Rao bound of the rate, or the design matrix's condition."""
+LAYOUT_MOUNTS = ("single", "triad")
+"""How accelerometers are mounted: one per site, or three orthogonal ones (a triad) per site."""
+LAYOUT_AXES = ("radial", "free")
+"""The axes of single accelerometers: along their radius (never reading ω̇) or any."""

@@ -23,10 +23,14 @@ import numpy as np
 from ..errors import InputError
 from ..physics.array import AccelerometerArray, axes_from_angles
 from ..physics.observability import check_array
+from .output_paths import atomic_output, check_table_file
 from .toml_files import load_toml, read_text
 from .units import ANGLE, LENGTH, RATIO, parse_quantity
 
 MAX_ACCELEROMETERS = 1000
+ARRAY_HEADER = "# gfimu-design array file"
+"""The first line of an array file the tool writes (``optimise-layout --out``): a file that
+starts otherwise is the user's, and is never replaced."""
 
 
 def _vectors(rows, kind, field: str) -> np.ndarray:
@@ -104,3 +108,37 @@ def _from_csv(path: Path) -> AccelerometerArray:
         return AccelerometerArray(positions, axes)
     except InputError as err:
         raise err.at(f"{path}: {err.field}") from None
+
+
+def array_text(array: AccelerometerArray, name: str, notes: list[str]) -> str:
+    """An array file (TOML) of ``array`` that :func:`load_array` reads back exactly: positions
+    in m and unit axes at full precision, ``notes`` as comment lines under ARRAY_HEADER."""
+    lines = [ARRAY_HEADER, *(f"# {note}" for note in notes), "[array]",
+             f"name = {_toml_string(name)}", "positions = ["]
+    lines += [f"  [{', '.join(repr(float(x)) for x in row)}]," for row in array.positions]
+    lines += ["]", "axes = ["]
+    lines += [f"  [{', '.join(repr(float(x)) for x in row)}]," for row in array.axes]
+    return "\n".join([*lines, "]", ""])
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string of ``text`` (quotes and backslashes escaped, no control
+    characters)."""
+    clean = "".join(c for c in text if c.isprintable())
+    return '"' + clean.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def check_array_file(path: str | Path, option: str = "--out") -> Path:
+    """``path`` if an array file may be written there: new, empty, or one this tool wrote
+    (its first line ARRAY_HEADER); else InputError, before any work."""
+    return check_table_file(path, ARRAY_HEADER, option)
+
+
+def write_array(text: str, path: str | Path, option: str = "--out") -> Path:
+    """Write an array file's ``text`` to ``path`` atomically (checked again just before it
+    replaces anything: a file the user put there meanwhile is kept)."""
+    target = check_array_file(path, option)
+    with atomic_output(target, folder=False,
+                       recheck=lambda t: check_array_file(t, option)) as temporary:
+        temporary.write_text(text, encoding="utf-8")
+    return target

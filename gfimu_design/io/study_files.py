@@ -66,6 +66,12 @@ KINDS:
     layout at the largest lever arm that fits), ``specific_force``, ``omega_max``,
     ``accel_error``, ``omega_min``, ``rate_error`` (required), ``angular_accel``,
     ``relative_error``.
+``layout_optimisation`` (positions and axes optimised in a housing:
+gfimu_design.derivation.layout_optimisation)
+    sub-tables ``design``, ``tolerances`` (one point; its grade certifies the result);
+    ``housing`` (default "60 mm cube"), ``accelerometers`` (default 12), ``mount`` (single,
+    triad), ``axes`` (radial, free), ``criterion`` (cost, crb, condition), ``starts``,
+    ``seed``, ``evaluations`` (whole numbers).
 
 :func:`load_study` reads and checks a file (every error names the file, line and key);
 :func:`table_spec` checks one table's entries (for a table made in a notebook).
@@ -254,6 +260,29 @@ def _layouts_params(params: dict) -> dict:
             "housing": None, "relative_error": DEFAULT_RELATIVE_ERROR, **params}
 
 
+def _layout_optimisation_params(params: dict) -> dict:
+    from ..derivation.layout_optimisation import (
+        DEFAULT_STARTS,
+        MAX_EVALUATIONS,
+        LayoutProblem,
+    )
+
+    allocation = _allocation_params({k: v for k, v in params.items()
+                                     if k in ("design", "tolerances")})
+    if allocation["grid"].count != 1:
+        raise InputError("design", "a single design point to place the accelerometers for "
+                                   "(no axes)")
+    count = params.get("accelerometers", 12)
+    problem = LayoutProblem(count, params.get("housing") or housing("60 mm cube"),
+                            allocation["grid"].designs(), params.get("criterion", "cost"),
+                            params.get("mount", "single"),
+                            params.get("axes", "free" if count >= 12 else "radial"),
+                            allocation["tolerances"])
+    return {"problem": problem, "starts": params.get("starts", DEFAULT_STARTS),
+            "seed": params.get("seed", 0), "evaluations": params.get("evaluations",
+                                                                     MAX_EVALUATIONS)}
+
+
 def _with_settings(*names: str, **defaults):
     """A finisher that fills the settings ``names`` (SETTING_DEFAULTS) and ``defaults``."""
     def finish(params: dict) -> dict:
@@ -311,6 +340,13 @@ KINDS: dict[str, TableKind] = {
                           "accel_error": ("quantity", True), "omega_min": ("quantity", True),
                           "rate_error": ("quantity", True),
                           "relative_error": ("quantity", False)}, _layouts_params),
+    "layout_optimisation": TableKind({**_DESIGN_KEYS, "housing": ("housing", False),
+                                      "accelerometers": ("count", False),
+                                      "mount": ("text", False), "axes": ("text", False),
+                                      "criterion": ("text", False), "starts": ("count", False),
+                                      "seed": ("count", False),
+                                      "evaluations": ("count", False)},
+                                     _layout_optimisation_params, True),
 }
 """Every kind of study table (module docstring), by name."""
 

@@ -19,6 +19,8 @@ from ..derivation.yield_allocation import decoded, production_of
 from ..io.columns import COLUMNS
 from ..io.fields import FIELDS
 from ..io.units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, RATIO, Kind, datasheet
+from ..physics.array import AccelerometerArray
+from ..physics.builtin_layouts import layout
 from ..version import __version__
 from . import plots
 from .requirement_sheet import requirement_sheet
@@ -124,6 +126,11 @@ def verdict(kind: str, table: pd.DataFrame) -> str:
                 + (f": {', '.join(meets)}" if meets else "")
                 + (f"; the allocation re-solved around {', '.join(around)} is feasible"
                    if around else "; no part's re-allocation is feasible"))
+    if kind == "layout_optimisation":
+        first = table.iloc[0]
+        return (f"{first.layout}: {first.status}, cost {first.cost:.4g}, "
+                f"{first.cost_ratio:.3g}× the best built-in layout's; worst-direction "
+                f"Cramér–Rao bound {first.crb_worst_component:.3g} σ/(v·|ω|)")
     if kind == "layouts":
         observed = table[table.observes_rate]
         cheapest = observed.loc[observed.cost.idxmin()] if observed.cost.notna().any() else None
@@ -155,7 +162,12 @@ def figures(kind: str, table: pd.DataFrame) -> list[str]:
     if kind == "budget":
         return [plots.budget_plot(table)]
     if kind == "layouts":
-        return [plots.arrays_plot(list(zip(table.layout, table.lever_arm_m)))]
+        return [plots.arrays_plot([(name, layout(name, v)) for name, v in
+                                   zip(table.layout, table.lever_arm_m)])]
+    if kind == "layout_optimisation":
+        return [plots.arrays_plot([(row.layout, AccelerometerArray(
+            np.array(json.loads(row.positions_m)), np.array(json.loads(row.axes))))
+            for row in table.itertuples()])]
     if kind == "verification" and table.max_rate_error_rad_s.notna().any():
         return [plots.verification_plot(table)]
     if kind == "allocation" and "yield_curve" in table.columns and len(table) == 1:
@@ -301,6 +313,16 @@ def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: 
         created=created or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))
 
 
+def _problem_shown(problem) -> dict:
+    """What a layout optimisation searched (its design point's quantities, as a grid's)."""
+    designs = problem.designs
+    shown = {name: getattr(designs, name)[0] for name in (
+        "omega_min", "rate_error", "specific_force", "omega_max", "angular_accel")}
+    return {"accelerometers": problem.count, "mount": problem.mount, "axes": problem.axes,
+            "housing": str(problem.housing), "criterion": problem.criterion,
+            "bound": designs.bound, **shown}
+
+
 def displayed_params(spec_params: dict) -> dict:
     """A table's resolved inputs as the report lists them."""
     shown = {}
@@ -330,6 +352,8 @@ def displayed_params(spec_params: dict) -> dict:
                 shown["arrays of yours"] = ", ".join(value)
         elif key == "routes" and value is not None:
             shown["calibration routes"] = ", ".join(route.name for route in value.routes)
+        elif key == "problem":  # a layout optimisation's
+            shown.update(_problem_shown(value))
         elif value is not None:
             shown[key] = value
     return shown

@@ -254,3 +254,33 @@ def _paths(given, field: str) -> list:
         raise InputError(field, "the path of a TOML file, or a list of them",
                          type(given).__name__)
     return list(files)
+
+
+def optimise_layout(*, accelerometers: int = 12, housing: str = "60 mm cube",
+                    mount: str = "single", axes: str | None = None, criterion: str = "cost",
+                    omega_min: Quantity | None = None, rate_error: Quantity | None = None,
+                    specific_force: Quantity | None = None, omega_max: Quantity | None = None,
+                    angular_accel: Quantity | None = None, bound: str | None = None,
+                    noise_bandwidth: Quantity | None = None, noise_sigmas: float | None = None,
+                    tolerances: Tolerances | None = None, starts: int = 4, seed: int = 0,
+                    evaluations: int = 3000) -> pd.DataFrame:
+    """``accelerometers`` placed in ``housing`` (single, radial below 12 and free axes from
+    12 unless ``axes`` says, or triads) to minimise ``criterion``, certified in ``bound``'s
+    grade beside the built-in layouts of the same count — the table of ``gfimu-design
+    optimise-layout`` (:func:`gfimu_design.derivation.layout_optimisation.optimise_layout`):
+    the optimised layout first, its ``positions_m`` and ``axes`` JSON lists."""
+    from ..derivation.layout_optimisation import LayoutProblem
+    from ..derivation.layout_optimisation import optimise_layout as optimise
+    from ..io.fields import housing as housing_of
+
+    named = {**locals(), "layout": None, "array": None, "lever_arm": None,
+             "convention": None, "combination": None, "yield_fraction": None,
+             "yield_model": None, "range_headroom": None, "temperature": None}
+    for key in ("accelerometers", "mount", "axes", "criterion", "starts", "seed",
+                "evaluations", "tolerances"):
+        named.pop(key)
+    designs, _ = _point(named)
+    problem = LayoutProblem(accelerometers, housing_of(housing), designs, criterion, mount,
+                            axes or ("free" if accelerometers >= 12 else "radial"),
+                            _tolerances(tolerances))
+    return optimise(problem, starts, seed, evaluations)[0]

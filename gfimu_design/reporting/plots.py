@@ -24,7 +24,6 @@ from ..derivation.sweep import GROUP_COLUMNS
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..io.columns import COLUMNS
 from ..io.units import ACCELERATION, Kind, datasheet, datasheet_unit
-from ..physics.builtin_layouts import layout
 from ..physics.constants import DEG_TO_RAD
 
 _salt = itertools.count()
@@ -232,7 +231,7 @@ def feasibility_map(table: pd.DataFrame, column: str) -> str:
 
 @_styled
 def arrays_plot(layouts) -> str:
-    """Each layout of ``layouts`` (name, lever arm in m) drawn in 3-D projection, two to a row:
+    """Each of ``layouts`` (name, AccelerometerArray) drawn in 3-D projection, two to a row:
     accelerometers as dots, sensing axes as arrows, each numbered at its arrow's tip (so that
     a triad's three at one point stay apart)."""
     fig, _ = _figure()
@@ -240,8 +239,8 @@ def arrays_plot(layouts) -> str:
     columns = min(2, len(layouts))
     rows = -(-len(layouts) // columns)
     fig.set_size_inches(3.4 * columns, 3.3 * rows)
-    for index, (name, lever_arm) in enumerate(layouts, 1):
-        array = layout(name, lever_arm)
+    for index, (name, array) in enumerate(layouts, 1):
+        lever_arm = array.lever_arm
         ax = fig.add_subplot(rows, columns, index, projection="3d")
         p, e = array.positions * 1e3, array.axes * lever_arm * 1e3 * 0.45
         ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=12, color="C0", depthshade=False)

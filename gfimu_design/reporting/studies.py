@@ -135,10 +135,17 @@ def _layouts(p: dict, executor) -> pd.DataFrame:
                    p["lever_arm"], p["housing"])
 
 
+def _layout_optimisation(p: dict, executor) -> pd.DataFrame:
+    """An optimised layout beside the built-in ones of its count."""
+    from ..derivation.layout_optimisation import optimise_layout
+
+    return optimise_layout(p["problem"], p["starts"], p["seed"], p["evaluations"])[0]
+
+
 RUNNERS = {"omega_minmin": _omega_minmin, "region": _region, "budget": _budget,
            "installation": _installation, "allocation": _allocation,
            "verification": _verification, "parts": _parts, "choose": _choose,
-           "layouts": _layouts}
+           "layouts": _layouts, "layout_optimisation": _layout_optimisation}
 """The runner of each table kind (io.study_files.KINDS): ``run(params, executor)``."""
 
 
