@@ -17,7 +17,7 @@ def test_readme_python_example_runs():
     for block in blocks:
         exec(compile(block, str(README), "exec"), namespace)  # noqa: S102
     table = namespace["table"]
-    assert len(table) == 40 and (table.status == "optimal").any()
+    assert len(table) == 40 and (table.status == "optimal").any() and set(table.bound) == {"tight"}
     sheet, ways = namespace["sheet"], namespace["ways_out"]
     assert sheet.status[0] == "infeasible" and {w["remedy"] for w in ways} >= {"lever_arm"}
     assert len(namespace["catalogue"]) == 15 and "reallocation_status" in namespace["catalogue"]

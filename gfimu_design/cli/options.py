@@ -116,10 +116,11 @@ def add_array(parser):
 
 def add_housing(parser):
     """``--housing``: the lever arm as the largest at which the layout fits a housing."""
-    parser.add_argument("--housing", metavar="'Q cube'|'Q sphere'", default=None,
+    parser.add_argument("--housing", metavar="'Q cube'|'Q sphere'|'A x B x C box'", default=None,
                         help="instead of --lever-arm: the largest lever arm at which the layout's "
-                             "accelerometers fit a cube of this edge or a sphere of this "
-                             "radius centred on O, e.g. '60 mm cube', '30 mm sphere'")
+                             "accelerometers fit a cube of this edge, a sphere of this radius "
+                             "or a box of these edges along x, y, z, centred on O, e.g. '60 mm "
+                             "cube', '30 mm sphere', '60 x 40 x 30 mm box'")
 
 
 def add_executor(parser, study: bool = False):

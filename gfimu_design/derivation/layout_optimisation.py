@@ -2,8 +2,9 @@
 criterion, started from the built-in layouts and from random ones, certified in a grade.
 
 The variables: for each accelerometer (or each triad's site) a point z of [−1, 1]³ (clipped
-to it), placed at ``p = h·z`` in a cube of half-edge h and at ``p = R·z/max(1, |z|)`` in a
-sphere of radius R, so that every array searched lies inside its housing; and its axis,
+to it), placed at ``p = h∘z`` in a cube or box of half-edges h (along x, y, z) and at
+``p = R·z/max(1, |z|)`` in a sphere of radius R, so that every array searched lies inside
+its housing; and its axis,
 either radial (``e = p/|p|``: the readings never hold ω̇, which a least-squares estimator
 with fewer than twelve readings could not separate from the squares ω_j²) or free (three
 numbers normalised), or, for a triad, a rotation vector that turns the triad X, Y, Z.
@@ -43,11 +44,11 @@ from ..physics.array import AccelerometerArray
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.cramer_rao import (
     attainable_bound,
-    information,
     isotropic_bound,
+    largest_bound,
     rate_bound,
+    rate_directions,
     sphere_directions,
-    unbounded_directions,
 )
 from ..physics.estimator import LeastSquaresEstimator, design_matrix
 from ..physics.grades import GRADES
@@ -123,8 +124,8 @@ class LayoutProblem:
 
     @property
     def half_size(self) -> float:
-        """h: the cube's half-edge or the sphere's radius (m)."""
-        return self.housing.size_m / 2 if self.housing.shape == "cube" else self.housing.size_m
+        """h: the housing's largest half-edge, or the sphere's radius (m)."""
+        return float(np.max(self.housing.half_extents))
 
     def bounds(self) -> list[tuple[float | None, float | None]]:
         """L-BFGS-B's box: each point in [−1, 1]³, each axis or rotation free."""
@@ -138,7 +139,7 @@ class LayoutProblem:
         z = np.clip(x[:, :3], -1.0, 1.0)
         if self.housing.shape == "sphere":
             z = z / np.maximum(1.0, np.linalg.norm(z, axis=1, keepdims=True))
-        points = self.half_size * z
+        points = self.housing.half_extents * z
         if self.mount == "triad":
             frames = Rotation.from_rotvec(x[:, 3:]).as_matrix().transpose(0, 2, 1)
             return AccelerometerArray(np.repeat(points, 3, axis=0), frames.reshape(-1, 3))
@@ -149,7 +150,7 @@ class LayoutProblem:
         """The variables of an array this problem can express (a start), inverse of
         :meth:`array` (a triad's rotation from its first three axes)."""
         points = array.positions[::3] if self.mount == "triad" else array.positions
-        z = points / self.half_size
+        z = points / self.housing.half_extents
         if self.mount == "triad":
             frames = array.axes.reshape(-1, 3, 3).transpose(0, 2, 1)
             extra = Rotation.from_matrix(frames).as_rotvec()
@@ -192,25 +193,13 @@ def criterion_value(array: AccelerometerArray, problem: LayoutProblem,
         return float(np.linalg.cond(design_matrix(array)[:, LeastSquaresEstimator.for_array(
             array).estimable]))
     directions = sphere_directions(SEARCH_DIRECTIONS) if directions is None else directions
-    return largest_deviation(array, directions, _wdot_unknown(problem)) \
+    return largest_bound(array, directions, _wdot_unknown(problem)) \
         * problem.half_size / array.lever_arm
 
 
 def _wdot_unknown(problem: LayoutProblem) -> bool:
     """Whether ω̇ is a nuisance of the bound: where the envelope allows it."""
     return bool(problem.designs.angular_accel[0] > 0)
-
-
-def largest_deviation(array: AccelerometerArray, directions: np.ndarray,
-                      angular_accel_unknown: bool) -> float:
-    """The Cramér–Rao bound's largest standard deviation in any direction, at the worst of
-    ``directions``, in units σ/(v|ω|) (inf where the rate is not identifiable)."""
-    fisher = information(array.layout(), directions, angular_accel_unknown)
-    eigen = np.linalg.eigvalsh(fisher)
-    if np.any(eigen[:, 0] <= 1e-12 * eigen[:, -1]):
-        return float("inf")
-    rate_block = np.linalg.inv(fisher)[:, -3:, -3:]
-    return float(np.sqrt(np.max(np.linalg.eigvalsh(rate_block)[:, -1])))
 
 
 @dataclass(frozen=True)
@@ -251,8 +240,8 @@ def random_start(problem: LayoutProblem, rng: np.random.Generator) -> np.ndarray
     """Variables of a random array: points uniform on the housing's boundary surface
     directions, random axes or rotations."""
     z = rng.normal(size=(problem.sites, 3))
-    z /= np.max(np.abs(z), axis=1, keepdims=True) if problem.housing.shape == "cube" \
-        else np.linalg.norm(z, axis=1, keepdims=True)
+    z /= np.linalg.norm(z, axis=1, keepdims=True) if problem.housing.shape == "sphere" \
+        else np.max(np.abs(z), axis=1, keepdims=True)
     extra = rng.normal(size=(problem.sites, problem.per_site - 3))
     return np.hstack([z, extra]).ravel()
 
@@ -352,7 +341,7 @@ def _row(name: str, array: AccelerometerArray, sheet, problem: LayoutProblem,
             "cost": sheet.cost, **{key: sheet[key] for key in
                                    (TOLERANCE_KEYS[n] for n in TOLERANCES)},
             "crb_worst_component": float(np.max(bounds)),
-            "crb_largest": largest_deviation(array, sphere_directions(), unknown),
+            "crb_largest": largest_bound(array, sphere_directions(), unknown),
             "crb_isotropic": isotropic_bound(array.size),
             "crb_attainable": attainable_bound(array.size),
             "rate_directions": rate_directions(array, unknown),
@@ -366,14 +355,3 @@ def _final_value(array: AccelerometerArray, problem: LayoutProblem) -> float:
         return criterion_value(array, problem, sphere_directions())
     except InputError:
         return float("nan")
-
-
-def rate_directions(array: AccelerometerArray, unknown: bool) -> str:
-    """The rates a sheet of ``array`` covers, in words, and the directions it cannot resolve
-    (:func:`~gfimu_design.physics.cramer_rao.unbounded_directions`)."""
-    covered = ("each component ω_j within Δω* wherever |ω_j| ≥ ω* and |ω| ≤ ω max (the "
-               "estimator's error grows as 1/|ω_j| below ω*)")
-    lost = unbounded_directions(array, unknown)
-    if not lost:
-        return covered + "; the readings resolve the rate in every direction"
-    return covered + "; the readings cannot resolve the rate where " + ", ".join(lost)

@@ -7,6 +7,7 @@ Every field has one flat name used alike by the Python API, the CLI (``lever_arm
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -117,21 +118,34 @@ def axis(raw, field: str) -> np.ndarray:
 
 
 def housing(raw, field: str = "housing") -> Housing:
-    """A :class:`~gfimu_design.physics.housing.Housing` from ``"60 mm cube"`` (its edge) or
-    ``"30 mm sphere"`` (its radius); the shape may come first."""
-    expected = ("a length and a shape: '60 mm cube' (the edge) or '30 mm sphere' (the "
-                "radius)")
+    """A :class:`~gfimu_design.physics.housing.Housing` from ``"60 mm cube"`` (its edge),
+    ``"30 mm sphere"`` (its radius) or ``"60 x 40 x 30 mm box"`` (its edges along x, y, z, a
+    bare number taking the last one's unit); the shape may come first."""
+    expected = ("a length and a shape: '60 mm cube' (the edge), '30 mm sphere' (the "
+                "radius) or '60 x 40 x 30 mm box' (the edges along x, y, z)")
     words = str(raw).split()
     if len(words) >= 2 and words[-1].lower() in SHAPES:
-        shape, size = words[-1], words[:-1]
+        shape, size = words[-1].lower(), words[:-1]
     elif len(words) >= 2 and words[0].lower() in SHAPES:
-        shape, size = words[0], words[1:]
+        shape, size = words[0].lower(), words[1:]
     else:
         raise InputError(field, expected, raw)
     try:
-        return Housing(shape.lower(), quantity(" ".join(size), field, LENGTH, positive))
+        if shape == "box":
+            return Housing.box(_edges(" ".join(size), field))
+        return Housing(shape, quantity(" ".join(size), field, LENGTH, positive))
     except InputError:
         raise InputError(field, expected, raw) from None
+
+
+def _edges(text: str, field: str) -> list[float]:
+    """Three lengths of ``"60 x 40 x 30 mm"`` or ``"60 mm × 40 mm × 30 mm"`` (m)."""
+    parts = [part.strip() for part in re.split(r"[x×]", text)]
+    if len(parts) != 3:
+        raise InputError(field, "three edges", text)
+    unit = re.sub(r"^[-+0-9.eE\s]*", "", parts[-1])
+    return [quantity(part if re.search(r"[^-+0-9.eE\s]", part) else f"{part} {unit}", field,
+                     LENGTH, positive) for part in parts]
 
 
 TEMPERATURE_UNITS = ("degC", "°C", "C")

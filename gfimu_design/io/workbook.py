@@ -104,7 +104,7 @@ def _requirement(book, record: dict) -> None:
     for line in record.get("sheet") or ():
         _append(sheet, (*_cells(line["key"], line["value_si"]), line["meaning"],
                         line["read_against"], *_number(line["key"], line["value_si"])))
-    for key in ("calibration_route", "calibration_reason"):
+    for key in ("rate_directions", "calibration_route", "calibration_reason"):
         if _shown(record, key):
             _append(sheet, _cells(key, record[key]))
     made = f"gfimu-design {__version__}, {date.today().isoformat()}"

@@ -77,19 +77,38 @@ def information(array: AccelerometerArray, directions: np.ndarray,
     return np.einsum("mni,mnj->mij", m, m)
 
 
-def rate_bound(array: AccelerometerArray, directions: np.ndarray | None = None,
-               angular_accel_unknown: bool = False) -> np.ndarray:
-    """The single-sample bound on each rate component (m, 3), in units σ/(v·|ω|) (the
-    array's layout at unit size); ``inf`` in a direction where the rate is not identifiable."""
+def rate_covariance(array: AccelerometerArray, directions: np.ndarray | None = None,
+                    angular_accel_unknown: bool = False) -> np.ndarray:
+    """The bound's covariance of the rate (m, 3, 3), the rate block of ``J⁻¹``, in units
+    σ²/(v²·|ω|²) (the array's layout at unit size); ``inf`` throughout in a direction whose
+    information is singular (:data:`SINGULAR_RCOND`): the rate is not identifiable there."""
     directions = sphere_directions() if directions is None else directions
     fisher = information(array.layout(), directions, angular_accel_unknown)
     singular = np.linalg.svd(fisher, compute_uv=False)
     bounded = singular[:, -1] > SINGULAR_RCOND * singular[:, 0]
-    variances = np.full((len(directions), 3), np.inf)
+    covariance = np.full((len(directions), 3, 3), np.inf)
     if np.any(bounded):
-        variances[bounded] = np.diagonal(np.linalg.inv(fisher[bounded]), axis1=1,
-                                         axis2=2)[:, -3:]
-    return np.sqrt(variances)
+        covariance[bounded] = np.linalg.inv(fisher[bounded])[:, -3:, -3:]
+    return covariance
+
+
+def rate_bound(array: AccelerometerArray, directions: np.ndarray | None = None,
+               angular_accel_unknown: bool = False) -> np.ndarray:
+    """The single-sample bound on each rate component (m, 3), in units σ/(v·|ω|);
+    ``inf`` in a direction where the rate is not identifiable."""
+    covariance = rate_covariance(array, directions, angular_accel_unknown)
+    return np.sqrt(np.diagonal(covariance, axis1=1, axis2=2))
+
+
+def largest_bound(array: AccelerometerArray, directions: np.ndarray | None = None,
+                  angular_accel_unknown: bool = False) -> float:
+    """The bound's largest standard deviation in any direction of the rate (the square root
+    of the rate covariance's largest eigenvalue) at the worst of ``directions``, in units
+    σ/(v·|ω|); ``inf`` where the rate is not identifiable in one of them."""
+    covariance = rate_covariance(array, directions, angular_accel_unknown)
+    if not np.all(np.isfinite(covariance)):
+        return float("inf")
+    return float(np.sqrt(np.max(np.linalg.eigvalsh(covariance)[:, -1])))
 
 
 def worst_bound(array: AccelerometerArray, directions: np.ndarray | None = None,
@@ -164,3 +183,14 @@ def unbounded_directions(array: AccelerometerArray, angular_accel_unknown: bool 
         if not any(abs(u[j]) < 1e-6 for j in planes):
             named.append("ω ∥ (" + ", ".join(f"{c:.3f}" for c in u) + ")")
     return named
+
+
+def rate_directions(array: AccelerometerArray, unknown: bool) -> str:
+    """The rates a sheet of ``array`` covers, in words, and the directions it cannot resolve
+    (:func:`unbounded_directions`)."""
+    covered = ("each component ω_j within Δω* wherever |ω_j| ≥ ω* and |ω| ≤ ω max (the "
+               "estimator's error grows as 1/|ω_j| below ω*)")
+    lost = unbounded_directions(array, unknown)
+    if not lost:
+        return covered + "; the readings resolve the rate in every direction"
+    return covered + "; the readings cannot resolve the rate where " + ", ".join(lost)

@@ -1,10 +1,12 @@
-"""A housing the accelerometers must fit in, centred on O: a cube of edge a or a sphere of
-radius R. A layout placed in it takes the largest lever arm at which every accelerometer's
-sensing point is inside (the package around each point is the user's margin to take off).
+"""A housing the accelerometers must fit in, centred on O: a cube of edge a, a box of edges
+a × b × c along x, y, z, or a sphere of radius R. A layout placed in it takes the largest
+lever arm at which every accelerometer's sensing point is inside (the package around each
+point is the user's margin to take off).
 
-At unit lever arm a layout's points ``p_i`` give ``v = (a/2) / max_i ‖p_i‖_∞`` in a cube and
-``v = R / max_i ‖p_i‖ = R`` in a sphere. In a 60 mm cube: the six-unit, the cube and the nine
-30 mm, the tetrahedron 30·√3 = 51.96 mm (its vertices are the cube's corners).
+At unit lever arm a layout's points ``p_i`` give ``v = min_k (a_k/2) / max_i |p_ik|`` in a
+box of edges a_k (a cube: all a) and ``v = R / max_i ‖p_i‖ = R`` in a sphere. In a 60 mm
+cube: the six-unit, the cube and the nine 30 mm, the tetrahedron 30·√3 = 51.96 mm (its
+vertices are the cube's corners).
 """
 
 from __future__ import annotations
@@ -17,29 +19,54 @@ from ..errors import InputError
 from .array import AccelerometerArray
 from .checks import positive
 
-SHAPES = ("cube", "sphere")
+SHAPES = ("cube", "box", "sphere")
 
 
 @dataclass(frozen=True)
 class Housing:
-    """A cube (``size_m`` its edge) or a sphere (``size_m`` its radius) centred on O."""
+    """A cube (``size_m`` its edge), a sphere (``size_m`` its radius) or a box (``edges_m``
+    its edges along x, y, z; ``size_m`` the longest), centred on O: :meth:`box` makes one."""
 
     shape: str
     size_m: float
+    edges_m: tuple[float, ...] = ()
 
     def __post_init__(self):
         if self.shape not in SHAPES:
             raise InputError("housing", f"a shape among {', '.join(SHAPES)}", self.shape)
         positive(self.size_m, "housing")
+        if (self.shape == "box") != (len(self.edges_m) == 3) or (
+                self.edges_m and max(self.edges_m) != self.size_m):
+            raise InputError("housing", "three edges for a box (the longest its size), none "
+                                        "otherwise", self.edges_m)
+        for edge in self.edges_m:
+            positive(edge, "housing")
+
+    @classmethod
+    def box(cls, edges_m) -> Housing:
+        """A box of edges (a, b, c) along x, y, z (m)."""
+        edges = tuple(float(edge) for edge in edges_m)
+        return cls("box", max(edges), edges)
+
+    @property
+    def half_extents(self) -> np.ndarray:
+        """Half the extent along x, y, z (m): half the edges, or the sphere's radius."""
+        if self.shape == "box":
+            return 0.5 * np.array(self.edges_m)
+        return np.full(3, self.size_m if self.shape == "sphere" else 0.5 * self.size_m)
 
     def lever_arm(self, array: AccelerometerArray) -> float:
         """The largest lever arm v (m) at which ``array``'s layout fits in the housing."""
         points = array.layout().positions
         if self.shape == "sphere":
             return self.size_m / float(np.max(np.linalg.norm(points, axis=1)))
-        return 0.5 * self.size_m / float(np.max(np.abs(points)))
+        reach = np.max(np.abs(points), axis=0)
+        with np.errstate(divide="ignore"):
+            return float(np.min(self.half_extents / reach))
 
     def __str__(self) -> str:
-        """E.g. ``cube of edge 60 mm``."""
+        """E.g. ``cube of edge 60 mm``, ``box of 60 × 40 × 30 mm``."""
+        if self.shape == "box":
+            return "box of " + " × ".join(f"{edge * 1e3:.6g}" for edge in self.edges_m) + " mm"
         size = f"{self.size_m * 1e3:.6g} mm"
         return f"cube of edge {size}" if self.shape == "cube" else f"sphere of radius {size}"

@@ -38,6 +38,20 @@ def test_requirements_defaults_json_contract(capsys):
     assert sensor_and_installation == pytest.approx(data["total_error_m_s2"], rel=1e-12)
 
 
+@pytest.mark.parametrize("layout, lost", [("six", "cannot resolve the rate where ω_x = 0, "
+                                                   "ω_y = 0, ω_z = 0"),
+                                          ("tetrahedron", "resolve the rate in every direction")])
+def test_every_sheet_states_the_rates_it_covers(capsys, layout, lost):
+    """Issue 27, item 3: the effective region (|ω_j| ≥ ω*, paper §2) and the directions the
+    array's readings cannot resolve (the six-unit's det J ∝ ω_xω_yω_z), in the JSON and
+    the text."""
+    status, out, _ = run(capsys, "requirements", "--bound", "tight", "--layout", layout,
+                         "--format", "json")
+    covered = json.loads(out)["rate_directions"]
+    assert status == 0 and "|ω_j| ≥ ω*" in covered and covered.endswith(lost)
+    assert run(capsys, "requirements", "--bound", "tight", "--layout", layout)[1].count(lost) == 1
+
+
 def test_requirements_table_for_people(capsys):
     status, out, _ = run(capsys, "requirements", "--bound", "tight")
     assert status == 0

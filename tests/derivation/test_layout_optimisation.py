@@ -23,16 +23,19 @@ from tests.physics.test_cramer_rao import icosahedron
 
 DESIGN = Designs(0.05, 4 * np.pi, np.pi / 180, 9.80665, 10 * np.pi, bound="joint")
 CUBE, SPHERE = Housing("cube", 0.06), Housing("sphere", 0.03)
+BOX = Housing.box((0.06, 0.04, 0.03))
 
 
 def inside(array: AccelerometerArray, housing: Housing) -> bool:
     """Whether every accelerometer is in the housing (to rounding)."""
-    if housing.shape == "cube":
-        return bool(np.max(np.abs(array.positions)) <= housing.size_m / 2 * (1 + 1e-12))
-    return bool(np.max(np.linalg.norm(array.positions, axis=1)) <= housing.size_m * (1 + 1e-12))
+    if housing.shape == "sphere":
+        return bool(np.max(np.linalg.norm(array.positions, axis=1))
+                    <= housing.size_m * (1 + 1e-12))
+    half = {"cube": np.full(3, housing.size_m / 2), "box": np.array(housing.edges_m) / 2}
+    return bool(np.all(np.abs(array.positions) <= half[housing.shape] * (1 + 1e-12)))
 
 
-@pytest.mark.parametrize("housing", [CUBE, SPHERE], ids=str)
+@pytest.mark.parametrize("housing", [CUBE, SPHERE, BOX], ids=str)
 @pytest.mark.parametrize("mount, axes, count", [("single", "radial", 9),
                                                 ("single", "free", 12), ("triad", "free", 12)])
 def test_every_array_of_any_variables_is_inside_its_housing(housing, mount, axes, count):
@@ -44,13 +47,14 @@ def test_every_array_of_any_variables_is_inside_its_housing(housing, mount, axes
         assert inside(problem.array(x), housing)
 
 
+@pytest.mark.parametrize("housing", [CUBE, BOX], ids=str)
 @pytest.mark.parametrize("name, mount, axes", [("nine", "single", "radial"),
                                                ("tetrahedron", "triad", "free"),
                                                ("tetrahedron", "single", "free")])
-def test_a_built_in_layout_is_its_own_variables(name, mount, axes):
+def test_a_built_in_layout_is_its_own_variables(name, mount, axes, housing):
     """array(variables(a)) = a to 1e-12 (each literature start is the layout itself)."""
-    problem = LayoutProblem(layout(name).size, CUBE, DESIGN, "cost", mount, axes)
-    array = layout(name, CUBE.lever_arm(layout(name)))
+    problem = LayoutProblem(layout(name).size, housing, DESIGN, "cost", mount, axes)
+    array = layout(name, housing.lever_arm(layout(name)))
     again = problem.array(problem.variables(array))
     np.testing.assert_allclose(again.positions, array.positions, atol=1e-12)
     np.testing.assert_allclose(again.axes, array.axes, atol=1e-12)
