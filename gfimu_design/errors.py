@@ -49,15 +49,20 @@ class InputError(GfimuError, ValueError):
     where
         Where the value came from, if not the parameter itself (``"--lever-arm"``,
         ``"study.toml:4: design.lever_arm"``); the message names it instead of ``field``.
+    note
+        What is wrong with ``got``, after it (``"a file gfimu-design did not write"``): never
+        cut, where a long value is cut to its first :data:`EXCERPT` characters.
     """
 
     exit_status = EXIT_BAD_INPUT
 
-    def __init__(self, field: str, expected: str, got: object = None, where: str | None = None):
+    def __init__(self, field: str, expected: str, got: object = None, where: str | None = None,
+                 note: str | None = None):
         self.field = field
         self.expected = expected
         self.got = got
         self.where = where
+        self.note = note
         super().__init__(self.describe(where or field))
 
     def describe(self, name: str) -> str:
@@ -66,16 +71,18 @@ class InputError(GfimuError, ValueError):
         if self.got is not None:
             got = repr(self.got) if isinstance(self.got, str) else str(self.got)
             text += ", got " + (got if len(got) <= EXCERPT else got[:EXCERPT - 1] + "…")
+        if self.note:
+            text += f" ({self.note})"
         return text
 
     def at(self, where: str) -> InputError:
         """The same error, located at ``where``."""
-        return type(self)(self.field, self.expected, self.got, where)
+        return type(self)(self.field, self.expected, self.got, where, self.note)
 
     def __reduce__(self):
         """Pickled with its fields, so that it survives a process boundary (a worker's error
         reaches the parent as itself)."""
-        return type(self), (self.field, self.expected, self.got, self.where)
+        return type(self), (self.field, self.expected, self.got, self.where, self.note)
 
 
 class OutputError(InputError):

@@ -137,8 +137,8 @@ class DaskExecutor(Executor):
         except (OSError, ValueError, TypeError) as err:
             if self._cluster is not None:
                 self._cluster.close()
-            raise InputError("scheduler", "the address of a reachable Dask scheduler",
-                             f"{address} ({err})") from None
+            raise InputError("scheduler", "the address of a reachable Dask scheduler", address,
+                             note=str(err)) from None
 
     def describe(self) -> dict:
         return {"executor": "dask", "scheduler": self._client.scheduler.address,

@@ -60,8 +60,8 @@ def read_log(path: str | Path) -> BenchLog:
     except FileNotFoundError:
         raise InputError("log", "an existing CSV file", where) from None
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
-        raise InputError("log", "a CSV file (a header row, then numbers)",
-                         f"{where} ({err})") from None
+        raise InputError("log", "a CSV file (a header row, then numbers)", where,
+                         note=str(err)) from None
     if frame.shape[1] < 2:
         raise InputError("log", "a time column and at least one axis column", where)
     columns = list(frame.columns)
@@ -76,7 +76,7 @@ def read_log(path: str | Path) -> BenchLog:
         values[column] = numbers
     time = values.pop(columns[0]) * time_unit
     if len(time) < MIN_SAMPLES:
-        raise InputError("log", f"at least {MIN_SAMPLES} samples", f"{where} ({len(time)})")
+        raise InputError("log", f"at least {MIN_SAMPLES} samples", where, note=str(len(time)))
     steps = np.diff(time)
     step = float(np.median(steps))
     if not step > 0 or np.any(np.abs(steps - step) > STEP_RTOL * step):

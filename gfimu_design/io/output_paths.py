@@ -56,6 +56,9 @@ _RENAME_EXCHANGE = 2  # linux/fs.h
 _AT_FDCWD = -100
 
 
+NOT_OURS = "a file gfimu-design did not write; it is left as it is"
+
+
 def _refuse(path: Path, what: str, option: str) -> InputError:
     return InputError("out", "a new path, or " + what, f"{path}", option)
 
@@ -70,12 +73,13 @@ def check_report_folder(path: str | Path, option: str = "--out") -> Path:
     if not stat.S_ISDIR(mode):
         kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a file, not a folder"
                 if stat.S_ISREG(mode) else "a device or other special file")
-        raise InputError("out", what, f"{path} ({kind}; it is left as it is)", option)
+        raise InputError("out", what, str(path), option, f"{kind}; it is left as it is")
     strangers = set(os.listdir(path)) - _report_files(path)
     if strangers:
         stranger = sorted(strangers)[0]
-        raise InputError("out", what, f"{path} (it holds {stranger!r}, which gfimu-design "
-                                      "did not write; nothing was changed)", option)
+        raise InputError("out", what, str(path), option, f"it holds {stranger!r}, which "
+                                                         "gfimu-design did not write; nothing "
+                                                         "was changed")
     return path
 
 
@@ -118,8 +122,7 @@ def check_table_file(path: str | Path, header_start: str, option: str = "--out")
         first = _parquet_columns(path).encode()
     if first and not first.startswith(header_start.encode()):
         raise InputError("out", "a new path, an empty file or a table file of gfimu-design",
-                         f"{path} (a file gfimu-design did not write; it is left as it is)",
-                         option)
+                         str(path), option, NOT_OURS)
     return path
 
 
@@ -138,12 +141,12 @@ def check_workbook_file(path: str | Path, option: str = "--out") -> Path:
     creator, recorded = _workbook_properties(path)
     if creator != WORKBOOK_CREATOR:
         raise InputError("out", "a new path, an empty file or a workbook of gfimu-design",
-                         f"{path} (a file gfimu-design did not write; it is left as it is)",
-                         option)
+                         str(path), option, NOT_OURS)
     if recorded is None or recorded != workbook_fingerprint(path):
         raise OutputError("out", "a workbook of gfimu-design as it wrote it",
-                          f"{path} (it was changed since: a sheet, a cell or its parts; it is "
-                          "left as it is — write to another name)", option)
+                          str(path), option, "it was changed since: a sheet, a cell or its "
+                                             "parts; it is left as it is — write to another "
+                                             "name")
     return path
 
 
@@ -218,14 +221,14 @@ def _nonempty(path, option: str) -> Path:
             os.mkdir(made)
     except OSError as err:
         raise OutputError("out", "a place the output can be written to",
-                          f"{path} ({err.strerror or err})", option) from None
+                          str(path), option, str(err.strerror or err)) from None
     finally:
         for made in missing:
             if os.path.isdir(made):
                 os.rmdir(made)
     if not folder.is_dir() and not missing:
         raise OutputError("out", "a place the output can be written to",
-                          f"{path} ({folder} is not a folder)", option)
+                          str(path), option, f"{folder} is not a folder")
     _check_not_protected(path)
     return path
 
@@ -247,8 +250,8 @@ def temporary_beside(target: Path, folder: bool) -> Path:
         except FileExistsError:
             continue
         except OSError as err:
-            raise OutputError("out", "a folder that can be written", f"{target.parent} "
-                              f"({err.strerror})") from None
+            raise OutputError("out", "a folder that can be written", str(target.parent),
+                              note=err.strerror) from None
 
 
 def remove_leftovers(target: Path) -> None:
@@ -295,8 +298,8 @@ def atomic_output(target: Path, folder: bool, recheck=None):
     try:
         temporary = temporary_beside(target, folder)
     except OSError as err:
-        raise OutputError("out", "a place the output can be written to",
-                          f"{target} ({err.strerror or err})") from None
+        raise OutputError("out", "a place the output can be written to", str(target),
+                          note=str(err.strerror or err)) from None
     try:
         yield temporary
         if recheck is not None:
@@ -306,8 +309,8 @@ def atomic_output(target: Path, folder: bool, recheck=None):
             os.chmod(temporary, stat.S_IMODE(os.lstat(target).st_mode))
         (replace_folder if folder else os.replace)(temporary, target)
     except OSError as err:
-        raise OutputError("out", "a place the output can be written to",
-                          f"{target} ({err.strerror or err})") from None
+        raise OutputError("out", "a place the output can be written to", str(target),
+                          note=str(err.strerror or err)) from None
     finally:
         discard(temporary)
 
@@ -317,8 +320,8 @@ def _check_not_protected(target: Path) -> None:
     write-protected report or file is the user's word that it stays (and a read-only
     folder, once swapped out, could not be removed)."""
     if os.path.lexists(target) and not os.lstat(target).st_mode & stat.S_IWUSR:
-        raise OutputError("out", "an output that is not write-protected",
-                          f"{target} (read-only: it is left as it is)")
+        raise OutputError("out", "an output that is not write-protected", str(target),
+                          note="read-only: it is left as it is")
 
 
 def replace_folder(new: Path, target: Path) -> None:
