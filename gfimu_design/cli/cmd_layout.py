@@ -16,7 +16,8 @@ LAYOUT_TABLE_KEYS = ["layout", "accelerometers", "lever_arm_m", "status", "cost"
                      "crb_worst_component", "crb_largest"]
 RECORD_KEYS = ("cost", "cost_ratio", "criterion", "criterion_value", "start", "bound", "status",
                "reason", "lever_arm_m", "housing", "crb_worst_component", "crb_largest",
-               "crb_isotropic", "crb_attainable", "rate_directions")
+               "crb_isotropic", "crb_attainable", "rate_error_gain_per_m",
+               "rate_error_gain_least_per_m", "rate_directions")
 
 
 def _problem(args):

@@ -46,6 +46,7 @@ from ..physics.cramer_rao import (
     attainable_bound,
     isotropic_bound,
     largest_bound,
+    least_rate_error_gain,
     rate_bound,
     rate_directions,
     sphere_directions,
@@ -304,12 +305,16 @@ LAYOUT_OPTIMISATION_COLUMNS = [
     "start", "bound", "status", "reason", "cost", "cost_ratio",
     *(TOLERANCE_KEYS[name] for name in TOLERANCES),
     "crb_worst_component", "crb_largest", "crb_isotropic", "crb_attainable",
-    "rate_directions", "positions_m", "axes"]
+    "rate_error_gain_per_m", "rate_error_gain_least_per_m", "rate_directions", "positions_m",
+    "axes"]
 """Columns of an ``optimise-layout`` table, one row per layout (the optimised one first):
 the Cramér–Rao figures are in units σ/(v·|ω|) at the layout's own v (``crb_worst_component``
 the largest component bound over the rate directions, ``crb_largest`` the largest
 standard deviation in any direction; ``crb_isotropic`` √(3/(2N)), ``crb_attainable`` what no
-array beats, :mod:`gfimu_design.physics.cramer_rao`); ``positions_m`` and ``axes`` JSON
+array beats, :mod:`gfimu_design.physics.cramer_rao`); ``rate_error_gain_per_m`` the
+largest first-order gain of the estimator (k of (3) over v), ``rate_error_gain_least_per_m``
+what no array in the housing beats (:func:`~.cramer_rao.least_rate_error_gain`: the sheet's
+budget (7) scales as its inverse); ``positions_m`` and ``axes`` JSON
 lists of [x, y, z]; ``cost_ratio`` the cost over the cheapest built-in's of the same count."""
 
 
@@ -344,6 +349,10 @@ def _row(name: str, array: AccelerometerArray, sheet, problem: LayoutProblem,
             "crb_largest": largest_bound(array, sphere_directions(), unknown),
             "crb_isotropic": isotropic_bound(array.size),
             "crb_attainable": attainable_bound(array.size),
+            "rate_error_gain_per_m": float(np.max(LeastSquaresEstimator.for_array(
+                array).rate_error_gains())),
+            "rate_error_gain_least_per_m": least_rate_error_gain(
+                problem.housing, problem.mount == "single" and problem.axes == "radial"),
             "rate_directions": rate_directions(array, unknown),
             "positions_m": json.dumps(array.positions.tolist()),
             "axes": json.dumps(array.axes.tolist())}

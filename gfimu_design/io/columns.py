@@ -191,6 +191,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "crb_largest": ("Cramér–Rao bound, largest in any direction (σ/(v·|ω|))", None),
     "crb_isotropic": ("isotropic figure √(3/(2N)) (σ/(v·|ω|))", None),
     "crb_attainable": ("least any array reaches (σ/(v·|ω|))", None),
+    "rate_error_gain_per_m": ("rate-error gain ‖g_j‖₁/2 (1/m)", None),
+    "rate_error_gain_least_per_m": ("least gain any array in the housing reaches (1/m)", None),
     "rate_directions": ("rates the sheet covers", None),
     "accelerometer": ("accelerometer", None),
     "rank": ("rank of (1), of 12 unknowns", None),

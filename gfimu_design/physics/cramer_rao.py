@@ -31,6 +31,7 @@ import numpy as np
 
 from .array import AccelerometerArray
 from .estimator import SQUARES, LeastSquaresEstimator
+from .housing import Housing
 
 DIRECTIONS = 500
 """Rate directions a bound is taken over: a Fibonacci lattice of the sphere (near uniform)."""
@@ -136,6 +137,32 @@ def least_squares_deviation(array: AccelerometerArray, directions: np.ndarray) -
     norms = np.linalg.norm(rows, axis=1)
     with np.errstate(divide="ignore"):
         return norms / (2.0 * np.abs(np.asarray(directions, dtype=float)))
+
+
+def least_rate_error_gain(housing: Housing, radial: bool) -> float:
+    """What no array inside ``housing`` beats in the tool's first-order rate-error gain
+    (:meth:`~.estimator.LeastSquaresEstimator.rate_error_gains`, ‖g_j‖₁/2, 1/m), for every
+    component, any count and any axes (``radial``: every axis along its position).
+
+    Proof. The readings' centripetal part is ``⟨S, A_i⟩``, S = ωωᵀ and
+    ``A_i = sym(e_i p_iᵀ) − (e_i, p_i)·I``; an estimate ``Σ d_i A_i`` of ω_j² that is exact at
+    every rate has ``Σ d_i A_i = E_jj`` (W0 and ω̇ only add constraints). For a symmetric Z and
+    ``Y = Z − tr(Z)/2·I``, ``⟨Y, A_i⟩ = e_iᵀZp_i`` and ``Y_jj = ⟨Y, E_jj⟩ = Σ d_i e_iᵀZp_i``,
+    so ``‖d‖₁ ≥ (Z_jj − tr Z/2) / max |eᵀZp|`` over the housing's points p and unit e. With
+    Z diagonal, −1 off j: a box of half-edges h_k (a cube) gives ``‖d‖₁ ≥ sqrt(Σ 1/h_k²)/2``
+    (√3/(2h) in a cube, Cauchy–Schwarz on Z_kk ∝ 1/h_k²); a sphere of radius R gives 3/(2R),
+    which the six-unit and the nine attain. Radial axes in a cube of half-edge h, with
+    ``|eᵀZe|·h/‖e‖∞ ≤ 1`` and Z_jj = 1, Z_kk = −1/√2: ``(1/2 + 1/√2)/h``, attained without W0
+    by a face centre and the two edge midpoints across it; radial ones in a box take the box's
+    bound for any axes."""
+    half = housing.half_extents
+    if housing.shape == "sphere":
+        least = 1.5 / housing.size_m
+    elif radial and housing.shape == "cube":
+        least = (0.5 + np.sqrt(0.5)) / half[0]
+    else:
+        least = 0.5 * float(np.sqrt(np.sum(1.0 / half**2)))
+    return least / 2.0
 
 
 def gauss_newton(array: AccelerometerArray, readings: np.ndarray, start: np.ndarray,

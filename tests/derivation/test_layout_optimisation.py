@@ -111,3 +111,7 @@ def test_the_optimised_sheet_is_certified_and_its_witness_replays():
     assert replay(witness) == pytest.approx(witness["rate_error_rad_s"], rel=1e-9)
     np.testing.assert_allclose(json.loads(first.positions_m), array.positions)
     np.testing.assert_allclose(json.loads(first["axes"]), array.axes)
+    nine = table.iloc[1]  # 0.75/h, against (1/2 + 1/√2)/(2h) for any radial array: 0.80×
+    assert nine.rate_error_gain_per_m == pytest.approx(25.0, rel=1e-12)
+    assert nine.rate_error_gain_least_per_m == pytest.approx((0.5 + 0.5**0.5) / 0.06, rel=1e-12)
+    assert np.all(table.rate_error_gain_per_m >= table.rate_error_gain_least_per_m)

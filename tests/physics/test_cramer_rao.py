@@ -10,11 +10,13 @@ from gfimu_design.physics.cramer_rao import (
     attainable_bound,
     gauss_newton,
     isotropic_bound,
+    least_rate_error_gain,
     least_squares_deviation,
     rate_bound,
     unbounded_directions,
 )
-from gfimu_design.physics.estimator import LeastSquaresEstimator
+from gfimu_design.physics.estimator import SQUARES, LeastSquaresEstimator
+from gfimu_design.physics.housing import Housing
 from gfimu_design.physics.readings import Motion, readings
 
 PHI = (1 + 5**0.5) / 2
@@ -111,3 +113,72 @@ def test_gauss_newton_attains_the_bound_and_least_squares_its_linearisation(
     assert np.all(linear >= bound * 0.999)
     assert np.max(linear / bound) > 2.0
     np.testing.assert_allclose(fitted.mean(axis=0), rate * u, atol=5 * scale * bound.max())
+
+
+CUBE, SPHERE, BOX = Housing("cube", 0.06), Housing("sphere", 0.03), \
+    Housing.box((0.06, 0.04, 0.03))
+
+
+def _random_array(housing: Housing, radial: bool, rng) -> AccelerometerArray:
+    """6 to 30 accelerometers anywhere inside ``housing`` (many on its boundary)."""
+    count = int(rng.integers(6, 31))
+    z = rng.uniform(-1, 1, size=(count, 3))
+    pushed = rng.random(count) < 0.7
+    z[pushed] /= np.max(np.abs(z[pushed]), axis=1, keepdims=True)
+    if housing.shape == "sphere":
+        z /= np.maximum(1.0, np.linalg.norm(z, axis=1, keepdims=True))
+    points = housing.half_extents * z
+    axes = points if radial else rng.normal(size=(count, 3))
+    return AccelerometerArray(points, axes / np.linalg.norm(axes, axis=1, keepdims=True))
+
+
+@pytest.mark.parametrize("housing", [CUBE, SPHERE, BOX], ids=str)
+@pytest.mark.parametrize("radial", [True, False], ids=["radial", "free"])
+def test_no_array_beats_the_least_rate_error_gain(housing, radial):
+    """The least gain (its proof in the docstring): of 300 random arrays, every one that
+    gives the squares ω_j² has every component's gain at or above it (to 1e-9, rounding of
+    the rows)."""
+    rng = np.random.default_rng(7)
+    least, tried = least_rate_error_gain(housing, radial), 0
+    for _ in range(300):
+        estimator = LeastSquaresEstimator.for_array(_random_array(housing, radial, rng))
+        if np.all(estimator.estimable[SQUARES]):
+            tried += 1
+            assert np.min(estimator.rate_error_gains()) >= least * (1 - 1e-9)
+    assert tried >= 200  # free axes below 12 rarely separate ω̇ from the squares
+
+
+def test_the_least_gain_in_a_sphere_is_the_six_units():
+    """3/(2R) of ‖g_j‖₁: the six-unit and the nine at the sphere's radius attain it (to 1e-12),
+    and their gain is the paper's 3/(4v) (exact convention)."""
+    for name in ("six", "nine"):
+        gains = LeastSquaresEstimator.for_array(layout(name, 0.03)).rate_error_gains()
+        np.testing.assert_allclose(gains, least_rate_error_gain(SPHERE, True), rtol=1e-12)
+        np.testing.assert_allclose(gains, 0.75 / 0.03, rtol=1e-12)
+
+
+def test_the_radial_cube_bound_is_feasible_and_attained_without_w0():
+    """Its dual Z = diag(1, −1/√2, −1/√2)/h is feasible at 10^5 axes (|eᵀZe|·h/‖e‖∞ ≤ 1 to
+    1e-12), and the ℓ1 problem over the radial readings at the face centres and edge
+    midpoints (W0 and ω̇ left out) reaches (1/2 + 1/√2)/h (to 1e-9: the LP's tolerance)."""
+    from scipy.optimize import linprog
+
+    e = np.random.default_rng(5).normal(size=(100_000, 3))
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    z = np.array([1.0, -np.sqrt(0.5), -np.sqrt(0.5)])
+    assert np.max(np.abs(np.sum(e * e * z, axis=1)) / np.max(np.abs(e), axis=1)) <= 1 + 1e-12
+    rows, cols = np.triu_indices(3)
+    directions = [d for d in np.vstack([np.eye(3), [[0, 1, 1], [0, 1, -1], [1, 0, 1],
+                                                    [1, 0, -1], [1, 1, 0], [1, -1, 0]]])]
+    columns = []
+    for d in directions:
+        u = d / np.linalg.norm(d)
+        a = (np.outer(u, u) - np.eye(3)) / np.max(np.abs(u))  # ρ(u) (uuᵀ − I) at h = 1
+        columns.append(a[rows, cols] * np.where(rows == cols, 1.0, 2.0))
+    target = np.diag([1.0, 0.0, 0.0])[rows, cols]
+    a = np.array(columns).T
+    found = linprog(np.ones(2 * len(columns)), A_eq=np.hstack([a, -a]), b_eq=target,
+                    bounds=(0, None), method="highs")
+    assert found.status == 0
+    assert found.fun / 2 == pytest.approx(least_rate_error_gain(Housing("cube", 2.0), True),
+                                          rel=1e-9)
