@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from ..physics.builtin_layouts import layout as builtin_layout
+from ..physics.cramer_rao import rate_directions
 from ..physics.housing import Housing
 from ..physics.worst_state_search import search
 from .allocation import allocate
@@ -51,10 +52,12 @@ SEARCH_RTOL = 0.05
 this one a tenth of that: boxes grow as the gap closes)."""
 CHOICE_KEYS = ("part", "layout", "accelerometers", "packages", "parts_cost", "currency",
                "lever_arm_m", "calibration_route", "misalignment_tol_rad", "position_tol_m",
-               "rate_error_rad_s", "certified_upper_rad_s", "margin", "pareto")
+               "rate_error_rad_s", "certified_upper_rad_s", "margin", "rate_directions",
+               "pareto")
 """The columns of a design row (a JSON contract: ``part``, ``layout``, ``accelerometers``,
 ``lever_arm_m``, ``calibration_route``, ``misalignment_tol_rad``, ``position_tol_m``,
-``rate_error_rad_s``, ``certified_upper_rad_s``, ``margin``)."""
+``rate_error_rad_s``, ``certified_upper_rad_s``, ``margin``; ``rate_directions`` the rates
+its sheet covers, :func:`~gfimu_design.physics.cramer_rao.rate_directions`)."""
 
 
 def distinct_routes(routes: Routes) -> list:
@@ -138,6 +141,8 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     rate_error = float(designs.rate_error[0])
     shapes = [(name, builtin_layout(name, 1.0)) for name in layouts]
     shapes += [(name, array.layout()) for name, array in (arrays or {}).items()]
+    unknown = bool(np.max(designs.angular_accel) > 0)
+    covers = {name: rate_directions(array, unknown) for name, array in shapes}
     tried = []
     for part in parts:
         for name, array in shapes:
@@ -153,7 +158,8 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
                            "misalignment_tol_rad": route.misalignment.value,
                            "position_tol_m": route.position.value, "rate_error_rad_s":
                            rate_error, "certified_upper_rad_s": upper,
-                           "margin": rate_error / upper} for rank, route, upper in met]
+                           "margin": rate_error / upper, "rate_directions": covers[name]}
+                          for rank, route, upper in met]
                 if not any(upper <= rate_error for _, _, upper in met):
                     break  # the smaller lever arms of this layout are not searched
     table = pd.DataFrame(tried, columns=[*CHOICE_KEYS[:-1], "route_rank"])

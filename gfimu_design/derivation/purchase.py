@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
+from ..physics.cramer_rao import rate_directions
 from ..physics.grades import GRADES
 from .tolerances import TOLERANCE_KEYS, TOLERANCES
 
@@ -36,9 +37,12 @@ DEFAULT_TEMPERATURE_RANGE_C = (-40.0, 85.0)
 
 PURCHASE_KEYS = ("accelerometers", "accelerometer_sites", "measurement_range_m_s2",
                  "range_headroom", "noise_bandwidth_hz", "noise_sigmas", "noise_sigma_m_s2",
-                 "noise_k_sigma_m_s2", "temperature_low_c", "temperature_high_c")
+                 "noise_k_sigma_m_s2", "temperature_low_c", "temperature_high_c",
+                 "rate_directions")
 """Keys the complete sheet adds to a requirement record (a JSON contract:
-``measurement_range_m_s2``, ``noise_bandwidth_hz``, ``noise_sigmas``, ``accelerometers``)."""
+``measurement_range_m_s2``, ``noise_bandwidth_hz``, ``noise_sigmas``, ``accelerometers``;
+``rate_directions`` the rates the sheet covers and the directions its array cannot resolve,
+:func:`~gfimu_design.physics.cramer_rao.rate_directions`)."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +88,8 @@ def purchase_record(row, designs: Designs, terms: PurchaseTerms) -> dict:
         "noise_sigma_m_s2": sigma, "noise_k_sigma_m_s2": noise.sigmas * sigma,
         "temperature_low_c": terms.temperature_low_c,
         "temperature_high_c": terms.temperature_high_c,
+        "rate_directions": rate_directions(designs.layout,
+                                           bool(np.max(designs.angular_accel) > 0)),
     }
 
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..physics.cramer_rao import rate_directions
 from ..physics.grades import GRADES
 from .allocation import allocate_in_grade
 from .calibration import Routes
@@ -48,13 +47,9 @@ def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: Pur
     certified grade a search to 1 %: they are searched only where ``smallest_feasible`` asks
     (else left NaN, and the sheet does not wait for them). Given ``routes``, the
     calibration route its ε and η call for (:meth:`~.calibration.Routes.route_for`); given
-    ``limits``, each way out says which of them it breaks (:mod:`.remedy_limits`). Every
-    record states the rates its sheet covers and names the directions its array cannot
-    resolve (:func:`~gfimu_design.physics.cramer_rao.rate_directions`)."""
+    ``limits``, each way out says which of them it breaks (:mod:`.remedy_limits`)."""
     record = decoded({"grade": GRADES[designs.bound].label, **dict(row.items())})
     record.update(purchase_record(row, designs, terms))
-    record["rate_directions"] = rate_directions(designs.layout,
-                                                bool(np.max(designs.angular_accel) > 0))
     if row["status"] in ACCEPTED:
         record["sheet"] = sheet_lines(row, designs, terms)
         if routes is not None:

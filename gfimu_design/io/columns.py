@@ -229,7 +229,7 @@ SHEET_SECTION = "Requirement sheet (to buy against)"
 DESIGN_SECTION = "Design point"
 REQUIREMENT_SECTIONS = (
     (SHEET_SECTION, ("bound", "grade", *(TOLERANCE_KEYS[n] for n in TOLERANCES),
-                     "calibration_route", "calibration_reason", "rate_directions")),
+                     "calibration_route", "calibration_reason")),
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
                                       "exchange_iterations", "search_nodes")),
     ("Yield (certified unit by unit on units drawn from the production model)",

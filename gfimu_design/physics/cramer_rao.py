@@ -23,6 +23,12 @@ The tool's estimator (least squares on the products ω_jω_k, :mod:`.estimator`)
 ``δω_j = (g_j, δA)/(2ω_j)`` to first order: variance ``σ²‖g_j‖²/(4ω_j²)``
 (:func:`least_squares_deviation`), unbounded where ω_j → 0. :func:`gauss_newton` estimates θ
 on the full nonlinear model, the estimator that attains the bound (Skog et al. 2016).
+
+What a sheet pays is the worst over the effective region |ω_j| ≥ ω*, not the variance at a
+direction: there :func:`full_model_gains` finds the full-model estimator's worst-case gain
+larger than least squares' (the nine 1.08×, the tetrahedron 1.03×) and its noise at most
+1.5 % and 6 % smaller, so an estimator option would not loosen a worst-case sheet.
+:func:`least_rate_error_gain` is what no array in a housing beats in that gain.
 """
 
 from __future__ import annotations
@@ -137,6 +143,29 @@ def least_squares_deviation(array: AccelerometerArray, directions: np.ndarray) -
     norms = np.linalg.norm(rows, axis=1)
     with np.errstate(divide="ignore"):
         return norms / (2.0 * np.abs(np.asarray(directions, dtype=float)))
+
+
+def full_model_gains(array: AccelerometerArray, angular_accel_unknown: bool = False,
+                     directions: np.ndarray | None = None, norm: float = 1) -> np.ndarray:
+    """The first-order gain (3,) of the estimator of the full model (1) — Gauss–Newton on
+    (W0, [ω̇,] ω), which attains the bound — over the effective region |ω_j| ≥ ω*, in the
+    units of :meth:`~.estimator.LeastSquaresEstimator.rate_error_gains` (1/m): the worst
+    ``|u_j|·‖R_j(u)‖`` over the rate directions u, R = M⁺ at the unit rate u.
+
+    Its linearised error at the rate ω = |ω|u is ``δω = R(u)·δA/|ω|``; with |ω_j| ≥ ω* the
+    worst |ω| is ω*/|u_j|, so ``|δω_j| ≤ |u_j|·‖R_j(u)‖₁·ΔA/ω*`` where every reading errs by at
+    most ΔA (``norm`` 1, the worst-case grades), and its standard deviation is
+    ``|u_j|·‖R_j(u)‖₂·σ/ω*`` (``norm`` 2). The least-squares estimator's are ``‖g_j‖₁/2`` and
+    ``‖g_j‖₂/2`` at every direction: whichever is smaller over the region is the estimator a
+    sheet would rather be certified for (the lattice's worst is a lower estimate of the
+    region's, which only favours this one)."""
+    directions = sphere_directions() if directions is None else directions
+    p, e = array.positions, array.axes
+    fixed = np.concatenate([e] + ([np.cross(p, e)] if angular_accel_unknown else []), -1)
+    jacobian = np.concatenate([np.broadcast_to(fixed, (len(directions), *fixed.shape)),
+                               rate_sensitivity(array, directions)], -1)
+    rows = np.linalg.pinv(jacobian)[:, -3:, :]
+    return np.max(np.abs(directions) * np.linalg.norm(rows, ord=norm, axis=-1), axis=0)
 
 
 def least_rate_error_gain(housing: Housing, radial: bool) -> float:

@@ -50,6 +50,9 @@ def test_every_sheet_states_the_rates_it_covers(capsys, layout, lost):
     covered = json.loads(out)["rate_directions"]
     assert status == 0 and "|ω_j| ≥ ω*" in covered and covered.endswith(lost)
     assert run(capsys, "requirements", "--bound", "tight", "--layout", layout)[1].count(lost) == 1
+    status, out, _ = run(capsys, "parts", "--bound", "tight", "--layout", layout, "--format",
+                         "json")
+    assert status in (0, 3) and json.loads(out)["rate_directions"] == covered
 
 
 def test_requirements_table_for_people(capsys):

@@ -78,6 +78,9 @@ def test_designs_fit_the_housing_and_are_ranked_least_calibration_first(chosen):
     assert demand == sorted(demand) and table.pareto.any()
     assert list(table.columns) == list(CHOICE_KEYS)
     assert searched["candidates_searched"] >= len(table)
+    lost = {"six": "cannot resolve the rate where ω_x = 0, ω_y = 0, ω_z = 0",
+            "tetrahedron": "resolve the rate in every direction"}  # issue 27, item 3
+    assert all(row.rate_directions.endswith(lost[row.layout]) for row in table.itertuples())
 
 
 def test_choose_command_answers_with_the_contract_and_says_when_nothing_works(tmp_path,

@@ -44,7 +44,11 @@ def test_workbook_holds_the_json_values_with_meanings(capsys, tmp_path):
         assert row[4] == line["meaning"] and row[5] == line["read_against"]
     everything = _rows(book["All values"])
     for key in (*CONTRACT, *PURCHASE_KEYS):
-        assert everything[key][3] == pytest.approx(record[key], rel=1e-15), key
+        value = record[key]  # numbers to openpyxl's %.16g; text (the rates covered) whole
+        if isinstance(value, str):
+            assert everything[key][2] == value and everything[key][3] is None, key
+        else:
+            assert everything[key][3] == pytest.approx(value, rel=1e-15), key
     assert "budget_used" not in everything  # always 100 % where the budget binds: not shown
     assert requirement["bias_m_s2"][1].endswith("µg")  # datasheet units beside SI
     assert book.properties.creator == "gfimu-design"

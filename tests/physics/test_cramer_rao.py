@@ -8,11 +8,13 @@ from gfimu_design.physics.array import AccelerometerArray
 from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.cramer_rao import (
     attainable_bound,
+    full_model_gains,
     gauss_newton,
     isotropic_bound,
     least_rate_error_gain,
     least_squares_deviation,
     rate_bound,
+    sphere_directions,
     unbounded_directions,
 )
 from gfimu_design.physics.estimator import SQUARES, LeastSquaresEstimator
@@ -182,3 +184,23 @@ def test_the_radial_cube_bound_is_feasible_and_attained_without_w0():
     assert found.status == 0
     assert found.fun / 2 == pytest.approx(least_rate_error_gain(Housing("cube", 2.0), True),
                                           rel=1e-9)
+
+
+@pytest.mark.parametrize("name, worst_case, noise", [("nine", 0.93, 1.015),
+                                                     ("tetrahedron", 0.975, 1.065)])
+def test_the_full_model_estimator_would_not_loosen_a_worst_case_sheet(name, worst_case, noise):
+    """Issue 27, item 2: over the effective region, Gauss–Newton on the full model (which
+    attains the bound at every direction) has a larger worst-case gain than the least-squares
+    estimator (LS/GN at most 0.93 for the nine, 0.975 for the tetrahedron, every component)
+    and buys at most 1.5 % and 6.5 % in noise. One-sided, and safe on any lattice: the
+    lattice's worst (4,000 directions) is at most the region's, so each true ratio is at
+    most the one found."""
+    array = layout(name)
+    directions = sphere_directions(4000)
+    rows = LeastSquaresEstimator.for_array(array).rows[SQUARES]
+    ratio = np.abs(rows).sum(axis=1) / 2 / full_model_gains(array, False, directions)
+    assert np.all(ratio <= worst_case)
+    ratio = np.linalg.norm(rows, axis=1) / 2 / full_model_gains(array, False, directions, 2)
+    assert np.all(ratio <= noise)
+    assert np.all(full_model_gains(array, True, directions) >= full_model_gains(
+        array, False, directions) * (1 - 1e-12))  # ω̇ unknown only adds a nuisance
