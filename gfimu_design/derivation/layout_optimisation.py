@@ -1,5 +1,6 @@
 """Arrays designed, not chosen: the positions and axes inside a housing that minimise a
-criterion, started from the built-in layouts and from random ones, certified in a grade.
+criterion, started from the built-in layouts, from the array of least rate-error gain and
+from random ones, certified in a grade.
 
 The variables: for each accelerometer (or each triad's site) a point z of [−1, 1]³ (clipped
 to it), placed at ``p = h∘z`` in a cube or box of half-edges h (along x, y, z) and at
@@ -24,6 +25,10 @@ The criteria (:data:`~gfimu_design.derivation.choices.LAYOUT_CRITERIA`), each lo
 ``condition``
     The condition number of the design matrix (1) at the array's size.
 
+The starts: the built-in layouts the problem can express, the ``vertex-pointing`` array of
+twelve free axes that attains the least rate-error gain of a cube or box
+(:func:`least_gain_start`: 0.705× the tetrahedron's certified sheet in a 60 mm cube, where
+L-BFGS-B from the built-ins reaches 0.986×), a jittered copy of each and random arrays.
 Each start is refined by L-BFGS-B on the box of the variables (finite-difference gradients);
 the best value wins and its sheet is then allocated in the requested grade (the certified
 joint grade by default, with its witness) beside the built-in layouts of the same count.
@@ -226,6 +231,30 @@ def literature_starts(problem: LayoutProblem) -> dict[str, AccelerometerArray]:
     return starts
 
 
+LEAST_GAIN_START = "vertex-pointing"
+"""The start of :func:`least_gain_start`'s array, by name."""
+
+
+def least_gain_start(problem: LayoutProblem) -> dict[str, AccelerometerArray]:
+    """For 12 (or 24) single free-axis accelerometers in a cube or box: the array that attains
+    :func:`~gfimu_design.physics.cramer_rao.least_rate_error_gain` (none otherwise).
+
+    At four alternate corners c of the box (all eight for 24), one accelerometer per
+    component j, its axis along ``S_j c/h²`` (S_j = −1 but +1 at j, h the half-edges): where
+    the dual of that proof binds. In a cube the three axes at a vertex of the tetrahedron
+    point along the other three vertices (from O)."""
+    if problem.housing.shape == "sphere" or problem.mount != "single" or \
+            problem.axes != "free" or problem.count not in (12, 24):
+        return {}
+    half = problem.housing.half_extents
+    signs = np.array([[a, b, a * b] for a in (1, -1) for b in (1, -1)], dtype=float)
+    corners = half * (np.vstack([signs, -signs]) if problem.count == 24 else signs)
+    flips = 2.0 * np.eye(3) - 1.0  # row j: S_j's diagonal
+    axes = (flips[None, :, :] * corners[:, None, :] / half**2).reshape(-1, 3)
+    return {LEAST_GAIN_START: AccelerometerArray(np.repeat(corners, 3, axis=0),
+                                                 axes / _lengths(axes))}
+
+
 def _expressible(array: AccelerometerArray, problem: LayoutProblem) -> bool:
     """Whether the problem's variables can make ``array`` (radial axes, or triads at shared
     points)."""
@@ -250,11 +279,12 @@ def random_start(problem: LayoutProblem, rng: np.random.Generator) -> np.ndarray
 def search(problem: LayoutProblem, starts: int = DEFAULT_STARTS, seed: int = 0,
            max_evaluations: int = MAX_EVALUATIONS,
            given: dict[str, AccelerometerArray] | None = None) -> SearchResult:
-    """The best array of L-BFGS-B runs from the literature starts, the ``given`` arrays and
-    ``starts`` random ones (seeded): :class:`SearchResult`."""
+    """The best array of L-BFGS-B runs from the literature starts, the least-gain one where
+    the problem has it, the ``given`` arrays and ``starts`` random ones (seeded), each also
+    jittered: :class:`SearchResult`."""
     rng = np.random.default_rng(seed)
-    begin = {name: problem.variables(array)
-             for name, array in {**literature_starts(problem), **(given or {})}.items()}
+    begin = {name: problem.variables(array) for name, array in {
+        **literature_starts(problem), **least_gain_start(problem), **(given or {})}.items()}
     begin.update({f"{name}, jittered": x + JITTER * rng.normal(size=x.shape)
                   for name, x in list(begin.items())})
     begin.update({f"random {i + 1}": random_start(problem, rng) for i in range(starts)})

@@ -3,20 +3,27 @@ in its housing, it recovers a proven optimum from perturbed starts, and its cert
 witness replays."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from gfimu_design import design_points
 from gfimu_design.derivation.design_points import Designs
 from gfimu_design.derivation.layout_optimisation import (
+    LEAST_GAIN_START,
     LayoutProblem,
+    certify,
     criterion_value,
+    least_gain_start,
     optimise_layout,
     search,
 )
 from gfimu_design.errors import InputError
 from gfimu_design.physics.array import AccelerometerArray
 from gfimu_design.physics.builtin_layouts import layout
+from gfimu_design.physics.cramer_rao import least_rate_error_gain
+from gfimu_design.physics.estimator import LeastSquaresEstimator
 from gfimu_design.physics.housing import Housing
 from gfimu_design.physics.witness import illegal, replay
 from tests.physics.test_cramer_rao import icosahedron
@@ -69,6 +76,37 @@ def test_a_problem_it_cannot_search_is_refused_naming_its_field(fields, field):
         LayoutProblem(settings["count"], CUBE, DESIGN, settings["criterion"],
                       settings["mount"], settings["axes"])
     assert caught.value.field == field
+
+
+@pytest.mark.parametrize("housing", [CUBE, BOX], ids=str)
+@pytest.mark.parametrize("count", [12, 24])
+def test_the_vertex_pointing_start_attains_the_least_gain(housing, count):
+    """least_gain_start: every component's gain is the proven least (to 1e-12), the array
+    inside its housing and the problem's own variables; none for radial axes or a sphere."""
+    problem = LayoutProblem(count, housing, DESIGN, "cost", "single", "free")
+    array = least_gain_start(problem)[LEAST_GAIN_START]
+    gains = LeastSquaresEstimator.for_array(array).rate_error_gains()
+    np.testing.assert_allclose(gains, least_rate_error_gain(housing, False), rtol=1e-12)
+    assert array.size == count and inside(array, housing)
+    again = problem.array(problem.variables(array))
+    np.testing.assert_allclose(again.axes, array.axes, atol=1e-12)
+    assert least_gain_start(replace(problem, housing=SPHERE)) == {}
+    assert least_gain_start(LayoutProblem(12, housing, DESIGN, "cost", "triad", "free")) == {}
+
+
+@pytest.mark.slow
+def test_the_vertex_pointing_twelve_certify_at_0_705_of_the_tetrahedron():
+    """Issue 27, goal 4, twelve accelerometers in a 60 mm cube at the built-in design point:
+    the certified (joint) sheet of the least-gain array costs 113.65 against the
+    tetrahedron's 161.19, 0.705× (to 1 %, the exchange's stopping rule on each sheet)."""
+    problem = LayoutProblem(12, CUBE, design_points({}), "cost", "single", "free")
+    array = least_gain_start(problem)[LEAST_GAIN_START]
+    sheet, witness = certify(problem, array)
+    tetrahedron, _ = certify(problem, layout("tetrahedron", CUBE.lever_arm(layout(
+        "tetrahedron"))))
+    assert sheet.status == tetrahedron.status == "optimal"
+    assert sheet.cost / tetrahedron.cost == pytest.approx(0.705, rel=0.01)
+    assert illegal(witness) == []
 
 
 @pytest.mark.slow
