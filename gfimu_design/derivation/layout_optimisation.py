@@ -26,7 +26,7 @@ The criteria (:data:`~gfimu_design.derivation.choices.LAYOUT_CRITERIA`), each lo
     The condition number of the design matrix (1) at the array's size.
 
 The starts: the built-in layouts the problem can express, the ``vertex-pointing`` array of
-twelve free axes that attains the least rate-error gain of a cube or box
+twelve (or 24) free axes that attains the least rate-error gain of a cube or box
 (:func:`least_gain_start`: 0.705× the tetrahedron's certified sheet in a 60 mm cube, where
 L-BFGS-B from the built-ins reaches 0.986×), a jittered copy of each and random arrays.
 Each start is refined by L-BFGS-B on the box of the variables (finite-difference gradients);
@@ -232,7 +232,7 @@ def literature_starts(problem: LayoutProblem) -> dict[str, AccelerometerArray]:
 
 
 LEAST_GAIN_START = "vertex-pointing"
-"""The start of :func:`least_gain_start`'s array, by name."""
+"""The name of :func:`least_gain_start`'s array among the starts (a table's ``start``)."""
 
 
 def least_gain_start(problem: LayoutProblem) -> dict[str, AccelerometerArray]:
