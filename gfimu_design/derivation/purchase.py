@@ -134,9 +134,10 @@ def meanings(terms: PurchaseTerms, record: dict) -> dict[str, str]:
     }
 
 
-def sheet_lines(row, designs: Designs, terms: PurchaseTerms) -> list[dict]:
-    """The lines of the complete sheet: key, value (SI), what it means, read against what."""
-    record = purchase_record(row, designs, terms)
+def sheet_lines(row, designs: Designs, terms: PurchaseTerms, record: dict) -> list[dict]:
+    """The lines of the complete sheet: key, value (SI), what it means, read against what;
+    ``record`` holds the point's :func:`purchase_record` (made once: the rates it covers are
+    searched)."""
     meaning = meanings(terms, record)
     production = designs.production if GRADES[designs.bound].statistical else None
     lines = [{"key": "measurement_range_m_s2", "value_si": record["measurement_range_m_s2"],

@@ -51,7 +51,7 @@ def complete(row, designs: Designs, tolerances: dict[str, Tolerance], terms: Pur
     record = decoded({"grade": GRADES[designs.bound].label, **dict(row.items())})
     record.update(purchase_record(row, designs, terms))
     if row["status"] in ACCEPTED:
-        record["sheet"] = sheet_lines(row, designs, terms)
+        record["sheet"] = sheet_lines(row, designs, terms, record)
         if routes is not None:
             record.update(routes.route_for(float(row["misalignment_tol_rad"]),
                                            float(row["position_tol_m"])))

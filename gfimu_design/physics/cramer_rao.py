@@ -73,14 +73,26 @@ def rate_sensitivity(array: AccelerometerArray, directions: np.ndarray) -> np.nd
     return along_p * e + along_e * p - 2.0 * np.sum(e * p, -1)[:, None] * u
 
 
+def nuisance_columns(array: AccelerometerArray, angular_accel_unknown: bool) -> np.ndarray:
+    """The readings' derivative (n, 3 or 6) in W0 (``e_i``) and, where unknown, ω̇
+    (``p_i × e_i``): the linear part of the full model."""
+    return np.concatenate([array.axes] + ([np.cross(array.positions, array.axes)]
+                                          if angular_accel_unknown else []), -1)
+
+
+def jacobian(array: AccelerometerArray, rates: np.ndarray,
+             angular_accel_unknown: bool) -> np.ndarray:
+    """M (m, n, q): the readings' derivative in θ = (W0, [ω̇,] ω) at each of ``rates`` (m, 3),
+    q = 6 or 9."""
+    fixed = nuisance_columns(array, angular_accel_unknown)
+    return np.concatenate([np.broadcast_to(fixed, (len(rates), *fixed.shape)),
+                           rate_sensitivity(array, rates)], -1)
+
+
 def information(array: AccelerometerArray, directions: np.ndarray,
                 angular_accel_unknown: bool) -> np.ndarray:
     """``MᵀM`` (m, q, q) at each unit rate direction, θ = (W0, [ω̇,] ω), q = 6 or 9."""
-    nuisances = [array.axes] + ([np.cross(array.positions, array.axes)]
-                                if angular_accel_unknown else [])
-    fixed = np.broadcast_to(np.concatenate(nuisances, -1), (len(directions), array.size,
-                                                           3 * len(nuisances)))
-    m = np.concatenate([fixed, rate_sensitivity(array, directions)], -1)
+    m = jacobian(array, directions, angular_accel_unknown)
     return np.einsum("mni,mnj->mij", m, m)
 
 
@@ -160,11 +172,7 @@ def full_model_gains(array: AccelerometerArray, angular_accel_unknown: bool = Fa
     sheet would rather be certified for (the lattice's worst is a lower estimate of the
     region's, which only favours this one)."""
     directions = sphere_directions() if directions is None else directions
-    p, e = array.positions, array.axes
-    fixed = np.concatenate([e] + ([np.cross(p, e)] if angular_accel_unknown else []), -1)
-    jacobian = np.concatenate([np.broadcast_to(fixed, (len(directions), *fixed.shape)),
-                               rate_sensitivity(array, directions)], -1)
-    rows = np.linalg.pinv(jacobian)[:, -3:, :]
+    rows = np.linalg.pinv(jacobian(array, directions, angular_accel_unknown))[:, -3:, :]
     return np.max(np.abs(directions) * np.linalg.norm(rows, ord=norm, axis=-1), axis=0)
 
 
@@ -200,15 +208,14 @@ def gauss_newton(array: AccelerometerArray, readings: np.ndarray, start: np.ndar
     from ``start`` (N, 3; e.g. the least-squares estimate, whose sign convention it keeps).
     W0 (and ω̇ where unknown) are fitted with it, linear; ω̇ is 0 otherwise."""
     p, e = array.positions, array.axes
-    fixed = np.concatenate([e] + ([np.cross(p, e)] if angular_accel_unknown else []), -1)
+    fixed = nuisance_columns(array, angular_accel_unknown)
     omega = np.array(start, dtype=float)
     linear = np.zeros((len(omega), fixed.shape[1]))
     for _ in range(iterations):
         centripetal = (omega @ e.T) * (omega @ p.T) - np.sum(p * e, -1) * np.sum(
             omega**2, -1, keepdims=True)
         residual = readings - linear @ fixed.T - centripetal
-        jac = np.concatenate([np.broadcast_to(fixed, (len(omega), *fixed.shape)),
-                              rate_sensitivity(array, omega)], -1)
+        jac = jacobian(array, omega, angular_accel_unknown)
         normal = np.einsum("mni,mnj->mij", jac, jac)
         step = np.linalg.solve(normal, np.einsum("mni,mn->mi", jac, residual)[..., None])[..., 0]
         linear, omega = linear + step[:, :-3], omega + step[:, -3:]

@@ -86,7 +86,8 @@ def test_noise_line_and_counts():
 
 def test_each_line_says_what_to_read_it_against():
     designs = _designs("six")
-    lines = sheet_lines(allocate(designs).iloc[0], designs, PurchaseTerms(0.25, -20.0, 60.0))
+    row, terms = allocate(designs).iloc[0], PurchaseTerms(0.25, -20.0, 60.0)
+    lines = sheet_lines(row, designs, terms, purchase_record(row, designs, terms))
     by_key = {line["key"]: line for line in lines}
     assert by_key["bias_m_s2"]["read_against"].startswith("max")
     assert "-20 … 60 °C" in by_key["bias_m_s2"]["meaning"]
