@@ -38,6 +38,7 @@ from ..physics.joint_worst_case import (
     GAIN_NAMES,
     TOLERANCE_PRODUCTS,
     JointModel,
+    sized_estimator,
     state_bounds,
     state_gains,
 )
@@ -104,9 +105,12 @@ def _keep_heap() -> None:
 
 
 def model_of(designs, row: int) -> JointModel:
-    """The joint model of design point ``row``."""
+    """The joint model of design point ``row``; a lever arm so small that the estimator
+    loses the rate is refused (:func:`~gfimu_design.physics.joint_worst_case.sized_estimator`:
+    a bound on gains it dropped would certify anything)."""
     array = AccelerometerArray(designs.layout.positions * float(designs.lever_arm[row]),
                                designs.layout.axes)
+    sized_estimator(array)
     envelope = MotionEnvelope(float(designs.specific_force[row]),
                               float(designs.omega_max[row]), float(designs.angular_accel[row]))
     return JointModel.of(array, envelope, float(designs.omega_min[row]),
@@ -309,7 +313,21 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
                                       for r in results]
     frame["exchange_iterations"] = [r.exchanges for r in results]
     frame["search_nodes"] = [r.nodes for r in results]
+    _refuse_contradictions(frame)
     return frame, [r.witness for r in results]
+
+
+def _refuse_contradictions(frame: pd.DataFrame) -> None:
+    """No certificate without ground: a sheet whose certified upper bound lies below the
+    rate error its own witness (a legal unit and state) attains, or is not positive, proves
+    nothing; it is reported infeasible, with the reason, never certified."""
+    upper, witness = frame["certified_upper_rad_s"], frame["witness_rate_error_rad_s"]
+    broken = witness.notna() & ~(upper >= witness * (1.0 - 1e-9)) | (upper <= 0.0)
+    frame.loc[broken, "status"] = "infeasible"
+    frame.loc[broken, "reason"] = [
+        f"the certificate contradicts its own witness (upper bound {u:.4g} rad/s, the witness "
+        f"attains {w:.4g} rad/s): its arithmetic at this scale cannot be trusted"
+        for u, w in zip(upper[broken], witness[broken])]
 
 
 BESIDE_NODES = 100_000

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .array import AccelerometerArray, axis_frame
 from .envelope import MotionEnvelope
 from .estimator import SQUARES, LeastSquaresEstimator
@@ -97,6 +98,23 @@ class JointModel:
         rows = LeastSquaresEstimator.for_array(array).rows[SQUARES]
         return cls(array, np.abs(rows), np.where(rows >= 0, 1.0, -1.0), envelope,
                    float(omega_min), float(noise_gain_rthz), *axis_frame(array.axes))
+
+
+def sized_estimator(array) -> LeastSquaresEstimator:
+    """The estimator of a design's ``array`` at its size, or InputError naming the lever arm
+    where it no longer observes the rate: the centripetal columns of the design matrix scale
+    with the array's size v and the specific force's do not, so at a small enough v (below
+    about 1e-9 m for the built-in layouts) the pseudo-inverse's rank cut (RANK_RTOL) drops
+    the rate's columns, and a bound built on its gains (zero) would certify anything (a lever
+    arm of 1e-12 m was certified at 0 rad/s)."""
+    estimator = LeastSquaresEstimator.for_array(array)
+    if not estimator.observes_rate:
+        size = float(np.max(np.linalg.norm(array.positions, axis=-1)))
+        raise InputError("lever_arm", "a lever arm at which the estimator still resolves the "
+                                      "rate (the centripetal terms shrink with the array's "
+                                      "size, the specific force's do not: at this size the "
+                                      "least-squares estimator drops them)", f"{size:g} m")
+    return estimator
 
 
 def _first_order(model: JointModel, force, turn, weights) -> np.ndarray:

@@ -217,3 +217,38 @@ def test_settled_corrections_make_the_gp_exact_where_it_binds():
                              raising=raising)[0]
     aim = designs.rate_error[0] * (1 - 5e-3)
     assert aim * (1 - 1e-3) <= worst <= aim * (1 + 10 * SETTLED)
+
+
+@pytest.mark.parametrize("ratio", [0.05, 0.6])
+def test_no_certificate_at_a_degenerate_lever_arm(ratio):
+    """Issue 36, item 2: lever arms from 1e-15 m up (one a decade, Δω*/ω* = 5 % and 60 %):
+    each is refused naming the lever arm (below about 1e-9 m, where the estimator's pseudo-
+    inverse drops the centripetal columns and a lever arm of 1e-12 m was certified at 0
+    rad/s), reported infeasible, or certified with a positive bound that its own witness,
+    replayed in the exact model, does not exceed (1e-9 relative: the replay's arithmetic)."""
+    outcomes = []
+    for lever_arm in np.logspace(-15, -1, 15):
+        try:
+            table, witnesses = allocate_joint(_designs(ratio, lever_arm), resolve(None))
+        except InputError as refused:
+            assert refused.field == "lever_arm" and lever_arm < 1e-6
+            outcomes.append("refused")
+            continue
+        row = table.iloc[0]
+        outcomes.append(row.status)
+        if row.status == "infeasible":
+            assert row.reason
+            continue
+        assert row.status == "optimal" and row.certified_upper_rad_s > 0.0
+        assert replay(witnesses[0]) <= row.certified_upper_rad_s * (1.0 + 1e-9)
+    assert outcomes[0] == "refused" and "optimal" in outcomes  # both ends are reached
+
+
+@pytest.mark.parametrize("bound", ["joint", "yield"])
+def test_a_degenerate_lever_arm_is_refused_on_the_command_line(bound, capsys):
+    """Every certified grade refuses it with one line naming --lever-arm, exit 2."""
+    from gfimu_design.cli import main
+
+    assert main(["requirements", "--lever-arm", "1e-12 m", "--bound", bound]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "--lever-arm" in error and "1e-12 m" in error
