@@ -20,7 +20,7 @@ def test_readme_python_example_runs():
     assert len(table) == 40 and (table.status == "optimal").any() and set(table.bound) == {"tight"}
     sheet, ways = namespace["sheet"], namespace["ways_out"]
     assert sheet.status[0] == "infeasible" and {w["remedy"] for w in ways} >= {"lever_arm"}
-    assert len(namespace["catalogue"]) == 15 and "reallocation_status" in namespace["catalogue"]
+    assert len(namespace["catalogue"]) == 14 and "reallocation_status" in namespace["catalogue"]
     grid, page = namespace["grid"], namespace["page"]
     assert len(grid) == 36 and set(grid.omega_min_rad_s.round(6)) == {6.283185, 18.849556,
                                                                       31.415927}
@@ -44,7 +44,7 @@ def test_examples_run_as_the_tutorial_says(capsys, monkeypatch):
     status = main(["parts", "--config", "examples/unit.toml", "--catalogue",
                    "examples/my_parts.toml", "--format", "json"])
     parts = json.loads(capsys.readouterr().out)["parts"]
-    assert status == 3 and parts[0]["part"].startswith("Example") and len(parts) == 16  # no sheet
+    assert status == 3 and parts[0]["part"].startswith("Example") and len(parts) == 15  # no sheet
     status = main(["parts", "--config", "examples/unit.toml", "--lever-arm", "40 mm",
                    "--catalogue", "examples/my_parts.toml", "--format", "json"])
     captured = capsys.readouterr()
@@ -67,32 +67,48 @@ def test_readme_test_command_is_what_ci_runs():
 
 @pytest.mark.slow
 def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
-    """The three commands of "What to order": choose ranks the IIS3DWB on the six-unit at
-    37.5 mm with the precision stage first (certified to 6.96 °/s, to 1 %: the search's own
-    5 % sits below it), writes its report; parts at that size says the IIS3DWB meets after
-    calibration; requirements writes the workbook."""
+    """The commands of "What to order": choose ranks nothing on the datasheets alone (no
+    part whose datasheet gives its noise, bias and scale factor meets 10 °/s) and lists the
+    IIS3DWB six-unit at 37.5 mm on the precision stage apart with what it needs (bias ≤ 2.23
+    mg, scale factor ≤ 386 ppm, to 2 %: the bisection's 1 % and the search's own); with
+    the README's example values stated, that design is first (certified to 8.57 °/s, to
+    1 %), marked assumed, and its report written; parts at that size says the IIS3DWB
+    meets after calibration; requirements writes the workbook."""
     import json
 
     from gfimu_design.cli import main
 
     monkeypatch.chdir(README.parent)
     text = README.read_text("utf-8")
+    assumed = ["--assume", "ST IIS3DWB:bias=1 mg", "--assume", "ST IIS3DWB:scale_factor=0.03 %"]
     assert 'choose --config examples/order.toml --housing "100 mm cube"' in text
+    assert '--assume "ST IIS3DWB:bias=1 mg" --assume "ST IIS3DWB:scale_factor=0.03 %"' in text
+    base = ["choose", "--config", "examples/order.toml", "--housing", "100 mm cube"]
+    assert main([*base, "--format", "json"]) == 3
+    record = json.loads(capsys.readouterr().out)
+    assert record["designs"] == []
+    apart = {(r["part"], r["layout"]): r for r in record["designs_needing_figures"]}
+    six = apart["ST IIS3DWB", "six"]
+    assert (six["lever_arm_m"], six["calibration_route"]) == (
+        pytest.approx(0.0375, rel=1e-12), "precision two-axis stage")
+    assert six["needs"]["bias"] / 9.80665e-3 == pytest.approx(2.23, rel=0.02)
+    assert six["needs"]["scale_factor"] == pytest.approx(386e-6, rel=0.02)
     out = tmp_path / "order"
-    assert main(["choose", "--config", "examples/order.toml", "--housing", "100 mm cube",
-                 "--report", str(out), "--format", "json"]) == 0
+    assert main([*base, *assumed, "--report", str(out), "--format", "json"]) == 0
     first = json.loads(capsys.readouterr().out)["designs"][0]
     assert (first["part"], first["layout"], first["calibration_route"]) == (
         "ST IIS3DWB", "six", "precision two-axis stage")
     assert first["lever_arm_m"] == pytest.approx(0.0375, rel=1e-12)
-    assert math.degrees(first["certified_upper_rad_s"]) == pytest.approx(6.96, rel=0.01)
+    assert first["assumed"] == ["bias", "scale_factor"]
+    assert math.degrees(first["certified_upper_rad_s"]) == pytest.approx(8.57, rel=0.01)
     assert (out / "report.html").is_file() and (out / "designs.csv").is_file()
     assert main(["parts", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
-                 "--report", str(tmp_path / "parts"), "--format", "json"]) == 0
+                 *assumed, "--report", str(tmp_path / "parts"), "--format", "json"]) == 0
     parts = {p["part"]: p for p in json.loads(capsys.readouterr().out)["parts"]}
-    iis3dwb = parts["ST IIS3DWB"]  # ε 116″ here: the exchange's sheet, to its 1 % margin
+    iis3dwb = parts["ST IIS3DWB"]  # ε 124″ here: the exchange's sheet, to its 1 % margin
     assert iis3dwb["verdict"].startswith("meets after calibration to ε ")
-    assert math.degrees(iis3dwb["misalignment_tol_rad"]) * 3600 == pytest.approx(116, rel=0.02)
+    assert math.degrees(iis3dwb["misalignment_tol_rad"]) * 3600 == pytest.approx(124, rel=0.02)
+    assert parts["ADI ADXL355"]["verdict"].startswith("cannot tell: needs scale factor ≤ ")
     assert main(["requirements", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
                  "--out", str(tmp_path / "order.xlsx")]) == 0
     assert (tmp_path / "order.xlsx").is_file()

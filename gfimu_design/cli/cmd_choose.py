@@ -22,17 +22,41 @@ from .request_options import (
 
 CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "parts_cost", "lever_arm_m",
                      "calibration_route", "misalignment_tol_rad", "position_tol_m",
-                     "certified_upper_rad_s", "margin", "pareto"]
+                     "certified_upper_rad_s", "margin", "assumed", "pareto"]
+APART_TABLE_KEYS = ["part", "layout", "lever_arm_m", "calibration_route", "needs_text",
+                    "certified_upper_rad_s"]
+APART_TITLE = ("Designs that would meet Δω* if the part gives what its datasheet does not "
+               "(not ranked: ask the vendor, or state a value with --assume)")
 
 
 def _closest_text(closest: dict | None) -> str:
     from ..io.units import ANGULAR_RATE, LENGTH, datasheet
 
     if closest is None:
-        return "no part's range and bandwidth fit any layout here, or none gives its noise"
+        return ("no part whose datasheet gives its noise, bias and scale factor fits any "
+                "layout here (range, bandwidth)")
     return (f"the closest, {closest['part']} on {closest['layout']} at "
             f"{datasheet(closest['lever_arm_m'], LENGTH, 3)} with {closest['calibration_route']}"
             f", reaches {datasheet(closest['certified_upper_rad_s'], ANGULAR_RATE, 3)}")
+
+
+def _apart_rows(table) -> list[dict]:
+    """The designs listed apart, JSON-ready, each with its needs in words (``needs_text``)."""
+    from ..io.part_verdicts import needs_text
+
+    return [{**{key: plain(value) for key, value in row.items()},
+             "needs_text": needs_text(row["needs"])} for row in table.to_dict("records")]
+
+
+def _infeasible(searched: dict) -> str:
+    """Why no design is ranked: none meets Δω*, or none backed by its datasheet does."""
+    apart = len(searched["needing_figures"])
+    text = "infeasible: no design meets Δω*"
+    if apart:
+        text = (f"infeasible: no design backed by its datasheet meets Δω*; {apart} would if "
+                "their part gives what its datasheet does not (listed apart: ask the vendor, "
+                "or state a value with --assume)")
+    return f"{text}; {_closest_text(searched['closest'])}"
 
 
 def _choose(args):
@@ -60,29 +84,36 @@ def _choose(args):
     record = {"rate_error_rad_s": float(designs.rate_error[0]), "parts_considered": len(parts),
               "layouts": ",".join([*layouts, *arrays]), "candidates_searched":
               searched["candidates_searched"], "designs_found": len(table),
-              "pareto_designs": int(table.pareto.sum()) if len(table) else 0}
+              "pareto_designs": int(table.pareto.sum()) if len(table) else 0,
+              "designs_needing_figures": len(searched["needing_figures"])}
     rows = [{key: plain(value) for key, value in row.items()}
             for row in table.to_dict("records")]
-    ending = {} if len(table) else {
-        "exit_status": EXIT_INFEASIBLE,
-        "message": f"infeasible: no design meets Δω*; {_closest_text(searched['closest'])}"}
+    ending = {} if len(table) else {"exit_status": EXIT_INFEASIBLE,
+                                    "message": _infeasible(searched)}
     if args.report is not None:
-        written = _report(args.report, table, grid, tolerances, terms, parts, routes, box,
-                          layouts, arrays)
+        written = _report(args.report, {"designs": table, "designs_needing_figures":
+                                        searched["needing_figures"]}, grid, tolerances, terms,
+                          parts, routes, box, layouts, arrays)
         ending["message"] = "; ".join(filter(None, [ending.get("message"),
                                                     f"the report is in {written}"]))
-    return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, **ending)
+    apart = ("designs_needing_figures", APART_TITLE, _apart_rows(searched["needing_figures"]),
+             APART_TABLE_KEYS)
+    return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, apart=apart, **ending)
 
 
-def _report(out, table, grid, tolerances, terms, parts, routes, box, layouts, arrays):
-    """The report folder of a choice: its designs ``table``, as a study's table would be."""
+def _report(out, tables, grid, tolerances, terms, parts, routes, box, layouts, arrays):
+    """The report folder of a choice: its designs, as a study's table would be, and those
+    listed apart (where any is) that need a figure no datasheet gives."""
+    from ..io.part_verdicts import flat_designs
     from ..io.study_files import TableSpec
     from ..reporting.report_folder import write_point_report
 
-    specs = [TableSpec("designs", "choose", {
-        "grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
-        "routes": routes, "housing": box, "layouts": layouts, "arrays": arrays})]
-    return write_point_report("choose", "Designs to order", specs, out, {"designs": table})
+    params = {"grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
+              "routes": routes, "housing": box, "layouts": layouts, "arrays": arrays}
+    shown = {name: flat_designs(table) for name, table in tables.items()
+             if name == "designs" or len(table)}
+    specs = [TableSpec(name, "choose", params) for name in shown]
+    return write_point_report("choose", "Designs to order", specs, out, shown)
 
 
 def _setup_choose(p):

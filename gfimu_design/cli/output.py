@@ -29,6 +29,9 @@ class Output:
     message: str = ""
     row_keys: list[str] = field(default_factory=list)
     flat_rows: list[dict] | None = None  # the rows as a table or CSV shows them, if nested
+    apart: tuple[str, str, list[dict], list[str]] | None = None
+    """A second table, (JSON key, title for people, rows, the keys people see): in JSON a
+    list beside the rows, in a table for people after them, not in a CSV."""
 
 
 def infeasible_status(infeasible: int, of: int, what: str) -> dict:
@@ -102,7 +105,9 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
             header += [f"{label} ({kind.si_unit})", ""]
         for cell, row in zip(cells, rows):
             value = row[key]
-            if kind is None or not isinstance(value, float):
+            if isinstance(value, list):
+                cell.append("; ".join(map(str, value)))
+            elif kind is None or not isinstance(value, float):
                 text = f"{value:.4g}" if isinstance(value, float) else str(value)
                 cell.append("" if value is None else text)
             elif compact:
@@ -175,6 +180,8 @@ def render(command: str, output: Output, fmt: str) -> str:
         data = {k: plain(v) for k, v in record.items()}
         if rows is not None:
             data[output.rows_name] = [{k: plain(v) for k, v in row.items()} for row in rows]
+        if output.apart is not None:
+            data[output.apart[0]] = plain(output.apart[2])
         from ..io.strict_json import dumps
 
         return dumps(data, indent=2)
@@ -186,4 +193,8 @@ def render(command: str, output: Output, fmt: str) -> str:
     if command == "requirements":
         return _requirements_table(record)
     text = _table(f"{PROG} {command}", record)
-    return text + "\n\n" + _columns_table(rows, output.row_keys or None) if rows else text
+    if rows:
+        text += "\n\n" + _columns_table(rows, output.row_keys or None)
+    if output.apart is not None and output.apart[2]:
+        text += f"\n\n{output.apart[1]}\n" + _columns_table(output.apart[2], output.apart[3])
+    return text

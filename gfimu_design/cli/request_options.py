@@ -111,17 +111,25 @@ def add_catalogue(p, only: str):
                    help="a parts catalogue of your own (schema in "
                         "gfimu_design/io/parts_catalogue.py), beside the built-in one")
     p.add_argument("--no-builtin-catalogue", action="store_true", help=only)
+    p.add_argument("--assume", action="append", metavar="PART:LINE=Q",
+                   help="a value you state for a line a part's datasheet does not give "
+                        "(LINE one of noise_density, bandwidth, bias, scale_factor: the "
+                        "residual over the temperature range), e.g. 'ST IIS3DWB:bias=1 mg'; "
+                        "marked assumed on every output. A part with a line the sheet needs "
+                        "and nobody gives is 'cannot tell', never ranked")
 
 
 def catalogue(args) -> list:
-    """The parts of the built-in catalogue (unless --no-builtin-catalogue) and --catalogue."""
-    from ..io.parts_catalogue import load_catalogues
+    """The parts of the built-in catalogue (unless --no-builtin-catalogue) and --catalogue,
+    with the values --assume states."""
+    from ..io.parts_catalogue import load_catalogues, with_assumptions
 
     if args.no_builtin_catalogue and not args.catalogue:
         raise InputError("no_builtin_catalogue", "a --catalogue of your own beside it (without "
                                                  "one there is no part)", True,
                          "--no-builtin-catalogue")
-    return load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+    parts = load_catalogues(args.catalogue or (), builtin=not args.no_builtin_catalogue)
+    return with_assumptions(parts, args.assume or [])
 
 
 REMEDY_FIELDS = {"lever_arm_m": "lever_arm", "rate_error_rad_s": "rate_error",

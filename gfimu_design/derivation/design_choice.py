@@ -2,20 +2,27 @@
 calibration route — that are certified to meet Δω*, ranked, with their Pareto front.
 
 A candidate fixes every tolerance but one: the part fixes its noise density, bias and scale
-factor (as :mod:`.parts` reads them from its datasheet), the calibration route fixes ε and η
+factor (as :mod:`.parts` reads them from its datasheet, or as the user states them where it
+is silent: ``assumed``), the calibration route fixes ε and η
 (the figures it is published to reach, :mod:`.calibration`), and the cross-axis residual is
 left at its technology limit (what calibration of the part can reach). Its rate error is the
 certified upper bound of the joint grade's search over the envelope, to SEARCH_RTOL
 (:func:`certified_rate_error`); it is feasible where that is at most Δω*, and its
 ``margin`` is Δω* over it.
 
+Unknown is unknown: where a part's datasheet gives no figure for a line of the rate error
+(noise density, bias, scale factor) and the user states none, the candidate is not ranked.
+Where it would meet Δω* with those lines at technology's best, it is listed apart with what
+the part must give there (``needs``, :func:`needed_figures`: ask the vendor); a missing
+bandwidth needs the sheet's noise bandwidth.
+
 ``parts_cost`` is the packages times the part's price where the catalogue gives one (none is
 invented); the Pareto front is over lever arm, calibration demand and, where every design
 has a price, that cost.
 
 Pruning, cheapest first, so that only what can win is searched: a part whose range (at that
-layout and lever arm, :func:`.purchase.measurement_range`) or bandwidth fails, or whose
-datasheet gives no noise density, is out; routes are tried from the finest, and none at
+layout and lever arm, :func:`.purchase.measurement_range`) or bandwidth fails is out; routes
+are tried from the finest, and none at
 least as coarse in both ε and η as one that fails (a larger error at every state) is
 searched; lever arms from the largest down, and below the first at which no route works the
 smaller ones are not searched (the error grows as v falls in every case tried, but that is
@@ -39,7 +46,7 @@ from .allocation import allocate
 from .calibration import Routes
 from .design_points import Designs
 from .joint_allocation import model_of
-from .parts import Part, check, fixed_tolerances, unsolved_because
+from .parts import LINES, Part, check, fixed_tolerances, residuals, unsolved_because
 from .purchase import PurchaseTerms
 from .remedies import JOINT_NODES
 from .tolerances import TOLERANCES, Tolerance, best_achievable, resolve
@@ -53,11 +60,14 @@ this one a tenth of that: boxes grow as the gap closes)."""
 CHOICE_KEYS = ("part", "layout", "accelerometers", "packages", "parts_cost", "currency",
                "lever_arm_m", "calibration_route", "misalignment_tol_rad", "position_tol_m",
                "rate_error_rad_s", "certified_upper_rad_s", "margin", "rate_directions",
-               "pareto")
+               "assumed", "pareto")
 """The columns of a design row (a JSON contract: ``part``, ``layout``, ``accelerometers``,
 ``lever_arm_m``, ``calibration_route``, ``misalignment_tol_rad``, ``position_tol_m``,
 ``rate_error_rad_s``, ``certified_upper_rad_s``, ``margin``; ``rate_directions`` the rates
-its sheet covers, :func:`~gfimu_design.physics.cramer_rao.rate_directions`)."""
+its sheet covers, :func:`~gfimu_design.physics.cramer_rao.rate_directions`; ``assumed`` the
+part's lines not backed by its datasheet, empty when none). A design listed apart
+(``needing_figures``) has ``needs`` too: what its part must give on the lines nobody gave,
+SI by line."""
 
 
 def distinct_routes(routes: Routes) -> list:
@@ -93,28 +103,115 @@ def _point(designs: Designs, name: str, array, lever_arm: float) -> Designs:
                    convention=designs.convention if name == "six" else "exact")
 
 
-def _routes_met(part: Part, point: Designs, tolerances, terms, ordered) -> list[tuple]:
-    """(rank, route, certified upper bound) of each route searched for ``part`` at
-    ``point``, from the finest: every route but those at least as coarse, in both ε and η,
-    as one that fails (a larger error at every state); [] where the part's range or
-    bandwidth fails or its noise is not given."""
-    row = allocate(replace(point, bound="paper")).iloc[0]  # F∥ of the point, closed form
+ERROR_LINES = ("noise_density", "bias", "scale_factor")
+"""The lines of a part that enter the rate error (its bandwidth does not: it passes or not)."""
+NEEDS_STEPS = 10
+"""Bisection steps for what a part must give on the lines its datasheet does not: the
+figures found are within about 1 % (in log) of the loosest that the search certifies."""
+
+
+def _checked(part: Part, point: Designs, terms: PurchaseTerms) -> tuple[dict, float, bool]:
+    """``part`` checked against the closed-form sheet of ``point`` (for its range and
+    bandwidth: F∥ is the envelope's), F∥, and whether its range and bandwidth fit."""
+    row = allocate(replace(point, bound="paper")).iloc[0]
     checked = {**check(part, row, point, terms), "reallocation": None}
-    if unsolved_because(checked):
+    return checked, float(row["force_parallel_m_s2"]), not unsolved_because(checked)
+
+
+def _routes_met(part: Part, point: Designs, tolerances, terms, ordered) -> list[tuple]:
+    """(rank, route, certified upper bound) of each route searched for ``part`` at ``point``,
+    from the finest: every route but those at least as coarse, in both ε and η, as one that
+    fails (a larger error at every state); [] where the part's range or bandwidth fails. A
+    line the datasheet does not give (and the user does not state) is searched at its best
+    (technology's limit): a bound that only prunes (:func:`_needs_of`), proved below Δω* or
+    not (:func:`_feasible`: inf where not), never reported."""
+    checked, _, fits = _checked(part, point, terms)
+    if not fits:
         return []
+    blank = any(checked["lines"][LINES.index(line)]["part_si"] is None for line in ERROR_LINES)
     searched: list[tuple] = []
     failed: list[tuple[float, float]] = []
     for rank, route in enumerate(ordered):
         figures = (route.misalignment.value, route.position.value)
         if any(eps <= figures[0] and eta <= figures[1] for eps, eta in failed):
             continue
-        fixed = fixed_tolerances(tolerances, {**checked["fixed"], "misalignment": figures[0],
-                                              "position": figures[1]})
-        upper = certified_rate_error(point, fixed)
+        fixed = _route_fixed(checked, route, tolerances)
+        if blank:
+            proved = _feasible(point, best_achievable(fixed))
+            upper = math.inf if proved is None else proved
+        else:
+            upper = certified_rate_error(point, fixed)
         searched.append((rank, route, upper))
         if upper > float(point.rate_error[0]):
             failed.append(figures)
     return searched
+
+
+def _route_fixed(checked: dict, route, tolerances) -> dict[str, Tolerance]:
+    """The tolerances of a candidate: the part's figures and the route's ε and η fixed."""
+    return fixed_tolerances(tolerances, {**checked["fixed"], "misalignment":
+                                         route.misalignment.value, "position":
+                                         route.position.value})
+
+
+def _needs_of(row: dict, part: Part, point: Designs, tolerances, terms, route) -> dict:
+    """A design row whose part leaves lines blank, with what it must give there (``needs``,
+    :func:`needed_figures`; a bandwidth the sheet's noise bandwidth) and the certified bound
+    at those values."""
+    checked, force_parallel, _ = _checked(part, point, terms)
+    missing = [line for line in ERROR_LINES if line in row["missing"]]
+    needs: dict[str, float] = {}
+    if missing:
+        needs, upper = needed_figures(point, _route_fixed(checked, route, tolerances), missing,
+                                      force_parallel)
+        row = {**row, "certified_upper_rad_s": upper, "margin": row["rate_error_rad_s"] / upper}
+    if "bandwidth" in row["missing"]:
+        needs["bandwidth"] = point.noise.bandwidth_hz
+    return {**row, "needs": needs}
+
+
+def _feasible(point: Designs, values: dict[str, float]) -> float | None:
+    """The certified upper bound of the rate error at tolerances ``values`` where it is at
+    most Δω* (boxes below Δω* pruned: a proof, not a value to SEARCH_RTOL), else None."""
+    rate_error = float(point.rate_error[0])
+    found = search(model_of(point, 0), np.array([values[name] for name in TOLERANCES]),
+                   rtol=SEARCH_RTOL, stop_above=rate_error, certify_at=rate_error,
+                   max_nodes=JOINT_NODES)
+    return None if found.stopped_early or found.upper > rate_error else float(found.upper)
+
+
+def needed_figures(point: Designs, tolerances: dict[str, Tolerance], missing: list[str],
+                   force_parallel: float) -> tuple[dict[str, float], float]:
+    """The loosest values of the ``missing`` lines (a part's datasheet is silent there) at
+    which the rest of ``tolerances`` (best achievable, or fixed) is certified within Δω*,
+    along one ray: each missing line takes the same share t of the reading error (bias t,
+    scale factor t/F∥, noise density t/(k·√B)), each within its technology limits; t by
+    bisection in log (NEEDS_STEPS). Returns (values by line, the certified upper bound at
+    them). The caller has certified the best achievable values."""
+    best = best_achievable(tolerances)
+    per = {"bias": 1.0, "scale_factor": 1.0 / force_parallel,
+           "noise_density": 1.0 / point.noise.gain_rthz}
+
+    def at(t: float) -> dict[str, float]:
+        return {**best, **{line: min(max(t * per[line], tolerances[line].lower),
+                                     tolerances[line].upper) for line in missing}}
+
+    low = math.log(min(tolerances[line].lower / per[line] for line in missing))
+    high = math.log(max(min(tolerances[line].upper, 1e3) / per[line] for line in missing))
+    upper = _feasible(point, at(math.exp(high)))
+    if upper is not None:
+        return {line: at(math.exp(high))[line] for line in missing}, upper
+    upper = _feasible(point, at(math.exp(low)))
+    for _ in range(NEEDS_STEPS):
+        middle = 0.5 * (low + high)
+        found = _feasible(point, at(math.exp(middle)))
+        if found is None:
+            high = middle
+        else:
+            low, upper = middle, found
+    if upper is None:  # the best values proved to SEARCH_RTOL only: certify them alone
+        upper = certified_rate_error(point, tolerances)
+    return {line: at(math.exp(low))[line] for line in missing}, float(upper)
 
 
 def certified_rate_error(point: Designs, tolerances: dict[str, Tolerance]) -> float:
@@ -134,18 +231,24 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     """The certified feasible designs for the one point ``designs`` (its envelope, ω* and
     Δω*) over the built-in ``layouts`` and the user's ``arrays`` (name -> an
     AccelerometerArray: its shape, sized as the lever arms are), ranked (:func:`_ranked`)
-    with a ``pareto`` column; and what the search did: ``candidates_searched``, and the
-    ``closest`` candidate (the smallest rate error found, feasible or not; None where no
-    part fits any layout)."""
+    with a ``pareto`` column — only designs whose every line is backed by the part's
+    datasheet or a value the user states (``assumed`` names the latter); and what the search
+    did: ``candidates_searched``, ``needing_figures`` (the designs that would meet Δω* if
+    their part gave what its datasheet does not, ranked alike, the first of each part and
+    layout, with ``needs``), and the
+    ``closest`` candidate whose rate-error lines are backed (the smallest rate error found,
+    feasible or not; None where no such part fits any layout)."""
     tolerances, ordered = resolve(tolerances), distinct_routes(routes)
     rate_error = float(designs.rate_error[0])
-    shapes = [(name, builtin_layout(name, 1.0)) for name in layouts]
-    shapes += [(name, array.layout()) for name, array in (arrays or {}).items()]
+    shapes = {name: builtin_layout(name, 1.0) for name in layouts}
+    shapes.update({name: array.layout() for name, array in (arrays or {}).items()})
     unknown = bool(np.max(designs.angular_accel) > 0)
-    covers = {name: rate_directions(array, unknown) for name, array in shapes}
+    covers = {name: rate_directions(array, unknown) for name, array in shapes.items()}
     tried = []
     for part in parts:
-        for name, array in shapes:
+        given = residuals(part, 1.0, max(part.ranges), terms)  # F∥ scales, never blanks
+        missing = [line for line in ("bandwidth", *ERROR_LINES) if given[line] is None]
+        for name, array in shapes.items():
             for lever_arm in _lever_arms(designs, housing, array):
                 point = _point(designs, name, array, lever_arm)
                 met = _routes_met(part, point, tolerances, terms, ordered)
@@ -158,15 +261,28 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
                            "misalignment_tol_rad": route.misalignment.value,
                            "position_tol_m": route.position.value, "rate_error_rad_s":
                            rate_error, "certified_upper_rad_s": upper,
-                           "margin": rate_error / upper, "rate_directions": covers[name]}
+                           "margin": rate_error / upper, "rate_directions": covers[name],
+                           "assumed": sorted({*part.assumed, *missing}), "needs": {},
+                           "missing": missing}
                           for rank, route, upper in met]
                 if not any(upper <= rate_error for _, _, upper in met):
                     break  # the smaller lever arms of this layout are not searched
-    table = pd.DataFrame(tried, columns=[*CHOICE_KEYS[:-1], "route_rank"])
-    closest = (None if table.empty else
-               table.loc[table.certified_upper_rad_s.idxmin()].drop("route_rank").to_dict())
-    feasible = table[table.certified_upper_rad_s <= rate_error]
-    return _ranked(feasible), {"candidates_searched": len(table), "closest": closest}
+    table = pd.DataFrame(tried, columns=[*CHOICE_KEYS[:-1], "needs", "route_rank", "missing"])
+    blank = np.array([bool(missing) for missing in table.missing], dtype=bool)
+    backed = table[[not set(missing) & set(ERROR_LINES) for missing in table.missing]]
+    closest = (None if backed.empty else backed.loc[backed.certified_upper_rad_s.idxmin()]
+               .drop(["route_rank", "missing"]).to_dict())
+    feasible = table.certified_upper_rad_s <= rate_error
+    apart = _ranked(table[feasible & blank]).drop_duplicates(["part", "layout"])
+    by_name = {part.name: part for part in parts}
+    routes_by_name = {route.name: route for route in ordered}
+    apart = pd.DataFrame([_needs_of(row, by_name[row["part"]], _point(
+        designs, row["layout"], shapes[row["layout"]], row["lever_arm_m"]), tolerances, terms,
+        routes_by_name[row["calibration_route"]]) for row in apart.to_dict("records")],
+        columns=apart.columns)
+    return _ranked(table[feasible & ~blank]).drop(columns=["missing", "needs"]), {
+        "candidates_searched": len(table), "closest": closest,
+        "needing_figures": apart.drop(columns="missing").assign(pareto=False)}
 
 
 def non_dominated(objectives: np.ndarray) -> np.ndarray:

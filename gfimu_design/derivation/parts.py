@@ -20,14 +20,16 @@ checked line by line:
     likewise its scale-factor stability plus temperature drift, plus its nonlinearity (a
     fraction of full scale) as a scale-factor error at F∥: ``nonlinearity·range/F∥``.
 
-A line with no datasheet figure is ``not given``: neither passed nor failed. A part
-``meets`` the sheet when every line passes and range and noise are given. Then, for every
-part whose range and bandwidth fit, the allocation is re-solved with its figures fixed
-(noise density, and the bias and scale factor above where given): what calibration and
-assembly must reach around that part (cross-axis, ε, η, and any residual not given), or why
-none can (a part whose datasheet gives no noise density is not re-solved: the sheet would
-only repeat itself). Rows are ranked: parts that meet the sheet, then feasible
-re-allocations by cost, then the rest.
+A line with no datasheet figure is ``not given``: neither passed nor failed, and never
+filled in. A value the user states for a line (``Part.assumed``: ``--assume PART:LINE=Q``, or
+``assumed`` in a catalogue file) stands in for the datasheet there, and the line is listed in
+``assumed`` wherever the part's verdict goes. A part ``meets`` the sheet when every line is
+given (by the datasheet or the user) and passes. Then, for every part whose range and
+bandwidth fit, the allocation is re-solved with its figures fixed (noise density, and the
+bias and scale factor above where given): what calibration and assembly must reach around
+that part (cross-axis, ε, η), and, for each line not given, what the part would need to
+give (``needs``: the re-solved sheet's value; "ask the vendor"), or why none can. Rows are
+ranked: parts that meet the sheet, then feasible re-allocations by cost, then the rest.
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ SPECS = ("max", "typ", "3sigma", "rms", "residual", "setting", "unstated")
 """Spec types of a datasheet figure: a guaranteed ``max``, a ``typ`` (not guaranteed), a
 ``3sigma`` limit, an ``rms`` (1σ) figure, a ``residual`` after the maker's compensation
 model, a selectable ``setting``, or ``unstated`` (the copy does not say)."""
+ASSUMED = "assumed"
+"""The spec of a value the user states for a line the datasheet does not back."""
 
 FIGURES = ("noise_density", "bandwidth", "output_data_rate", "bias_stability",
            "bias_over_temperature", "bias_tempco", "scale_factor_stability",
@@ -56,6 +60,12 @@ FIGURES = ("noise_density", "bandwidth", "output_data_rate", "bias_stability",
 """Figures a part may give (all optional); ``*_tempco`` are per °C."""
 
 LINES = ("range", "noise_density", "bandwidth", "bias", "scale_factor")
+ASSUMABLE = LINES[1:]
+"""Sheet lines a user may state a value for where the datasheet gives none (not the range:
+a part's ranges are always given)."""
+LINE_KEYS = {"noise_density": "noise_density_m_s2_per_rthz", "bandwidth": "noise_bandwidth_hz",
+             "bias": "bias_m_s2", "scale_factor": "scale_factor"}
+"""The SI key of each line a part may leave blank (``needs_<key>`` in a flat row)."""
 FIXED_BY_PART = {"noise_density": "noise_density", "bias": "bias",
                  "scale_factor": "scale_factor"}
 """Sheet lines a part fixes in the re-allocation (line -> tolerance)."""
@@ -84,6 +94,8 @@ class Part:
     blank: str = ""
     price: float | None = None
     currency: str = ""
+    assumed: dict[str, Figure] = field(default_factory=dict)
+    kind: str = ""
 
     def figure(self, name: str) -> Figure | None:
         """Figure ``name``, or None where the datasheet gives none."""
@@ -117,7 +129,8 @@ def _drift(part: Part, quantity: str, span_c: float) -> Figure | None:
 
 def residuals(part: Part, force_parallel: float, range_: float | None,
               terms: PurchaseTerms) -> dict[str, Figure | None]:
-    """The part's figures for each sheet line that a datasheet can answer (None: not given)."""
+    """The part's figures for each sheet line that a datasheet can answer (None: not given),
+    a value the user states (``part.assumed``, spec ``assumed``) in place of the datasheet's."""
     bandwidth = part.figure("bandwidth")
     rate = part.figure("output_data_rate")
     if bandwidth is None and rate is not None:
@@ -127,8 +140,9 @@ def residuals(part: Part, force_parallel: float, range_: float | None,
     if nonlinearity is not None and range_ is not None:
         scale = _sum(scale, Figure(nonlinearity.value * range_ / force_parallel,
                                    nonlinearity.spec, "nonlinearity at F∥"))
-    return {"noise_density": part.figure("noise_density"), "bandwidth": bandwidth,
-            "bias": _drift(part, "bias", terms.temperature_span_c), "scale_factor": scale}
+    given = {"noise_density": part.figure("noise_density"), "bandwidth": bandwidth,
+             "bias": _drift(part, "bias", terms.temperature_span_c), "scale_factor": scale}
+    return {**given, **part.assumed}
 
 
 def _line(name: str, required: float, offered: Figure | None, larger_is_better: bool) -> dict:
@@ -148,7 +162,8 @@ def _line(name: str, required: float, offered: Figure | None, larger_is_better: 
 
 def check(part: Part, row, designs: Designs, terms: PurchaseTerms) -> dict:
     """``part`` against the sheet of allocation ``row`` (one point of ``designs``): each
-    line with its margin (≥ 1 passes), ``meets``, ``failing`` and ``not_given``."""
+    line with its margin (≥ 1 passes), ``meets`` (every line given and passing),
+    ``failing``, ``not_given`` and ``assumed`` (the lines the user stated)."""
     force_parallel = float(row["force_parallel_m_s2"])
     needed = float(measurement_range(force_parallel, terms.range_headroom))
     covering = [r for r in sorted(part.ranges) if r >= needed]
@@ -162,8 +177,9 @@ def check(part: Part, row, designs: Designs, terms: PurchaseTerms) -> dict:
              _line("scale_factor", float(row["scale_factor"]), figures["scale_factor"], False)]
     failing = [line["line"] for line in lines if line["passes"] is False]
     not_given = [line["line"] for line in lines if line["part_si"] is None]
-    return {"part": part.name, "meets": not failing and "noise_density" not in not_given,
-            "failing": failing, "not_given": not_given, "source": part.source,
+    return {"part": part.name, "meets": not failing and not not_given,
+            "failing": failing, "not_given": not_given, "assumed": sorted(part.assumed),
+            "source": part.source,
             "axes": part.axes, "range_m_s2": range_, "lines": lines,
             "fixed": {FIXED_BY_PART[name]: figure.value for name in FIXED_BY_PART
                       if (figure := figures[name]) is not None}}
@@ -192,40 +208,57 @@ def reallocation_summary(row) -> dict:
 
 
 def unsolved_because(checked: dict) -> str:
-    """Why a checked part's re-allocation is not solved ("" where it is: its range and
-    bandwidth fit and its datasheet gives the noise density, without which a re-allocation
-    would only repeat the sheet)."""
+    """Why a checked part's re-allocation is not solved: its range or bandwidth fails (""
+    where it is solved)."""
     passes = {line["line"]: line["passes"] for line in checked["lines"]}
     failing = [name for name in ("range", "bandwidth") if passes[name] is False]
     if failing:
         return f"not solved: {' and '.join(failing)} {'fails' if len(failing) == 1 else 'fail'}"
-    return "not solved: noise density not given" if "noise_density" in checked["not_given"] \
-        else ""
+    return ""
+
+
+def needs(checked: dict, designs: Designs) -> dict[str, float]:
+    """What a part would have to give on each line its datasheet does not (SI, by line): the
+    noise bandwidth B, and the re-solved sheet's noise density, bias and scale factor around
+    the figures it does give; {} where that sheet is not feasible (no value would do)."""
+    again = checked.get("reallocation") or {}
+    if again.get("status") not in ACCEPTED:
+        return {}
+    return {line: designs.noise.bandwidth_hz if line == "bandwidth"
+            else again[TOLERANCE_KEYS[line]] for line in checked["not_given"]}
 
 
 def rank_key(checked: dict):
-    """Sort key: parts that meet the sheet; then feasible re-allocations; then the other parts
-    re-solved; then the rest — within each, those whose datasheet gives the most lines
-    first, by cost, by name."""
+    """Sort key: parts that meet the sheet; then the usable ones (re-allocated, every line
+    given); then feasible re-allocations that need a figure the datasheet does not give; then
+    the other parts re-solved; then the rest — within each, those whose datasheet gives the
+    most lines first, by cost, by name."""
     again = checked.get("reallocation") or {}
     feasible = again.get("status") in ACCEPTED
-    return (not checked["meets"], not feasible, not again, len(checked["not_given"]),
+    return (not checked["meets"], not checked["usable"], not feasible, not again,
+            len(checked["not_given"]),
             again.get("cost") or math.inf, checked["part"])
 
 
-PART_KEYS = ("part", "verdict", "reason", "meets", "usable", "best_rate_error_rad_s",
+PART_KEYS = ("part", "verdict", "reason", "meets", "usable", "assumed", "needs",
+             "best_rate_error_rad_s",
              "lever_arm_min_m", "misalignment_tol_rad", "position_tol_m",
              "scale_factor_residual", "cross_axis_residual", "calibration_route",
              "calibration_reason", "axes", "range_m_s2", "source")
 """The keys of a checked part's row, first (a JSON contract: ``part``, ``meets``, ``usable``,
 ``best_rate_error_rad_s``, ``lever_arm_min_m``, ``misalignment_tol_rad``,
-``position_tol_m``, ``verdict``, ``reason``, ``source``)."""
+``position_tol_m``, ``verdict``, ``reason``, ``source``; ``assumed`` the lines the user
+stated, not the datasheet; ``needs`` what the part must give on each line its datasheet
+does not, SI by line)."""
 
 
 def flat_row(checked: dict) -> dict:
     """A checked part as one flat row (a table or CSV): PART_KEYS (those it has), lists
     joined, each line's margin and the re-allocation's values under ``reallocation_*``."""
-    row = {key: checked[key] for key in PART_KEYS if key in checked}
+    row = {key: checked[key] for key in PART_KEYS if key in checked and key != "needs"}
+    row["assumed"] = "; ".join(checked["assumed"])
+    row.update({f"needs_{LINE_KEYS[line]}": value
+                for line, value in checked.get("needs", {}).items()})
     row["failing"] = "; ".join(checked["failing"])
     row["not_given"] = "; ".join(checked["not_given"])
     row.update({f"{line['line']}_margin": line["margin"] for line in checked["lines"]})
@@ -261,9 +294,12 @@ def what_it_reaches(designs: Designs, tolerances: dict[str, Tolerance], checked:
     """With the part's figures fixed, at this design, certified (the joint grade's search,
     whatever grade the sheet is in): the smallest Δω* it reaches (``best_rate_error_rad_s``)
     and its smallest feasible lever arm (``lever_arm_min_m``; above the given one where it
-    cannot meet Δω* there), where its range and bandwidth fit and its noise is given; None
+    cannot meet Δω* there), where its range and bandwidth fit and every line of the rate
+    error is given (by its datasheet or the user: a figure nobody gave is never taken at its
+    best); None
     elsewhere, and for a root-sum-square request (no worst case to certify)."""
-    if unsolved_because(checked) or designs.combination != "worst":
+    unknown = set(checked["not_given"]) - {"bandwidth"}  # lines that enter the rate error
+    if unsolved_because(checked) or unknown or designs.combination != "worst":
         return {"best_rate_error_rad_s": None, "lever_arm_min_m": None}
     fixed = fixed_tolerances(tolerances, checked["fixed"])
     joint = replace(designs, bound="joint")
@@ -278,8 +314,9 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
     """The sheet of ``designs`` (one point) and every part checked against it, ranked, each
     that fits with its re-allocation (``reallocation``: status, reason, tolerances, cost),
     what it reaches (:func:`what_it_reaches`), what calibration must reach with it
-    (:func:`calibration_needs`), ``usable`` (it meets the sheet, as bought or re-allocated)
-    and, given ``routes``, the calibration route those needs call for."""
+    (:func:`calibration_needs`), ``needs`` (:func:`needs`), ``usable`` (every line given, and
+    it meets the sheet, as bought or re-allocated) and, given ``routes``, the calibration
+    route those needs call for."""
     tolerances = resolve(tolerances)
     sheet = allocate(designs, tolerances).iloc[0]
     solved = sheet["status"] in ACCEPTED
@@ -290,11 +327,13 @@ def check_parts(designs: Designs, tolerances: dict[str, Tolerance] | None,
             checked.update(meets=False, failing=[*checked["failing"],
                                                  f"no sheet ({sheet['status']})"])
         checked["reallocation"] = None
-        if not unsolved_because(checked):
-            again = allocate(designs, fixed_tolerances(tolerances, checked["fixed"])).iloc[0]
+        if not unsolved_because(checked):  # a part that fixes nothing has the sheet itself
+            again = allocate(designs, fixed_tolerances(tolerances, checked["fixed"])).iloc[0] \
+                if checked["fixed"] else sheet
             checked["reallocation"] = reallocation_summary(again)
-        checked["usable"] = checked["meets"] or (checked["reallocation"] or {}).get(
-            "status") in ACCEPTED
+        checked["needs"] = needs(checked, designs)
+        checked["usable"] = checked["meets"] or (not checked["not_given"] and (
+            checked["reallocation"] or {}).get("status") in ACCEPTED)
         checked.update(what_it_reaches(designs, tolerances, checked))
         checked.update(calibration_needs(checked, sheet))
         if routes is not None:

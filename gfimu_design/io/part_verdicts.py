@@ -4,16 +4,18 @@ From a part checked by :func:`gfimu_design.derivation.parts.check_parts`, ``verd
 line: ``meets as bought``; ``meets after calibration to ε …, η …`` (the re-allocation around
 its figures is feasible); ``cannot: range 528 g needed, part has 200 g`` (or its bandwidth,
 or the smallest Δω* it reaches here, and the lever arm at which it would); ``cannot tell:
-…`` (the datasheet lacks the noise density, or the re-allocation failed). ``reason`` says
-why whenever it cannot, and where it meets only after calibration, which lines it fails as
-bought and the calibration route its ε and η call for.
+needs bias ≤ 0.26 mg, scale factor ≤ 66 ppm (not in its datasheet: ask the vendor)`` (a line
+the sheet needs that the datasheet does not give: never filled in), or ``cannot tell: the
+re-allocation failed``. ``reason`` says why whenever it cannot, where it meets only after
+calibration which lines it fails as bought and the calibration route its ε and η call for,
+and which lines the user stated in place of the datasheet (``assumed``).
 """
 
 from __future__ import annotations
 
 from ..derivation.calibration import Routes
 from ..derivation.choices import ACCEPTED
-from ..derivation.parts import check_parts
+from ..derivation.parts import check_parts, unsolved_because
 from .calibration_routes import load_routes
 from .fields import FREQUENCY
 from .units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, NOISE_DENSITY, RATIO, datasheet
@@ -47,6 +49,20 @@ def _fails(checked: dict) -> str:
     return "; ".join(words)
 
 
+def needs_text(needs: dict) -> str:
+    """What a part must give on the lines its datasheet does not ("bias ≤ 0.26 mg")."""
+    return ", ".join(f"{LINE_LABELS[line]} {'≥' if line == 'bandwidth' else '≤'} "
+                     f"{_value(value, LINE_KINDS[line])}" for line, value in needs.items())
+
+
+def _assumed(checked: dict) -> str:
+    """The lines the user stated in place of the datasheet, with the values taken."""
+    lines = _lines(checked)
+    return "; ".join(f"{LINE_LABELS[name]} {_value(lines[name]['part_si'], LINE_KINDS[name])}"
+                     " assumed (stated by you, not the datasheet)"
+                     for name in checked.get("assumed", ()))
+
+
 def _calibration(checked: dict) -> str:
     route = checked.get("calibration_route")
     if route:
@@ -63,15 +79,16 @@ def _cannot(checked: dict, rate_error: float, lever_arm_given: float) -> tuple[s
             kind = LINE_KINDS[name]
             return (f"cannot: {LINE_LABELS[name]} {_value(line['required_si'], kind)} needed, "
                     f"part has {_value(line['part_si'], kind)}", _fails(checked))
-    if "noise_density" in checked["not_given"]:
-        return ("cannot tell: the datasheet gives no noise density",
-                "without it the sheet cannot be re-solved around the part")
     again = checked.get("reallocation") or {}
     if again.get("status") not in (None, "infeasible"):
         return (f"cannot tell: the re-allocation around it failed ({again['status']})",
                 again.get("reason") or "")
     best, lever_arm = checked.get("best_rate_error_rad_s"), checked.get("lever_arm_min_m")
     verdict = "cannot here"
+    unknown = [LINE_LABELS[name] for name in checked["not_given"] if name != "bandwidth"]
+    if unknown:
+        verdict += (f" (even were its {' and '.join(unknown)}, not in its datasheet, the best "
+                    "technology reaches)")
     if best is not None:
         verdict += (f": the smallest Δω* it reaches is {_value(best, ANGULAR_RATE)} "
                     f"(asked {_value(rate_error, ANGULAR_RATE)})")
@@ -85,6 +102,12 @@ def verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
     """``verdict`` and ``reason`` of a checked part (module docstring), at a design point of
     Δω* ``rate_error`` (rad/s) and lever arm ``lever_arm`` (m: with a housing, the largest
     it holds)."""
+    found = _verdict(checked, rate_error, lever_arm)
+    found["reason"] = "; ".join(filter(None, [found["reason"], _assumed(checked)]))
+    return found
+
+
+def _verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
     if checked["meets"]:
         margins = [(line["margin"], LINE_LABELS[line["line"]]) for line in checked["lines"]
                    if line["margin"] is not None]
@@ -93,10 +116,17 @@ def verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
                 "reason": "; ".join(filter(None, [
                     f"every line passes (the smallest margin {smallest[0]:.3g}× on "
                     f"{smallest[1]})", _calibration(checked)]))}
-    if (checked.get("reallocation") or {}).get("status") in ACCEPTED:
-        needs = ", ".join(f"{symbol} {_value(checked[key], kind)}" for symbol, key, kind in (
+    if not unsolved_because(checked) and (checked.get("reallocation") or {}).get(
+            "status") in ACCEPTED:
+        reach = ", ".join(f"{symbol} {_value(checked[key], kind)}" for symbol, key, kind in (
             ("ε", "misalignment_tol_rad", ANGLE), ("η", "position_tol_m", LENGTH)))
-        return {"verdict": f"meets after calibration to {needs}",
+        if checked["not_given"]:
+            return {"verdict": f"cannot tell: needs {needs_text(checked['needs'])} (not in its "
+                               "datasheet: ask the vendor)",
+                    "reason": "; ".join(filter(None, [
+                        f"with those, it meets after calibration to {reach}",
+                        _calibration(checked)]))}
+        return {"verdict": f"meets after calibration to {reach}",
                 "reason": "; ".join(filter(None, [f"as bought: {_fails(checked)}",
                                                   _calibration(checked)]))}
     text, reason = _cannot(checked, rate_error, lever_arm)
@@ -110,3 +140,12 @@ def judge_parts(designs, tolerances, terms, parts, routes: Routes | None = None)
     sheet, checked = check_parts(designs, tolerances, terms, parts, routes or load_routes())
     at = float(designs.rate_error[0]), float(designs.lever_arm[0])
     return sheet, [{**part, **verdict(part, *at)} for part in checked]
+
+
+def flat_designs(table):
+    """A table of ``choose`` designs as a report or CSV shows it: ``assumed`` joined, and
+    ``needs`` (designs listed apart) in words, datasheet units."""
+    flat = table.assign(assumed=["; ".join(lines) for lines in table["assumed"]])
+    if "needs" in flat.columns:
+        flat["needs"] = [needs_text(needs) for needs in flat["needs"]]
+    return flat

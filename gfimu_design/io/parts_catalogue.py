@@ -17,6 +17,10 @@ which its test checks); a user adds their own files in the same schema::
     blank = "scale-factor stability: not in the datasheet"  # which figures are left out, why
     price = 38.5                          # optional: one package, in your currency
     currency = "EUR"                      # with a price: what it is in
+    kind = "3-axis MEMS accelerometer"    # optional text: what the part is
+    assumed = { scale_factor = "0.1 %" }  # optional: a value you state for a sheet line the
+                                          # datasheet does not give (noise_density,
+                                          # bandwidth, bias, scale_factor); shown as assumed
 
 Figures (each ``{ value, spec, note }``; ``spec`` one of max, typ, 3sigma, rms, residual,
 setting, unstated): ``noise_density`` (a noise density), ``bandwidth`` and
@@ -24,15 +28,18 @@ setting, unstated): ``noise_density`` (a noise density), ``bandwidth`` and
 ``bias_tempco`` (accelerations; the tempco per °C), ``scale_factor_stability``,
 ``scale_factor_over_temperature``, ``scale_factor_tempco`` (per °C),
 ``scale_factor_nonlinearity`` (of full scale) and ``cross_axis`` (ratios). How each is
-checked: :mod:`gfimu_design.derivation.parts`.
+checked: :mod:`gfimu_design.derivation.parts`. ``assumed`` values (and ``--assume
+PART:LINE=Q``, :func:`with_assumptions`) stand for the whole line (the bias residual over the
+temperature range, say), never for a datasheet figure: every output marks them assumed.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
-from ..derivation.parts import FIGURES, SPECS, Figure, Part
+from ..derivation.parts import ASSUMABLE, ASSUMED, FIGURES, SPECS, Figure, Part
 from ..errors import InputError
 from ..physics.checks import positive
 from .fields import FREQUENCY, quantity
@@ -45,8 +52,11 @@ FIGURE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
                 "scale_factor_stability": RATIO, "scale_factor_over_temperature": RATIO,
                 "scale_factor_tempco": RATIO, "scale_factor_nonlinearity": RATIO,
                 "cross_axis": RATIO}
+LINE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
+              "bias": ACCELERATION, "scale_factor": RATIO}
+"""The kind of each line a user may state a value for (``assumed``, ``--assume``)."""
 REQUIRED = ("name", "axes", "ranges", "source")
-TEXTS = ("package", "blank", "currency")
+TEXTS = ("package", "blank", "currency", "kind")
 
 
 def builtin_catalogue() -> Path:
@@ -68,7 +78,7 @@ def _figure(raw, field: str) -> Figure:
 def _part(raw: dict, field: str) -> Part:
     if not isinstance(raw, dict):
         raise InputError(field, "a table of name, axes, ranges, source and figures", raw)
-    known = {*REQUIRED, *TEXTS, *FIGURES, "price"}
+    known = {*REQUIRED, *TEXTS, *FIGURES, "price", "assumed"}
     for key in raw:
         if key not in known:
             raise InputError(f"{field}.{key}", f"a key among {', '.join(sorted(known))}", key)
@@ -86,8 +96,43 @@ def _part(raw: dict, field: str) -> Part:
             raise InputError(f"{field}.{key}", "a non-empty text", raw[key])
     full_scale = tuple(quantity(r, f"{field}.ranges", ACCELERATION, positive) for r in ranges)
     figures = {key: _figure(raw[key], f"{field}.{key}") for key in FIGURES if key in raw}
+    stated = raw.get("assumed", {})
+    if not isinstance(stated, dict):
+        raise InputError(f"{field}.assumed", "a table of lines, e.g. { bias = \"1 mg\" }",
+                         stated)
+    assumed = {line: assumption(line, text, f"{field}.assumed.{line}")
+               for line, text in stated.items()}
     return Part(raw["name"], axes, full_scale, raw["source"], figures,
-                raw.get("package", ""), raw.get("blank", ""), *_price(raw, field))
+                raw.get("package", ""), raw.get("blank", ""), *_price(raw, field),
+                assumed=assumed, kind=raw.get("kind", ""))
+
+
+def assumption(line: str, text, field: str) -> Figure:
+    """A value the user states for ``line`` of a part (spec ``assumed``), or InputError."""
+    if line not in ASSUMABLE:
+        raise InputError(field, f"a line among {', '.join(ASSUMABLE)}", line)
+    return Figure(quantity(text, field, LINE_KINDS[line], positive), ASSUMED,
+                  "stated by the user, not the datasheet")
+
+
+def with_assumptions(parts: list[Part], stated: list[str]) -> list[Part]:
+    """``parts`` with the values of ``--assume PART:LINE=Q`` options (``stated``) put in; a
+    part name no catalogue has, or a malformed option, is refused naming it."""
+    by_name = {part.name: part for part in parts}
+    assumed: dict[str, dict[str, Figure]] = {}
+    for text in stated:
+        name, _, rest = text.rpartition(":")
+        line, equals, value = rest.partition("=")
+        if not name or not equals:
+            raise InputError("assume", "PART:LINE=VALUE, e.g. 'ST IIS3DWB:bias=1 mg'", text,
+                             "--assume")
+        if name not in by_name:
+            raise InputError("assume", "a part name of the catalogues (as `parts` lists it)",
+                             name, "--assume")
+        assumed.setdefault(name, {})[line.strip()] = assumption(line.strip(), value.strip(),
+                                                                "--assume")
+    return [replace(part, assumed={**part.assumed, **assumed[part.name]})
+            if part.name in assumed else part for part in parts]
 
 
 def _price(raw: dict, field: str) -> tuple[float | None, str]:

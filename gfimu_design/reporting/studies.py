@@ -23,7 +23,7 @@ from ..errors import InputError
 from ..execution.executors import executor as make_executor
 from ..io.calibration_routes import load_routes
 from ..io.columns import COLUMNS
-from ..io.part_verdicts import judge_parts
+from ..io.part_verdicts import flat_designs, judge_parts
 from ..io.study_files import Study, TableSpec
 from ..io.toml_files import find_line
 from ..io.units import datasheet
@@ -124,7 +124,7 @@ def _choose(p: dict, executor) -> pd.DataFrame:
         arrays = {grid.layout_name: grid.designs().layout} if "layout" in grid.settings else {}
     table, _ = choose(grid.designs(), p["tolerances"], p["terms"], p["parts"],
                       p.get("routes") or load_routes(), p["housing"], p["layouts"], arrays)
-    return table
+    return flat_designs(table)
 
 
 def _layouts(p: dict, executor) -> pd.DataFrame:

@@ -5,6 +5,7 @@ the route's ε and η fixed, is feasible; where none is, the answer says which c
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import replace
 
@@ -27,9 +28,10 @@ G = 9.80665
 UG = 1e-6 * G
 GOOD = Part("good part", 3, (16 * G,), "a test", {
     "noise_density": Figure(60 * UG, "max"), "bandwidth": Figure(1000.0, "max"),
-    "bias_stability": Figure(50 * UG, "max")})
+    "bias_stability": Figure(50 * UG, "max"), "scale_factor_stability": Figure(50e-6, "max")})
 NOISY = Part("noisy part", 1, (16 * G,), "a test", {
-    "noise_density": Figure(2000 * UG, "max"), "bandwidth": Figure(1000.0, "max")})
+    "noise_density": Figure(2000 * UG, "max"), "bandwidth": Figure(1000.0, "max"),
+    "bias_stability": Figure(50 * UG, "max"), "scale_factor_stability": Figure(50e-6, "max")})
 DESIGN = {"omega_min": "2 rev/s", "rate_error": "10 deg/s", "specific_force": "2 g"}
 
 
@@ -61,7 +63,7 @@ def test_every_design_is_certified_and_feasible_when_allocated_afresh(chosen):
                         lever_arm=np.array([row.lever_arm_m]),
                         convention="paper" if row.layout == "six" else "exact")
         fixed = fixed_tolerances(resolve(None), {
-            "noise_density": 60 * UG, "bias": 50 * UG,
+            "noise_density": 60 * UG, "bias": 50 * UG, "scale_factor": 50e-6,
             "misalignment": row.misalignment_tol_rad, "position": row.position_tol_m})
         assert allocate(point, fixed).status.iloc[0] == "optimal"
 
@@ -191,3 +193,76 @@ def test_a_users_array_is_tried_beside_the_builtin_layouts(tmp_path, capsys):
     assert mine and mine.keys() == builtin.keys()
     for key, value in mine.items():
         assert value == pytest.approx(builtin[key], rel=1e-9)
+
+
+BLANK = Part("blank part", 3, (16 * G,), "a test", {
+    "noise_density": Figure(60 * UG, "max"), "bandwidth": Figure(1000.0, "max")})
+"""GOOD without the bias and scale factor: a datasheet that does not give them."""
+
+
+@pytest.fixture(scope="module")
+def with_blanks():
+    designs = make_designs(DESIGN)
+    stated = dataclasses.replace(BLANK, name="stated part", assumed={
+        "bias": Figure(50 * UG, "assumed"), "scale_factor": Figure(50e-6, "assumed")})
+    table, searched = choose(designs, None, PurchaseTerms(), [GOOD, BLANK, stated],
+                             load_routes(), housing("100 mm cube"), ("six",))
+    return designs, table, searched
+
+
+def test_a_figure_no_datasheet_gives_is_never_ranked(with_blanks):
+    """Issue 36, item 1: a part whose datasheet gives no bias or scale factor is not ranked
+    (it was, credited with 1 µg and 1 ppm); it is listed apart with what it must give, and
+    those values are certified: the search proves Δω* at them, and not at 1.1× them (the
+    bisection's 1 % in log)."""
+    from gfimu_design.derivation import design_choice
+
+    designs, table, searched = with_blanks
+    assert "blank part" not in set(table.part)
+    apart = searched["needing_figures"]
+    assert set(apart.part) == {"blank part"} and len(apart) == 1  # one per part and layout
+    row = apart.iloc[0]
+    assert set(row.needs) == {"bias", "scale_factor"} and row.assumed == ["bias", "scale_factor"]
+    assert row.certified_upper_rad_s <= row.rate_error_rad_s and not row.pareto
+    point = replace(designs, layout=layout("six", 1.0), bound="joint",
+                    lever_arm=np.array([row.lever_arm_m]))
+    values = {**{"cross_axis": resolve(None)["cross_axis"].lower, "noise_density": 60 * UG,
+                 "misalignment": row.misalignment_tol_rad, "position": row.position_tol_m},
+              **row.needs}
+    assert design_choice._feasible(point, values) is not None
+    looser = {**values, **{key: 1.1 * value for key, value in row.needs.items()}}
+    assert design_choice._feasible(point, looser) is None
+
+
+def test_a_value_the_user_states_ranks_the_part_and_is_marked_assumed(with_blanks):
+    """The same part with the bias and scale factor stated (``assumed``) is ranked as the
+    part whose datasheet gives them is, to the same certified bounds (the same search on the
+    same numbers), and every row says which lines were assumed."""
+    _, table, _ = with_blanks
+    stated, good = table[table.part == "stated part"], table[table.part == "good part"]
+    assert len(stated) == len(good) >= 1
+    assert all(row == ["bias", "scale_factor"] for row in stated.assumed)
+    assert all(row == [] for row in good.assumed)
+    assert np.allclose(sorted(stated.certified_upper_rad_s), sorted(good.certified_upper_rad_s),
+                       rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_the_issue_example_is_no_longer_a_recommendation(capsys):
+    """The issue's example: the built-in catalogue in an 80 mm cube at 4 °/s ranked the
+    IIS3DWB six-unit first on 1 µg and 1 ppm nobody gave. Now no design is ranked (no part
+    whose datasheet gives every line meets it), the IIS3DWB is listed apart with the bias
+    and scale factor it needs, and with a bias of 1 mg and scale factor of 1e-3 stated it is
+    not feasible (the issue's 6.4 °/s against 4 °/s)."""
+    base = ["choose", "--omega-min", "2rev/s", "--omega-max", "4rev/s", "--rate-error",
+            "4deg/s", "--specific-force", "2g", "--housing", "80 mm cube", "--layouts", "six",
+            "--format", "json"]
+    assert main(base) == 3
+    record = json.loads(capsys.readouterr().out)
+    assert record["designs"] == []
+    iis3dwb = [row for row in record["designs_needing_figures"] if row["part"] == "ST IIS3DWB"]
+    assert iis3dwb and set(iis3dwb[0]["needs"]) == {"bias", "scale_factor"}
+    assert main([*base, "--assume", "ST IIS3DWB:bias=1 mg", "--assume",
+                 "ST IIS3DWB:scale_factor=1e-3"]) == 3
+    record = json.loads(capsys.readouterr().out)
+    assert not any(row["part"] == "ST IIS3DWB" for row in record["designs"])

@@ -17,7 +17,7 @@ from gfimu_design.derivation.remedies import smallest_rate_error
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io.design_input import designs as make_designs
 from gfimu_design.io.part_verdicts import judge_parts
-from gfimu_design.io.parts_catalogue import load_catalogues
+from gfimu_design.io.parts_catalogue import load_catalogues, with_assumptions
 
 G = 9.80665
 UG = 1e-6 * G
@@ -31,15 +31,20 @@ SUPERB = Part("superb part", 3, (100 * G,), "a test", {
 
 @pytest.fixture(scope="module")
 def judged():
-    """The built-in catalogue and a part that beats every line, at the default design."""
+    """The built-in catalogue and a part that beats every line, at the default design; the
+    IIS3DWB and the ADXL357 with the bias and scale factor their datasheets do not give
+    stated as a user would (``assumed``)."""
     designs = make_designs({})
-    sheet, checked = judge_parts(designs, None, PurchaseTerms(), [*load_catalogues(), SUPERB])
+    parts = with_assumptions(load_catalogues(), [
+        "ST IIS3DWB:bias=0.25 mg", "ST IIS3DWB:scale_factor=10 ppm",
+        "ADI ADXL357:scale_factor=100 ppm"])
+    sheet, checked = judge_parts(designs, None, PurchaseTerms(), [*parts, SUPERB])
     return designs, sheet, {part["part"]: part for part in checked}
 
 
 def test_every_part_answers_with_a_verdict_and_the_contract_keys(judged):
     _, _, parts = judged
-    assert len(parts) == 16
+    assert len(parts) == 15
     for part in parts.values():
         assert set(CONTRACT) <= set(part) and part["verdict"]
         if not part["usable"]:
@@ -63,17 +68,27 @@ def test_range_rules_a_part_out_in_the_buyers_words(judged):
     assert verdict == "cannot: range 13.8 g needed, part has 8 g"
 
 
-def test_no_noise_density_cannot_be_told(judged):
-    assert judged[2]["ADI ADXL372"]["verdict"] == \
-        "cannot tell: the datasheet gives no noise density"
+def test_a_line_no_datasheet_gives_cannot_be_told_and_says_what_it_needs(judged):
+    """Issue 36, item 1: the ADXL372 gives no noise density, bias or scale factor; its verdict
+    says what each must be (the sheet's own lines: it fixes nothing), never a value it was
+    credited with; it is not usable and reaches nothing."""
+    designs, sheet, parts = judged
+    part = parts["ADI ADXL372"]
+    assert part["verdict"].startswith("cannot tell: needs noise density ≤ ")
+    assert part["verdict"].endswith("(not in its datasheet: ask the vendor)")
+    assert not part["usable"] and part["best_rate_error_rad_s"] is None
+    assert part["needs"]["bias"] == pytest.approx(float(sheet["bias_m_s2"]), rel=1e-12)
+    assert part["assumed"] == []
 
 
 def test_a_part_usable_after_calibration_says_to_what_and_what_it_fails_as_bought(judged):
-    """The ST IIS3DWB (range and bandwidth fit, bias and noise fail as bought): its
-    re-allocation is feasible; the verdict gives ε and η; η 1.83 µm lies beyond every
+    """The ST IIS3DWB with a stated bias of 0.25 mg and scale factor of 10 ppm (range and
+    bandwidth fit, bias and noise fail as bought): its re-allocation is feasible; the
+    verdict gives ε and η, and the reason the values assumed; η 1.37 µm lies beyond every
     route of the table (the rate table reaches 10 µm), which the route's reason says."""
     part = judged[2]["ST IIS3DWB"]
-    assert part["usable"] and not part["meets"]
+    assert part["usable"] and not part["meets"] and part["assumed"] == ["bias", "scale_factor"]
+    assert "bias 250 µg assumed (stated by you, not the datasheet)" in part["reason"]
     assert part["verdict"].startswith("meets after calibration to ε ")
     assert "as bought: " in part["reason"] and "bias" in part["reason"]
     assert part["calibration_route"] is None
@@ -92,7 +107,8 @@ def test_what_a_part_reaches_is_certified_and_near_the_limit(judged):
     assert "the smallest Δω* it reaches is" in part["verdict"] and "°/s" in part["verdict"]
     assert part["lever_arm_min_m"] > float(designs.lever_arm[0])
     fixed = fixed_tolerances(resolve(None), {"noise_density": 75 * UG,
-                                             "bias": part["lines"][3]["part_si"]})
+                                             "bias": part["lines"][3]["part_si"],
+                                             "scale_factor": 100e-6})
     assert smallest_rate_error(replace(designs, rate_error=best * 1.03), fixed) <= best * 1.03
     assert smallest_rate_error(replace(designs, rate_error=best * 0.97), fixed) > best * 0.97
 

@@ -40,9 +40,13 @@ def test_builtin_figures_are_the_datasheets(name, figure, value):
 
 
 def test_builtin_catalogue_every_part_sourced_and_ranged():
+    """Every part says what it is; the STIM300 (a module with gyroscopes, from a secondary
+    source) is not an accelerometer part and is left out (issue 36, item 1)."""
     parts = load_catalogues()
-    assert len(parts) == 15
-    assert all(p.source and p.ranges and 1 <= p.axes <= 3 for p in parts)
+    assert len(parts) == 14
+    assert all(p.source and p.ranges and 1 <= p.axes <= 3 and p.kind for p in parts)
+    assert not any("STIM300" in p.name for p in parts)
+    assert "gyroscope" in _by_name()["Murata SCH16T-K01"].kind
     assert _by_name()["ADI ADXL357"].ranges == pytest.approx((10 * G, 20 * G, 40 * G))
     assert "bandwidth" in _by_name()["ADI ADXL357"].blank  # said, not filled in
 
@@ -77,8 +81,11 @@ def test_check_lines_margins_and_range_choice():
     assert lines["range"]["margin"] == pytest.approx(16 * G / needed)
     assert lines["noise_density"]["margin"] == pytest.approx(2.0)
     assert lines["bandwidth"]["margin"] == pytest.approx(10.0)
-    assert checked["meets"] and checked["failing"] == []
+    assert not checked["meets"] and checked["failing"] == []  # a blank line is not a pass
     assert checked["not_given"] == ["bias", "scale_factor"]
+    given = _part(noise_density=row.noise_density_m_s2_per_rthz / 2, bandwidth=1000.0,
+                  bias_stability=row.bias_m_s2 / 2, scale_factor_stability=row.scale_factor / 2)
+    assert check(given, row, designs, PurchaseTerms())["meets"]
     worse = check(_part(noise_density=row.noise_density_m_s2_per_rthz * 3), row, designs,
                   PurchaseTerms())
     assert not worse["meets"] and worse["failing"] == ["noise_density"]
@@ -115,14 +122,18 @@ def test_infeasible_reallocation_says_why_and_ranking():
     small = Part("small", 3, (1 * G,), "a test", {})
     silent = Part("silent", 3, (40 * G,), "a test", {})
     _, ranked = check_parts(designs, None, PurchaseTerms(), [small, silent, hopeless, good])
-    assert [c["part"] for c in ranked] == ["good", "hopeless", "silent", "small"]
+    assert [c["part"] for c in ranked] == ["good", "silent", "hopeless", "small"]
     assert ranked[0]["meets"] and ranked[0]["reallocation"]["status"] == "optimal"
-    assert ranked[1]["reallocation"]["status"] == "infeasible"
-    assert "fixed tolerances alone" in ranked[1]["reallocation"]["reason"]
-    assert ranked[2]["reallocation"] is None and ranked[2]["failing"] == []
+    # a part that gives nothing fixes nothing: it needs the sheet's own lines, and is not
+    # usable (nobody says it reaches them)
+    assert ranked[1]["reallocation"]["status"] == "optimal" and not ranked[1]["usable"]
+    assert ranked[1]["needs"]["noise_density"] == pytest.approx(
+        row.noise_density_m_s2_per_rthz, rel=1e-12)
+    assert ranked[2]["reallocation"]["status"] == "infeasible"
+    assert "fixed tolerances alone" in ranked[2]["reallocation"]["reason"]
     assert ranked[3]["reallocation"] is None and "range" in ranked[3]["failing"]
     rows = [flat_row(c) for c in ranked]
-    assert rows[2]["reallocation_status"] == "not solved: noise density not given"
+    assert rows[1]["needs_bias_m_s2"] == pytest.approx(row.bias_m_s2, rel=1e-12)
     assert rows[3]["reallocation_status"] == "not solved: range fails"
 
 
@@ -156,10 +167,13 @@ def test_parts_json_contract_and_own_catalogue(capsys, tmp_path):
     mine = tmp_path / "mine.toml"
     mine.write_text('[[part]]\nname = "My part"\naxes = 1\nranges = ["50 g"]\nsource = "mine"\n'
                     'noise_density = { value = "1 ug/rtHz", spec = "max" }\n'
-                    'bandwidth = { value = "1 kHz", spec = "max" }\n')
+                    'bandwidth = { value = "1 kHz", spec = "max" }\n'
+                    'assumed = { bias = "1 ug", scale_factor = "1 ppm" }\n')
     status = main(["parts", "--format", "json", "--catalogue", str(mine)])
     data = json.loads(capsys.readouterr().out)
-    assert status == 0 and len(data["parts"]) == 16
+    assert status == 0 and len(data["parts"]) == 15
+    assert data["parts"][0]["assumed"] == ["bias", "scale_factor"]  # said, on the output
+    assert "assumed (stated by you, not the datasheet)" in data["parts"][0]["reason"]
     for item in data["parts"]:
         assert {"part", "meets", "failing", "source"} <= set(item)
         assert isinstance(item["meets"], bool) and isinstance(item["failing"], list)

@@ -41,7 +41,7 @@ def test_parts_report_holds_the_users_catalogue_and_the_verdicts(tmp_path, capsy
                    "--catalogue", str(EXAMPLES / "my_parts.toml"), "--report", str(out)])
     assert status == 0
     parts = pd.read_csv(out / "parts.csv")
-    assert len(parts) == 16 and parts.part.str.startswith("Example").any()
+    assert len(parts) == 15 and parts.part.str.startswith("Example").any()
     assert parts.verdict.str.startswith("cannot: range 528 g needed").all()
     manifest = json.loads((out / "manifest.json").read_text("utf-8"))
     assert [t["name"] for t in manifest["study"]["tables"]] == ["requirements", "parts"]
