@@ -9,7 +9,7 @@ from .options import Command
 from .output import Output, plain
 
 AXIS_TABLE_KEYS = ["axis", "noise_density_m_s2_per_rthz", "bias_instability_m_s2",
-                   "bias_instability_tau_s", "bias_instability_is_upper_bound",
+                   "bias_instability_tau_s", "bias_instability_status",
                    "record_length_s", "record_length_needed_s"]
 
 

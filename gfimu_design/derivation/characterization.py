@@ -7,12 +7,20 @@ density N, sampled at a rate f (σ = N·√(f/2)), has the overlapping Allan dev
 ``σ_A(τ) = N/√(2τ)`` (so N is not σ_A(1 s), which is N/√2). The density is read on the
 white-noise part of the curve, from its shortest τ while the curve falls with slope −½
 (to within WHITE_SLOPE): the median of ``σ_A(τ)·√(2τ)`` there. The bias instability is the
-curve's minimum over 0.664 (``√(2 ln 2/π)``, IEEE Std 952 for flicker noise), at its τ; where
-the curve still falls at the longest τ the record is too short to show it, and the value
-is only an upper bound (``bias_instability_is_upper_bound``). The overlapping Allan deviation at τ
-from a record of length T is known to a relative 1σ of about ``1/√(2(T/τ − 1))`` (IEEE Std
-952, annex C), so a relative ``uncertainty`` at the bias instability's τ needs ``T = τ·(1 +
-1/(2·uncertainty²))``. The Allan deviations are allantools' ``oadev`` at octave τ.
+curve's minimum over 0.664 (``√(2 ln 2/π)``, IEEE Std 952 for flicker noise), at its τ. The
+overlapping Allan deviation at τ from a record of length T is known to a relative 1σ of
+about ``d = 1/√(2(T/τ − 1))`` (IEEE Std 952, annex C), so a relative ``uncertainty`` at the
+bias instability's τ needs ``T = τ·(1 + 1/(2·uncertainty²))``.
+
+The curve is read only where the record knows it: at τ whose d is at most BOUND_SD (about
+nine clusters or more; the minimum over a few clusters' deviations is biased low, 0.65 of
+the truth in 2 of 8 records). Where it still falls at the longest such τ, the minimum lies
+beyond: every noise adds to the flicker floor (σ_A² = N²/(2τ) + (0.664·B)² + …), so
+``σ_A·(1 + 3d)/0.664`` there is an upper bound of B (one-sided 3σ, normal approximation,
+about 99.9 %). Where no τ is known that well, nothing is claimed: the instability is "not
+resolved by this record" (None), with the record that would know twice its longest τ within
+``uncertainty`` (``bias_instability_status`` says which). The Allan deviations are
+allantools' ``oadev`` at octave τ.
 """
 
 from __future__ import annotations
@@ -27,6 +35,11 @@ WHITE_SLOPE = 0.15
 FLICKER_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)  # 0.664
 DEFAULT_UNCERTAINTY = 0.1
 MIN_CLUSTERS = 2
+BOUND_SD = 0.25
+"""The largest relative 1σ of the deviation at the longest τ read as an upper bound."""
+BOUND_SIGMAS = 3.0
+RESOLVED, BOUND, UNRESOLVED = ("the curve's minimum", "an upper bound (the curve still falls)",
+                               "not resolved by this record")
 
 
 def allan_deviation(values: np.ndarray, rate_hz: float):
@@ -52,20 +65,36 @@ def noise_density(taus: np.ndarray, deviations: np.ndarray) -> float:
     return float(np.median(deviations[points] * np.sqrt(2.0 * taus[points])))
 
 
+def relative_sd(record_s: float, tau_s: float) -> float:
+    """The relative 1σ of an overlapping Allan deviation at ``tau_s`` from a record of
+    ``record_s`` (IEEE Std 952, annex C)."""
+    return 1.0 / math.sqrt(2.0 * max(record_s / tau_s - 1.0, 1e-12))
+
+
 def characterize(values: np.ndarray, rate_hz: float,
                  uncertainty: float = DEFAULT_UNCERTAINTY) -> dict:
     """One axis of a bench log (samples in SI at ``rate_hz``): its Allan curve (``taus_s``,
     ``allan_deviation``), ``noise_density_m_s2_per_rthz``, ``bias_instability_m_s2`` at
-    ``bias_instability_tau_s`` (``bias_instability_is_upper_bound`` where the record ends before
-    the curve's minimum), ``record_length_s`` and ``record_length_needed_s`` for the
-    relative ``uncertainty`` at that τ (module docstring)."""
+    ``bias_instability_tau_s`` with ``bias_instability_status`` (the curve's minimum, an upper
+    bound, or not resolved: None; ``bias_instability_is_upper_bound``), ``record_length_s``
+    and ``record_length_needed_s`` for the relative ``uncertainty`` at that τ, or at the next
+    octave's where the record does not resolve it (module docstring)."""
     taus, deviations = allan_deviation(values, rate_hz)
-    lowest = int(np.argmin(deviations))
-    tau = float(taus[lowest])
+    record = len(values) / rate_hz
+    known = np.array([relative_sd(record, tau) <= BOUND_SD for tau in taus])
+    value: float | None = None
+    status, tau = UNRESOLVED, 2.0 * float(taus[-1])
+    if known.any():
+        last = int(np.flatnonzero(known)[-1])
+        lowest = int(np.argmin(deviations[:last + 1]))
+        tau, value = float(taus[lowest]), float(deviations[lowest]) / FLICKER_FACTOR
+        status = BOUND if lowest == last else RESOLVED
+        if status == BOUND:  # still falling where the record knows the curve
+            value *= 1.0 + BOUND_SIGMAS * relative_sd(record, tau)
     return {"taus_s": taus, "allan_deviation": deviations,
             "noise_density_m_s2_per_rthz": noise_density(taus, deviations),
-            "bias_instability_m_s2": float(deviations[lowest]) / FLICKER_FACTOR,
-            "bias_instability_tau_s": tau,
-            "bias_instability_is_upper_bound": lowest == len(taus) - 1,
-            "record_length_s": len(values) / rate_hz,
+            "bias_instability_m_s2": value, "bias_instability_tau_s": tau,
+            "bias_instability_status": status,
+            "bias_instability_is_upper_bound": status == BOUND,
+            "record_length_s": record,
             "record_length_needed_s": tau * (1.0 + 1.0 / (2.0 * uncertainty**2))}

@@ -176,6 +176,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "bias_instability_m_s2": ("bias instability (Allan minimum / 0.664)", ACCELERATION),
     "bias_instability_tau_s": ("at τ (s)", None),
     "bias_instability_is_upper_bound": ("upper bound only (record too short)", None),
+    "bias_instability_status": ("bias instability read as", None),
     "record_length_s": ("record length (s)", None),
     "record_length_needed_s": ("record needed for that uncertainty (s)", None),
     "catalogue_entry": ("catalogue entry", None),

@@ -19,7 +19,8 @@ from ..version import __version__
 from .plots import allan_plot
 
 AXIS_KEYS = ("noise_density_m_s2_per_rthz", "bias_instability_m_s2", "bias_instability_tau_s",
-             "bias_instability_is_upper_bound", "record_length_s", "record_length_needed_s")
+             "bias_instability_status", "bias_instability_is_upper_bound", "record_length_s",
+             "record_length_needed_s")
 
 
 def _text(text: str) -> str:
@@ -35,8 +36,11 @@ def catalogue_entry(name: str, range_text: str, log: str, axes: dict, worst: str
     bias lines need)."""
     figures = axes[worst]
     density = figures["noise_density_m_s2_per_rthz"] / 9.80665e-6
-    instability = datasheet(figures["bias_instability_m_s2"], ACCELERATION, 3)
     tau = figures["bias_instability_tau_s"]
+    instability = (f"not resolved by this record (it needs {figures['record_length_needed_s']:.3g}"
+                   " s)" if figures["bias_instability_m_s2"] is None else
+                   f"{datasheet(figures['bias_instability_m_s2'], ACCELERATION, 3)}, "
+                   f"{figures['bias_instability_status']},")
     source = (f"bench log {Path(log).name}: {samples} samples at {rate_hz:.6g} Hz, "
               f"gfimu-design {__version__}")
     note = f"worst axis ({worst}) of one unit, Allan deviation"

@@ -12,7 +12,13 @@ import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
-from gfimu_design.derivation.characterization import FLICKER_FACTOR, characterize
+from gfimu_design.derivation.characterization import (
+    BOUND,
+    FLICKER_FACTOR,
+    RESOLVED,
+    UNRESOLVED,
+    characterize,
+)
 from gfimu_design.io.parts_catalogue import load_catalogue
 
 G = 9.80665
@@ -40,13 +46,15 @@ def test_the_noise_density_of_a_known_log_within_ten_percent(density, walk, seed
 
 
 def test_the_bias_instability_is_the_curves_minimum_and_white_noise_has_none_in_the_record():
-    """White noise alone falls to the end of the record: its 'instability' is an upper
-    bound only (flagged); with a random walk the curve turns up, the minimum lies inside
-    and the figure is that minimum over 0.664."""
+    """White noise alone falls to the end of what the record knows: its 'instability' is an
+    upper bound only (flagged, above that τ's deviation by 3σ); with a random walk the curve
+    turns up, the minimum lies inside and the figure is that minimum over 0.664."""
     white = characterize(_log(600.0, 25 * UG, 0.0, 5), RATE)
     assert white["bias_instability_is_upper_bound"]
+    assert white["bias_instability_status"] == BOUND
     walked = characterize(_log(600.0, 25 * UG, 5 * UG, 6), RATE)
     assert not walked["bias_instability_is_upper_bound"]
+    assert walked["bias_instability_status"] == RESOLVED
     assert walked["bias_instability_m_s2"] == pytest.approx(
         walked["allan_deviation"].min() / FLICKER_FACTOR, rel=1e-12)
     tau = walked["bias_instability_tau_s"]
@@ -99,3 +107,45 @@ def test_a_malformed_log_names_the_column(tmp_path, capsys, columns, field):
     assert main(["characterize", str(log)]) == 2
     error = capsys.readouterr().err
     assert field in error and "Traceback" not in error
+
+
+def _flicker(seconds: float, white: float, floor: float, seed: int) -> np.ndarray:
+    """White noise of density ``white`` plus flicker noise whose Allan floor is ``floor``
+    (one-sided PSD h/f with σ_A² = 2·ln 2·h), shaped in the frequency domain, at RATE."""
+    rng = np.random.default_rng(seed)
+    count = int(seconds * RATE)
+    frequency = np.fft.rfftfreq(count, 1.0 / RATE)[1:]
+    level = floor**2 / (2.0 * np.log(2.0))
+    shape = np.sqrt(level / frequency * RATE * count / 4.0)
+    spectrum = np.concatenate([[0.0], (rng.normal(size=len(frequency))
+                                       + 1j * rng.normal(size=len(frequency))) * shape])
+    return rng.normal(size=count) * white * np.sqrt(RATE / 2) + np.fft.irfft(spectrum, count)
+
+
+@pytest.mark.parametrize("seconds", [60.0, 600.0])
+def test_an_upper_bound_is_one(seconds):
+    """Issue 36, item 4: a bias instability labelled an upper bound was 0.65–0.72 of the true
+    value in 2 of 8 records (read where about two clusters remain). Flicker noise of a known
+    floor under white noise, 8 records each of 1 and 10 minutes at 200 Hz: every figure
+    labelled an upper bound is at least the true instability (floor/0.664); every figure is
+    read where the record knows the curve to 25 % (1σ) or not at all."""
+    floor = 20 * UG
+    truth = floor / FLICKER_FACTOR
+    statuses = []
+    for seed in range(8):
+        found = characterize(_flicker(seconds, 100 * UG, floor, seed), RATE)
+        statuses.append(found["bias_instability_status"])
+        if found["bias_instability_status"] == BOUND:
+            assert found["bias_instability_m_s2"] >= truth
+        elif found["bias_instability_status"] == UNRESOLVED:
+            assert found["bias_instability_m_s2"] is None
+    assert BOUND in statuses
+
+
+def test_a_record_too_short_says_so_and_what_it_needs():
+    """Eight samples: no τ is known to 25 % (the shortest has seven clusters); nothing is
+    claimed, and the record it needs is longer than the one given."""
+    found = characterize(_log(8 / RATE, 25 * UG, 0.0, 9), RATE)
+    assert found["bias_instability_status"] == UNRESOLVED
+    assert found["bias_instability_m_s2"] is None
+    assert found["record_length_needed_s"] > found["record_length_s"]
