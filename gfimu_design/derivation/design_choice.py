@@ -18,7 +18,8 @@ bandwidth needs the sheet's noise bandwidth.
 
 ``parts_cost`` is the packages times the part's price where the catalogue gives one (none is
 invented); the Pareto front is over lever arm, calibration demand and, where every design
-has a price, that cost.
+has a price in one currency, that cost (prices in different currencies are never compared
+as plain numbers: no exchange rate is invented either).
 
 Pruning, cheapest first, so that only what can win is searched: a part whose range (at that
 layout and lever arm, :func:`.purchase.measurement_range`) or bandwidth fails is out; routes
@@ -296,12 +297,13 @@ def non_dominated(objectives: np.ndarray) -> np.ndarray:
 def _ranked(table: pd.DataFrame) -> pd.DataFrame:
     """The designs ranked: least calibration demand (the coarsest route) first, then the
     fewest accelerometers, the smallest lever arm, the largest margin; ``pareto`` over
-    lever arm, calibration demand and, where every design has a price, parts cost."""
+    lever arm, calibration demand and, where every design has a price in one currency,
+    parts cost."""
     if table.empty:
         return table.assign(pareto=pd.Series(dtype=bool)).drop(columns="route_rank")
     demand = table["route_rank"].max() - table["route_rank"]  # finer route, more demand
     objectives = [table["lever_arm_m"].to_numpy(float), demand.to_numpy(float)]
-    if table["parts_cost"].notna().all():
+    if table["parts_cost"].notna().all() and table["currency"].nunique() == 1:
         objectives.append(table["parts_cost"].to_numpy(float))
     table = table.assign(pareto=non_dominated(np.stack(objectives, axis=1)), demand=demand)
     table = table.sort_values(["demand", "accelerometers", "lever_arm_m", "margin"],

@@ -13,6 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
+from ..io.spreadsheet_safety import neutralised_frame
 from ..io.strict_json import dumps
 from ..io.units import ACCELERATION, NOISE_DENSITY, datasheet
 from ..version import __version__
@@ -64,7 +65,7 @@ def write_characterization(out_dir: str | Path, record: dict, curves: dict,
                           for name, (taus, deviations) in curves.items()
                           for tau, deviation in zip(taus, deviations)])
     with atomic_output(out_dir, folder=True) as folder:
-        table.to_csv(folder / "allan.csv", index=False)
+        neutralised_frame(table).to_csv(folder / "allan.csv", index=False)  # a header's text
         files = ["allan.csv"]
         if entry is not None:
             (folder / "part.toml").write_text(entry, encoding="utf-8")

@@ -266,3 +266,18 @@ def test_the_issue_example_is_no_longer_a_recommendation(capsys):
                  "ST IIS3DWB:scale_factor=1e-3"]) == 3
     record = json.loads(capsys.readouterr().out)
     assert not any(row["part"] == "ST IIS3DWB" for row in record["designs"])
+
+
+def test_prices_in_different_currencies_are_not_compared():
+    """Issue 37: a 600 JPY design was marked dominated by a 300 EUR one. With two currencies
+    the cost is no Pareto axis (no exchange rate is invented), so a design is dominated only
+    on size and calibration demand, as without prices."""
+    yen = dataclasses.replace(GOOD, name="yen part", price=100.0, currency="JPY")
+    euro = dataclasses.replace(GOOD, name="euro part", price=50.0, currency="EUR")
+    unpriced, _ = choose(make_designs(DESIGN), None, PurchaseTerms(), [GOOD], load_routes(),
+                         housing("100 mm cube"), ("six",))
+    table, _ = choose(make_designs(DESIGN), None, PurchaseTerms(), [yen, euro], load_routes(),
+                      housing("100 mm cube"), ("six",))
+    assert set(table.currency) == {"JPY", "EUR"}
+    for name in ("yen part", "euro part"):
+        assert list(table[table.part == name].pareto) == list(unpriced.pareto)

@@ -149,3 +149,14 @@ def test_a_record_too_short_says_so_and_what_it_needs():
     assert found["bias_instability_status"] == UNRESOLVED
     assert found["bias_instability_m_s2"] is None
     assert found["record_length_needed_s"] > found["record_length_s"]
+
+
+@pytest.mark.parametrize("header", ["=1+2", "@SUM", "+cmd|' /C calc'!A0", "-2+3"])
+def test_an_axis_header_never_reaches_allan_csv_as_a_formula(tmp_path, header):
+    """Issue 37: an axis named like a formula is written to allan.csv with a leading quote,
+    as every other CSV the tool writes."""
+    log = _write(tmp_path / "b.csv", {"t": np.arange(2000) / RATE,
+                                      header: _log(10.0, 25 * UG, 0.0, 11)})
+    assert main(["characterize", str(log), "--out", str(tmp_path / "rep")]) == 0
+    axes = set(pd.read_csv(tmp_path / "rep" / "allan.csv").axis)
+    assert axes == {"'" + header}
