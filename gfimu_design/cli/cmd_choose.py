@@ -48,6 +48,19 @@ def _apart_rows(table) -> list[dict]:
              "needs_text": needs_text(row["needs"])} for row in table.to_dict("records")]
 
 
+def _assumptions(tolerances) -> str:
+    """What every candidate takes that no datasheet or route gives: the cross-axis residual
+    after calibration, at its technology limit."""
+    from ..derivation.tolerances import resolve
+    from ..io.units import RATIO, datasheet
+
+    limit = resolve(tolerances)["cross_axis"]
+    value = limit.fixed if limit.fixed is not None else limit.lower
+    return (f"cross-axis residual after calibration taken as {datasheet(value, RATIO, 3)} "
+            "(its technology limit, or --fix cross_axis): no datasheet or route gives it; "
+            "each part's other lines are its datasheet's unless listed under assumed")
+
+
 def _infeasible(searched: dict) -> str:
     """Why no design is ranked: none meets Δω*, or none backed by its datasheet does."""
     apart = len(searched["needing_figures"])
@@ -85,7 +98,8 @@ def _choose(args):
               "layouts": ",".join([*layouts, *arrays]), "candidates_searched":
               searched["candidates_searched"], "designs_found": len(table),
               "pareto_designs": int(table.pareto.sum()) if len(table) else 0,
-              "designs_needing_figures": len(searched["needing_figures"])}
+              "designs_needing_figures": len(searched["needing_figures"]),
+              "assumptions": _assumptions(tolerances)}
     rows = [{key: plain(value) for key, value in row.items()}
             for row in table.to_dict("records")]
     ending = {} if len(table) else {"exit_status": EXIT_INFEASIBLE,

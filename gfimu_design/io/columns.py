@@ -167,6 +167,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "pareto_designs": ("on the Pareto front (size, calibration)", None),
     "designs_needing_figures": ("designs that need a figure no datasheet gives (apart)", None),
     "needs_text": ("what the part must give (not in its datasheet)", None),
+    "assumptions": ("assumed by every design", None),
     "packages": ("packages of the part", None),
     "parts_cost": ("parts cost (packages × price)", None), "currency": ("currency", None),
     # a part characterized from its bench log
