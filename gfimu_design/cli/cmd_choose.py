@@ -72,8 +72,20 @@ def _infeasible(searched: dict) -> str:
     return f"{text}; {_closest_text(searched['closest'])}"
 
 
+def _layouts(args) -> tuple:
+    """The built-in layouts --layouts names (all that observe the rate by default)."""
+    from ..derivation.design_choice import LAYOUTS
+
+    layouts = tuple(args.layouts.split(",")) if args.layouts else LAYOUTS
+    if not set(layouts) <= set(LAYOUTS):
+        raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)} (the "
+                                    "built-in layouts that observe the rate)", args.layouts,
+                         "--layouts")
+    return layouts
+
+
 def _choose(args):
-    from ..derivation.design_choice import LAYOUTS, choose
+    from ..derivation.design_choice import choose
 
     if args.bound not in (None, "joint"):
         raise InputError("bound", "joint, or none (choose certifies every candidate in the joint "
@@ -83,11 +95,7 @@ def _choose(args):
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
         refuse_unused(args, ["lever_arm_range"], "with choose (it tries the lever arms)")
-    layouts = tuple(args.layouts.split(",")) if args.layouts else LAYOUTS
-    if not set(layouts) <= set(LAYOUTS):
-        raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)} (the "
-                                    "built-in layouts that observe the rate)", args.layouts,
-                         "--layouts")
+    layouts = _layouts(args)
     check_report(args)
     parts = catalogue(args)
     designs, terms, routes, box = grid.designs(), purchase_terms(args), calibration_routes(

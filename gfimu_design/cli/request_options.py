@@ -12,7 +12,7 @@ import os
 from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
-from ..io.fields import CHOICES, DEFAULT_DESIGN, DESIGN_AXES
+from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES
 from .options import add_array, add_bound, add_convention, add_housing, field_option, option_name
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
@@ -58,10 +58,13 @@ def add_yield(p):
     """``--yield`` (or ``--yield-fraction``, the field's own name) and ``--yield-model``: what
     the ``yield`` grade asks and assumes."""
     field_option(p, "yield_fraction", shown="0.9973, i.e. 99.73 %", also=("--yield",))
-    p.add_argument("--yield-model", choices=CHOICES["yield_model"], default=None,
-                   help="with --bound yield: how each error spreads over production, "
-                        "independently per accelerometer: normal (default: σ = tolerance/3, "
-                        "units outside the box screened out) or uniform over the box")
+    p.add_argument("--yield-model", metavar="MODEL", default=None,
+                   help="with --bound yield: what each line's tolerance is, over production: "
+                        "normal (default: a ±3σ limit of a normal spread, of the length for "
+                        "a vector error; out-of-spec parts screened out) or uniform (a "
+                        "guaranteed maximum, spread flat), then LINE=SPEC (SPEC 3sigma, 95%%"
+                        " or max) and LINE correlation=RHO (errors shared within a lot), "
+                        "comma-separated: 'normal, position=max, bias correlation=0.5'")
 
 
 def add_purchase(p):

@@ -99,10 +99,16 @@ def read_against(name: str, combination: str, sigmas: float, production=None) ->
     if name == "noise_density":
         return "typ (datasheets give a typical density; k·σ covers the spread)"
     if production is not None:
-        spread = (f"a ±{production.sigmas:g}σ limit of the production spread (the yield "
-                  f"assumes σ = this line/{production.sigmas:g}, out-of-box units screened out)"
-                  if production.distribution == "normal" else
-                  "the limit of a spread uniform up to this line (out-of-box units screened)")
+        spread = {"3sigma": "a ±3σ limit of the production spread (99.73 % of parts inside "
+                            "it; out-of-spec parts screened out)",
+                  "95%": "a 95 % figure of the production spread (95 % of parts inside it; "
+                         "out-of-spec parts screened out)",
+                  "max": "a guaranteed maximum (every part inside it, spread flat up to it)"}[
+            production.spec(name)]
+        if name in ("cross_axis", "misalignment", "position"):
+            spread += "; the limit is of the error's length (a vector)"
+        if production.correlation.get(name):
+            spread += f"; errors shared within a lot, correlation {production.correlation[name]:g}"
         where = ("the calibration report of the assembled units: "
                  if name in ("misalignment", "position") else "")
         return where + spread

@@ -73,9 +73,10 @@ MAX_UNITS = 200_000
 STATES_ADDED = 3
 """The worst units' states each design round adds to the surrogate's set."""
 SEED = 20261218
-VARIANCE = {"uniform": np.array([1 / 3, 1 / 3, 1 / 4, 0.0, 1 / 4, 1 / 5])}
-"""Variance of each scalar error at unit tolerance, by TOLERANCES (noise: none, it takes its
-worst sign), for the uniform model: ±1, the disc, the ball; a normal model's is 1/sigmas²."""
+FLAT_VARIANCE = {"bias": 1 / 3, "scale_factor": 1 / 3, "cross_axis": 1 / 4,
+                 "misalignment": 1 / 4, "position": 1 / 5}
+"""Variance of each scalar of a line spread flat at unit tolerance (a guaranteed maximum):
+±1, the disc, the ball; a normal line's is its σ² (:meth:`ProductionModel.sigma`)."""
 
 
 def lower_bound(meeting: int, drawn: int, confidence: float = CONFIDENCE) -> float:
@@ -117,10 +118,14 @@ def allowed_failures(drawn: int, fraction: float) -> int:
 
 
 def _variance(model: ProductionModel) -> np.ndarray:
-    """Each scalar error's variance at unit tolerance (by TOLERANCES)."""
-    if model.distribution in VARIANCE:
-        return VARIANCE[model.distribution]
-    return np.where(np.array(TOLERANCES) == "noise_density", 0.0, 1.0 / model.sigmas**2)
+    """Each scalar error's variance at unit tolerance (by TOLERANCES; noise: none, it takes
+    its worst sign)."""
+    def variance(line: str) -> float:
+        if line == "noise_density":
+            return 0.0
+        sigma = model.sigma(line)
+        return FLAT_VARIANCE[line] if sigma is None else sigma**2
+    return np.array([variance(line) for line in TOLERANCES])
 
 
 def state_spreads(model: JointModel, states: list, variance: np.ndarray):
@@ -240,7 +245,7 @@ def design_sheet(model: JointModel, production: ProductionModel, rate_error: flo
     variance = _variance(production)
     units = design_units(production.fraction)
     allowed = int(DESIGN_SHARE * (1.0 - production.fraction) * units)
-    z, states = float(production.sigmas), list(states)
+    z, states = DEFAULT_SIGMAS, list(states)
     status, t = "infeasible", np.full(len(c), np.nan)
     for rounds in range(1, DESIGN_ROUNDS + 1):
         spreads, noise = state_spreads(model, states, variance)
@@ -348,11 +353,14 @@ def _figures(check: UnitsCheck, rate_error: float, drawn: int, failing: int,
 YIELD_STRUCTURES = ("yield_model", "yield_contributors", "yield_curve")
 """Columns that hold a structure (an object or a list), as JSON text in a table (one flat
 cell a CSV or Parquet file keeps) and as the structure in a record (:func:`decoded`)."""
-YIELD_COLUMNS = ("yield_asked", "yield_estimate", "yield_lower_bound", "units_drawn",
+YIELD_COLUMNS = ("yield_asked", "screened_fraction", "yield_estimate", "yield_lower_bound",
+                 "units_drawn",
                  "units_failing", "units_undecided", "ppm_out_of_spec", "ppm_upper_bound",
                  "cpk", "worst_unit_rate_error_rad_s",
                  "yield_model", "yield_contributors", "yield_curve")
-"""The columns a yield row adds to ALLOCATION_COLUMNS (the contract: JSON keys)."""
+"""The columns a yield row adds to ALLOCATION_COLUMNS (the contract: JSON keys;
+``screened_fraction``: the units an unscreened production would have outside the box, which
+the yield's units are drawn without)."""
 
 
 def decoded(record: dict) -> dict:
@@ -370,9 +378,9 @@ def encoded(record: dict) -> dict:
 def production_of(record: dict) -> ProductionModel:
     """The production model a yield record (structures decoded) was allocated under."""
     model = record["yield_model"]
-    sigmas = model["sigma_per_tolerance"]
     return ProductionModel(float(record["yield_asked"]), model["distribution"],
-                           1.0 / sigmas if sigmas else DEFAULT_SIGMAS)
+                           dict(model["specs"]), {line: rho for line, rho in
+                                                  model["correlation"].items() if rho})
 
 
 def _start_states(model: JointModel, lower, fixed) -> list:
@@ -386,7 +394,8 @@ def _start_states(model: JointModel, lower, fixed) -> list:
 def _row_extra(result: YieldResult, model: JointModel, rate_error: float, production):
     """The YIELD_COLUMNS of one point, and its witness (the worst unit at its worst state)."""
     extra: dict = dict.fromkeys(YIELD_COLUMNS, np.nan)
-    extra.update(yield_asked=production.fraction, yield_model=json.dumps(production.record()))
+    extra.update(yield_asked=production.fraction, yield_model=json.dumps(production.record()),
+                 screened_fraction=production.screened_fraction(len(model.array.positions)))
     if result.check is None or result.figures is None:
         return extra | {"yield_contributors": None, "yield_curve": None}, None
     worst = result.check.worst

@@ -123,6 +123,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "witness": ("witness (a unit and state attaining it)", None),
     # the yield grade (derivation.yield_allocation)
     "yield_asked": ("yield asked: fraction of units within Δω*", RATIO),
+    "screened_fraction": ("units an unscreened production has outside the box (screened)",
+                          RATIO),
     "yield_estimate": ("fraction of the drawn units proved within Δω*", RATIO),
     "yield_lower_bound": ("its 95 % lower bound (Clopper–Pearson)", RATIO),
     "units_drawn": ("units drawn to certify it (fresh)", None),
@@ -243,7 +245,8 @@ REQUIREMENT_SECTIONS = (
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
                                       "exchange_iterations", "search_nodes")),
     ("Yield (certified unit by unit on units drawn from the production model)",
-     ("yield_asked", "yield_estimate", "yield_lower_bound", "units_drawn", "units_failing",
+     ("yield_asked", "screened_fraction", "yield_estimate", "yield_lower_bound", "units_drawn",
+      "units_failing",
       "units_undecided", "ppm_out_of_spec", "ppm_upper_bound", "cpk",
       "worst_unit_rate_error_rad_s", "yield_model")),
     (DESIGN_SECTION, ("layout", "convention", "combination", "lever_arm_m",

@@ -25,8 +25,9 @@ file)::
     noise_bandwidth = "100 Hz"
     noise_sigmas = 3
     # yield_fraction = "99.73 %"   # bound = "yield" only: the fraction P of units that must
-    # yield_model = "normal"       # meet Δω*, and how errors spread: normal (σ = tolerance/3,
-                                   # screened to the box) | uniform
+    # yield_model = "normal"       # meet Δω*, and what each line's tolerance is: normal (a
+                                   # ±3σ limit, of a vector's length) | uniform (a maximum),
+                                   # then "LINE=3sigma|95%|max", "LINE correlation=0.5"
 
     [tolerances.position]          # any of bias, scale_factor, cross_axis, noise_density,
     lower = "1 um"                 # misalignment, position; keys lower, upper, reference,
@@ -53,7 +54,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..derivation.design_points import DesignGrid, Designs
-from ..derivation.production import ProductionModel
+from ..derivation.production import ProductionModel, parse_model
 from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.tolerances import (
     DEFAULT_TOLERANCES,
@@ -184,8 +185,8 @@ def _production(merged: dict, given: dict) -> ProductionModel:
             raise InputError(key, f"no {key} with bound {merged['bound']} (only the yield "
                                   "grade reads it: --bound yield, or bound = \"yield\" in a "
                                   "file)", given[key])
-    return ProductionModel(quantity(merged["yield_fraction"], "yield_fraction"),
-                           choice(merged["yield_model"], "yield_model"))
+    return parse_model(merged["yield_model"], quantity(merged["yield_fraction"],
+                                                       "yield_fraction"))
 
 
 def _housed(given: dict, array) -> float:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION, DEFAULT_FRACTION, DISTRIBUTIONS
+from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION, DEFAULT_FRACTION
 from ..errors import InputError
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION
 from ..physics.checks import non_negative, positive
@@ -62,8 +62,7 @@ FIELDS: dict[str, Field] = {
                                              "state"),
 }
 
-CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS),
-           "yield_model": DISTRIBUTIONS}
+CHOICES = {"convention": tuple(CONVENTIONS), "bound": BOUNDS, "combination": tuple(COMBINATIONS)}
 
 DESIGN_AXES = ("lever_arm", "omega_min", "rate_error", "specific_force", "omega_max",
                "angular_accel")

@@ -52,7 +52,12 @@ def test_requirements_by_yield_gives_the_certified_sheet_the_joint_beside_and_a_
     assert record["yield_lower_bound"] >= 0.9973
     assert record["units_failing"] <= record["units_drawn"] * (1 - record["yield_estimate"]) + 0.5
     assert record["yield_model"]["distribution"] == "normal"
-    assert record["yield_model"]["sigma_per_tolerance"] == pytest.approx(1 / 3, rel=1e-12)
+    # each line a ±3σ limit of its length: σ = t/3 for a scalar, the Rayleigh and Maxwell
+    # quantiles of 99.73 % for a tilt or cross-axis vector and a position error (issue 36)
+    assert record["yield_model"]["sigma_per_tolerance"] == pytest.approx(
+        {"bias": 1 / 3, "scale_factor": 1 / 3, "cross_axis": 0.290752, "misalignment": 0.290752,
+         "position": 0.265781}, rel=1e-5)
+    assert record["screened_fraction"] == pytest.approx(1 - 0.9973002**30, rel=1e-5)
     assert record["joint_status"] == "optimal" and record["joint_cost_ratio"] <= 0.5
     assert len(record["yield_contributors"]) == 6
     assert len(record["yield_curve"]["yield"]) == len(record["yield_curve"]["rate_error_rad_s"])
@@ -63,10 +68,10 @@ def test_requirements_by_yield_gives_the_certified_sheet_the_joint_beside_and_a_
 
 @pytest.mark.slow
 def test_an_infeasible_yield_says_why_and_gives_ways_out(capsys):
-    """Δω* = 0.02 °/s: even the best achievable tolerances leave more units beyond it than
+    """Δω* = 0.015 °/s: even the best achievable tolerances leave more units beyond it than
     P allows (an upper bound of the yield, checked on drawn units, not the surrogate's
     word); exit 3, one line of reason, and the joint grade's ways out, which suffice."""
-    assert main(["requirements", "--bound", "yield", "--rate-error", "0.02 deg/s",
+    assert main(["requirements", "--bound", "yield", "--rate-error", "0.015 deg/s",
                  "--format", "json"]) == 3
     captured = capsys.readouterr()
     record = json.loads(captured.out)
@@ -74,6 +79,6 @@ def test_an_infeasible_yield_says_why_and_gives_ways_out(capsys):
     assert "best achievable tolerances meet Δω* on only" in record["reason"]
     assert "(95 %) against 0.9973 asked" in record["reason"]
     ways = {way["remedy"]: way for way in record["remedies"]}
-    assert ways["rate_error"]["value_si"] > 0.02 * 3.14159 / 180
+    assert ways["rate_error"]["value_si"] > 0.015 * 3.14159 / 180
     assert "the joint grade's way out" in ways["rate_error"]["text"]
     assert "Warning" not in captured.err and len(captured.err.strip().splitlines()) == 1

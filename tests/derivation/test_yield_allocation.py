@@ -191,3 +191,68 @@ def test_a_sheet_twice_as_loose_draws_the_same_units_twice_as_large():
 def test_cpk_is_the_distance_to_the_limit_in_three_sigmas():
     """Cpk of values 1, 2, 3 against an upper limit of 5: (5 − 2)/(3·1) = 1, exactly."""
     assert cpk(np.array([1.0, 2.0, 3.0]), 5.0) == pytest.approx(1.0, rel=1e-15)
+
+
+@pytest.mark.parametrize("spec, coverage", [("3sigma", 0.9973002), ("95%", 0.95)])
+def test_a_vector_tolerance_is_a_limit_of_its_length_at_the_stated_coverage(spec, coverage):
+    """Issue 36, item 3: each component normal with σ = t/3 left only 98.9 % of tilts and
+    97.1 % of position errors inside a '±3σ' line. Now σ is the Rayleigh (2-D) and Maxwell
+    (3-D) quantile, so the unscreened law puts the stated share of lengths inside the line:
+    10^6 draws each, to 5·binomial σ."""
+    from gfimu_design.derivation.production import unit_sigma
+
+    rng = np.random.default_rng(3)
+    count = 1_000_000
+    for width in (1, 2, 3):
+        draws = rng.normal(scale=unit_sigma(width, coverage), size=(count, width))
+        inside = float(np.mean(np.linalg.norm(draws, axis=-1) <= 1.0))
+        assert inside == pytest.approx(coverage, abs=5 * math.sqrt(coverage * (1 - coverage)
+                                                                    / count))
+    assert unit_sigma(1, 0.9973002039367398) == pytest.approx(1 / 3, rel=1e-9)
+
+
+def test_the_screened_fraction_is_what_an_unscreened_production_puts_outside():
+    """``screened_fraction``: 1 − Π coverage^n for independent lines (a six-unit at ±3σ on
+    every line: 7.8 %; at 95 % on the bias: 1 − 0.95^6·0.9973^24); 0 where every line is a
+    guaranteed maximum; and, with lots sharing the bias, counted on drawn units — a lot
+    correlation of 0.9 screens fewer units than independence (errors cluster), to 3·binomial
+    σ of its 20 000 units."""
+    from gfimu_design.derivation.production import parse_model
+
+    c3 = math.erf(3 / math.sqrt(2))
+    assert ProductionModel().screened_fraction(6) == pytest.approx(1 - c3**30, rel=1e-12)
+    assert parse_model("normal, bias=95%").screened_fraction(6) == pytest.approx(
+        1 - 0.95**6 * c3**24, rel=1e-12)
+    assert ProductionModel(distribution="uniform").screened_fraction(6) == 0.0
+    independent = parse_model("uniform, bias=95%").screened_fraction(6)
+    shared = parse_model("uniform, bias=95%, bias correlation=0.9").screened_fraction(6)
+    assert independent == pytest.approx(1 - 0.95**6, rel=1e-12)
+    assert shared < independent - 3 * math.sqrt(independent * (1 - independent) / 20000)
+
+
+def test_lots_share_errors_and_every_part_stays_inside_its_box():
+    """A bias correlation of 0.5 within a unit: the parts of one unit are correlated about
+    as stated (0.5 before screening; the screen trims it a little), every part is inside its
+    box, and a spec-less model is independent (correlation about 0)."""
+    from gfimu_design.derivation.production import parse_model
+
+    draws = standard_units(parse_model("normal, bias correlation=0.5"), 20000, 4, 7)["bias"]
+    assert np.all(np.abs(draws) <= 1.0)
+    first, second = draws[:, 0, 0], draws[:, 1, 0]
+    assert np.corrcoef(first, second)[0, 1] == pytest.approx(0.5, abs=0.05)
+    alone = standard_units(ProductionModel(), 20000, 4, 7)["bias"]
+    assert abs(np.corrcoef(alone[:, 0, 0], alone[:, 1, 0])[0, 1]) < 0.03
+
+
+@pytest.mark.parametrize("text, bad", [
+    ("normal, bias=2sigma", "bias=2sigma"), ("normal, height=max", "height=max"),
+    ("normal, position=max, position correlation=0.5", "position correlation=0.5"),
+    ("normal, bias correlation=1", "bias correlation=1.0"), ("gaussian", "gaussian"),
+    ("normal, bias", "bias")])
+def test_a_malformed_production_model_names_the_field(text, bad):
+    from gfimu_design.derivation.production import parse_model
+    from gfimu_design.errors import InputError
+
+    with pytest.raises(InputError) as caught:
+        parse_model(text)
+    assert caught.value.field == "yield_model" and bad in str(caught.value)
