@@ -311,6 +311,8 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
                                          for r in results]
     frame["certified_upper_rad_s"] = [r.worst.upper if r.witness and r.worst else np.nan
                                       for r in results]
+    frame["certificate_gap"] = frame["certified_upper_rad_s"] / frame[
+        "witness_rate_error_rad_s"]
     frame["exchange_iterations"] = [r.exchanges for r in results]
     frame["search_nodes"] = [r.nodes for r in results]
     _refuse_contradictions(frame)

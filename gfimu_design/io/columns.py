@@ -118,6 +118,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     # the joint grade
     "witness_rate_error_rad_s": ("rate error its witness attains", ANGULAR_RATE),
     "certified_upper_rad_s": ("certified upper bound of the rate error", ANGULAR_RATE),
+    "certificate_gap": ("certified bound over the witness (the sheet at most this much "
+                        "stricter than needed)", None),
     "exchange_iterations": ("exchange iterations", None),
     "search_nodes": ("branch-and-bound nodes", None),
     "witness": ("witness (a unit and state attaining it)", None),
@@ -243,7 +245,8 @@ REQUIREMENT_SECTIONS = (
     (SHEET_SECTION, ("bound", "grade", *(TOLERANCE_KEYS[n] for n in TOLERANCES),
                      "calibration_route", "calibration_reason")),
     ("Joint worst case (certified)", ("witness_rate_error_rad_s", "certified_upper_rad_s",
-                                      "exchange_iterations", "search_nodes")),
+                                      "certificate_gap", "exchange_iterations",
+                                      "search_nodes")),
     ("Yield (certified unit by unit on units drawn from the production model)",
      ("yield_asked", "screened_fraction", "yield_estimate", "yield_lower_bound", "units_drawn",
       "units_failing",

@@ -252,3 +252,14 @@ def test_a_degenerate_lever_arm_is_refused_on_the_command_line(bound, capsys):
     assert main(["requirements", "--lever-arm", "1e-12 m", "--bound", bound]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and "--lever-arm" in error and "1e-12 m" in error
+
+
+def test_the_certificate_gap_is_stated_on_the_sheet():
+    """Issue 36, item 5: every joint row says how far its certified bound lies above what
+    its witness attains (the exact worst case is between them); on the built-in design the
+    exchange's 1 % aim and the search's own precision leave it within 2 % (1.014 here)."""
+    table, witnesses = allocate_joint(_designs(), resolve(None))
+    row = table.iloc[0]
+    assert row.certificate_gap == pytest.approx(
+        row.certified_upper_rad_s / replay(witnesses[0]), rel=1e-9)
+    assert 1.0 <= row.certificate_gap <= 1.02
