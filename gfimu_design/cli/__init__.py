@@ -38,6 +38,7 @@ import sys
 import threading
 
 from ..errors import (
+    EXIT_BAD_INPUT,
     EXIT_INTERNAL,
     EXIT_INTERRUPTED,
     EXIT_OK,
@@ -169,16 +170,43 @@ def _watched(args):
         shown.close()
 
 
-def main(argv=None) -> int:
-    """Run the CLI; returns the exit status (see the module docstring)."""
-    argv = sys.argv[1:] if argv is None else list(argv)
+def _not_utf8(argv: list[str]) -> str | None:
+    """The message for the first argument that is not UTF-8 text (the shell passed bytes
+    that Python could only keep as surrogates, ``--name $'caf\\xe9'``), naming its option;
+    None where every argument is text."""
+    for index, arg in enumerate(argv):
+        try:
+            arg.encode("utf-8")
+        except UnicodeEncodeError:
+            option, _, value = arg.partition("=") if arg.startswith("--") else ("", "", arg)
+            if not option and index and argv[index - 1].startswith("-"):
+                option = argv[index - 1]
+            shown = value.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+            return (f"{PROG}: error: {option or f'argument {index + 1}'}: expected UTF-8 "
+                    f"text, got {shown!r} (its bytes are not UTF-8)")
+    return None
+
+
+def _parsed(argv: list[str]):
+    """The parsed arguments, or the exit status where they end the run: not UTF-8 text,
+    a usage error, --help or --version, or Ctrl-C while they are read."""
+    if (refused := _not_utf8(argv)) is not None:
+        print(refused, file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
-        args = build_parser(_command_of(argv) or "").parse_args(argv)  # "": none built
+        return build_parser(_command_of(argv) or "").parse_args(argv)  # "": none built
     except SystemExit as done:  # usage error (2), or --help / --version (0)
         return done.code if isinstance(done.code, int) else EXIT_INTERNAL
     except KeyboardInterrupt:  # Ctrl-C while the command is being read: nothing begun
         print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def main(argv=None) -> int:
+    """Run the CLI; returns the exit status (see the module docstring)."""
+    args = _parsed(sys.argv[1:] if argv is None else list(argv))
+    if isinstance(args, int):
+        return args
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
     try:

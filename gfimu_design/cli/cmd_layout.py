@@ -37,6 +37,19 @@ def _problem(args):
         raise err.at(f"--{err.field}") from None
 
 
+def _seed(text: str) -> int:
+    """A seed of the random starts: an integer >= 0 (argparse reports anything else)."""
+    import argparse
+
+    try:
+        seed = int(text)
+    except ValueError:
+        seed = -1
+    if seed < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return seed
+
+
 def _optimise_layout(args):
     from ..derivation.layout_optimisation import OPTIMISED, optimise_layout
     from ..io.array_files import array_text, check_array_file, write_array
@@ -99,7 +112,8 @@ def _setup(p):
                         "matrix's condition; the result is certified in --bound's grade")
     p.add_argument("--starts", type=int, default=4,
                    help="random starts besides the built-in layouts of the same count (default 4)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random starts (default 0)")
+    p.add_argument("--seed", type=_seed, default=0,
+                   help="seed of the random starts, an integer >= 0 (default 0)")
     p.add_argument("--evaluations", type=int, default=3000,
                    help="criterion evaluations per start (default 3000)")
     p.add_argument("--out", metavar="FILE.toml", default=None,

@@ -3,11 +3,15 @@
 The first column is the time in seconds (``t``, ``time``; a unit in its header, ``time
 [ms]``, is read); every other column is one axis, in m/s² unless its header names a unit
 (``x [mg]``, ``ay (g)``, ``z [m/s^2]``). Samples must be evenly spaced (each step within
-STEP_RTOL of the median) and at least MIN_SAMPLES long.
+STEP_RTOL of the median) and at least MIN_SAMPLES long. Refused, naming the file and the
+column: a log that is not a regular file (a folder, a pipe, a device), a bracket left open
+(``x [mg`` is not read as m/s²), two columns that name one axis (``x [g]``, ``x [mg]``),
+and an axis that never changes (a stuck channel has no noise to read).
 """
 
 from __future__ import annotations
 
+import io
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .toml_files import read_bytes
 from .units import ACCELERATION, Kind, parse_quantity
 
 TIME = Kind("a time", (0, 1, 0), "s", "'s' or 'ms'")
@@ -40,13 +45,15 @@ class BenchLog:
 def _unit(header: str, kind: Kind, default: str, where: str) -> tuple[str, float]:
     """The column's name and the SI value of one of its units (from ``name [unit]``)."""
     match = HEADER.match(header)
-    name, unit = (match["name"], match["unit"]) if match else (header, None)
+    expected = f"a column header 'name [unit]' with a unit of {kind.name} ({kind.examples})"
+    if match is None:  # a bracket left open, or text after the unit
+        raise InputError("log", expected, header, where, note="its brackets do not close")
+    name, unit = match["name"], match["unit"]
     try:
         return name or header, parse_quantity(f"1 {unit.strip() or default}" if unit else
                                               f"1 {default}", kind, where)
     except InputError:
-        raise InputError(where, f"a column header 'name [unit]' with a unit of {kind.name} "
-                                f"({kind.examples})", header) from None
+        raise InputError("log", expected, header, where) from None
 
 
 def read_log(path: str | Path) -> BenchLog:
@@ -55,10 +62,9 @@ def read_log(path: str | Path) -> BenchLog:
     import pandas as pd
 
     where = str(path)
+    data = read_bytes(Path(path), "bench-log CSV")
     try:
-        frame = pd.read_csv(path)
-    except FileNotFoundError:
-        raise InputError("log", "an existing CSV file", where) from None
+        frame = pd.read_csv(io.BytesIO(data))
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
         raise InputError("log", "a CSV file (a header row, then numbers)", where,
                          note=str(err)) from None
@@ -71,8 +77,9 @@ def read_log(path: str | Path) -> BenchLog:
         numbers = pd.to_numeric(frame[column], errors="coerce").to_numpy(dtype=float)
         bad = np.flatnonzero(~np.isfinite(numbers))
         if bad.size:
-            raise InputError(f"{where}: column {column!r}", "a number in every row",
-                             f"row {bad[0] + 2}: {frame[column].iloc[bad[0]]!r}")
+            raise InputError("log", "a number in every row",
+                             f"row {bad[0] + 2}: {frame[column].iloc[bad[0]]!r}",
+                             f"{where}: column {column!r}")
         values[column] = numbers
     time = values.pop(columns[0]) * time_unit
     if len(time) < MIN_SAMPLES:
@@ -81,10 +88,19 @@ def read_log(path: str | Path) -> BenchLog:
     step = float(np.median(steps))
     if not step > 0 or np.any(np.abs(steps - step) > STEP_RTOL * step):
         row = int(np.argmax(np.abs(steps - step))) + 3
-        raise InputError(f"{where}: column {columns[0]!r}", "evenly spaced times (each step "
-                         f"within {STEP_RTOL:.0%} of the median {step:.6g} s)", f"row {row}")
+        raise InputError("log", "evenly spaced times (each step within "
+                         f"{STEP_RTOL:.0%} of the median {step:.6g} s)", f"row {row}",
+                         f"{where}: column {columns[0]!r}")
     axes = {}
     for column, numbers in values.items():
-        name, unit = _unit(str(column), ACCELERATION, "m/s^2", f"{where}: column {column!r}")
+        at = f"{where}: column {column!r}"
+        name, unit = _unit(str(column), ACCELERATION, "m/s^2", at)
+        if name in axes:
+            raise InputError("log", "one column per axis (another column names the same "
+                                    "axis, in another unit)", name, at)
+        if np.ptp(numbers) == 0.0:
+            raise InputError("log", "an axis whose readings vary (a constant or stuck "
+                                    "channel has no noise to read)", f"every row {numbers[0]:g}",
+                             at)
         axes[name] = numbers * unit
     return BenchLog(where, 1.0 / step, axes)

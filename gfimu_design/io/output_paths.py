@@ -74,7 +74,9 @@ def check_report_folder(path: str | Path, option: str = "--out") -> Path:
         kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a file, not a folder"
                 if stat.S_ISREG(mode) else "a device or other special file")
         raise InputError("out", what, str(path), option, f"{kind}; it is left as it is")
-    strangers = set(os.listdir(path)) - _report_files(path)
+    ours = _report_files(path)  # a name the manifest lists is ours only as a plain file
+    strangers = {name for name in os.listdir(path) if name not in ours
+                 or not stat.S_ISREG(os.lstat(path / name).st_mode)}
     if strangers:
         stranger = sorted(strangers)[0]
         raise InputError("out", what, str(path), option, f"it holds {stranger!r}, which "

@@ -13,7 +13,16 @@ and left alone.
 
 from __future__ import annotations
 
+import re
+
 FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f]")
+"""The control characters a worksheet cell cannot hold (openpyxl refuses them)."""
+
+
+def printable(text: str) -> str:
+    """``text`` with each control character a cell cannot hold as U+FFFD."""
+    return CONTROL.sub("\ufffd", text)
 
 
 def neutralised(text: str) -> str:

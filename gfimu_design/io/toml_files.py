@@ -27,6 +27,9 @@ def read_bytes(path: Path, kind: str = "input") -> bytes:
     """The bytes of an input file, or InputError: only a regular file (a FIFO or a device
     would block or never end), and at most MAX_INPUT_BYTES of it (read to one byte more, so
     that a file growing or lying about its size cannot fill the memory)."""
+    if "\0" in str(path):  # the system cannot name such a file: ValueError, not OSError
+        raise InputError("config", f"a {kind} file's path (it holds a NUL character)",
+                         str(path).replace("\0", "<NUL>"))
     path = Path(path)
     if path.is_dir():
         raise InputError("config", f"a {kind} file, not a folder", where=str(path))

@@ -37,7 +37,7 @@ from .output_paths import (
     check_workbook_file,
     workbook_fingerprint,
 )
-from .spreadsheet_safety import as_text_cells
+from .spreadsheet_safety import as_text_cells, printable
 from .units import datasheet, datasheet_unit
 
 HEADER = ("line", "value", "SI value", "key")
@@ -81,8 +81,10 @@ def _sheet(book, title: str, header: tuple):
 
 
 def _append(sheet, values: tuple) -> None:
-    """A row of ``values``, every text written as text (never a formula)."""
-    sheet.append(values)
+    """A row of ``values``, every text written as text (never a formula), a control
+    character a cell cannot hold (a route or array name a user typed) shown as U+FFFD."""
+    sheet.append(tuple(printable(value) if isinstance(value, str) else value
+                       for value in values))
     as_text_cells(sheet[sheet.max_row])
 
 

@@ -16,6 +16,7 @@ from ..derivation.choices import ACCEPTED
 from ..derivation.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..derivation.yield_allocation import decoded, production_of
+from ..errors import InputError
 from ..io.columns import COLUMNS
 from ..io.fields import FIELDS
 from ..io.units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, RATIO, Kind, datasheet
@@ -289,6 +290,18 @@ def _param_text(key: str, value) -> str:
     return str(value)
 
 
+def _check_tables(tables) -> None:
+    """InputError naming ``tables`` unless it maps names to (kind, DataFrame) pairs (a
+    notebook user's call, ``g.render_html("t", {"x": 5})``, is told what it takes)."""
+    expected = "a dict of table name -> (kind, DataFrame), e.g. {'sheet': ('allocation', df)}"
+    if not isinstance(tables, dict):
+        raise InputError("tables", expected, type(tables).__name__)
+    for name, pair in tables.items():
+        if not (isinstance(pair, tuple) and len(pair) == 2 and isinstance(pair[0], str)
+                and isinstance(pair[1], pd.DataFrame)):
+            raise InputError("tables", expected, f"{name!r}: {type(pair).__name__}")
+
+
 def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: str = "",
                 name: str = "report", params: dict[str, dict] | None = None,
                 tolerances: dict[str, dict] | None = None, created: str | None = None) -> str:
@@ -297,6 +310,7 @@ def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: 
     ``params`` (name -> resolved inputs) fills "Inputs and assumptions"; ``tolerances`` (name
     -> technology limits) the requirement sheets of single-point allocations.
     """
+    _check_tables(tables)
     env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
                              autoescape=True, keep_trailing_newline=True)
     views = []

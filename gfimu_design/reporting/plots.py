@@ -30,10 +30,12 @@ _salt = itertools.count()
 _METADATA = re.compile(r"\s*<metadata>.*?</metadata>", re.DOTALL)
 
 
-STYLE = {"svg.fonttype": "path", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3}
+STYLE = {"svg.fonttype": "path", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
+         "text.parse_math": False}
 """The reports' own matplotlib settings, over matplotlib's defaults (not a ``matplotlibrc``
 of the user's or of the current folder: a report looks the same wherever it is made, and
-``text.usetex`` there cannot break it)."""
+``text.usetex`` there cannot break it); no text is read as mathtext (the tool's labels use
+none, and a name a user typed, such as an axis header '$\\frac{a$', is drawn as written)."""
 
 
 def _styled(draw):

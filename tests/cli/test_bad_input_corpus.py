@@ -250,8 +250,40 @@ STUDY_FILES = [  # run FILE
 ]
 
 
+def _log(header: str, rows: int = 100, constant: bool = False) -> str:
+    """A bench log body: ``header``, then ``rows`` evenly spaced rows of varying numbers."""
+    columns = header.count(",")
+    return header + "\n" + "".join(
+        f"{i / 100:.2f}" + "".join(f",{0.0 if constant else (i * 7919 % 97) / 1e3:.3f}"
+                                   for _ in range(columns)) + "\n" for i in range(rows))
+
+
+BENCH_LOGS = [  # issue 37: bench logs answered like every other file
+    ("t,x [g],x [mg]", "column 'x [mg]': expected one column per axis"),
+    ("t,x [mg", "its brackets do not close"),
+    ("t,y (g", "its brackets do not close"),
+]
+ISSUE_37_CASES = [  # (argv, files, source)
+    (["characterize", "c.csv"], {"c.csv": _log("t,x", constant=True)},
+     "column 'x': expected an axis whose readings vary"),
+    (["characterize", "folder"], {}, "folder: expected a bench-log CSV file, not a folder"),
+    (["characterize", "h.csv"], {"h.csv": "t,x\n"}, "at least 64 samples"),
+    (["characterize", "b.csv", "--range", "2 g", "--name", "caf\udce9"],
+     {"b.csv": _log("t,x")}, "--name: expected UTF-8 text"),
+    (["characterize", "b.csv", "--name=caf\udce9"], {"b.csv": _log("t,x")}, "--name"),
+    (["optimise-layout", "--seed=-1"], {}, "--seed"),
+    (["requirements", "--config", "c.toml"], {"c.toml": '[design]\narray = "a\\u0000b.toml"\n'},
+     "NUL character"),
+]
+
+
 def _corpus():
     yield from _quantity_cases()
+    for index, (header, source) in enumerate(BENCH_LOGS):
+        yield pytest.param(["characterize", "log.csv", "--out", "rep"], {"log.csv": _log(header)},
+                           source, id=f"bench-log-{index}")
+    for index, (argv, files, source) in enumerate(ISSUE_37_CASES):
+        yield pytest.param(argv, files, source, id=f"issue-37-{index}")
     for option, value in AXIS_CASES:
         yield pytest.param(["sweep", f"{option}={value}"], {}, option, id=f"axis{option}={value}")
     for argv, source in OPTION_CASES:

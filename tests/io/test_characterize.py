@@ -160,3 +160,19 @@ def test_an_axis_header_never_reaches_allan_csv_as_a_formula(tmp_path, header):
     assert main(["characterize", str(log), "--out", str(tmp_path / "rep")]) == 0
     axes = set(pd.read_csv(tmp_path / "rep" / "allan.csv").axis)
     assert axes == {"'" + header}
+
+
+def test_a_pipe_is_refused_at_once_and_a_mathtext_header_is_drawn_as_written(tmp_path, capsys):
+    """Issue 37: a bench log that is a pipe nobody writes hung, and an axis named '$\\frac{a$'
+    crashed the plot; the pipe is refused before it is opened (exit 2, one line), and the
+    header is drawn as text."""
+    import os
+
+    fifo = tmp_path / "log.csv"
+    os.mkfifo(fifo)
+    assert main(["characterize", str(fifo)]) == 2
+    assert "not a pipe" in capsys.readouterr().err
+    log = _write(tmp_path / "m.csv", {"t": np.arange(2000) / RATE,
+                                      "$\\frac{a$": _log(10.0, 25 * UG, 0.0, 12)})
+    assert main(["characterize", str(log), "--out", str(tmp_path / "rep")]) == 0
+    assert (tmp_path / "rep" / "report.html").is_file()

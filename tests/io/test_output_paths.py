@@ -50,6 +50,21 @@ def test_anything_else_is_refused(tmp_path, make, words):
         check_report_folder(path)
 
 
+def test_a_name_the_manifest_lists_is_ours_only_as_a_plain_file(tmp_path, capsys):
+    """Issue 37: a manifest that lists a name which is a folder of the user's files (or a
+    link) let --report replace that folder; now it is a stranger, the report is refused
+    (exit 2) and the folder stays whole."""
+    out = _report(tmp_path / "rep")
+    (out / "t.csv").unlink()
+    (out / "t.csv").mkdir()
+    (out / "t.csv" / "mine.txt").write_text("mine", "utf-8")
+    with pytest.raises(InputError, match="did not write"):
+        check_report_folder(out)
+    assert main(["requirements", "--bound", "paper", "--report", str(out)]) == 2
+    assert "--report" in capsys.readouterr().err
+    assert (out / "t.csv" / "mine.txt").read_text("utf-8") == "mine"
+
+
 def test_table_files(tmp_path):
     ours, theirs = tmp_path / "ours.csv", tmp_path / "theirs.csv"
     ours.write_text("status,path,reason,x\n", "utf-8")

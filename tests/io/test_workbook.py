@@ -246,3 +246,23 @@ def test_the_first_tab_is_the_complete_buy_sheet(capsys, tmp_path):
     sheet = book["Requirement"]
     assert str(sheet.page_setup.paperSize) == sheet.PAPERSIZE_A4  # 9, A4 in OOXML
     assert sheet.page_setup.orientation == "landscape" and sheet.print_title_rows == "$1:$1"
+
+
+def test_a_control_character_a_user_typed_reaches_the_workbook_as_text(tmp_path):
+    """Issue 37: a route named with a control character crashed the workbook writer; the
+    cell now holds the name with U+FFFD in its place, and the workbook is written."""
+    from openpyxl import load_workbook
+
+    from gfimu_design.cli import main
+
+    routes = tmp_path / "routes.toml"
+    routes.write_text('[[route]]\nname = "our\\u0001tracker"\nmisalignment = { value = "1 '
+                      'arcsec", basis = "V" }\nposition = { value = "1 um", basis = "V" }\n'
+                      'limit = "tracker"\nsource = "our lab"\n', encoding="utf-8")
+    out = tmp_path / "sheet.xlsx"
+    assert main(["requirements", "--bound", "paper", "--routes", str(routes), "--out",
+                 str(out)]) == 0
+    cells = [cell.value for sheet in load_workbook(out) for row in sheet.iter_rows()
+             for cell in row if isinstance(cell.value, str)]
+    assert any("our\ufffdtracker" in text for text in cells)
+    assert not any("\x01" in text for text in cells)

@@ -99,3 +99,15 @@ def test_tolerance_objects_and_typed_tables_mix():
 def test_points_and_design_fields_are_not_both_given():
     with pytest.raises(g.InputError, match="lever_arm"):
         g.sweep(g.design_points({}), lever_arm="5 mm")
+
+
+@pytest.mark.parametrize("tables", [{"x": 5}, [("a", 1)], {"x": ("allocation", 5)}])
+def test_render_html_says_what_it_takes(tables):
+    """Issue 37: ``g.render_html("t", {"x": 5})`` raised a TypeError from inside; it is an
+    InputError naming ``tables`` and what it expects."""
+    import gfimu_design as g
+    from gfimu_design.errors import InputError
+
+    with pytest.raises(InputError) as caught:
+        g.render_html("t", tables)
+    assert caught.value.field == "tables" and "DataFrame" in str(caught.value)
