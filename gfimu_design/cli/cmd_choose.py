@@ -76,11 +76,11 @@ def _layouts(args) -> tuple:
     """The built-in layouts --layouts names (all that observe the rate by default)."""
     from ..derivation.design_choice import LAYOUTS
 
-    layouts = tuple(args.layouts.split(",")) if args.layouts else LAYOUTS
-    if not set(layouts) <= set(LAYOUTS):
-        raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)} (the "
-                                    "built-in layouts that observe the rate)", args.layouts,
-                         "--layouts")
+    layouts = tuple(args.layouts.split(",")) if args.layouts is not None else LAYOUTS
+    if not (layouts and set(layouts) <= set(LAYOUTS) and len(set(layouts)) == len(layouts)):
+        raise InputError("layouts", f"a comma-separated list among {', '.join(LAYOUTS)}, each "
+                                    "once (the built-in layouts that observe the rate)",
+                         args.layouts, "--layouts")
     return layouts
 
 
@@ -92,6 +92,9 @@ def _choose(args):
                                   "grade; a yield sheet takes seconds a candidate: take the "
                                   "design chosen to requirements --bound yield)", args.bound,
                          "--bound")
+    refuse_unused(args, ["method", "combination"], "with choose (it certifies every candidate "
+                                                   "in the joint grade: a worst case, by its "
+                                                   "exchange)")
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
         refuse_unused(args, ["lever_arm_range"], "with choose (it tries the lever arms)")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from ..derivation.choices import LAYOUT_AXES, LAYOUT_CRITERIA, LAYOUT_MOUNTS
 from ..errors import EXIT_INFEASIBLE, InputError
-from .options import Command, refuse_unused
+from .options import Command, refuse_unused, whole_number
 from .output import Output, plain, plain_rows
 from .request_options import add_report, add_request, check_report, housing_of, request
 
@@ -35,19 +35,6 @@ def _problem(args):
                              args.mount, axes, tolerances), tolerances
     except InputError as err:
         raise err.at(f"--{err.field}") from None
-
-
-def _seed(text: str) -> int:
-    """A seed of the random starts: an integer >= 0 (argparse reports anything else)."""
-    import argparse
-
-    try:
-        seed = int(text)
-    except ValueError:
-        seed = -1
-    if seed < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return seed
 
 
 def _optimise_layout(args):
@@ -110,11 +97,11 @@ def _setup(p):
                    help="what the search minimises: the closed-form sheet's cost (default), "
                         "the worst-direction Cramér–Rao bound of the rate (crb), or the design "
                         "matrix's condition; the result is certified in --bound's grade")
-    p.add_argument("--starts", type=int, default=4,
+    p.add_argument("--starts", type=whole_number(0), default=4,
                    help="random starts besides the built-in layouts of the same count (default 4)")
-    p.add_argument("--seed", type=_seed, default=0,
+    p.add_argument("--seed", type=whole_number(0), default=0,
                    help="seed of the random starts, an integer >= 0 (default 0)")
-    p.add_argument("--evaluations", type=int, default=3000,
+    p.add_argument("--evaluations", type=whole_number(1), default=3000,
                    help="criterion evaluations per start (default 3000)")
     p.add_argument("--out", metavar="FILE.toml", default=None,
                    help="also write the array as a file --array reads: new, empty, or an array "

@@ -69,8 +69,7 @@ def _requirements(args):
         check_workbook_file(args.out)
     check_report(args)
     if lever_arm is None:
-        if GRADES[grid.settings["bound"]].certified:
-            refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
+        _refuse_method(args, GRADES[grid.settings["bound"]])
         record, witness = derive(grid.designs(), tolerances, terms, args.method or "auto",
                                  args.joint_sheet, args.smallest_feasible,
                                  calibration_routes(args), remedy_limits(args, grid))
@@ -123,6 +122,14 @@ SWEEP_TABLE_KEYS = ["lever_arm_m", "omega_min_rad_s", "rate_error_rad_s", "omega
 SWEEP_HEADER_START = "status,path,reason,"
 """How the header of a sweep table (ALLOCATION_COLUMNS) starts: a file that starts so is one
 this tool wrote, which ``--out`` may replace."""
+
+
+def _refuse_method(args, grade) -> None:
+    """--method refused with a grade that does not take one (the joint and yield grades)."""
+    if grade.certified or grade.statistical:
+        how = ("designed and certified on drawn units" if grade.statistical else
+               "solved by the exchange method")
+        refuse_unused(args, ["method"], f"with --bound {grade.name} ({how})")
 
 
 def _counts(table) -> dict:

@@ -142,6 +142,23 @@ def executor(args):
     return make(args.executor or "local", args.scheduler, args.workers)
 
 
+def whole_number(least: int):
+    """An argparse type: an integer of at least ``least`` (argparse names the option and
+    exits 2 on anything else: an option that could do nothing, such as zero evaluations, is
+    refused)."""
+    def parse(text: str) -> int:
+        import argparse
+
+        try:
+            value = int(text)
+        except ValueError:
+            value = least - 1
+        if value < least:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {least}, got {text!r}")
+        return value
+    return parse
+
+
 def refuse_unused(args, names, why: str) -> None:
     """InputError for the first of the options ``names`` that was given, which does nothing
     ``why`` (an option that does nothing is refused, not ignored)."""
