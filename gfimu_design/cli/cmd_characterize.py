@@ -33,12 +33,22 @@ def _uncertainty(args) -> float:
     return uncertainty
 
 
+def _check_name(name: str) -> None:
+    """The part's name: printable text that is not empty (its catalogue entry must read
+    back: TOML refuses a control character, the catalogue an empty name)."""
+    import re
+
+    if not name.strip() or re.search(r"[\x00-\x1f\x7f]", name):
+        raise InputError("name", "a part name of printable text, not empty", name, "--name")
+
+
 def _characterize(args):
     from ..derivation.characterization import characterize
     from ..io.bench_logs import read_log
     from ..reporting.characterization_report import catalogue_entry, write_characterization
 
     uncertainty = _uncertainty(args)
+    _check_name(args.name)
     log = read_log(args.log)
     axes = {name: characterize(values, log.rate_hz, uncertainty)
             for name, values in log.axes.items()}

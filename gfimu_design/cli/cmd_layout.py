@@ -42,6 +42,9 @@ def _optimise_layout(args):
     from ..io.array_files import array_text, check_array_file, write_array
 
     if args.out is not None:
+        if not str(args.out).lower().endswith(".toml"):
+            raise InputError("out", "an array file name ending in .toml (what --array reads "
+                                    "back)", args.out, "--out")
         check_array_file(args.out)
     check_report(args)
     problem, _ = _problem(args)

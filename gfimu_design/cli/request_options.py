@@ -88,10 +88,15 @@ def add_report(p):
 
 
 def check_report(args) -> None:
-    """``--report``'s folder checked before any work (InputError where it is not ours)."""
+    """``--report``'s folder checked before any work (InputError where it is not ours, or
+    where it is the path --out names: one would be written, then the other refused)."""
     if getattr(args, "report", None) is not None:
         from ..io.output_paths import check_report_folder
 
+        out = getattr(args, "out", None)
+        if out is not None and os.path.abspath(out) == os.path.abspath(args.report):
+            raise InputError("report", "a folder other than --out's path", args.report,
+                             "--report", note="both would be written there")
         check_report_folder(args.report, "--report")
 
 

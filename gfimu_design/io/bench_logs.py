@@ -6,7 +6,8 @@ The first column is the time in seconds (``t``, ``time``; a unit in its header, 
 STEP_RTOL of the median) and at least MIN_SAMPLES long. Refused, naming the file and the
 column: a log that is not a regular file (a folder, a pipe, a device), a bracket left open
 (``x [mg`` is not read as m/s²), two columns that name one axis (``x [g]``, ``x [mg]``),
-and an axis that never changes (a stuck channel has no noise to read).
+an axis that never changes (a stuck channel has no noise to read), and a log without a
+header row.
 """
 
 from __future__ import annotations
@@ -56,6 +57,15 @@ def _unit(header: str, kind: Kind, default: str, where: str) -> tuple[str, float
         raise InputError("log", expected, header, where) from None
 
 
+def _number(text: str) -> bool:
+    """Whether ``text`` reads as a number (a header cell that is data, not a name)."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def read_log(path: str | Path) -> BenchLog:
     """The bench log at ``path`` (module docstring), or InputError naming the file and the
     column or row that is wrong."""
@@ -70,6 +80,9 @@ def read_log(path: str | Path) -> BenchLog:
                          note=str(err)) from None
     if frame.shape[1] < 2:
         raise InputError("log", "a time column and at least one axis column", where)
+    if all(_number(str(column)) for column in frame.columns):
+        raise InputError("log", "a header row naming the columns (its first row holds only "
+                                "numbers)", ",".join(map(str, frame.columns)), where)
     columns = list(frame.columns)
     _, time_unit = _unit(str(columns[0]), TIME, "s", f"{where}: column {columns[0]!r}")
     values = {}
