@@ -147,9 +147,15 @@ def _numbers(value, shape: tuple) -> bool:
             and all(_numbers(item, shape[1:]) for item in value))
 
 
+AXIS_LENGTH_TOL = 1e-6
+"""How far from 1 a witness's axis may be in length and still be a direction (a JSON file's
+rounding); a zero or half-length axis is a malformed file (exit 2), not an illegal unit."""
+
+
 def contract_problems(witness) -> list[str]:
     """What makes ``witness`` not a witness of the contract (module docstring): a missing
-    key, or a value not of its shape (finite numbers; ``component`` 0, 1 or 2)."""
+    key, or a value not of its shape (finite numbers; ``component`` 0, 1 or 2; axes of unit
+    length)."""
     if not isinstance(witness, dict):
         return ["a JSON object"]
     missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
@@ -166,6 +172,10 @@ def contract_problems(witness) -> list[str]:
     if witness["component"] not in (0, 1, 2) or isinstance(witness["component"], bool) \
             or not isinstance(witness["component"], int):
         found.append("component 0, 1 or 2 (the rate component, x, y or z)")
+    found += [f"{key} of unit vectors (a direction has length 1, to {AXIS_LENGTH_TOL:g})"
+              for key in ("axes", "nominal_axes") if _numbers(witness[key], shapes[key])
+              and not np.allclose(np.linalg.norm(np.asarray(witness[key], dtype=float),
+                                                 axis=-1), 1.0, rtol=0.0, atol=AXIS_LENGTH_TOL)]
     return found
 
 

@@ -216,6 +216,10 @@ BAD_WITNESSES = [
     ("tolerances as text", lambda w: {**w, "tolerances": "tight"}),
     ("a negative tolerance", lambda w: {**w, "tolerances": {**w["tolerances"],
                                                             "position_tol_m": -1.0}}),
+    # issue 37: a zero or half-length axis is a malformed file, not an illegal unit (exit 5)
+    ("a zero axis", lambda w: {**w, "axes": [[0.0, 0.0, 0.0], *w["axes"][1:]]}),
+    ("a half-length nominal axis", lambda w: {**w, "nominal_axes": [
+        [0.5 * x for x in w["nominal_axes"][0]], *w["nominal_axes"][1:]]}),
 ]
 
 
