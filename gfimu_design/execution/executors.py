@@ -129,11 +129,20 @@ class DaskExecutor(Executor):
         if address is not None and workers is not None:
             raise InputError("workers", "no worker count with a scheduler address (a running "
                                         "cluster has its own workers)", workers)
-        if address is None:
-            self._cluster = _local_cluster(LocalCluster, workers or os.cpu_count() or 1)
-            address = self._cluster.scheduler_address
+        self._quiet = _quiet_here()
         try:
-            self._client = Client(address, timeout=CONNECT_TIMEOUT)
+            self._connect(Client, LocalCluster, address, workers)
+        except BaseException:
+            self._quiet.close()
+            raise
+
+    def _connect(self, client_class, cluster_class, address, workers) -> None:
+        """The client, to ``address`` or to a LocalCluster of ``workers`` started for it."""
+        if address is None:
+            cluster = _local_cluster(cluster_class, workers or os.cpu_count() or 1)
+            self._cluster, address = cluster, cluster.scheduler_address
+        try:
+            self._client = client_class(address, timeout=CONNECT_TIMEOUT)
         except (OSError, ValueError, TypeError) as err:
             if self._cluster is not None:
                 self._cluster.close()
@@ -152,14 +161,34 @@ class DaskExecutor(Executor):
                              window or workers)
 
     def close(self):
-        self._client.close()
-        if self._cluster is not None:
-            self._cluster.close()
+        try:
+            self._client.close()
+            if self._cluster is not None:
+                self._cluster.close()
+        finally:
+            self._quiet.close()
 
 
-QUIET_WORKERS = {"DASK_LOGGING__DISTRIBUTED": "error"}
-"""The environment the cluster's worker processes start with: Dask's own logging at errors
-only (read when a worker imports distributed, before any setting could reach it)."""
+def _quiet_here() -> contextlib.ExitStack:
+    """Dask's loggers of this process (the client's, and the LocalCluster's scheduler and
+    nannies, which run here) at critical only until the stack is closed, as the workers'
+    are (QUIET_WORKERS)."""
+    import logging
+
+    stack = contextlib.ExitStack()
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)
+    stack.callback(logger.setLevel, level)
+    return stack
+
+
+QUIET_WORKERS = {"DASK_LOGGING__DISTRIBUTED": "critical"}
+"""The environment the cluster's worker processes start with: Dask's own logging at critical
+only (read when a worker imports distributed, before any setting could reach it). A task's
+error reaches this process as its exception, and the run says it in one line; what a worker
+logs as an error when its scheduler goes away (a Ctrl-C on a loaded machine: pages of
+"Failed to communicate with scheduler during heartbeat") is no news to the user."""
 
 
 @contextlib.contextmanager
