@@ -197,9 +197,19 @@ def allocate_point(model: JointModel, rate_error: float, lower, upper, c, k, fix
         return JointResult("infeasible", np.full(len(c), np.nan), worst, None, 0, worst.nodes,
                            f"the best achievable tolerances reach a rate error of "
                            f"{worst.value:.4g} rad/s at a legal state against Δω* = "
-                           f"{rate_error:.4g} rad/s", worst.value)
+                           f"{rate_error:.4g} rad/s",
+                           smallest_feasible_rate_error(model, best, max_nodes))
     return _exchange(model, rate_error, [worst], best, worst.nodes, c, k, low, high,
                      noise_sigmas, bandwidth_hz, max_nodes)
+
+
+def smallest_feasible_rate_error(model: JointModel, best, max_nodes: int = MAX_NODES) -> float:
+    """The smallest Δω* at which the best achievable tolerances ``best`` (by GAIN_NAMES) are
+    allocated: their certified upper bound (a 1 % search) over 1 − TARGET_MARGIN, the room
+    the exchange aims below Δω* (the bound alone was reported before, and a Δω* of it was
+    itself infeasible: 1.0102× of it was feasible on the 25 mm spinner, 1.0101× is this)."""
+    found = search(model, np.asarray(best, dtype=float), rtol=1e-2, max_nodes=max_nodes)
+    return float(found.upper) / (1.0 - TARGET_MARGIN)
 
 
 def _exchange(model: JointModel, rate_error: float, states: list, t, nodes: int, c, k, low,

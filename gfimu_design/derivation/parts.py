@@ -41,7 +41,6 @@ from .allocation import allocate
 from .calibration import Routes
 from .choices import ACCEPTED
 from .design_points import Designs
-from .joint_allocation import TARGET_MARGIN
 from .purchase import PurchaseTerms, measurement_range
 from .remedies import smallest_lever_arm, smallest_rate_error
 from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
@@ -304,7 +303,7 @@ def what_it_reaches(designs: Designs, tolerances: dict[str, Tolerance], checked:
     fixed = fixed_tolerances(tolerances, checked["fixed"])
     joint = replace(designs, bound="joint")
     best = smallest_rate_error(joint, fixed)
-    feasible = best <= float(designs.rate_error[0]) * (1.0 - TARGET_MARGIN)
+    feasible = best <= float(designs.rate_error[0])
     lever_arm, _ = smallest_lever_arm(joint, fixed, feasible=feasible)
     return {"best_rate_error_rad_s": best, "lever_arm_min_m": lever_arm}
 

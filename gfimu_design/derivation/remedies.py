@@ -36,7 +36,7 @@ from ..physics.worst_state_search import search
 from .allocation import allocate
 from .allocation_table import contributions
 from .design_points import Designs
-from .joint_allocation import TARGET_MARGIN, model_of
+from .joint_allocation import TARGET_MARGIN, model_of, smallest_feasible_rate_error
 from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, best_achievable, resolve
 
 LEVER_ARM_REACH = 1000.0
@@ -108,10 +108,10 @@ def smallest_lever_arm(designs: Designs, tolerances: dict[str, Tolerance] | None
 def smallest_rate_error(designs: Designs, tolerances: dict[str, Tolerance] | None = None
                         ) -> float:
     """The smallest Δω* the best achievable (and fixed) tolerances meet at the one point
-    ``designs``, in the certified grade: the search's certified upper bound of their rate
-    error (to 1 %: a Δω* of it is feasible, one 1 % below it may not be)."""
+    ``designs``, in the certified grade (:func:`~.joint_allocation.smallest_feasible_rate_
+    error`: a Δω* of it is allocated, one 2 % below it may not be)."""
     best = np.array([best_achievable(resolve(tolerances))[name] for name in TOLERANCES])
-    return float(search(model_of(designs, 0), best, rtol=1e-2, max_nodes=JOINT_NODES).upper)
+    return smallest_feasible_rate_error(model_of(designs, 0), best, JOINT_NODES)
 
 
 def _design_remedies(designs: Designs, tolerances) -> list[dict]:

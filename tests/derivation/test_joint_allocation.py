@@ -263,3 +263,20 @@ def test_the_certificate_gap_is_stated_on_the_sheet():
     assert row.certificate_gap == pytest.approx(
         row.certified_upper_rad_s / replay(witnesses[0]), rel=1e-9)
     assert 1.0 <= row.certificate_gap <= 1.02
+
+
+def test_the_smallest_feasible_rate_error_of_an_infeasible_sheet_is_feasible():
+    """Issue 36, item 5's leftover: an infeasible joint row's ``rate_error_min_feasible_rad_s``
+    was a legal state's error, itself infeasible (only 1.02× of it was feasible on the 25 mm
+    spinner). It is now the certified bound over the exchange's 1 % aim: a Δω* of it is
+    allocated, one 2 % below it is not (the bound's 1 % search and the aim's 1 %)."""
+    from dataclasses import replace
+
+    designs = _designs(0.0005, 0.001)
+    table, _ = allocate_joint(designs, resolve(None))
+    smallest = table.rate_error_min_feasible_rad_s.iloc[0]
+    assert table.status.iloc[0] == "infeasible" and smallest > designs.rate_error[0]
+    for factor, status in ((1.0, "optimal"), (0.98, "infeasible")):
+        again, _ = allocate_joint(replace(designs, rate_error=np.array([smallest * factor])),
+                                  resolve(None))
+        assert again.status.iloc[0] == status
