@@ -181,7 +181,31 @@ def check(part: Part, row, designs: Designs, terms: PurchaseTerms) -> dict:
             "source": part.source,
             "axes": part.axes, "range_m_s2": range_, "lines": lines,
             "fixed": {FIXED_BY_PART[name]: figure.value for name in FIXED_BY_PART
-                      if (figure := figures[name]) is not None}}
+                      if (figure := figures[name]) is not None},
+            **production_specs(figures)}
+
+
+YIELD_SPECS = {"max": "max", "3sigma": "3sigma"}
+"""The production spec (:mod:`.production`) a datasheet figure's spec type means: a
+guaranteed ``max`` a maximum, a ``3sigma`` limit a ±3σ one; the others (typ, rms, residual,
+unstated, assumed) are no limit of the spread, and are said so, not mapped."""
+
+
+def production_specs(figures: dict[str, Figure | None]) -> dict:
+    """What the part's bias and scale-factor figures mean for the yield grade:
+    ``yield_model`` (the ``--yield-model`` their spec types give, the default ±3σ where a
+    figure is no limit) and ``yield_model_basis`` (per line, what it stands on)."""
+    items, basis = ["normal"], []
+    for line in ("bias", "scale_factor"):
+        figure = figures.get(line)
+        if figure is None:
+            continue
+        spec = YIELD_SPECS.get(figure.spec)
+        if spec is not None and spec != "3sigma":
+            items.append(f"{line}={spec}")
+        basis.append(f"{line.replace('_', ' ')}: {figure.spec}" + (
+            "" if spec else " (no limit of the spread: taken as a ±3σ limit, an assumption)"))
+    return {"yield_model": ", ".join(items), "yield_model_basis": "; ".join(basis)}
 
 
 def fixed_tolerances(tolerances: dict[str, Tolerance] | None, fixed: dict[str, float]
@@ -240,7 +264,7 @@ def rank_key(checked: dict):
 
 
 PART_KEYS = ("part", "verdict", "reason", "meets", "usable", "assumed", "needs",
-             "best_rate_error_rad_s",
+             "yield_model", "yield_model_basis", "best_rate_error_rad_s",
              "lever_arm_min_m", "misalignment_tol_rad", "position_tol_m",
              "scale_factor_residual", "cross_axis_residual", "calibration_route",
              "calibration_reason", "axes", "range_m_s2", "source")
@@ -248,7 +272,8 @@ PART_KEYS = ("part", "verdict", "reason", "meets", "usable", "assumed", "needs",
 ``best_rate_error_rad_s``, ``lever_arm_min_m``, ``misalignment_tol_rad``,
 ``position_tol_m``, ``verdict``, ``reason``, ``source``; ``assumed`` the lines the user
 stated, not the datasheet; ``needs`` what the part must give on each line its datasheet
-does not, SI by line)."""
+does not, SI by line; ``yield_model`` the ``--yield-model`` its figures' spec types mean,
+``yield_model_basis`` what that stands on)."""
 
 
 def flat_row(checked: dict) -> dict:

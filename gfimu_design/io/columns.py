@@ -100,6 +100,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
         ("bias", "bias"), ("scale_factor", "scale-factor"))},
     "usable": ("usable", None),
     "assumed": ("lines not backed by the datasheet (assumed)", None),
+    "yield_model_basis": ("what its figures' spec types mean for --yield-model", None),
     "needs": ("what it must give where its datasheet is silent", None),
     "needs_noise_density_m_s2_per_rthz": ("needs noise density (not given)", NOISE_DENSITY),
     "needs_noise_bandwidth_hz": ("needs bandwidth, Hz (not given)", None),

@@ -191,3 +191,25 @@ def test_parts_bad_catalogue_one_message(capsys, tmp_path):
     status = main(["parts", "--catalogue", str(bad)])
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and "bad.toml:6" in err
+
+
+def test_a_parts_figures_offer_the_production_model_their_spec_types_mean():
+    """Issue 36, item 3: a guaranteed maximum is a maximum, a ±3σ limit a ±3σ one, and a
+    figure of another spec type (typ, unstated, residual) is no limit of the spread: said so,
+    taken as ±3σ. The string is a --yield-model the yield grade reads."""
+    from gfimu_design.derivation.production import parse_model
+
+    designs = make_designs({"lever_arm": "0.05 m", "bound": "paper"})
+    row = allocate(designs).iloc[0]
+    terms = PurchaseTerms()
+    parts = _by_name()
+    adxl355 = check(parts["ADI ADXL355"], row, designs, terms)
+    assert adxl355["yield_model"] == "normal, bias=max" and adxl355["yield_model_basis"] == \
+        "bias: max"
+    sch16t = check(parts["Murata SCH16T-K01"], row, designs, terms)
+    assert sch16t["yield_model"] == "normal"
+    assert sch16t["yield_model_basis"] == "bias: 3sigma; scale factor: 3sigma"
+    ms1010 = check(parts["Safran Colibrys MS1010"], row, designs, terms)
+    assert "unstated (no limit of the spread: taken as a ±3σ limit, an assumption)" in \
+        ms1010["yield_model_basis"]
+    assert parse_model(adxl355["yield_model"]).spec("bias") == "max"
