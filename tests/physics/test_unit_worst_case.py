@@ -43,13 +43,17 @@ def test_no_state_found_independently_exceeds_a_units_certified_bound(case):
     """The certified upper bound of each unit holds every state an independent search finds
     (a rigorous bound in exact arithmetic: 1e-9 relative leaves room for rounding, which is
     about 1e-13 of rate errors of 1e-3 of ω), and that search, a local one, comes within 1 %
-    of the state the certified search attains (that state itself replays exactly: below)."""
+    of the state the certified search attains (that state itself replays exactly: below).
+    The independent search draws 8 000 states and climbs from the 12 best: with the units a
+    vector tolerance's coverage now draws (issue 36), 2 000 and 6 reached only 0.987 of the
+    nine-unit's attained state on two units, 8 000 and 12 at least 0.993."""
     array, envelope, omega_min = CASES[case]
     errors = _units(array, 7)
     forms = unit_forms(array, errors, envelope, SHEET["noise_density"] * NOISE_GAIN)
     worst = unit_worst_errors(forms, omega_min, envelope.omega_max, 0.01)
     found = worst_errors(array, envelope, omega_min, errors,
-                         SHEET["noise_density"] * NOISE_GAIN, np.random.default_rng(11))
+                         SHEET["noise_density"] * NOISE_GAIN, np.random.default_rng(11),
+                         draws=8000, climbers=12)
     assert np.all(found <= worst.upper * (1.0 + 1e-9)), (found, worst.upper)
     assert np.all(found >= 0.99 * worst.value), (found, worst.value)
     assert np.all(worst.upper <= worst.value * (1.0 + 1e-3) + 1e-15)  # its RTOL
