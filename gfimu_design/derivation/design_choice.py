@@ -109,6 +109,9 @@ ERROR_LINES = ("noise_density", "bias", "scale_factor")
 NEEDS_STEPS = 10
 """Bisection steps for what a part must give on the lines its datasheet does not: the
 figures found are within about 1 % (in log) of the loosest that the search certifies."""
+NEEDS_CEILING = 1e3
+"""The loosest value (SI) the bisection tries for a line whose technology limit is
+unbounded (an upper limit of inf)."""
 
 
 def _checked(part: Part, point: Designs, terms: PurchaseTerms) -> tuple[dict, float, bool]:
@@ -198,7 +201,8 @@ def needed_figures(point: Designs, tolerances: dict[str, Tolerance], missing: li
                                      tolerances[line].upper) for line in missing}}
 
     low = math.log(min(tolerances[line].lower / per[line] for line in missing))
-    high = math.log(max(min(tolerances[line].upper, 1e3) / per[line] for line in missing))
+    high = math.log(max(min(tolerances[line].upper, NEEDS_CEILING) / per[line]
+                        for line in missing))
     upper = _feasible(point, at(math.exp(high)))
     if upper is not None:
         return {line: at(math.exp(high))[line] for line in missing}, upper

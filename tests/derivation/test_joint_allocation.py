@@ -280,3 +280,19 @@ def test_the_smallest_feasible_rate_error_of_an_infeasible_sheet_is_feasible():
         again, _ = allocate_joint(replace(designs, rate_error=np.array([smallest * factor])),
                                   resolve(None))
         assert again.status.iloc[0] == status
+
+
+def test_a_certificate_below_its_own_witness_is_not_a_certificate():
+    """Issue 36, item 2: a row whose certified bound lies below what its witness attains (or
+    is not positive) proves nothing: it is reported infeasible, with the reason; a row whose
+    bound holds its witness is left as it is."""
+    import pandas as pd
+
+    from gfimu_design.derivation.joint_allocation import _refuse_contradictions
+
+    frame = pd.DataFrame({"status": ["optimal"] * 3, "reason": [""] * 3,
+                          "certified_upper_rad_s": [0.0, 0.01, 0.02],
+                          "witness_rate_error_rad_s": [14.2, 0.02, 0.0198]})
+    _refuse_contradictions(frame)
+    assert list(frame.status) == ["infeasible", "infeasible", "optimal"]
+    assert "contradicts its own witness" in frame.reason[0] and frame.reason[2] == ""
