@@ -4,19 +4,28 @@ it (progress bars show only there)."""
 from __future__ import annotations
 
 
-def on_a_terminal(argv):
+def on_a_terminal(argv, rows: int = 40, columns: int = 120):
     """Run argv with stderr on a pseudo-terminal of 120 columns; (status, what it showed)."""
+    status, chunks = timed_on_a_terminal(argv, rows, columns)
+    return status, "".join(text for _, text in chunks)
+
+
+def timed_on_a_terminal(argv, rows: int = 40, columns: int = 120):
+    """Run argv with stderr on a pseudo-terminal of ``rows`` × ``columns`` (0 × 0: one that
+    reports no size); (status, [(seconds since the start, text shown then), …])."""
     import fcntl
     import os
     import struct
     import subprocess
     import termios
+    import time
 
     master, slave = os.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, columns, 0, 0))
+    start = time.monotonic()
     process = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=slave)
     os.close(slave)
-    shown = b""
+    chunks = []
     while True:
         try:
             chunk = os.read(master, 4096)
@@ -24,6 +33,6 @@ def on_a_terminal(argv):
             break
         if not chunk:
             break
-        shown += chunk
+        chunks.append((time.monotonic() - start, chunk.decode("utf-8", "replace")))
     os.close(master)
-    return process.wait(), shown.decode("utf-8", "replace")
+    return process.wait(), chunks

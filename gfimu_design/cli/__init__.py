@@ -162,7 +162,7 @@ def _watched(args):
     """The command's Output, its certified searches shown on a terminal (SearchProgress)."""
     from ..physics.search_watch import watched
 
-    shown = SearchProgress(getattr(args, "format", "table"))
+    shown = SearchProgress(getattr(args, "format", "table"), args.command)
     try:
         with watched(shown):
             return args.action(args)

@@ -103,9 +103,27 @@ def test_a_certified_search_shows_progress_on_a_terminal(fmt):
                                    "--smallest-feasible", "--format", fmt])
     assert status == 0
     if fmt == "table":
-        assert "joint grade: certified search" in shown and "boxes" in shown
+        assert "boxes bounded by certified searches (joint grade)" in shown
     else:
         assert shown == ""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rows, columns", [(40, 120), (0, 0)])
+def test_a_long_command_is_never_silent_on_a_terminal(rows, columns):
+    """Issue 38, item 5: the yield grade (about 7 s, its units' searches not the joint
+    grade's) showed nothing in its first seconds, and nothing at all on a terminal that
+    reports no size. Its status line appears within 3 s of the start, is redrawn at most
+    1.5 s apart until the end, whatever the size, and is cleared at the end."""
+    from tests.terminal import timed_on_a_terminal
+
+    status, chunks = timed_on_a_terminal([sys.executable, "-m", "gfimu_design",
+                                          "requirements", "--bound", "yield"], rows, columns)
+    assert status == 0 and chunks
+    times = [at for at, _ in chunks]
+    assert times[0] <= 3.0 and "gfimu-design requirements: " in chunks[0][1]
+    assert max(later - earlier for earlier, later in zip(times, times[1:])) <= 1.5
+    assert chunks[-1][1].endswith("\r\x1b[K")
 
 
 @pytest.mark.slow
