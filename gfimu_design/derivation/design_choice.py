@@ -47,7 +47,7 @@ from .allocation import allocate
 from .calibration import Routes
 from .design_points import Designs
 from .joint_allocation import model_of
-from .parts import LINES, Part, check, fixed_tolerances, residuals, unsolved_because
+from .parts import Part, check, fixed_tolerances, residuals, unsolved_because
 from .purchase import PurchaseTerms
 from .remedies import JOINT_NODES
 from .tolerances import TOLERANCES, Tolerance, best_achievable, resolve
@@ -122,17 +122,18 @@ def _checked(part: Part, point: Designs, terms: PurchaseTerms) -> tuple[dict, fl
     return checked, float(row["force_parallel_m_s2"]), not unsolved_because(checked)
 
 
-def _routes_met(part: Part, point: Designs, tolerances, terms, ordered) -> list[tuple]:
+def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
+                blank: bool) -> list[tuple]:
     """(rank, route, certified upper bound) of each route searched for ``part`` at ``point``,
     from the finest: every route but those at least as coarse, in both ε and η, as one that
     fails (a larger error at every state); [] where the part's range or bandwidth fails. A
-    line the datasheet does not give (and the user does not state) is searched at its best
-    (technology's limit): a bound that only prunes (:func:`_needs_of`), proved below Δω* or
-    not (:func:`_feasible`: inf where not), never reported."""
+    line of the rate error the datasheet does not give (``blank``: and the user does not
+    state) is searched at its best (technology's limit): a bound that only prunes
+    (:func:`_needs_of`), proved below Δω* or not (:func:`_feasible`: inf where not), never
+    reported."""
     checked, _, fits = _checked(part, point, terms)
     if not fits:
         return []
-    blank = any(checked["lines"][LINES.index(line)]["part_si"] is None for line in ERROR_LINES)
     searched: list[tuple] = []
     failed: list[tuple[float, float]] = []
     for rank, route in enumerate(ordered):
@@ -256,7 +257,8 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
         for name, array in shapes.items():
             for lever_arm in _lever_arms(designs, housing, array):
                 point = _point(designs, name, array, lever_arm)
-                met = _routes_met(part, point, tolerances, terms, ordered)
+                met = _routes_met(part, point, tolerances, terms, ordered,
+                                  bool(set(missing) & set(ERROR_LINES)))
                 packages = _packages(array, part)
                 tried += [{"part": part.name, "layout": name, "accelerometers": array.size,
                            "packages": packages, "parts_cost": math.nan if part.price is None

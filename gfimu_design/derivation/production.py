@@ -118,11 +118,11 @@ class ProductionModel:
         for line in ERRORS:
             if self.spec(line) == "max":
                 continue
-            draw = self._correlated(rng, line, SCREEN_UNITS, accelerometers, screen=False)
+            draw = self.normal_draws(rng, line, SCREEN_UNITS, accelerometers, screen=False)
             outside |= np.any(np.linalg.norm(draw, axis=-1) > 1.0, axis=-1)
         return float(np.mean(outside))
 
-    def _correlated(self, rng, line: str, units: int, accelerometers: int,
+    def normal_draws(self, rng, line: str, units: int, accelerometers: int,
                     screen: bool = True) -> np.ndarray:
         """Draws (units, accelerometers, width) of a normal line: a lot part per unit and
         each part's own (module docstring), each part screened to length ≤ 1 if ``screen``."""
@@ -218,7 +218,7 @@ def standard_units(model: ProductionModel, units: int, accelerometers: int,
             draw = _uniform_ball(rng, units * accelerometers, width)
             found[name] = draw.reshape(units, accelerometers, width)
         else:
-            found[name] = model._correlated(rng, line, units, accelerometers)
+            found[name] = model.normal_draws(rng, line, units, accelerometers)
     return found
 
 
