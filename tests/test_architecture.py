@@ -17,8 +17,8 @@ import gfimu_design
 
 PACKAGE = Path(gfimu_design.__file__).parent
 TESTS = Path(__file__).parent
-LAYERS = ("errors", "version", "physics", "derivation", "simulation", "execution", "io",
-          "reporting", "cli")
+LAYERS = ("errors", "version", "physics", "derivation", "simulation", "execution", "buying",
+          "io", "reporting", "cli")
 """Bottom to top: a module may import from its own layer and the ones before it."""
 BASE = {"errors": 0, "version": 0}  # the foundation: both at the bottom
 HEAVY = ("pandas", "cvxpy", "matplotlib", "scipy", "dask", "multiprocessing")

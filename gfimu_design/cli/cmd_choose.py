@@ -1,6 +1,6 @@
 """The ``choose`` command: over the catalogue's parts × the built-in layouts × lever arms that
 fit the housing × calibration routes, the complete designs certified to meet Δω*, ranked,
-with their Pareto front (:mod:`gfimu_design.derivation.design_choice`)."""
+with their Pareto front (:mod:`gfimu_design.buying.design_choice`)."""
 
 from __future__ import annotations
 
@@ -74,7 +74,7 @@ def _infeasible(searched: dict) -> str:
 
 def _layouts(args) -> tuple:
     """The built-in layouts --layouts names (all that observe the rate by default)."""
-    from ..derivation.design_choice import LAYOUTS
+    from ..buying.design_choice import LAYOUTS
 
     layouts = tuple(args.layouts.split(",")) if args.layouts is not None else LAYOUTS
     if not (layouts and set(layouts) <= set(LAYOUTS) and len(set(layouts)) == len(layouts)):
@@ -85,7 +85,7 @@ def _layouts(args) -> tuple:
 
 
 def _choose(args):
-    from ..derivation.design_choice import choose
+    from ..buying.design_choice import choose
 
     if args.bound not in (None, "joint"):
         raise InputError("bound", "joint, or none (choose certifies every candidate in the joint "

@@ -48,8 +48,8 @@ def _ending(sheet, checked: list[dict]) -> dict:
 
 
 def _parts(args):
-    from ..derivation.parts import flat_row
-    from ..derivation.purchase import purchase_record
+    from ..buying.parts import flat_row
+    from ..buying.purchase import purchase_record
     from ..io.part_verdicts import judge_parts
 
     grid, tolerances, lever_arm = request(args, False)

@@ -59,7 +59,7 @@ def _setup_requirements(p):
 
 
 def _requirements(args):
-    from ..derivation.requirement import complete, derive
+    from ..buying.requirement import complete, derive
     from ..derivation.tolerances import resolve
     from ..io.output_paths import check_workbook_file
 

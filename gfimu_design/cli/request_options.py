@@ -180,8 +180,8 @@ def housing_of(args):
 def remedy_limits(args, grid):
     """What an infeasible point's ways out are held to: the housing (its largest lever arm
     for the layout: the grid's, where a housing is given), the largest range of the built-in
-    catalogue's parts, the calibration routes (derivation.remedy_limits)."""
-    from ..derivation.remedy_limits import Limits
+    catalogue's parts, the calibration routes (buying.remedy_limits)."""
+    from ..buying.remedy_limits import Limits
     from ..io.parts_catalogue import load_catalogues
 
     box = housing_of(args)

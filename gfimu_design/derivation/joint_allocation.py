@@ -86,7 +86,7 @@ class JointResult:
     """Where the best achievable tolerances do not meet Δω*, the rate error they reach at a
     state (a Δω* below it is infeasible); NaN where they do (the feasibility search stops
     once it has proved them below the aim: the smallest feasible Δω* is searched only when
-    asked, :func:`gfimu_design.derivation.remedies.smallest_rate_error`)."""
+    asked, :func:`gfimu_design.buying.remedies.smallest_rate_error`)."""
 
 
 HEAP_PAD = 64 << 20

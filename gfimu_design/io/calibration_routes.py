@@ -1,5 +1,5 @@
 """Calibration-route tables: TOML files of the ε and η each way of calibrating an array
-reaches, read into :class:`~gfimu_design.derivation.calibration.Route` (SI).
+reaches, read into :class:`~gfimu_design.buying.calibration.Route` (SI).
 
 The built-in table, ``gfimu_design/io/catalogue/calibration_routes.toml`` (shipped with this
 module), holds the published figures; a user's file in the same schema adds routes after the
@@ -19,7 +19,7 @@ built-in ones (or, with ``builtin=False``, replaces them)::
 
 ``basis`` is V (read in the source), D (derived from its data) or U (a secondary source).
 Routes are listed from the least demanding: the first that reaches a sheet's ε and η is its
-route (:meth:`gfimu_design.derivation.calibration.Routes.route_for`).
+route (:meth:`gfimu_design.buying.calibration.Routes.route_for`).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from ..derivation.calibration import BASES, Practice, Reach, Route, Routes
+from ..buying.calibration import BASES, Practice, Reach, Route, Routes
 from ..errors import InputError
 from ..physics.checks import positive
 from .fields import quantity

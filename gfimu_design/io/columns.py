@@ -8,7 +8,7 @@ words and plain numbers).
 
 from __future__ import annotations
 
-from ..derivation.purchase import PURCHASE_KEYS
+from ..buying.purchase import PURCHASE_KEYS
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..physics.grades import GRADES
 from .units import (
@@ -80,7 +80,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "lever_arm_min_feasible_rtol": ("  found to within (a grid, no closed form)", RATIO),
     "rate_error_min_feasible_rad_s": ("smallest feasible Δω*", ANGULAR_RATE),
     "pareto": ("on the size–cost Pareto front", None),
-    # the complete sheet (derivation.purchase)
+    # the complete sheet (buying.purchase)
     "accelerometer_sites": ("points they sit at", None),
     "measurement_range_m_s2": ("measurement range, each accelerometer", ACCELERATION),
     "range_headroom": ("headroom of the range above F∥", RATIO),
@@ -90,7 +90,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "noise_k_sigma_m_s2": ("noise taken as k·σ", ACCELERATION),
     "temperature_low_c": ("lowest temperature (°C)", None),
     "temperature_high_c": ("highest temperature (°C)", None),
-    # parts checked against the sheet (derivation.parts)
+    # parts checked against the sheet (buying.parts)
     "part": ("part", None), "meets": ("meets", None),
     "failing": ("failing", None), "not_given": ("lines the datasheet does not give", None),
     "axes": ("axes", None), "source": ("source", None),
@@ -165,7 +165,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "worst_to_prediction": ("worst / exact first-order prediction", None),
     "verdict": ("verdict", None),
     "seed": ("seed", None),
-    # designs chosen (derivation.design_choice)
+    # designs chosen (buying.design_choice)
     "parts_considered": ("parts considered", None),
     "candidates_searched": ("candidates searched (certified)", None),
     "designs_found": ("designs certified to meet Δω*, every line backed", None),

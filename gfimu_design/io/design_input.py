@@ -53,9 +53,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..buying.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.design_points import DesignGrid, Designs
 from ..derivation.production import ProductionModel, parse_model
-from ..derivation.purchase import DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C, PurchaseTerms
 from ..derivation.tolerances import (
     DEFAULT_TOLERANCES,
     TOLERANCES,
@@ -87,7 +87,7 @@ MAX_LEVER_ARMS = 1 << 16  # a sweep's largest chunk: one whole lever-arm series
 def purchase_terms(fields: dict) -> PurchaseTerms:
     """What a sheet is read over, from the fields as typed (``range_headroom``,
     ``temperature_range`` "LOW:HIGH" in °C; the defaults of
-    :class:`~gfimu_design.derivation.purchase.PurchaseTerms` where a key is missing)."""
+    :class:`~gfimu_design.buying.purchase.PurchaseTerms` where a key is missing)."""
     headroom, (low, high) = DEFAULT_RANGE_HEADROOM, DEFAULT_TEMPERATURE_RANGE_C
     if fields.get("range_headroom") is not None:
         headroom = quantity(fields["range_headroom"], "range_headroom")

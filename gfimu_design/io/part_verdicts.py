@@ -1,6 +1,6 @@
 """The buyer's verdict on each checked catalogue part, in words read without a legend.
 
-From a part checked by :func:`gfimu_design.derivation.parts.check_parts`, ``verdict`` is one
+From a part checked by :func:`gfimu_design.buying.parts.check_parts`, ``verdict`` is one
 line: ``meets as bought``; ``meets after calibration to ε …, η …`` (the re-allocation around
 its figures is feasible); ``cannot: range 528 g needed, part has 200 g`` (or its bandwidth,
 or the smallest Δω* it reaches here, and the lever arm at which it would); ``cannot tell:
@@ -13,9 +13,9 @@ and which lines the user stated in place of the datasheet (``assumed``).
 
 from __future__ import annotations
 
-from ..derivation.calibration import Routes
+from ..buying.calibration import Routes
+from ..buying.parts import check_parts, unsolved_because
 from ..derivation.choices import ACCEPTED
-from ..derivation.parts import check_parts, unsolved_because
 from .calibration_routes import load_routes
 from .fields import FREQUENCY
 from .units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, NOISE_DENSITY, RATIO, datasheet
@@ -135,7 +135,7 @@ def _verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
 
 def judge_parts(designs, tolerances, terms, parts, routes: Routes | None = None):
     """The sheet of the one point ``designs`` and every part checked against it
-    (:func:`~gfimu_design.derivation.parts.check_parts`, with ``routes``, the built-in ones
+    (:func:`~gfimu_design.buying.parts.check_parts`, with ``routes``, the built-in ones
     unless given), each with its ``verdict`` and ``reason``."""
     sheet, checked = check_parts(designs, tolerances, terms, parts, routes or load_routes())
     at = float(designs.rate_error[0]), float(designs.lever_arm[0])

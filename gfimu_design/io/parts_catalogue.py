@@ -1,5 +1,5 @@
 """Parts catalogues: TOML files of accelerometer datasheet figures, read into
-:class:`~gfimu_design.derivation.parts.Part` (SI).
+:class:`~gfimu_design.buying.parts.Part` (SI).
 
 The built-in catalogue, ``gfimu_design/io/catalogue/accelerometers.toml`` (shipped with this
 module), holds the figures of each part as read in its datasheet (README.md gives the count,
@@ -28,7 +28,7 @@ setting, unstated): ``noise_density`` (a noise density), ``bandwidth`` and
 ``bias_tempco`` (accelerations; the tempco per °C), ``scale_factor_stability``,
 ``scale_factor_over_temperature``, ``scale_factor_tempco`` (per °C),
 ``scale_factor_nonlinearity`` (of full scale) and ``cross_axis`` (ratios). How each is
-checked: :mod:`gfimu_design.derivation.parts`. ``assumed`` values (and ``--assume
+checked: :mod:`gfimu_design.buying.parts`. ``assumed`` values (and ``--assume
 PART:LINE=Q``, :func:`with_assumptions`) stand for the whole line (the bias residual over the
 temperature range, say), never for a datasheet figure: every output marks them assumed.
 """
@@ -39,7 +39,7 @@ from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
-from ..derivation.parts import ASSUMABLE, ASSUMED, FIGURES, SPECS, Figure, Part
+from ..buying.parts import ASSUMABLE, ASSUMED, FIGURES, SPECS, Figure, Part
 from ..errors import InputError
 from ..physics.checks import positive
 from .fields import FREQUENCY, quantity

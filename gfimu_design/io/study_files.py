@@ -58,7 +58,7 @@ KINDS:
     ``range_headroom``, ``catalogues`` (a list of your own catalogue files, beside the built-in
     one; paths relative to the study file), ``parts`` (a list of part names among them;
     default every part). Each part with its verdict (:mod:`gfimu_design.io.part_verdicts`).
-``choose`` (the designs a buyer can order: gfimu_design.derivation.design_choice)
+``choose`` (the designs a buyer can order: gfimu_design.buying.design_choice)
     the keys of ``parts``, and ``housing`` ("60 mm cube"; without it, lever arms up to the
     design's), ``layouts`` (among six, nine, tetrahedron; default all three).
 ``layouts`` (built-in layouts compared like for like: gfimu_design.derivation.layout_comparison)
@@ -243,7 +243,7 @@ def _parts_params(params: dict) -> dict:
 
 
 def _choose_params(params: dict) -> dict:
-    from ..derivation.design_choice import LAYOUTS as OBSERVING
+    from ..buying.design_choice import LAYOUTS as OBSERVING
 
     parts = _parts_params({k: v for k, v in params.items() if k != "layouts" and k != "housing"})
     layouts = params.get("layouts", list(OBSERVING))

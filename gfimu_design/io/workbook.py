@@ -45,7 +45,7 @@ SHEET_DESIGN_KEYS = ("bound", "grade", *dict(REQUIREMENT_SECTIONS)[DESIGN_SECTIO
 ORDER_KEYS = ("accelerometers", "accelerometer_sites", "noise_bandwidth_hz", "noise_sigmas",
               "temperature_low_c", "temperature_high_c", "yield_asked", "yield_lower_bound",
               "yield_model")
-"""The quantities of an order beside the sheet's lines (derivation.purchase.PURCHASE_KEYS;
+"""The quantities of an order beside the sheet's lines (buying.purchase.PURCHASE_KEYS;
 for a yield sheet, the yield asked, what is certified and the production model it assumes)."""
 WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60, "G": 12, "H": 10}
 

@@ -12,8 +12,8 @@ import jinja2
 import numpy as np
 import pandas as pd
 
+from ..buying.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.choices import ACCEPTED
-from ..derivation.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..derivation.yield_allocation import decoded, production_of
 from ..errors import InputError
@@ -249,7 +249,7 @@ PURCHASE_SHOWN = ("accelerometers", "accelerometer_sites", "measurement_range_m_
 def _purchase_view(row: pd.Series) -> tuple[list[tuple[str, str]], dict]:
     """What a single point's sheet stands on (the count, the measurement range, the noise
     line) and, per tolerance, what it means and the datasheet figure to read it against —
-    where the table carries the complete sheet (:mod:`gfimu_design.derivation.purchase`)."""
+    where the table carries the complete sheet (:mod:`gfimu_design.buying.purchase`)."""
     if "measurement_range_m_s2" not in row:
         return [], {}
     terms = PurchaseTerms(float(row.range_headroom), float(row.temperature_low_c),

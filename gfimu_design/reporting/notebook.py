@@ -28,9 +28,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..buying.parts import flat_row
+from ..buying.requirement import derive
 from ..derivation.design_points import DesignGrid, Designs
-from ..derivation.parts import flat_row
-from ..derivation.requirement import derive
 from ..derivation.sweep import sweep_grid
 from ..derivation.tolerances import Tolerance, resolve
 from ..errors import InputError
@@ -180,7 +180,7 @@ def requirements(*, lever_arm: Quantity | None = None, omega_min: Quantity | Non
     row with the complete sheet (``sheet``), the joint grade's sheet beside a worst-case grade
     (``joint_*``, unless ``joint_sheet`` is false), ``witness`` in the joint grade (in the
     yield grade, the worst unit certified) and, where infeasible, ``remedies``
-    (:func:`gfimu_design.derivation.requirement.derive`); ``temperature`` is the range
+    (:func:`gfimu_design.buying.requirement.derive`); ``temperature`` is the range
     ``"LOW:HIGH"`` in °C the residuals must hold over; with ``bound="yield"``,
     ``yield_fraction`` (P, default 0.9973) and ``yield_model`` (normal or uniform)."""
     designs, terms = _point(locals())
@@ -228,9 +228,9 @@ def choose(*, omega_min: Quantity | None = None, rate_error: Quantity | None = N
     lever arm (that fits ``housing``, else up to ``lever_arm``) × calibration route, and
     the ``array`` file of yours beside the built-in layouts —
     certified to meet Δω*, ranked, with a ``pareto`` column: one row per design
-    (:func:`gfimu_design.derivation.design_choice.choose`); empty where none is."""
-    from ..derivation.design_choice import LAYOUTS
-    from ..derivation.design_choice import choose as choose_designs
+    (:func:`gfimu_design.buying.design_choice.choose`); empty where none is."""
+    from ..buying.design_choice import LAYOUTS
+    from ..buying.design_choice import choose as choose_designs
     from ..io.fields import housing as housing_of
 
     named = {**locals(), "layout": None, "convention": None, "bound": None,

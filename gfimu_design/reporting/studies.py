@@ -11,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..derivation.design_choice import choose
+from ..buying.design_choice import choose
+from ..buying.parts import flat_row
+from ..buying.requirement import derive
 from ..derivation.joint_allocation import beside_joint
 from ..derivation.layout_comparison import compare
 from ..derivation.lever_arm_allocation import allocate_lever_arm
-from ..derivation.parts import flat_row
-from ..derivation.requirement import derive
 from ..derivation.sweep import pareto_front, sweep_grid
 from ..derivation.yield_allocation import encoded
 from ..errors import InputError
@@ -157,7 +157,7 @@ def run_table(table: TableSpec, executor=None) -> pd.DataFrame:
 
 def requirement_row(params: dict) -> pd.DataFrame:
     """A one-point allocation table: the requirement record that ``gfimu-design
-    requirements`` prints (:func:`gfimu_design.derivation.requirement.derive`: the
+    requirements`` prints (:func:`gfimu_design.buying.requirement.derive`: the
     allocation, the joint sheet beside it where ``joint_beside``, the complete sheet, the
     smallest feasible lever arm, the ways out), as one row; its sheet lines are the report's
     requirement sheet, its ways out one line of text."""
@@ -167,7 +167,7 @@ def requirement_row(params: dict) -> pd.DataFrame:
 
 
 def record_row(record: dict) -> pd.DataFrame:
-    """A requirement record (:func:`gfimu_design.derivation.requirement.derive`) as the one
+    """A requirement record (:func:`gfimu_design.buying.requirement.derive`) as the one
     row of a study's allocation table: its sheet lines left to the report's requirement
     sheet, its ways out one line of text, its structures as JSON text."""
     record = {key: value for key, value in record.items() if key != "sheet"}

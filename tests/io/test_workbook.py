@@ -10,8 +10,8 @@ from pathlib import Path
 import openpyxl
 import pytest
 
+from gfimu_design.buying.purchase import PURCHASE_KEYS
 from gfimu_design.cli import main
-from gfimu_design.derivation.purchase import PURCHASE_KEYS
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 CONTRACT = ("measurement_range_m_s2", "noise_bandwidth_hz", "noise_sigmas", "accelerometers")

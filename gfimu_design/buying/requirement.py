@@ -7,17 +7,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..derivation.allocation import allocate_in_grade
+from ..derivation.choices import ACCEPTED
+from ..derivation.design_points import Designs
+from ..derivation.joint_allocation import beside_joint
+from ..derivation.tolerances import Tolerance, resolve
+from ..derivation.yield_allocation import decoded
 from ..physics.grades import GRADES
-from .allocation import allocate_in_grade
 from .calibration import Routes
-from .choices import ACCEPTED
-from .design_points import Designs
-from .joint_allocation import beside_joint
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
 from .remedies import remedies, smallest_lever_arm, smallest_rate_error
 from .remedy_limits import Limits, held_to
-from .tolerances import Tolerance, resolve
-from .yield_allocation import decoded
 
 
 def derive(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,

@@ -31,13 +31,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..derivation.allocation import allocate
+from ..derivation.allocation_table import contributions
+from ..derivation.design_points import Designs
+from ..derivation.joint_allocation import TARGET_MARGIN, model_of, smallest_feasible_rate_error
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, best_achievable, resolve
 from ..physics.grades import GRADES
 from ..physics.worst_state_search import search
-from .allocation import allocate
-from .allocation_table import contributions
-from .design_points import Designs
-from .joint_allocation import TARGET_MARGIN, model_of, smallest_feasible_rate_error
-from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, best_achievable, resolve
 
 LEVER_ARM_REACH = 1000.0
 GRID = (48, 2)

@@ -39,18 +39,18 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
+from ..derivation.allocation import allocate
+from ..derivation.design_points import Designs
+from ..derivation.joint_allocation import model_of
+from ..derivation.tolerances import TOLERANCES, Tolerance, best_achievable, resolve
 from ..physics.builtin_layouts import layout as builtin_layout
 from ..physics.cramer_rao import rate_directions
 from ..physics.housing import Housing
 from ..physics.worst_state_search import search
-from .allocation import allocate
 from .calibration import Routes
-from .design_points import Designs
-from .joint_allocation import model_of
 from .parts import Part, check, fixed_tolerances, residuals, unsolved_because
 from .purchase import PurchaseTerms
 from .remedies import JOINT_NODES
-from .tolerances import TOLERANCES, Tolerance, best_achievable, resolve
 
 LAYOUTS = ("six", "nine", "tetrahedron")
 """The built-in layouts that observe the rate (the cube does not)."""

@@ -21,13 +21,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..errors import InputError
 from ..physics.cramer_rao import rate_directions
 from ..physics.grades import GRADES
-from .tolerances import TOLERANCE_KEYS, TOLERANCES
 
 if TYPE_CHECKING:  # annotations only: this module stays light for the command line
-    from .design_points import Designs
+    from ..derivation.design_points import Designs
 
 DEFAULT_RANGE_HEADROOM = 0.25
 """Default headroom of the measurement range above F∥: 25 %, room for shocks and vibration

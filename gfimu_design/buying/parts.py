@@ -37,13 +37,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from .allocation import allocate
+from ..derivation.allocation import allocate
+from ..derivation.choices import ACCEPTED
+from ..derivation.design_points import Designs
+from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
 from .calibration import Routes
-from .choices import ACCEPTED
-from .design_points import Designs
 from .purchase import PurchaseTerms, measurement_range
 from .remedies import smallest_lever_arm, smallest_rate_error
-from .tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, resolve
 
 SPECS = ("max", "typ", "3sigma", "rms", "residual", "setting", "unstated")
 """Spec types of a datasheet figure: a guaranteed ``max``, a ``typ`` (not guaranteed), a

@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
+from ..derivation.allocation import allocate
+from ..derivation.choices import ACCEPTED
+from ..derivation.design_points import Designs
 from ..physics.constants import STANDARD_GRAVITY_M_S2
-from .allocation import allocate
 from .calibration import Routes
-from .choices import ACCEPTED
-from .design_points import Designs
 from .purchase import PurchaseTerms, measurement_range
 
 DESIGN_WAYS = {"lever_arm": "lever_arm", "rate_error": "rate_error", "omega_min": "omega_min"}

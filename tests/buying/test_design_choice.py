@@ -12,11 +12,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from gfimu_design.buying.design_choice import CHOICE_KEYS, choose, distinct_routes
+from gfimu_design.buying.parts import Figure, Part, fixed_tolerances
+from gfimu_design.buying.purchase import PurchaseTerms
 from gfimu_design.cli import main
 from gfimu_design.derivation.allocation import allocate
-from gfimu_design.derivation.design_choice import CHOICE_KEYS, choose, distinct_routes
-from gfimu_design.derivation.parts import Figure, Part, fixed_tolerances
-from gfimu_design.derivation.purchase import PurchaseTerms
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io.calibration_routes import load_routes
 from gfimu_design.io.design_input import designs as make_designs
@@ -101,7 +101,7 @@ def test_choose_command_answers_with_the_contract_and_says_when_nothing_works(tm
 
 
 def test_the_front_is_every_design_no_other_beats_on_every_objective():
-    from gfimu_design.derivation.design_choice import non_dominated
+    from gfimu_design.buying.design_choice import non_dominated
 
     objectives = np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.0, 3.0], [1.0, 3.0]])
     assert non_dominated(objectives).tolist() == [True, True, True, False, True]
@@ -151,8 +151,8 @@ def test_a_route_is_skipped_only_when_coarser_in_both_than_one_that_fails(monkey
     """Routes tried finest first: after one fails, those at least as coarse in ε and in η are
     not searched, but one finer in either still is (a user's table need not be a chain).
     The search is replaced by a rule: feasible where η ≤ 30 µm."""
-    from gfimu_design.derivation import design_choice
-    from gfimu_design.derivation.calibration import Practice, Reach, Route, Routes
+    from gfimu_design.buying import design_choice
+    from gfimu_design.buying.calibration import Practice, Reach, Route, Routes
 
     def route(name, arcsec, um):
         return Route(name, Reach(arcsec * 4.84813681109536e-06, "V"), Reach(um * 1e-6, "V"),
@@ -215,7 +215,7 @@ def test_a_figure_no_datasheet_gives_is_never_ranked(with_blanks):
     (it was, credited with 1 µg and 1 ppm); it is listed apart with what it must give, and
     those values are certified: the search proves Δω* at them, and not at 1.1× them (the
     bisection's 1 % in log)."""
-    from gfimu_design.derivation import design_choice
+    from gfimu_design.buying import design_choice
 
     designs, table, searched = with_blanks
     assert "blank part" not in set(table.part)

@@ -6,10 +6,10 @@ import json
 
 import pytest
 
+from gfimu_design.buying.parts import Figure, Part, check, check_parts, flat_row, residuals
+from gfimu_design.buying.purchase import PurchaseTerms
 from gfimu_design.cli import main
 from gfimu_design.derivation.allocation import allocate
-from gfimu_design.derivation.parts import Figure, Part, check, check_parts, flat_row, residuals
-from gfimu_design.derivation.purchase import PurchaseTerms
 from gfimu_design.errors import InputError
 from gfimu_design.io.design_input import designs as make_designs
 from gfimu_design.io.parts_catalogue import load_catalogue, load_catalogues

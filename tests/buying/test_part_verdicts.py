@@ -10,10 +10,10 @@ from dataclasses import replace
 
 import pytest
 
+from gfimu_design.buying.parts import Figure, Part, fixed_tolerances
+from gfimu_design.buying.purchase import PurchaseTerms
+from gfimu_design.buying.remedies import smallest_rate_error
 from gfimu_design.cli import main
-from gfimu_design.derivation.parts import Figure, Part, fixed_tolerances
-from gfimu_design.derivation.purchase import PurchaseTerms
-from gfimu_design.derivation.remedies import smallest_rate_error
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io.design_input import designs as make_designs
 from gfimu_design.io.part_verdicts import judge_parts

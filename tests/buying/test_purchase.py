@@ -10,16 +10,16 @@ import math
 import numpy as np
 import pytest
 
-from gfimu_design.cli import main
-from gfimu_design.derivation.allocation import allocate
-from gfimu_design.derivation.design_points import Designs
-from gfimu_design.derivation.purchase import (
+from gfimu_design.buying.purchase import (
     PURCHASE_KEYS,
     PurchaseTerms,
     purchase_record,
     read_against,
     sheet_lines,
 )
+from gfimu_design.cli import main
+from gfimu_design.derivation.allocation import allocate
+from gfimu_design.derivation.design_points import Designs
 from gfimu_design.errors import InputError
 from gfimu_design.physics.builtin_layouts import layout
 from gfimu_design.physics.readings import Motion, readings

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
+from gfimu_design.buying.remedies import remedies
 from gfimu_design.cli import main
 from gfimu_design.derivation.allocation import allocate
 from gfimu_design.derivation.joint_allocation import allocate_joint
-from gfimu_design.derivation.remedies import remedies
 from gfimu_design.derivation.tolerances import resolve
 from gfimu_design.io.design_input import designs as make_designs
 
