@@ -66,7 +66,7 @@ def _micrometres(value: float) -> str:
 LINES = (("misalignment", "ε", _arcsec), ("position", "η", _micrometres))
 
 
-def _reached(route: Route) -> str:
+def reached(route: Route) -> str:
     """What a route reaches, each figure's basis, and its source."""
     lines = [(symbol, text, getattr(route, line)) for line, symbol, text in LINES]
     return ("reaches " + ", ".join(f"{symbol} {text(reach.value)} ({BASES[reach.basis]})"
@@ -95,7 +95,7 @@ class Routes:
             return {"calibration_route": None, "calibration_reason": "no sheet"}
         for route in self.routes:
             if route.reaches(misalignment_tol, position_tol):
-                return {"calibration_route": route.name, "calibration_reason": _reached(route)}
+                return {"calibration_route": route.name, "calibration_reason": reached(route)}
         required = {"misalignment": misalignment_tol, "position": position_tol}
         reasons = [self._unreached(line, symbol, text, required[line])
                    for line, symbol, text in LINES]

@@ -34,12 +34,10 @@ for each layout (or the given one), and LEVER_ARM_SHARES of it.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
-from ..derivation.allocation import allocate
 from ..derivation.design_points import Designs
 from ..derivation.joint_allocation import model_of
 from ..derivation.tolerances import TOLERANCES, Tolerance, best_achievable, resolve
@@ -48,22 +46,32 @@ from ..physics.cramer_rao import rate_directions
 from ..physics.housing import Housing
 from ..physics.worst_state_search import search
 from .calibration import Routes
-from .parts import Part, check, fixed_tolerances, residuals, unsolved_because
+from .design import (
+    SEARCH_RTOL,
+    certified_rate_error,
+    design_point,
+    design_record,
+    distinct_routes,
+    housing_fit,
+    packages,
+    part_checked,
+    route_tolerances,
+)
+from .parts import Part, residuals
 from .purchase import PurchaseTerms
 from .remedies import JOINT_NODES
 
 LAYOUTS = ("six", "nine", "tetrahedron")
 """The built-in layouts that observe the rate (the cube does not)."""
 LEVER_ARM_SHARES = (1.0, 0.75, 0.5)
-SEARCH_RTOL = 0.05
-"""Each candidate's rate error is certified to 5 % (a 1 % search took 1.8 s a candidate,
-this one a tenth of that: boxes grow as the gap closes)."""
 CHOICE_KEYS = ("part", "layout", "accelerometers", "packages", "parts_cost", "currency",
-               "lever_arm_m", "calibration_route", "misalignment_tol_rad", "position_tol_m",
+               "lever_arm_m", "housing", "housing_volume_m3", "calibration_route",
+               "misalignment_tol_rad", "position_tol_m",
                "rate_error_rad_s", "certified_upper_rad_s", "margin", "rate_directions",
                "assumed", "pareto")
 """The columns of a design row (a JSON contract: ``part``, ``layout``, ``accelerometers``,
-``lever_arm_m``, ``calibration_route``, ``misalignment_tol_rad``, ``position_tol_m``,
+``lever_arm_m``, ``housing`` (the smallest of the shape asked that holds it, in words) and
+``housing_volume_m3``, ``calibration_route``, ``misalignment_tol_rad``, ``position_tol_m``,
 ``rate_error_rad_s``, ``certified_upper_rad_s``, ``margin``; ``rate_directions`` the rates
 its sheet covers, :func:`~gfimu_design.physics.cramer_rao.rate_directions`; ``assumed`` the
 part's lines not backed by its datasheet, empty when none). A design listed apart
@@ -71,37 +79,11 @@ part's lines not backed by its datasheet, empty when none). A design listed apar
 SI by line."""
 
 
-def distinct_routes(routes: Routes) -> list:
-    """The routes that give both ε and η, from the finest (smallest ε, then η) to the
-    coarsest, one per pair of figures (the least demanding of those that share it)."""
-    seen: dict[tuple[float, float], object] = {}
-    for route in routes.routes:
-        if route.misalignment is not None and route.position is not None:
-            seen.setdefault((route.misalignment.value, route.position.value), route)
-    return [seen[key] for key in sorted(seen)]
-
-
-def _packages(array, part: Part) -> int:
-    """Packages of ``part`` an array needs: per site (distinct position), its axes in
-    packages of ``part.axes``."""
-    sites: dict[tuple, int] = {}
-    for position in np.round(array.positions, 12):
-        sites[tuple(position)] = sites.get(tuple(position), 0) + 1
-    return sum(math.ceil(count / part.axes) for count in sites.values())
-
-
 def _lever_arms(designs: Designs, housing: Housing | None, array) -> list[float]:
     """The lever arms tried for a layout, from the largest down: the largest that fits the
     housing (or the given one) and LEVER_ARM_SHARES of it."""
     largest = housing.lever_arm(array) if housing else float(designs.lever_arm[0])
     return [largest * share for share in LEVER_ARM_SHARES]
-
-
-def _point(designs: Designs, name: str, array, lever_arm: float) -> Designs:
-    """The design point of a layout at a lever arm, in the joint grade (the exact
-    convention where the layout is not the paper's six-unit)."""
-    return replace(designs, layout=array, lever_arm=np.array([lever_arm]), bound="joint",
-                   convention=designs.convention if name == "six" else "exact")
 
 
 ERROR_LINES = ("noise_density", "bias", "scale_factor")
@@ -114,14 +96,6 @@ NEEDS_CEILING = 1e3
 unbounded (an upper limit of inf)."""
 
 
-def _checked(part: Part, point: Designs, terms: PurchaseTerms) -> tuple[dict, float, bool]:
-    """``part`` checked against the closed-form sheet of ``point`` (for its range and
-    bandwidth: F∥ is the envelope's), F∥, and whether its range and bandwidth fit."""
-    row = allocate(replace(point, bound="paper")).iloc[0]
-    checked = {**check(part, row, point, terms), "reallocation": None}
-    return checked, float(row["force_parallel_m_s2"]), not unsolved_because(checked)
-
-
 def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
                 blank: bool) -> list[tuple]:
     """(rank, route, certified upper bound) of each route searched for ``part`` at ``point``,
@@ -131,7 +105,7 @@ def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
     state) is searched at its best (technology's limit): a bound that only prunes
     (:func:`_needs_of`), proved below Δω* or not (:func:`_feasible`: inf where not), never
     reported."""
-    checked, _, fits = _checked(part, point, terms)
+    checked, _, fits = part_checked(part, point, terms)
     if not fits:
         return []
     searched: list[tuple] = []
@@ -140,7 +114,7 @@ def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
         figures = (route.misalignment.value, route.position.value)
         if any(eps <= figures[0] and eta <= figures[1] for eps, eta in failed):
             continue
-        fixed = _route_fixed(checked, route, tolerances)
+        fixed = route_tolerances(checked, route, tolerances)
         if blank:
             proved = _feasible(point, best_achievable(fixed))
             upper = math.inf if proved is None else proved
@@ -152,22 +126,15 @@ def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
     return searched
 
 
-def _route_fixed(checked: dict, route, tolerances) -> dict[str, Tolerance]:
-    """The tolerances of a candidate: the part's figures and the route's ε and η fixed."""
-    return fixed_tolerances(tolerances, {**checked["fixed"], "misalignment":
-                                         route.misalignment.value, "position":
-                                         route.position.value})
-
-
 def _needs_of(row: dict, part: Part, point: Designs, tolerances, terms, route) -> dict:
     """A design row whose part leaves lines blank, with what it must give there (``needs``,
     :func:`needed_figures`; a bandwidth the sheet's noise bandwidth) and the certified bound
     at those values."""
-    checked, force_parallel, _ = _checked(part, point, terms)
+    checked, force_parallel, _ = part_checked(part, point, terms)
     missing = [line for line in ERROR_LINES if line in row["missing"]]
     needs: dict[str, float] = {}
     if missing:
-        needs, upper = needed_figures(point, _route_fixed(checked, route, tolerances), missing,
+        needs, upper = needed_figures(point, route_tolerances(checked, route, tolerances), missing,
                                       force_parallel)
         row = {**row, "certified_upper_rad_s": upper, "margin": row["rate_error_rad_s"] / upper}
     if "bandwidth" in row["missing"]:
@@ -220,17 +187,6 @@ def needed_figures(point: Designs, tolerances: dict[str, Tolerance], missing: li
     return {line: at(math.exp(low))[line] for line in missing}, float(upper)
 
 
-def certified_rate_error(point: Designs, tolerances: dict[str, Tolerance]) -> float:
-    """The certified upper bound of the rate error of the one point's best achievable (and
-    fixed) tolerances, to SEARCH_RTOL (the margin a design row reports is at most that much
-    below the true one); a search that finds a state above Δω* stops there (its value, a
-    legal state's error, is returned: the candidate is out)."""
-    best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
-    found = search(model_of(point, 0), best, rtol=SEARCH_RTOL,
-                   stop_above=float(point.rate_error[0]), max_nodes=JOINT_NODES)
-    return found.value if found.stopped_early else found.upper
-
-
 def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
            parts: list[Part], routes: Routes, housing: Housing | None = None,
            layouts=LAYOUTS, arrays: dict | None = None) -> tuple[pd.DataFrame, dict]:
@@ -241,9 +197,10 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     datasheet or a value the user states (``assumed`` names the latter); and what the search
     did: ``candidates_searched``, ``needing_figures`` (the designs that would meet Δω* if
     their part gave what its datasheet does not, ranked alike, the first of each part and
-    layout, with ``needs``), and the
-    ``closest`` candidate whose rate-error lines are backed (the smallest rate error found,
-    feasible or not; None where no such part fits any layout)."""
+    layout, with ``needs``), the ``closest`` candidate whose rate-error lines are backed
+    (the smallest rate error found, feasible or not; None where no such part fits any
+    layout), and the ``design``: the record of the first-ranked design, with its sheet
+    (:func:`.design.design_record`; None where none is ranked)."""
     tolerances, ordered = resolve(tolerances), distinct_routes(routes)
     rate_error = float(designs.rate_error[0])
     shapes = {name: builtin_layout(name, 1.0) for name in layouts}
@@ -256,14 +213,15 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
         missing = [line for line in ("bandwidth", *ERROR_LINES) if given[line] is None]
         for name, array in shapes.items():
             for lever_arm in _lever_arms(designs, housing, array):
-                point = _point(designs, name, array, lever_arm)
+                point = design_point(designs, name, array, lever_arm)
                 met = _routes_met(part, point, tolerances, terms, ordered,
                                   bool(set(missing) & set(ERROR_LINES)))
-                packages = _packages(array, part)
+                count, fitted = packages(array, part), housing_fit(housing, array, lever_arm)
                 tried += [{"part": part.name, "layout": name, "accelerometers": array.size,
-                           "packages": packages, "parts_cost": math.nan if part.price is None
-                           else packages * part.price, "currency": part.currency,
-                           "lever_arm_m": lever_arm,
+                           "packages": count, "parts_cost": math.nan if part.price is None
+                           else count * part.price, "currency": part.currency,
+                           "lever_arm_m": lever_arm, "housing": str(fitted),
+                           "housing_volume_m3": fitted.volume_m3,
                            "calibration_route": route.name, "route_rank": rank,
                            "misalignment_tol_rad": route.misalignment.value,
                            "position_tol_m": route.position.value, "rate_error_rad_s":
@@ -283,13 +241,18 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     apart = _ranked(table[feasible & blank]).drop_duplicates(["part", "layout"])
     by_name = {part.name: part for part in parts}
     routes_by_name = {route.name: route for route in ordered}
-    apart = pd.DataFrame([_needs_of(row, by_name[row["part"]], _point(
+    apart = pd.DataFrame([_needs_of(row, by_name[row["part"]], design_point(
         designs, row["layout"], shapes[row["layout"]], row["lever_arm_m"]), tolerances, terms,
         routes_by_name[row["calibration_route"]]) for row in apart.to_dict("records")],
         columns=apart.columns)
-    return _ranked(table[feasible & ~blank]).drop(columns=["missing", "needs"]), {
-        "candidates_searched": len(table), "closest": closest,
-        "needing_figures": apart.drop(columns="missing").assign(pareto=False)}
+    ranked = _ranked(table[feasible & ~blank]).drop(columns=["missing", "needs"])
+    chosen = None if ranked.empty else ranked.iloc[0].to_dict()
+    if chosen is not None:
+        chosen = design_record(chosen, by_name[chosen["part"]],
+                               routes_by_name[chosen["calibration_route"]], designs,
+                               shapes[chosen["layout"]], tolerances, terms, housing)
+    return ranked, {"candidates_searched": len(table), "closest": closest, "design": chosen,
+                    "needing_figures": apart.drop(columns="missing").assign(pareto=False)}
 
 
 def non_dominated(objectives: np.ndarray) -> np.ndarray:
@@ -301,17 +264,21 @@ def non_dominated(objectives: np.ndarray) -> np.ndarray:
 
 
 def _ranked(table: pd.DataFrame) -> pd.DataFrame:
-    """The designs ranked: least calibration demand (the coarsest route) first, then the
-    fewest accelerometers, the smallest lever arm, the largest margin; ``pareto`` over
-    lever arm, calibration demand and, where every design has a price in one currency,
-    parts cost."""
+    """The designs ranked: those on the Pareto front first, then the least calibration
+    demand (the coarsest route), the smallest housing that holds it, the fewest packages,
+    the largest margin; ``pareto`` over housing volume, packages, calibration demand, margin
+    (the larger the better) and, where every design has a price in one currency, parts
+    cost — so a design that fits the same housing with fewer packages and more margin
+    dominates."""
     if table.empty:
         return table.assign(pareto=pd.Series(dtype=bool)).drop(columns="route_rank")
     demand = table["route_rank"].max() - table["route_rank"]  # finer route, more demand
-    objectives = [table["lever_arm_m"].to_numpy(float), demand.to_numpy(float)]
+    objectives = [table["housing_volume_m3"].to_numpy(float),
+                  table["packages"].to_numpy(float), demand.to_numpy(float),
+                  -table["margin"].to_numpy(float)]
     if table["parts_cost"].notna().all() and table["currency"].nunique() == 1:
         objectives.append(table["parts_cost"].to_numpy(float))
     table = table.assign(pareto=non_dominated(np.stack(objectives, axis=1)), demand=demand)
-    table = table.sort_values(["demand", "accelerometers", "lever_arm_m", "margin"],
-                              ascending=[True, True, True, False], kind="stable")
+    table = table.sort_values(["pareto", "demand", "housing_volume_m3", "packages", "margin"],
+                              ascending=[False, True, True, True, False], kind="stable")
     return table.drop(columns=["route_rank", "demand"]).reset_index(drop=True)

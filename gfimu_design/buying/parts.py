@@ -81,8 +81,9 @@ class Figure:
 
 @dataclass(frozen=True)
 class Part:
-    """An accelerometer part: its ranges (m/s², full scale), figures and source, and the
-    price of one package where the user gives it (in ``currency``; none is invented)."""
+    """An accelerometer part: its ranges (m/s², full scale), figures and source (its
+    ``maker`` and the datasheet ``revision`` read, where the catalogue says), and the price
+    of one package where the user gives it (in ``currency``; none is invented)."""
 
     name: str
     axes: int
@@ -95,6 +96,8 @@ class Part:
     currency: str = ""
     assumed: dict[str, Figure] = field(default_factory=dict)
     kind: str = ""
+    maker: str = ""
+    revision: str = ""
 
     def figure(self, name: str) -> Figure | None:
         """Figure ``name``, or None where the datasheet gives none."""
@@ -267,13 +270,16 @@ PART_KEYS = ("part", "verdict", "reason", "meets", "usable", "assumed", "needs",
              "yield_model", "yield_model_basis", "best_rate_error_rad_s",
              "lever_arm_min_m", "misalignment_tol_rad", "position_tol_m",
              "scale_factor_residual", "cross_axis_residual", "calibration_route",
-             "calibration_reason", "axes", "range_m_s2", "source")
+             "calibration_reason", "certified_upper_rad_s", "margin", "axes", "range_m_s2",
+             "source")
 """The keys of a checked part's row, first (a JSON contract: ``part``, ``meets``, ``usable``,
 ``best_rate_error_rad_s``, ``lever_arm_min_m``, ``misalignment_tol_rad``,
 ``position_tol_m``, ``verdict``, ``reason``, ``source``; ``assumed`` the lines the user
 stated, not the datasheet; ``needs`` what the part must give on each line its datasheet
 does not, SI by line; ``yield_model`` the ``--yield-model`` its figures' spec types mean,
-``yield_model_basis`` what that stands on)."""
+``yield_model_basis`` what that stands on; for a usable part, ``calibration_route``,
+``certified_upper_rad_s`` and ``margin`` are its design's, as ``choose`` gives them:
+:func:`gfimu_design.buying.design.part_design`)."""
 
 
 def flat_row(checked: dict) -> dict:

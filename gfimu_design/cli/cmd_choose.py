@@ -21,7 +21,7 @@ from .request_options import (
 )
 
 CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "parts_cost", "lever_arm_m",
-                     "calibration_route", "misalignment_tol_rad", "position_tol_m",
+                     "housing", "calibration_route", "misalignment_tol_rad", "position_tol_m",
                      "certified_upper_rad_s", "margin", "assumed", "pareto"]
 APART_TABLE_KEYS = ["part", "layout", "lever_arm_m", "calibration_route", "needs_text",
                     "certified_upper_rad_s"]
@@ -84,9 +84,9 @@ def _layouts(args) -> tuple:
     return layouts
 
 
-def _choose(args):
-    from ..buying.design_choice import choose
-
+def _checked_request(args):
+    """The request of ``choose``, refused where an option does nothing with it, and its
+    output paths checked before any work: (grid, tolerances, layouts)."""
     if args.bound not in (None, "joint"):
         raise InputError("bound", "joint, or none (choose certifies every candidate in the joint "
                                   "grade; a yield sheet takes seconds a candidate: take the "
@@ -99,46 +99,108 @@ def _choose(args):
     if lever_arm is not None:
         refuse_unused(args, ["lever_arm_range"], "with choose (it tries the lever arms)")
     layouts = _layouts(args)
+    if args.out is not None:
+        from ..io.output_paths import check_workbook_file
+
+        check_workbook_file(args.out)
     check_report(args)
+    return grid, tolerances, layouts
+
+
+def _choose(args):
+    from ..buying.design_choice import choose
+
+    grid, tolerances, layouts = _checked_request(args)
     parts = catalogue(args)
     designs, terms, routes, box = grid.designs(), purchase_terms(args), calibration_routes(
         args), housing_of(args)
     arrays = {grid.layout_name: designs.layout} if "layout" in grid.settings else {}
     table, searched = choose(designs, tolerances, terms, parts, routes, box, layouts, arrays)
-    record = {"rate_error_rad_s": float(designs.rate_error[0]), "parts_considered": len(parts),
-              "layouts": ",".join([*layouts, *arrays]), "candidates_searched":
-              searched["candidates_searched"], "designs_found": len(table),
-              "pareto_designs": int(table.pareto.sum()) if len(table) else 0,
-              "designs_needing_figures": len(searched["needing_figures"]),
-              "assumptions": _assumptions(tolerances)}
+    record = _record(designs, searched, table, parts, layouts, arrays, tolerances, box)
     rows = [{key: plain(value) for key, value in row.items()}
             for row in table.to_dict("records")]
     ending = {} if len(table) else {"exit_status": EXIT_INFEASIBLE,
                                     "message": _infeasible(searched)}
-    if args.report is not None:
-        written = _report(args.report, {"designs": table, "designs_needing_figures":
-                                        searched["needing_figures"]}, grid, tolerances, terms,
-                          parts, routes, box, layouts, arrays)
-        ending["message"] = "; ".join(filter(None, [ending.get("message"),
-                                                    f"the report is in {written}"]))
+    written = _written(args, record, {"designs": table, "designs_needing_figures":
+                                      searched["needing_figures"]},
+                       (grid, tolerances, terms, parts, routes, box, layouts, arrays))
+    if written:
+        ending["message"] = "; ".join(filter(None, [ending.get("message"), written]))
     apart = ("designs_needing_figures", APART_TITLE, _apart_rows(searched["needing_figures"]),
              APART_TABLE_KEYS)
-    return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, apart=apart, **ending)
+    return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, apart=apart,
+                  detail=_detail(record), **ending)
 
 
-def _report(out, tables, grid, tolerances, terms, parts, routes, box, layouts, arrays):
-    """The report folder of a choice: its designs, as a study's table would be, and those
-    listed apart (where any is) that need a figure no datasheet gives."""
+def _detail(record: dict):
+    """The chosen design's sheet for people (None where no design is ranked)."""
+    from ..io.design_words import sheet_rows
+
+    if "design" not in record:
+        return None
+    return ("The chosen design's sheet: what each line asks, what the design gives, and "
+            "pass/fail", sheet_rows(record["design"]), ["line", "sheet", "the design gives",
+                                                       "given by", "pass/fail"])
+
+
+def _record(designs, searched, table, parts, layouts, arrays, tolerances, box) -> dict:
+    """The record ``choose`` prints: the buy first (where a design is ranked), what was
+    searched, and in JSON the chosen design's whole record (``design``)."""
+    from ..io.design_words import buy_text
+
+    design = searched["design"]
+    record = {"buy": buy_text(design, box)} if design is not None else {}
+    record.update({"rate_error_rad_s": float(designs.rate_error[0]),
+                   "parts_considered": len(parts), "layouts": ",".join([*layouts, *arrays]),
+                   "candidates_searched": searched["candidates_searched"],
+                   "designs_found": len(table),
+                   "pareto_designs": int(table.pareto.sum()) if len(table) else 0,
+                   "designs_needing_figures": len(searched["needing_figures"]),
+                   "assumptions": _assumptions(tolerances)})
+    if design is not None:
+        record["design"] = plain(design)
+    return record
+
+
+def _written(args, record: dict, tables: dict, params: tuple) -> str:
+    """The chosen design's workbook (``--out``) and the report folder (``--report``)
+    written, in words ("" where neither is asked)."""
+    said = []
+    if args.out is not None and "design" in record:
+        from ..io.workbook import design_workbook_record, write_workbook
+
+        path = write_workbook(design_workbook_record(record["design"], record["buy"]),
+                              args.out)
+        said.append(f"the chosen design's sheet is in {path}")
+    elif args.out is not None:
+        said.append("no design is ranked: no sheet written")
+    if args.report is not None:
+        said.append(f"the report is in {_report(args.report, tables, record, *params)}")
+    return "; ".join(said)
+
+
+def _report(out, tables, record, grid, tolerances, terms, parts, routes, box, layouts,
+            arrays):
+    """The report folder of a choice: the chosen design's sheet (where one is ranked), its
+    designs, as a study's table would be, and those listed apart (where any is) that need a
+    figure no datasheet gives."""
+    import pandas as pd
+
+    from ..io.design_words import sheet_rows
     from ..io.part_verdicts import flat_designs
     from ..io.study_files import TableSpec
     from ..reporting.report_folder import write_point_report
 
     params = {"grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
               "routes": routes, "housing": box, "layouts": layouts, "arrays": arrays}
-    shown = {name: flat_designs(table) for name, table in tables.items()
-             if name == "designs" or len(table)}
+    shown = {}
+    if "design" in record:
+        shown["design_sheet"] = pd.DataFrame(sheet_rows(record["design"]))
+    shown.update({name: flat_designs(table) for name, table in tables.items()
+                  if name == "designs" or len(table)})
     specs = [TableSpec(name, "choose", params) for name in shown]
-    return write_point_report("choose", "Designs to order", specs, out, shown)
+    return write_point_report("choose", "Designs to order", specs, out, shown,
+                              notes=record.get("buy", ""))
 
 
 def _setup_choose(p):
@@ -148,6 +210,10 @@ def _setup_choose(p):
     p.add_argument("--layouts", metavar="NAMES",
                    help="built-in layouts to try (default six,nine,tetrahedron); an --array "
                         "file of yours is tried beside them")
+    p.add_argument("--out", metavar="FILE.xlsx",
+                   help="also write the chosen design's own sheet as a workbook: every line "
+                        "with what the design gives and pass/fail (new, empty, or a "
+                        "workbook this tool wrote: nothing else is replaced)")
     add_report(p)
 
 

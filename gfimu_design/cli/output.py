@@ -32,6 +32,9 @@ class Output:
     apart: tuple[str, str, list[dict], list[str]] | None = None
     """A second table, (JSON key, title for people, rows, the keys people see): in JSON a
     list beside the rows, in a table for people after them, not in a CSV."""
+    detail: tuple[str, list[dict], list[str]] | None = None
+    """For people only, between the record and the rows: (title, rows, keys), a record's
+    nested part in words (``choose``: the chosen design's sheet, in JSON under ``design``)."""
 
 
 def infeasible_status(infeasible: int, of: int, what: str) -> dict:
@@ -119,7 +122,8 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
                      for line in [header, *cells])
 
 
-LISTS = ("sheet", "witness", "remedies", "yield_model", "yield_contributors", "yield_curve")
+LISTS = ("sheet", "witness", "remedies", "yield_model", "yield_contributors", "yield_curve",
+         "design")
 """Keys whose values are lists or objects: in JSON, not in a CSV row."""
 
 def _sheet_lines(lines: list[dict]) -> str:
@@ -192,7 +196,9 @@ def render(command: str, output: Output, fmt: str) -> str:
         return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
     if command == "requirements":
         return _requirements_table(record)
-    text = _table(f"{PROG} {command}", record)
+    text = _table(f"{PROG} {command}", {k: v for k, v in record.items() if k != "design"})
+    if output.detail is not None:
+        text += f"\n\n{output.detail[0]}\n" + _columns_table(output.detail[1], output.detail[2])
     if rows:
         text += "\n\n" + _columns_table(rows, output.row_keys or None)
     if output.apart is not None and output.apart[2]:

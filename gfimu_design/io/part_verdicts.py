@@ -14,8 +14,10 @@ and which lines the user stated in place of the datasheet (``assumed``).
 from __future__ import annotations
 
 from ..buying.calibration import Routes
+from ..buying.design import part_design
 from ..buying.parts import check_parts, unsolved_because
 from ..derivation.choices import ACCEPTED
+from ..derivation.tolerances import resolve
 from .calibration_routes import load_routes
 from .fields import FREQUENCY
 from .units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, NOISE_DENSITY, RATIO, datasheet
@@ -118,7 +120,7 @@ def _verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
                     f"{smallest[1]})", _calibration(checked)]))}
     if not unsolved_because(checked) and (checked.get("reallocation") or {}).get(
             "status") in ACCEPTED:
-        reach = ", ".join(f"{symbol} {_value(checked[key], kind)}" for symbol, key, kind in (
+        reach = ", ".join(f"{symbol} ≤ {_value(checked[key], kind)}" for symbol, key, kind in (
             ("ε", "misalignment_tol_rad", ANGLE), ("η", "position_tol_m", LENGTH)))
         if checked["not_given"]:
             return {"verdict": f"cannot tell: needs {needs_text(checked['needs'])} (not in its "
@@ -126,18 +128,38 @@ def _verdict(checked: dict, rate_error: float, lever_arm: float) -> dict:
                     "reason": "; ".join(filter(None, [
                         f"with those, it meets after calibration to {reach}",
                         _calibration(checked)]))}
-        return {"verdict": f"meets after calibration to {reach}",
+        return {"verdict": _meets_after(checked, reach, rate_error),
                 "reason": "; ".join(filter(None, [f"as bought: {_fails(checked)}",
                                                   _calibration(checked)]))}
     text, reason = _cannot(checked, rate_error, lever_arm)
     return {"verdict": text, "reason": reason}
 
 
+def _meets_after(checked: dict, reach: str, rate_error: float) -> str:
+    """The verdict of a part that meets its sheet re-allocated: with the route of its design,
+    what the route reaches, and the certified bound where one certifies it (as ``choose``
+    says it)."""
+    route = checked.get("certified_upper_rad_s") and checked.get("calibration_route")
+    if not route:
+        return f"meets after calibration to {reach}"
+    reaches = (f"ε ≤ {_value(checked['route_misalignment_rad'], ANGLE)}, η ≤ "
+               f"{_value(checked['route_position_m'], LENGTH)}")
+    return (f"meets after calibration on {route} to {reaches} (the unit accepted up to "
+            f"{reach}): certified {_value(checked['certified_upper_rad_s'], ANGULAR_RATE)} "
+            f"against {_value(rate_error, ANGULAR_RATE)} (margin {checked['margin']:.3g})")
+
+
 def judge_parts(designs, tolerances, terms, parts, routes: Routes | None = None):
     """The sheet of the one point ``designs`` and every part checked against it
     (:func:`~gfimu_design.buying.parts.check_parts`, with ``routes``, the built-in ones
-    unless given), each with its ``verdict`` and ``reason``."""
-    sheet, checked = check_parts(designs, tolerances, terms, parts, routes or load_routes())
+    unless given), each with its ``verdict`` and ``reason``; a usable part with its design
+    as ``choose`` makes it (:func:`~gfimu_design.buying.design.part_design`: the least
+    demanding route that certifies it, its sheet's ε and η, the certified bound), so that
+    both commands give one route, verdict and certified value for it."""
+    routes = routes or load_routes()
+    sheet, checked = check_parts(designs, tolerances, terms, parts, routes)
+    checked = [{**part, **part_design(part, designs, resolve(tolerances), routes)}
+               if part["usable"] else part for part in checked]
     at = float(designs.rate_error[0]), float(designs.lever_arm[0])
     return sheet, [{**part, **verdict(part, *at)} for part in checked]
 
@@ -149,3 +171,4 @@ def flat_designs(table):
     if "needs" in flat.columns:
         flat["needs"] = [needs_text(needs) for needs in flat["needs"]]
     return flat
+

@@ -18,6 +18,8 @@ which its test checks); a user adds their own files in the same schema::
     price = 38.5                          # optional: one package, in your currency
     currency = "EUR"                      # with a price: what it is in
     kind = "3-axis MEMS accelerometer"    # optional text: what the part is
+    maker = "Analog Devices"              # optional text: who makes it
+    revision = "Rev B"                    # optional text: the datasheet revision read
     assumed = { scale_factor = "0.1 %" }  # optional: a value you state for a sheet line the
                                           # datasheet does not give (noise_density,
                                           # bandwidth, bias, scale_factor); shown as assumed
@@ -56,7 +58,7 @@ LINE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
               "bias": ACCELERATION, "scale_factor": RATIO}
 """The kind of each line a user may state a value for (``assumed``, ``--assume``)."""
 REQUIRED = ("name", "axes", "ranges", "source")
-TEXTS = ("package", "blank", "currency", "kind")
+TEXTS = ("package", "blank", "currency", "kind", "maker", "revision")
 
 
 def builtin_catalogue() -> Path:
@@ -104,7 +106,8 @@ def _part(raw: dict, field: str) -> Part:
                for line, text in stated.items()}
     return Part(raw["name"], axes, full_scale, raw["source"], figures,
                 raw.get("package", ""), raw.get("blank", ""), *_price(raw, field),
-                assumed=assumed, kind=raw.get("kind", ""))
+                assumed=assumed, kind=raw.get("kind", ""), maker=raw.get("maker", ""),
+                revision=raw.get("revision", ""))
 
 
 def assumption(line: str, text, field: str) -> Figure:

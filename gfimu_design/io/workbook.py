@@ -5,7 +5,9 @@ digits, as openpyxl writes numbers) and key (:mod:`gfimu_design.io.columns`), so
 reader and a tool read the same numbers:
 
 ``Requirement``
-    The buy sheet: the design point and the quantities an order needs (how many
+    The buy sheet: for a chosen design (``choose --out``), the buy sentence and the design
+    first (keys ``design.<key>``) and, on every line, what the design gives, by whom, and
+    pass or fail; then the design point and the quantities an order needs (how many
     accelerometers, at how many points, the noise bandwidth and k, the temperature span),
     then one row per line a purchase order carries (measurement range, the six tolerances):
     the value, what it means, the datasheet figure to read it against, and the value again
@@ -47,7 +49,14 @@ ORDER_KEYS = ("accelerometers", "accelerometer_sites", "noise_bandwidth_hz", "no
               "yield_model")
 """The quantities of an order beside the sheet's lines (buying.purchase.PURCHASE_KEYS;
 for a yield sheet, the yield asked, what is certified and the production model it assumes)."""
-WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60, "G": 12, "H": 10}
+WIDTHS = {"A": 44, "B": 16, "C": 16, "D": 34, "E": 70, "F": 60, "G": 12, "H": 10, "I": 16,
+          "J": 40, "K": 10}
+DESIGN_LINES = ("part", "maker", "revision", "source", "packages", "layout", "lever_arm_m",
+                "housing", "calibration_route", "route_misalignment_rad", "route_position_m",
+                "certified_upper_rad_s", "margin", "assumed")
+"""The design a sheet is for (``choose --out``), above the sheet's lines: its keys are
+``design.<key>`` in the workbook (the sheet's own certified bound is another figure)."""
+GIVEN_HEADER = ("the design gives", "given by", "pass/fail")
 
 
 def _shown(record: dict, key: str) -> bool:
@@ -97,15 +106,41 @@ def _number(key: str, value) -> tuple:
     return (float(value) / factor, unit)
 
 
+def _design(sheet, design: dict) -> None:
+    """The buy and the design a sheet is for, first (``choose --out``)."""
+    _append(sheet, ("buy", design["buy"], None, "buy"))
+    for key in DESIGN_LINES:
+        value = design.get(key)
+        if isinstance(value, list):
+            value = ", ".join(value)
+        if value not in (None, "", []):
+            label, shown, number, _ = _cells(key, value)
+            _append(sheet, (label, shown, number, f"design.{key}"))
+
+
+def _given(line: dict) -> tuple:
+    """What the design gives for a sheet line, by whom, and pass/fail (() without a design)."""
+    if "given_si" not in line:
+        return ()
+    given = "" if line["given_si"] is None else _cells(line["key"], line["given_si"])[1]
+    verdict = {True: "pass", False: "FAIL", None: "nobody gives it"}[line["passes"]]
+    return (given, line["given_by"], verdict)
+
+
 def _requirement(book, record: dict) -> None:
+    design = record.get("design")
     sheet = _sheet(book, "Requirement", (*HEADER, "what it means", "read it against",
-                                         "number", "unit"))
+                                         "number", "unit", *(GIVEN_HEADER if design else ())))
+    if design:
+        _design(sheet, design)
+    lines = {line["key"] for line in record.get("sheet") or ()}
     for key in ("status", "reason", *SHEET_DESIGN_KEYS, *ORDER_KEYS):
-        if _shown(record, key):
+        if _shown(record, key) and key not in lines:
             _append(sheet, (*_cells(key, record[key]), "", "", *_number(key, record[key])))
     for line in record.get("sheet") or ():
+        number = _number(line["key"], line["value_si"]) or ("", "")
         _append(sheet, (*_cells(line["key"], line["value_si"]), line["meaning"],
-                        line["read_against"], *_number(line["key"], line["value_si"])))
+                        line["read_against"], *number, *_given(line)))
     for key in ("rate_directions", "calibration_route", "calibration_reason"):
         if _shown(record, key):
             _append(sheet, _cells(key, record[key]))
@@ -141,8 +176,16 @@ def _ways_out(book, record: dict) -> None:
         _append(sheet, (*_cells(way["key"], way["value_si"]), way["text"]))
 
 
+def design_workbook_record(design: dict, buy: str) -> dict:
+    """The record a chosen design's workbook is written from: its sheet's requirement
+    record, with the design (and its buy sentence) under ``design``."""
+    return {**design["requirement"], "design": {
+        **{key: value for key, value in design.items() if key != "requirement"}, "buy": buy}}
+
+
 def requirement_workbook(record: dict):
-    """The workbook (openpyxl) of one requirement record (the JSON of ``requirements``)."""
+    """The workbook (openpyxl) of one requirement record (the JSON of ``requirements``; for
+    a chosen design, :func:`design_workbook_record`)."""
     from openpyxl import Workbook
     from openpyxl.packaging.custom import StringProperty
 

@@ -6,7 +6,9 @@ point is the user's margin to take off).
 At unit lever arm a layout's points ``p_i`` give ``v = min_k (a_k/2) / max_i |p_ik|`` in a
 box of edges a_k (a cube: all a) and ``v = R / max_i ‖p_i‖ = R`` in a sphere. In a 60 mm
 cube: the six-unit, the cube and the nine 30 mm, the tetrahedron 30·√3 = 51.96 mm (its
-vertices are the cube's corners).
+vertices are the cube's corners). The housing a design fits (:meth:`Housing.fitted`) is the
+smallest of the same shape and proportions that holds its layout at its lever arm: the
+size a buyer counts.
 """
 
 from __future__ import annotations
@@ -63,6 +65,21 @@ class Housing:
         reach = np.max(np.abs(points), axis=0)
         with np.errstate(divide="ignore"):
             return float(np.min(self.half_extents / reach))
+
+    @property
+    def volume_m3(self) -> float:
+        """The housing's volume (m³): a³, a·b·c, or 4/3·π·R³."""
+        if self.shape == "sphere":
+            return 4.0 / 3.0 * np.pi * self.size_m ** 3
+        return float(np.prod(2.0 * self.half_extents))
+
+    def fitted(self, array: AccelerometerArray, lever_arm: float) -> Housing:
+        """The smallest housing of this shape and proportions that holds ``array``'s layout
+        at ``lever_arm`` (this one scaled by ``lever_arm`` over :meth:`lever_arm`)."""
+        scale = lever_arm / self.lever_arm(array)
+        if self.shape == "box":
+            return Housing.box([edge * scale for edge in self.edges_m])
+        return Housing(self.shape, self.size_m * scale)
 
     def __str__(self) -> str:
         """E.g. ``cube of edge 60 mm``, ``box of 60 × 40 × 30 mm``."""

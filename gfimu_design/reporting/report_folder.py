@@ -74,13 +74,13 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
 
 
 def write_point_report(name: str, title: str, specs: list, out_dir: str | Path,
-                       tables: dict[str, pd.DataFrame] | None = None) -> Path:
+                       tables: dict[str, pd.DataFrame] | None = None, notes: str = "") -> Path:
     """The report folder a study of the tables ``specs`` (io.study_files.TableSpec) would
     write, from one command (``requirements``, ``parts``, ``choose --report DIR``): the
-    ``tables`` the command computed (by name), else computed as a study computes them; then
-    :func:`write_report`."""
+    ``tables`` the command computed (by name), else computed as a study computes them, and
+    ``notes`` (the page's lead: ``choose``'s buy); then :func:`write_report`."""
     from ..io.study_files import Study
     from .studies import run_study
 
-    study = Study(name, title, tuple(specs))
+    study = Study(name, title, tuple(specs), notes)
     return write_report(study, tables if tables is not None else run_study(study), out_dir)

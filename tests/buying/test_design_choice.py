@@ -10,6 +10,7 @@ import json
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from gfimu_design.buying.design_choice import CHOICE_KEYS, choose, distinct_routes
@@ -68,7 +69,9 @@ def test_every_design_is_certified_and_feasible_when_allocated_afresh(chosen):
         assert allocate(point, fixed).status.iloc[0] == "optimal"
 
 
-def test_designs_fit_the_housing_and_are_ranked_least_calibration_first(chosen):
+def test_designs_fit_the_housing_and_are_ranked_front_first_least_calibration_next(chosen):
+    """The Pareto front first; within the front and the rest, the least calibration demand
+    first; each design's housing is the smallest cube that holds it (edge 2·v·max|p|)."""
     _, table, searched = chosen
     largest = {name: housing("100 mm cube").lever_arm(layout(name, 1.0))
                for name in ("six", "tetrahedron")}
@@ -76,8 +79,14 @@ def test_designs_fit_the_housing_and_are_ranked_least_calibration_first(chosen):
                for row in table.itertuples())
     order = {name: rank for rank, name in enumerate(
         ["as assembled", "precision two-axis stage", "rate table, centripetal terms"])}
-    demand = [order[name] for name in table.calibration_route]
-    assert demand == sorted(demand) and table.pareto.any()
+    front = list(table.pareto)
+    assert any(front) and front == sorted(front, reverse=True)
+    for group in (table[table.pareto], table[~table.pareto]):
+        demand = [order[name] for name in group.calibration_route]
+        assert demand == sorted(demand)
+    for row in table.itertuples():  # the six's points at ±v, the tetrahedron's at ±v/√3
+        reach = row.lever_arm_m * (1.0 if row.layout == "six" else 3 ** -0.5)
+        assert row.housing_volume_m3 == pytest.approx((2 * reach) ** 3, rel=1e-12)
     assert list(table.columns) == list(CHOICE_KEYS)
     assert searched["candidates_searched"] >= len(table)
     lost = {"six": "cannot resolve the rate where ω_x = 0, ω_y = 0, ω_z = 0",
@@ -100,6 +109,24 @@ def test_choose_command_answers_with_the_contract_and_says_when_nothing_works(tm
     assert "infeasible: no design meets Δω*; the closest, good part on six" in error
 
 
+def test_fewer_packages_and_more_margin_in_the_same_housing_dominates():
+    """Issue 38: the tetrahedron at 52 mm and the six at 30 mm fill the same 60 mm cube; with
+    4 packages against 6 and a margin of 1.395 against 1.154 on one route, the tetrahedron
+    dominates (it is on the front, the six is not, and it ranks first); the nine (9
+    packages) at the six's size and margin is dominated by the six."""
+    from gfimu_design.buying.design_choice import _ranked
+
+    rows = [("six", 6, 0.030, 1.154), ("tetrahedron", 4, 0.052, 1.395),
+            ("nine", 9, 0.030, 1.154)]
+    table = pd.DataFrame([{"part": "p", "layout": name, "packages": count, "parts_cost": np.nan,
+                           "currency": "", "lever_arm_m": v, "housing_volume_m3": 0.06 ** 3,
+                           "route_rank": 1, "margin": margin} for name, count, v, margin in rows])
+    ranked = _ranked(table)
+    assert ranked.layout.tolist()[0] == "tetrahedron"
+    assert dict(zip(ranked.layout, ranked.pareto)) == {"tetrahedron": True, "six": False,
+                                                       "nine": False}
+
+
 def test_the_front_is_every_design_no_other_beats_on_every_objective():
     from gfimu_design.buying.design_choice import non_dominated
 
@@ -111,7 +138,8 @@ def test_priced_parts_put_cost_on_the_front(tmp_path):
     """Two parts that both meet 10 °/s, one ten times dearer and quieter (20 against 150
     µg/√Hz): with prices, the parts cost (packages × price) is a third objective; the dear
     part's smallest design (25 mm on the stage, which the cheap one cannot reach) is on the
-    front, and where both meet at the same size and route the dear one is not."""
+    front, and where both meet at the same size and route the dear one stays on it only by
+    its larger margin (with the margins levelled, it is beaten)."""
     import dataclasses
 
     cheap = dataclasses.replace(GOOD, name="cheap part", price=5.0, currency="EUR",
@@ -126,10 +154,22 @@ def test_priced_parts_put_cost_on_the_front(tmp_path):
     assert (table.parts_cost == table.packages * table.part.map(
         {"cheap part": 5.0, "dear part": 50.0})).all()
     front = table[table.pareto]
-    assert {"cheap part", "dear part"} <= set(front.part)
+    assert {"cheap part", "dear part"} <= set(front.part)  # margin and cost both count
     both = table[np.isclose(table.lever_arm_m, 0.0375, rtol=1e-12)
                  & (table.calibration_route == "precision two-axis stage")]
-    assert dict(zip(both.part, both.pareto)) == {"cheap part": True, "dear part": False}
+    cheap_row, dear_row = (both[both.part == name].iloc[0] for name in ("cheap part",
+                                                                         "dear part"))
+    assert cheap_row.pareto and dear_row.margin > cheap_row.margin  # the dear part's only gain
+    assert dear_row.pareto  # margin is an objective: more of it keeps the dearer one on
+    even = table.assign(margin=1.0)  # were the margins level, the dear one would be beaten
+    from gfimu_design.buying.design_choice import _ranked
+
+    ranked = _ranked(even.assign(route_rank=even.calibration_route.map(
+        {"as assembled": 2, "precision two-axis stage": 1,
+         "rate table, centripetal terms": 0})))
+    same = ranked[np.isclose(ranked.lever_arm_m, 0.0375, rtol=1e-12)
+                  & (ranked.calibration_route == "precision two-axis stage")]
+    assert dict(zip(same.part, same.pareto)) == {"cheap part": True, "dear part": False}
 
 
 def test_a_price_needs_its_currency(tmp_path):
