@@ -67,14 +67,17 @@ def test_readme_test_command_is_what_ci_runs():
 
 @pytest.mark.slow
 def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
-    """The commands of "What to order": choose ranks nothing on the datasheets alone (no
-    part whose datasheet gives its noise, bias and scale factor meets 10 °/s) and lists the
-    IIS3DWB six-unit at 37.5 mm on the precision stage apart with what it needs (bias ≤ 2.23
-    mg, scale factor ≤ 386 ppm, to 2 %: the bisection's 1 % and the search's own); with
-    the README's example values stated, that design is first (certified to 8.57 °/s, to
-    1 %), marked assumed, and its report written; parts at that size says the IIS3DWB
-    meets after calibration; requirements writes the workbook."""
+    """The commands of "What to order": choose ranks nothing on the datasheets alone and
+    lists the IIS3DWB six-unit at 37.5 mm on the precision stage apart with what it needs
+    (bias ≤ 2.23 mg, scale factor ≤ 386 ppm, to 2 %: the bisection's 1 % and the search's
+    own), and the closest backed design's single changes; with the README's example values
+    stated, the buy is the IIS3DWB tetrahedron at 64.95 mm on the stage (certified 7.15
+    °/s, to 1 %), its workbook passes every line the design gives; and parts at that layout
+    and lever arm gives the same design field by field: route, verdict, certified bound,
+    margin, ε and η (one computation: equal to 1e-12)."""
     import json
+
+    import openpyxl
 
     from gfimu_design.cli import main
 
@@ -82,33 +85,52 @@ def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
     text = README.read_text("utf-8")
     assumed = ["--assume", "ST IIS3DWB:bias=1 mg", "--assume", "ST IIS3DWB:scale_factor=0.03 %"]
     assert 'choose --config examples/order.toml --housing "100 mm cube"' in text
-    assert '--assume "ST IIS3DWB:bias=1 mg" --assume "ST IIS3DWB:scale_factor=0.03 %"' in text
+    assert ('--assume "ST IIS3DWB:bias=1 mg" --assume "ST IIS3DWB:scale_factor=0.03 %" '
+            '--out buy.xlsx --report reports/order') in text
+    assert 'parts --config examples/order.toml --layout tetrahedron --lever-arm "64.95 mm"' \
+        in text
     base = ["choose", "--config", "examples/order.toml", "--housing", "100 mm cube"]
     assert main([*base, "--format", "json"]) == 3
-    record = json.loads(capsys.readouterr().out)
-    assert record["designs"] == []
+    captured = capsys.readouterr()
+    record = json.loads(captured.out)
+    assert record["designs"] == [] and "buy" not in record
     apart = {(r["part"], r["layout"]): r for r in record["designs_needing_figures"]}
     six = apart["ST IIS3DWB", "six"]
     assert (six["lever_arm_m"], six["calibration_route"]) == (
         pytest.approx(0.0375, rel=1e-12), "precision two-axis stage")
     assert six["needs"]["bias"] / 9.80665e-3 == pytest.approx(2.23, rel=0.02)
     assert six["needs"]["scale_factor"] == pytest.approx(386e-6, rel=0.02)
-    out = tmp_path / "order"
-    assert main([*base, *assumed, "--report", str(out), "--format", "json"]) == 0
-    first = json.loads(capsys.readouterr().out)["designs"][0]
-    assert (first["part"], first["layout"], first["calibration_route"]) == (
-        "ST IIS3DWB", "six", "precision two-axis stage")
-    assert first["lever_arm_m"] == pytest.approx(0.0375, rel=1e-12)
-    assert first["assumed"] == ["bias", "scale_factor"]
-    assert math.degrees(first["certified_upper_rad_s"]) == pytest.approx(8.57, rel=0.01)
-    assert (out / "report.html").is_file() and (out / "designs.csv").is_file()
-    assert main(["parts", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
-                 *assumed, "--report", str(tmp_path / "parts"), "--format", "json"]) == 0
+    assert "what would work, each alone: a looser Δω*" in captured.err
+    out, book = tmp_path / "order", tmp_path / "buy.xlsx"
+    assert main([*base, *assumed, "--out", str(book), "--report", str(out),
+                 "--format", "json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    design = record["design"]
+    assert record["buy"].startswith("buy 4 × ST IIS3DWB (STMicroelectronics;")
+    assert (design["part"], design["layout"], design["calibration_route"]) == (
+        "ST IIS3DWB", "tetrahedron", "precision two-axis stage")
+    assert design["lever_arm_m"] == pytest.approx(0.06495, rel=1e-4)
+    assert design["assumed"] == ["bias", "scale_factor"]
+    assert math.degrees(design["certified_upper_rad_s"]) == pytest.approx(7.15, rel=0.01)
+    first = record["designs"][0]
+    assert {key: first[key] for key in ("part", "layout", "lever_arm_m", "calibration_route",
+                                        "certified_upper_rad_s", "margin")} == {
+        key: design[key] for key in ("part", "layout", "lever_arm_m", "calibration_route",
+                                     "certified_upper_rad_s", "margin")}
+    rows = list(openpyxl.load_workbook(book)["Requirement"].iter_rows(values_only=True))
+    verdicts = [row[10] for row in rows[1:] if row[10] is not None]
+    assert verdicts and set(verdicts) <= {"pass", "nobody gives it"} and "pass" in verdicts
+    assert (out / "report.html").is_file() and (out / "design_sheet.csv").is_file()
+    lever_arm = f"{design['lever_arm_m']!r} m"  # the design's own, to every digit
+    assert main(["parts", "--config", "examples/order.toml", "--layout", "tetrahedron",
+                 "--lever-arm", lever_arm, *assumed, "--format", "json"]) == 0
     parts = {p["part"]: p for p in json.loads(capsys.readouterr().out)["parts"]}
-    iis3dwb = parts["ST IIS3DWB"]  # ε 124″ here: the exchange's sheet, to its 1 % margin
-    assert iis3dwb["verdict"].startswith("meets after calibration to ε ")
-    assert math.degrees(iis3dwb["misalignment_tol_rad"]) * 3600 == pytest.approx(124, rel=0.02)
-    assert parts["ADI ADXL355"]["verdict"].startswith("cannot tell: needs scale factor ≤ ")
-    assert main(["requirements", "--config", "examples/order.toml", "--lever-arm", "37.5 mm",
-                 "--out", str(tmp_path / "order.xlsx")]) == 0
-    assert (tmp_path / "order.xlsx").is_file()
+    iis3dwb = parts["ST IIS3DWB"]
+    assert iis3dwb["verdict"].startswith(
+        "meets after calibration on precision two-axis stage to ε ≤ 18 arcsec, η ≤ 60 µm")
+    assert iis3dwb["calibration_route"] == design["calibration_route"]
+    for key in ("certified_upper_rad_s", "margin"):
+        assert iis3dwb[key] == pytest.approx(design[key], rel=1e-12), key
+    sheet = {line["key"]: line["value_si"] for line in design["requirement"]["sheet"]}
+    for key in ("misalignment_tol_rad", "position_tol_m"):
+        assert iis3dwb[key] == pytest.approx(sheet[key], rel=1e-9), key

@@ -48,13 +48,16 @@ below it (the solver's tolerance): the route still passes it."""
 DESIGN_KEYS = ("part", "maker", "revision", "source", "packages", "accelerometers", "layout",
                "lever_arm_m", "housing", "housing_volume_m3", "calibration_route",
                "route_misalignment_rad", "route_position_m", "rate_error_rad_s",
-               "certified_upper_rad_s", "margin", "assumed", "requirement")
+               "certified_upper_rad_s", "margin", "assumed", "yield_model",
+               "yield_model_basis", "requirement")
 """The keys of a design record (a JSON contract: ``part``, ``maker``, ``revision`` (None
 where the catalogue does not say), ``packages`` (how many to buy), ``layout``,
 ``lever_arm_m``, ``housing`` (the smallest of the shape asked that holds it, in words) and
 ``housing_volume_m3``, ``calibration_route`` with what it reaches
 (``route_misalignment_rad``, ``route_position_m``), ``certified_upper_rad_s`` and
-``margin``, ``assumed`` (the part's lines nobody's datasheet backs), and ``requirement``:
+``margin``, ``assumed`` (the part's lines nobody's datasheet backs), ``yield_model`` (the
+``--yield-model`` its figures' spec types mean, for a batch) with its basis, and
+``requirement``:
 its sheet, a requirement record as ``requirements --format json`` writes one (its
 ``status``, ``witness`` and the rest), each line of its ``sheet`` with SHEET_GIVEN_KEYS)."""
 SHEET_GIVEN_KEYS = ("given_si", "given_by", "spec", "passes")
@@ -126,11 +129,31 @@ def certified_rate_error(point: Designs, tolerances: dict[str, Tolerance]) -> fl
     """The certified upper bound of the rate error of the one point's best achievable (and
     fixed) tolerances, to SEARCH_RTOL (the margin a design row reports is at most that much
     below the true one); a search that finds a state above Δω* stops there (its value, a
-    legal state's error, is returned: the candidate is out)."""
+    legal state's error, is returned: the candidate is out). Where the bound to SEARCH_RTOL
+    lies above Δω* but no state reached does (the worst error within SEARCH_RTOL of Δω*), a
+    second search decides at Δω* itself — every box pruned only once bounded by Δω*, or a
+    state found above it — so a design whose worst error is below Δω* is not lost to the
+    tolerance of the first (a search that runs out of boxes, JOINT_NODES, decides nothing:
+    the design is out)."""
     best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
-    found = search(model_of(point, 0), best, rtol=SEARCH_RTOL,
-                   stop_above=float(point.rate_error[0]), max_nodes=JOINT_NODES)
-    return found.value if found.stopped_early else found.upper
+    rate_error = float(point.rate_error[0])
+    found = search(model_of(point, 0), best, rtol=SEARCH_RTOL, stop_above=rate_error,
+                   max_nodes=JOINT_NODES)
+    if found.stopped_early:
+        return found.value
+    if found.upper > rate_error:
+        found = search(model_of(point, 0), best, rtol=0.0, stop_above=rate_error,
+                       certify_at=rate_error, max_nodes=JOINT_NODES)
+        return found.value if found.stopped_early else found.upper
+    return found.upper
+
+
+def worst_upper(point: Designs, tolerances: dict[str, Tolerance]) -> float:
+    """The certified upper bound of the worst rate error at ``tolerances`` (best achievable
+    and fixed), to SEARCH_RTOL, whatever Δω* is (never stopped early)."""
+    best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
+    return float(search(model_of(point, 0), best, rtol=SEARCH_RTOL,
+                        max_nodes=JOINT_NODES).upper)
 
 
 def _given(line: dict, checked: dict, route: Route, point: Designs) -> dict:
@@ -194,7 +217,9 @@ def design_record(row: dict, part: Part, route: Route, designs: Designs,
             "route_position_m": route.position.value,
             "rate_error_rad_s": float(designs.rate_error[0]),
             "certified_upper_rad_s": row["certified_upper_rad_s"], "margin": row["margin"],
-            "assumed": row["assumed"], "requirement": {**requirement, "witness": witness}}
+            "assumed": row["assumed"], "yield_model": checked["yield_model"],
+            "yield_model_basis": checked["yield_model_basis"],
+            "requirement": {**requirement, "witness": witness}}
 
 
 def part_design(checked: dict, designs: Designs, tolerances: dict[str, Tolerance],

@@ -56,6 +56,7 @@ from .design import (
     packages,
     part_checked,
     route_tolerances,
+    worst_upper,
 )
 from .parts import Part, residuals
 from .purchase import PurchaseTerms
@@ -79,11 +80,18 @@ part's lines not backed by its datasheet, empty when none). A design listed apar
 SI by line."""
 
 
-def _lever_arms(designs: Designs, housing: Housing | None, array) -> list[float]:
+def lever_arms(designs: Designs, housing: Housing | None, array) -> list[float]:
     """The lever arms tried for a layout, from the largest down: the largest that fits the
     housing (or the given one) and LEVER_ARM_SHARES of it."""
     largest = housing.lever_arm(array) if housing else float(designs.lever_arm[0])
     return [largest * share for share in LEVER_ARM_SHARES]
+
+
+def shapes_of(layouts, arrays: dict | None) -> dict:
+    """The shapes (unit lever arm) of the built-in ``layouts`` and the user's ``arrays``."""
+    shapes = {name: builtin_layout(name, 1.0) for name in layouts}
+    shapes.update({name: array.layout() for name, array in (arrays or {}).items()})
+    return shapes
 
 
 ERROR_LINES = ("noise_density", "bias", "scale_factor")
@@ -103,7 +111,7 @@ def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
     fails (a larger error at every state); [] where the part's range or bandwidth fails. A
     line of the rate error the datasheet does not give (``blank``: and the user does not
     state) is searched at its best (technology's limit): a bound that only prunes
-    (:func:`_needs_of`), proved below Δω* or not (:func:`_feasible`: inf where not), never
+    (:func:`_needs_of`), proved below Δω* or not (:func:`certified_within`: inf where not), never
     reported."""
     checked, _, fits = part_checked(part, point, terms)
     if not fits:
@@ -116,7 +124,7 @@ def _routes_met(part: Part, point: Designs, tolerances, terms, ordered,
             continue
         fixed = route_tolerances(checked, route, tolerances)
         if blank:
-            proved = _feasible(point, best_achievable(fixed))
+            proved = certified_within(point, best_achievable(fixed))
             upper = math.inf if proved is None else proved
         else:
             upper = certified_rate_error(point, fixed)
@@ -142,7 +150,7 @@ def _needs_of(row: dict, part: Part, point: Designs, tolerances, terms, route) -
     return {**row, "needs": needs}
 
 
-def _feasible(point: Designs, values: dict[str, float]) -> float | None:
+def certified_within(point: Designs, values: dict[str, float]) -> float | None:
     """The certified upper bound of the rate error at tolerances ``values`` where it is at
     most Δω* (boxes below Δω* pruned: a proof, not a value to SEARCH_RTOL), else None."""
     rate_error = float(point.rate_error[0])
@@ -171,13 +179,13 @@ def needed_figures(point: Designs, tolerances: dict[str, Tolerance], missing: li
     low = math.log(min(tolerances[line].lower / per[line] for line in missing))
     high = math.log(max(min(tolerances[line].upper, NEEDS_CEILING) / per[line]
                         for line in missing))
-    upper = _feasible(point, at(math.exp(high)))
+    upper = certified_within(point, at(math.exp(high)))
     if upper is not None:
         return {line: at(math.exp(high))[line] for line in missing}, upper
-    upper = _feasible(point, at(math.exp(low)))
+    upper = certified_within(point, at(math.exp(low)))
     for _ in range(NEEDS_STEPS):
         middle = 0.5 * (low + high)
-        found = _feasible(point, at(math.exp(middle)))
+        found = certified_within(point, at(math.exp(middle)))
         if found is None:
             high = middle
         else:
@@ -203,8 +211,7 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     (:func:`.design.design_record`; None where none is ranked)."""
     tolerances, ordered = resolve(tolerances), distinct_routes(routes)
     rate_error = float(designs.rate_error[0])
-    shapes = {name: builtin_layout(name, 1.0) for name in layouts}
-    shapes.update({name: array.layout() for name, array in (arrays or {}).items()})
+    shapes = shapes_of(layouts, arrays)
     unknown = bool(np.max(designs.angular_accel) > 0)
     covers = {name: rate_directions(array, unknown) for name, array in shapes.items()}
     tried = []
@@ -212,7 +219,7 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
         given = residuals(part, 1.0, max(part.ranges), terms)  # F∥ scales, never blanks
         missing = [line for line in ("bandwidth", *ERROR_LINES) if given[line] is None]
         for name, array in shapes.items():
-            for lever_arm in _lever_arms(designs, housing, array):
+            for lever_arm in lever_arms(designs, housing, array):
                 point = design_point(designs, name, array, lever_arm)
                 met = _routes_met(part, point, tolerances, terms, ordered,
                                   bool(set(missing) & set(ERROR_LINES)))
@@ -235,12 +242,15 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     table = pd.DataFrame(tried, columns=[*CHOICE_KEYS[:-1], "needs", "route_rank", "missing"])
     blank = np.array([bool(missing) for missing in table.missing], dtype=bool)
     backed = table[[not set(missing) & set(ERROR_LINES) for missing in table.missing]]
-    closest = (None if backed.empty else backed.loc[backed.certified_upper_rad_s.idxmin()]
-               .drop(["route_rank", "missing"]).to_dict())
     feasible = table.certified_upper_rad_s <= rate_error
-    apart = _ranked(table[feasible & blank]).drop_duplicates(["part", "layout"])
     by_name = {part.name: part for part in parts}
     routes_by_name = {route.name: route for route in ordered}
+    closest = None if backed.empty else backed.loc[backed.certified_upper_rad_s.idxmin()] \
+        .drop(["route_rank", "missing"]).to_dict()
+    if closest is not None and not (feasible & ~blank).any():
+        closest = _closest(backed, designs, shapes, by_name, routes_by_name, tolerances,
+                           terms)
+    apart = _ranked(table[feasible & blank]).drop_duplicates(["part", "layout"])
     apart = pd.DataFrame([_needs_of(row, by_name[row["part"]], design_point(
         designs, row["layout"], shapes[row["layout"]], row["lever_arm_m"]), tolerances, terms,
         routes_by_name[row["calibration_route"]]) for row in apart.to_dict("records")],
@@ -253,6 +263,30 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
                                shapes[chosen["layout"]], tolerances, terms, housing)
     return ranked, {"candidates_searched": len(table), "closest": closest, "design": chosen,
                     "needing_figures": apart.drop(columns="missing").assign(pareto=False)}
+
+
+CLOSEST_TRIED = 3
+"""Where no design meets Δω*, the candidates that reached the smallest rate errors (a search
+stopped at the first state above Δω* gives a value it reached, not a bound) whose worst
+error is bounded by a full search: the closest is the one of smallest bound."""
+
+
+def _closest(backed: pd.DataFrame, designs: Designs, shapes: dict, parts: dict, routes: dict,
+             tolerances, terms: PurchaseTerms) -> dict:
+    """The closest design where none meets Δω*: of the CLOSEST_TRIED backed candidates that
+    reached the smallest errors, the one of smallest certified upper bound
+    (:func:`~.design.worst_upper`), with ``reached_rad_s`` (the error its first search
+    reached: a legal state's), ``certified_upper_rad_s`` and ``margin`` its bound's."""
+    found = []
+    for row in backed.nsmallest(CLOSEST_TRIED, "certified_upper_rad_s").to_dict("records"):
+        point = design_point(designs, row["layout"], shapes[row["layout"]], row["lever_arm_m"])
+        checked, _, _ = part_checked(parts[row["part"]], point, terms)
+        upper = worst_upper(point, route_tolerances(checked, routes[row["calibration_route"]],
+                                                    tolerances))
+        found.append({**row, "reached_rad_s": row["certified_upper_rad_s"],
+                      "certified_upper_rad_s": upper, "margin": row["rate_error_rad_s"] / upper})
+    best = min(found, key=lambda row: row["certified_upper_rad_s"])
+    return {key: value for key, value in best.items() if key not in ("route_rank", "missing")}
 
 
 def non_dominated(objectives: np.ndarray) -> np.ndarray:

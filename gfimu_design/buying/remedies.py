@@ -21,8 +21,9 @@ A yield sheet's ways out are the joint grade's: sufficient, not the least.
 Each number is found on a geometric grid, refined once (:data:`GRID`): the value reported
 is a grid point that is feasible, at most ``GRID_RTOL`` beyond the true limit. The ``joint``
 grade's feasibility is its search with the best tolerances (to 1 % of the rate error, at
-most ``JOINT_NODES`` boxes: a point it calls feasible is one where no state it reached
-exceeds Δω*), so its remedies cost a search per grid point and use a short grid.
+most ``JOINT_NODES`` boxes: a point it calls feasible is one it proves within Δω*; one whose
+search runs out of boxes is not), so its remedies cost a search per grid point and use a
+short grid.
 """
 
 from __future__ import annotations
@@ -54,20 +55,25 @@ grade's allocations are slow) or JOINT_GRID (to 1.7 %)."""
 
 
 def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
-    """Whether each point is feasible with the best achievable (and fixed) tolerances."""
+    """Whether each point is feasible with the best achievable (and fixed) tolerances; in the
+    certified grade, proved so: no state found above (1 − TARGET_MARGIN)·Δω* and every box
+    left bounded within 1 % of that, so within Δω* (a search cut at JOINT_NODES boxes
+    proves nothing: not feasible)."""
     if not GRADES[designs.bound].certified:
         return allocate(designs, tolerances).status.to_numpy() != "infeasible"
     best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
     found = []
     for row in range(designs.count):
-        aim = float(designs.rate_error[row]) * (1.0 - TARGET_MARGIN)
+        rate_error = float(designs.rate_error[row])
+        aim = rate_error * (1.0 - TARGET_MARGIN)
         worst = search(model_of(designs, row), best, rtol=1e-2, stop_above=aim,
                        certify_at=aim, max_nodes=JOINT_NODES)  # decided, not maximised
-        found.append(worst.value <= aim)
+        found.append(worst.value <= aim and worst.upper <= rate_error)  # a proof: not cut
     return np.array(found)
 
 
-def _smallest(designs: Designs, tolerances, name: str, low: float, high: float, grid=None):
+def smallest_value(designs: Designs, tolerances, name: str, low: float, high: float,
+                   grid=None):
     """The smallest value of design field ``name`` in [low, high] that is feasible (the
     others held) on a refined geometric ``grid`` (points, refinements; default by grade),
     and how far beyond the limit it may be (a fraction); (None, None) where ``high`` is not
@@ -93,7 +99,7 @@ def smallest_lever_arm(designs: Designs, tolerances: dict[str, Tolerance] | None
     — for the grades without a closed form (``search``, ``joint``)."""
     v, tolerances = float(designs.lever_arm[0]), resolve(tolerances)
     if not feasible:
-        return _smallest(designs, tolerances, "lever_arm", v, v * LEVER_ARM_REACH)
+        return smallest_value(designs, tolerances, "lever_arm", v, v * LEVER_ARM_REACH)
     tight = allocate(replace(designs, bound="tight"), tolerances).iloc[0]
     guide = float(tight.lever_arm_min_feasible_m)  # the search and joint grades are looser
     high = min(v, guide) if np.isfinite(guide) else v
@@ -101,7 +107,7 @@ def smallest_lever_arm(designs: Designs, tolerances: dict[str, Tolerance] | None
     while low > v / LEVER_ARM_REACH and _feasible(replace(designs, lever_arm=low),
                                                   tolerances)[0]:
         high, low = low, low / GUIDE_SPAN
-    return _smallest(designs, tolerances, "lever_arm", low, high,
+    return smallest_value(designs, tolerances, "lever_arm", low, high,
                      None if GRADES[designs.bound].certified else SEARCH_GRID)
 
 
@@ -124,10 +130,12 @@ def _design_remedies(designs: Designs, tolerances) -> list[dict]:
              "up to the envelope's largest rate")]
     found = []
     for name, key, what, low, high, reach in ways:
-        value, beyond = (_smallest(designs, tolerances, name, low, high) if high > low
+        value, beyond = (smallest_value(designs, tolerances, name, low, high) if high > low
                          else (None, None))
         text = (f"none: not {what} {reach}" if value is None else
-                f"{what} of this works (the smallest, to within {beyond:.1%})")
+                f"{what} of this works (the smallest, to within {beyond:.1%}), at every free "
+                f"line's technology limit: first principles, not a real part (choose says "
+                f"what real parts reach)")
         found.append({"remedy": name, "key": key, "value_si": value, "text": text,
                       "rtol": beyond})
     return found

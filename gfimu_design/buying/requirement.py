@@ -15,6 +15,7 @@ from ..derivation.tolerances import Tolerance, resolve
 from ..derivation.yield_allocation import decoded
 from ..physics.grades import GRADES
 from .calibration import Routes
+from .parts import Part, check
 from .purchase import PurchaseTerms, purchase_record, sheet_lines
 from .remedies import remedies, smallest_lever_arm, smallest_rate_error
 from .remedy_limits import Limits, held_to
@@ -83,3 +84,28 @@ def _smallest_lever_arm(record: dict, designs: Designs, tolerances) -> tuple:
         if way["remedy"] == "lever_arm":
             return way["value_si"], way["rtol"]
     return smallest_lever_arm(designs, tolerances, record["status"] in ACCEPTED)
+
+
+def buildable(record: dict, designs: Designs, terms: PurchaseTerms, parts: list[Part]) -> dict:
+    """Whether a solved sheet (``record``, with its calibration route) can be bought and
+    built as it stands: some catalogue part meets every line as bought, and some calibration
+    route reaches its ε and η. ``buildable`` and ``buildable_reason`` (which of the two fails,
+    and where to go: ``parts`` re-solves the sheet around each part, ``choose`` finds the
+    designs real parts make); {} for a sheet not solved."""
+    if record["status"] not in ACCEPTED:
+        return {}
+    met = [part.name for part in parts if check(part, record, designs, terms)["meets"]]
+    reasons = []
+    if not met:
+        reasons.append("no catalogue part meets every line of it as bought (a figure its "
+                       "datasheet does not give never passes)")
+    if record.get("calibration_route") is None and "calibration_reason" in record:
+        reasons.append(f"no calibration route reaches its ε and η "
+                       f"({record['calibration_reason']})")
+    if not reasons:
+        return {"buildable": True, "buildable_reason": f"{', '.join(met)} meets it as bought, "
+                                                       f"{record['calibration_route']} "
+                                                       "reaches its ε and η"}
+    return {"buildable": False, "buildable_reason": "; ".join(reasons) + (
+        "; the sheet is the technology limits' split, not a real part's: parts re-solves it "
+        "around each part, choose finds the designs real parts make")}

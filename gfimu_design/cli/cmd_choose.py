@@ -16,6 +16,7 @@ from .request_options import (
     catalogue,
     check_report,
     housing_of,
+    in_typed_units,
     purchase_terms,
     request,
 )
@@ -37,7 +38,9 @@ def _closest_text(closest: dict | None) -> str:
                 "layout here (range, bandwidth)")
     return (f"the closest, {closest['part']} on {closest['layout']} at "
             f"{datasheet(closest['lever_arm_m'], LENGTH, 3)} with {closest['calibration_route']}"
-            f", reaches {datasheet(closest['certified_upper_rad_s'], ANGULAR_RATE, 3)}")
+            f", is certified ≤ {datasheet(closest['certified_upper_rad_s'], ANGULAR_RATE, 3)}"
+            + (f" (it reached {datasheet(closest['reached_rad_s'], ANGULAR_RATE, 3)})"
+               if "reached_rad_s" in closest else ""))
 
 
 def _apart_rows(table) -> list[dict]:
@@ -61,15 +64,44 @@ def _assumptions(tolerances) -> str:
             "each part's other lines are its datasheet's unless listed under assumed")
 
 
-def _infeasible(searched: dict) -> str:
-    """Why no design is ranked: none meets Δω*, or none backed by its datasheet does."""
+def _infeasible(searched: dict, record: dict) -> str:
+    """Why no design is ranked: none meets Δω*, or none backed by its datasheet does; the
+    closest and what would change that, each alone."""
     apart = len(searched["needing_figures"])
     text = "infeasible: no design meets Δω*"
     if apart:
         text = (f"infeasible: no design backed by its datasheet meets Δω*; {apart} would if "
                 "their part gives what its datasheet does not (listed apart: ask the vendor, "
                 "or state a value with --assume)")
-    return f"{text}; {_closest_text(searched['closest'])}"
+    text = f"{text}; {_closest_text(searched['closest'])}"
+    works = [change for change in record.get("changes", ()) if change["value_si"] is not None]
+    if works:
+        text += "; what would work, each alone: " + "; ".join(
+            change["text"] for change in works)
+    return text
+
+
+def _what_to_change(args, searched, designs, tolerances, terms, parts, routes, box,
+                    shapes) -> dict:
+    """Where no design is ranked: the certified bound of the closest real design and each
+    single change that would make it work, in the units the user typed
+    (:mod:`gfimu_design.buying.changes`); where no part's range covers the force, the
+    range needed."""
+    from ..buying.changes import changes, least_range_needed, range_change
+    from ..buying.design import distinct_routes
+    from ..derivation.tolerances import resolve
+    from ..io.design_words import change_words
+
+    closest = searched["closest"]
+    if closest is not None:
+        part = next(part for part in parts if part.name == closest["part"])
+        route = next(route for route in distinct_routes(routes)
+                     if route.name == closest["calibration_route"])
+        found = changes(closest, part, route, designs, shapes[closest["layout"]],
+                        resolve(tolerances), terms, routes, box)
+    else:
+        found = [range_change(least_range_needed(designs, shapes, box, terms), parts, terms)]
+    return {"closest": plain(closest), "changes": in_typed_units(change_words(found), args)}
 
 
 def _layouts(args) -> tuple:
@@ -108,7 +140,7 @@ def _checked_request(args):
 
 
 def _choose(args):
-    from ..buying.design_choice import choose
+    from ..buying.design_choice import choose, shapes_of
 
     grid, tolerances, layouts = _checked_request(args)
     parts = catalogue(args)
@@ -119,8 +151,11 @@ def _choose(args):
     record = _record(designs, searched, table, parts, layouts, arrays, tolerances, box)
     rows = [{key: plain(value) for key, value in row.items()}
             for row in table.to_dict("records")]
-    ending = {} if len(table) else {"exit_status": EXIT_INFEASIBLE,
-                                    "message": _infeasible(searched)}
+    ending = {}
+    if not len(table):
+        record.update(_what_to_change(args, searched, designs, tolerances, terms, parts,
+                                      routes, box, shapes_of(layouts, arrays)))
+        ending = {"exit_status": EXIT_INFEASIBLE, "message": _infeasible(searched, record)}
     written = _written(args, record, {"designs": table, "designs_needing_figures":
                                       searched["needing_figures"]},
                        (grid, tolerances, terms, parts, routes, box, layouts, arrays))
@@ -133,11 +168,13 @@ def _choose(args):
 
 
 def _detail(record: dict):
-    """The chosen design's sheet for people (None where no design is ranked)."""
+    """The chosen design's sheet for people; where none is ranked, what would change that
+    (None where neither is)."""
     from ..io.design_words import sheet_rows
 
     if "design" not in record:
-        return None
+        return ("What would work instead, each change alone (the rest of the closest design "
+                "held)", record["changes"], ["change", "text"]) if record.get("changes") else None
     return ("The chosen design's sheet: what each line asks, what the design gives, and "
             "pass/fail", sheet_rows(record["design"]), ["line", "sheet", "the design gives",
                                                        "given by", "pass/fail"])

@@ -30,10 +30,11 @@ SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_er
 
 
 def _ending(sheet, checked: list[dict]) -> dict:
-    """As requirements ends: 3 infeasible, 4 the solver failed; and where the range rules
-    out every part, the message that says so."""
+    """As requirements and choose end: 3 infeasible (no sheet, or no part usable with it:
+    the closest part and, where the range rules out every part, that), 4 the solver
+    failed."""
     from ..derivation.choices import ACCEPTED
-    from ..io.units import ACCELERATION, datasheet
+    from ..io.units import ACCELERATION, ANGULAR_RATE, datasheet
 
     if sheet["status"] == "infeasible":
         return {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "
@@ -41,10 +42,19 @@ def _ending(sheet, checked: list[dict]) -> dict:
     if sheet["status"] not in ACCEPTED:
         return {"exit_status": EXIT_SOLVER_FAILED,
                 "message": f"{sheet['status']}: {sheet['reason']}"}
+    if any(c["usable"] for c in checked):
+        return {}
+    text = "infeasible: no part meets the sheet here, as bought or re-allocated"
     if checked and all(c["verdict"].startswith("cannot: range") for c in checked):
         needed = datasheet(checked[0]["lines"][0]["required_si"], ACCELERATION, 3)
-        return {"message": f"the range this envelope needs ({needed}) rules out every part"}
-    return {}
+        text += f"; the range this envelope needs ({needed}) rules out every part"
+    reached = [c for c in checked if c.get("best_rate_error_rad_s") is not None]
+    if reached:
+        closest = min(reached, key=lambda c: c["best_rate_error_rad_s"])
+        text += (f"; the closest, {closest['part']}, reaches "
+                 f"{datasheet(closest['best_rate_error_rad_s'], ANGULAR_RATE, 3)} here")
+    return {"exit_status": EXIT_INFEASIBLE,
+            "message": f"{text}; choose names the closest design and what would change that"}
 
 
 def _parts(args):

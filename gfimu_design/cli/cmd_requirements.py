@@ -78,14 +78,7 @@ def _requirements(args):
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
                                    with_remedies=False, routes=calibration_routes(args)), None
-    first = ("bound", "grade", "status", "sheet")  # JSON leads with the sheet to buy against
-    row = {key: plain(record[key]) for key in first if key in record}
-    row.update({"layout": grid.layout_name, **{key: plain(value) for key, value in
-                                               record.items() if key not in row}})
-    if witness is not None:
-        row["witness"] = witness
-    if row.get("remedies"):
-        row["remedies"] = in_typed_units(row["remedies"], args)
+    row = _row(record, witness, grid, terms, args)
     report = None
     if args.report is not None:
         from ..reporting.report_folder import write_point_report
@@ -95,6 +88,26 @@ def _requirements(args):
             grid, tolerances, terms, args.method or "auto", lever_arm), args.report,
             {"requirements": record_row(record)})  # the record computed, not again
     return _answer(row, args.out, report)
+
+
+def _row(record: dict, witness, grid, terms, args) -> dict:
+    """The record as ``requirements`` answers it: the grade, status and sheet first (the
+    JSON contract), then whether it is buildable and why (against the built-in catalogue
+    and the routes: the first line for people); the witness; the ways out in the units the
+    user typed."""
+    from ..buying.requirement import buildable
+    from ..io.parts_catalogue import load_catalogues
+
+    record = {**buildable(record, grid.designs(), terms, load_catalogues()), **record}
+    first = ("bound", "grade", "status", "sheet", "buildable", "buildable_reason")
+    row = {key: plain(record[key]) for key in first if key in record}
+    row.update({"layout": grid.layout_name, **{key: plain(value) for key, value in
+                                               record.items() if key not in row}})
+    if witness is not None:
+        row["witness"] = witness
+    if row.get("remedies"):
+        row["remedies"] = in_typed_units(row["remedies"], args)
+    return row
 
 
 def _answer(row: dict, out: str | None, report=None) -> Output:

@@ -123,7 +123,7 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
 
 
 LISTS = ("sheet", "witness", "remedies", "yield_model", "yield_contributors", "yield_curve",
-         "design")
+         "design", "changes", "closest")
 """Keys whose values are lists or objects: in JSON, not in a CSV row."""
 
 def _sheet_lines(lines: list[dict]) -> str:
@@ -161,6 +161,9 @@ def _contributor_lines(shares: list[dict]) -> str:
 
 def _requirements_table(record: dict) -> str:
     parts = [f"{PROG} requirements"]
+    if "buildable" in record:  # the first line: can it be bought and built as it stands
+        parts.append(f"  {'buildable' if record['buildable'] else 'not buildable as it stands'}"
+                     f": {record['buildable_reason']}")
     for title, keys in REQUIREMENT_SECTIONS:
         present = {key: record[key] for key in keys
                    if record.get(key) is not None and not redundant(key, record)}
@@ -196,7 +199,8 @@ def render(command: str, output: Output, fmt: str) -> str:
         return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
     if command == "requirements":
         return _requirements_table(record)
-    text = _table(f"{PROG} {command}", {k: v for k, v in record.items() if k != "design"})
+    text = _table(f"{PROG} {command}", {k: v for k, v in record.items()
+                                         if k not in ("design", "changes", "closest")})
     if output.detail is not None:
         text += f"\n\n{output.detail[0]}\n" + _columns_table(output.detail[1], output.detail[2])
     if rows:

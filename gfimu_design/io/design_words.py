@@ -7,7 +7,7 @@ from __future__ import annotations
 from .columns import COLUMNS
 from .fields import FREQUENCY
 from .part_verdicts import LINE_LABELS
-from .units import ANGLE, ANGULAR_RATE, LENGTH, datasheet
+from .units import ACCELERATION, ANGLE, ANGULAR_RATE, LENGTH, NOISE_DENSITY, RATIO, datasheet
 
 UNSTATED_REVISION = "revision not stated in the copy read: check the current one"
 
@@ -33,7 +33,8 @@ def buy_text(design: dict, housing=None) -> str:
     text = (f"buy {design['packages']} × {design['part']} ("
             f"{design['maker'] or 'maker not stated'}; {design['source']}, "
             f"{design['revision'] or UNSTATED_REVISION}); {design['layout']} layout at "
-            f"{_value(design['lever_arm_m'], LENGTH)}{inside} (it fits a {design['housing']}); "
+            f"{datasheet(design['lever_arm_m'], LENGTH, 4)}{inside} (it fits a "
+            f"{design['housing']}); "
             f"calibrate ({design['calibration_route']}) to ε ≤ "
             f"{_value(design['route_misalignment_rad'], ANGLE)}, η ≤ "
             f"{_value(design['route_position_m'], LENGTH)}{_accepts(design)}; certified "
@@ -69,3 +70,33 @@ def sheet_rows(design: dict) -> list[dict]:
              "pass/fail": PASSES[line["passes"]], "key": line["key"],
              "sheet_si": line["value_si"], "given_si": line["given_si"]}
             for line in design["requirement"].get("sheet", ())]
+
+
+CHANGE_KINDS = {"rate_error_rad_s": ANGULAR_RATE, "lever_arm_m": LENGTH,
+                "omega_min_rad_s": ANGULAR_RATE, "noise_density_m_s2_per_rthz": NOISE_DENSITY,
+                "bias_m_s2": ACCELERATION, "scale_factor": RATIO,
+                "misalignment_tol_rad": ANGLE, "measurement_range_m_s2": ACCELERATION}
+
+
+BOUNDS = {"noise_density": "≤ ", "bias": "≤ ", "scale_factor": "≤ ", "range": "≥ "}
+"""How a change's value bounds the part: a line at most it, a range at least it."""
+
+
+def change_words(changes: list[dict]) -> list[dict]:
+    """The changes of :mod:`gfimu_design.buying.changes` with their values in words
+    (datasheet units; the units a user typed are added by the command) and the limits each
+    breaks: ``text`` ends with them."""
+    worded = []
+    for change in changes:
+        text = change["text"]
+        if change["value_si"] is not None:
+            value = datasheet(change["value_si"], CHANGE_KINDS[change["key"]], 4)
+            if change["change"] == "calibration":
+                value = f"ε ≤ {value}, η ≤ {datasheet(change['position_tol_m'], LENGTH, 4)}"
+            else:
+                value = f"{BOUNDS.get(change['change'], '')}{value}"
+            text = f"{text}: {value}"
+        if change["breaks"]:
+            text += f" — but it breaks {'; and '.join(change['breaks'])}"
+        worded.append({**change, "text": text})
+    return worded

@@ -84,6 +84,6 @@ class Housing:
     def __str__(self) -> str:
         """E.g. ``cube of edge 60 mm``, ``box of 60 × 40 × 30 mm``."""
         if self.shape == "box":
-            return "box of " + " × ".join(f"{edge * 1e3:.6g}" for edge in self.edges_m) + " mm"
-        size = f"{self.size_m * 1e3:.6g} mm"
+            return "box of " + " × ".join(f"{edge * 1e3:.4g}" for edge in self.edges_m) + " mm"
+        size = f"{self.size_m * 1e3:.4g} mm"
         return f"cube of edge {size}" if self.shape == "cube" else f"sphere of radius {size}"

@@ -269,9 +269,9 @@ def test_a_figure_no_datasheet_gives_is_never_ranked(with_blanks):
     values = {**{"cross_axis": resolve(None)["cross_axis"].lower, "noise_density": 60 * UG,
                  "misalignment": row.misalignment_tol_rad, "position": row.position_tol_m},
               **row.needs}
-    assert design_choice._feasible(point, values) is not None
+    assert design_choice.certified_within(point, values) is not None
     looser = {**values, **{key: 1.1 * value for key, value in row.needs.items()}}
-    assert design_choice._feasible(point, looser) is None
+    assert design_choice.certified_within(point, looser) is None
 
 
 def test_a_value_the_user_states_ranks_the_part_and_is_marked_assumed(with_blanks):

@@ -114,9 +114,15 @@ def test_what_a_part_reaches_is_certified_and_near_the_limit(judged):
 
 
 def test_the_parts_command_leads_with_the_verdict(capsys):
-    assert main(["parts", "--format", "json"]) == 0
-    rows = json.loads(capsys.readouterr().out)["parts"]
-    assert all(set(CONTRACT) <= set(row) for row in rows)
-    assert main(["parts"]) == 0
+    """On the built-in design no part is usable: exit 3 (as requirements and choose end
+    when nothing works), the rows written, the closest part named, choose pointed to."""
+    assert main(["parts", "--format", "json"]) == 3
+    captured = capsys.readouterr()
+    rows = json.loads(captured.out)["parts"]
+    assert all(set(CONTRACT) <= set(row) for row in rows) and not any(
+        row["usable"] for row in rows)
+    assert captured.err.startswith("gfimu-design: infeasible: no part meets the sheet here")
+    assert "choose names the closest design and what would change that" in captured.err
+    assert main(["parts"]) == 3
     table = capsys.readouterr().out
     assert "verdict" in table and "cannot: range 13.8 g needed, part has 8 g" in table

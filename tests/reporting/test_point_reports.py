@@ -39,7 +39,7 @@ def test_parts_report_holds_the_users_catalogue_and_the_verdicts(tmp_path, capsy
     out = tmp_path / "parts"
     status = main(["parts", "--config", str(EXAMPLES / "unit.toml"), "--lever-arm", "40 mm",
                    "--catalogue", str(EXAMPLES / "my_parts.toml"), "--report", str(out)])
-    assert status == 0
+    assert status == 3  # the range rules out every part: infeasible, the report written
     parts = pd.read_csv(out / "parts.csv")
     assert len(parts) == 15 and parts.part.str.startswith("Example").any()
     assert parts.verdict.str.startswith("cannot: range 528 g needed").all()
