@@ -49,8 +49,8 @@ def test_examples_run_as_the_tutorial_says(capsys, monkeypatch):
                    "--catalogue", "examples/my_parts.toml", "--format", "json"])
     captured = capsys.readouterr()
     parts = json.loads(captured.out)["parts"]  # step 4: the range rules out every part
-    assert status == 0 and all(p["verdict"].startswith("cannot: range 528 g needed")
-                               for p in parts)
+    assert status == 3 and all(p["verdict"].startswith("cannot: range 528 g needed")
+                               for p in parts)  # no part usable: infeasible, as choose
     assert "(528 g) rules out every part" in captured.err
 
 

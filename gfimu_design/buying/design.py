@@ -92,21 +92,25 @@ def part_checked(part: Part, point: Designs, terms: PurchaseTerms) -> tuple[dict
     return checked, float(row["force_parallel_m_s2"]), not unsolved_because(checked)
 
 
+def route_figures(route: Route) -> dict[str, float]:
+    """The ε (rad) and η (m) a route reaches, by tolerance name (a route of
+    :func:`distinct_routes` gives both)."""
+    assert route.misalignment is not None and route.position is not None, route.name
+    return {"misalignment": route.misalignment.value, "position": route.position.value}
+
+
 def route_tolerances(checked: dict, route: Route, tolerances) -> dict[str, Tolerance]:
     """The tolerances of a candidate: the part's figures and the route's ε and η fixed."""
-    return fixed_tolerances(tolerances, {**checked["fixed"], "misalignment":
-                                         route.misalignment.value, "position":
-                                         route.position.value})
+    return fixed_tolerances(tolerances, {**checked["fixed"], **route_figures(route)})
 
 
 def sheet_tolerances(checked: dict, route: Route, tolerances) -> dict[str, Tolerance]:
     """The tolerances a design's sheet is allocated over: the part's figures fixed, ε and η
     no tighter than the route reaches (its lower limits raised to the route's figures)."""
     merged = fixed_tolerances(tolerances, checked["fixed"])
-    for name, reach in (("misalignment", route.misalignment), ("position", route.position)):
+    for name, reach in route_figures(route).items():
         tol = merged[name]
-        merged[name] = replace(tol, lower=reach.value, upper=max(tol.upper, reach.value),
-                               fixed=None)
+        merged[name] = replace(tol, lower=reach, upper=max(tol.upper, reach), fixed=None)
     return merged
 
 
@@ -171,11 +175,10 @@ def _given(line: dict, checked: dict, route: Route, point: Designs) -> dict:
                                                  else value <= required)
         by = "the user" if part_line[key] in checked["assumed"] else "datasheet"
         return {"given_si": value, "given_by": by, "spec": entry["spec"], "passes": passes}
-    reach = {TOLERANCE_KEYS["misalignment"]: route.misalignment,
-             TOLERANCE_KEYS["position"]: route.position}.get(key)
-    if reach is not None:
-        return {"given_si": reach.value, "given_by": route.name, "spec": "route",
-                "passes": bool(reach.value <= required * (1.0 + SOLVER_RTOL))}
+    reach = {TOLERANCE_KEYS[name]: value for name, value in route_figures(route).items()}
+    if key in reach:
+        return {"given_si": reach[key], "given_by": route.name, "spec": "route",
+                "passes": bool(reach[key] <= required * (1.0 + SOLVER_RTOL))}
     return {"given_si": None, "given_by": "nobody: calibration must reach it (no datasheet "
                                           "or route gives it)", "spec": None, "passes": None}
 
@@ -213,8 +216,8 @@ def design_record(row: dict, part: Part, route: Route, designs: Designs,
             "accelerometers": row["accelerometers"], "layout": row["layout"],
             "lever_arm_m": row["lever_arm_m"], "housing": str(fitted),
             "housing_volume_m3": fitted.volume_m3, "calibration_route": route.name,
-            "route_misalignment_rad": route.misalignment.value,
-            "route_position_m": route.position.value,
+            "route_misalignment_rad": route_figures(route)["misalignment"],
+            "route_position_m": route_figures(route)["position"],
             "rate_error_rad_s": float(designs.rate_error[0]),
             "certified_upper_rad_s": row["certified_upper_rad_s"], "margin": row["margin"],
             "assumed": row["assumed"], "yield_model": checked["yield_model"],
@@ -243,11 +246,10 @@ def part_design(checked: dict, designs: Designs, tolerances: dict[str, Tolerance
         return {}
     sheet = allocate(point, sheet_tolerances(checked, route, tolerances)).iloc[0]
     if sheet["status"] not in ACCEPTED:  # certified within the search's tolerance of Δω*
-        sheet = {TOLERANCE_KEYS["misalignment"]: route.misalignment.value,
-                 TOLERANCE_KEYS["position"]: route.position.value}
+        sheet = {TOLERANCE_KEYS[name]: value for name, value in route_figures(route).items()}
     return {"calibration_route": route.name, "calibration_reason": reached(route),
             "misalignment_tol_rad": float(sheet[TOLERANCE_KEYS["misalignment"]]),
             "position_tol_m": float(sheet[TOLERANCE_KEYS["position"]]),
-            "route_misalignment_rad": route.misalignment.value,
-            "route_position_m": route.position.value, "certified_upper_rad_s": upper,
+            "route_misalignment_rad": route_figures(route)["misalignment"],
+            "route_position_m": route_figures(route)["position"], "certified_upper_rad_s": upper,
             "margin": rate_error / upper}

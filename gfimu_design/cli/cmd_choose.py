@@ -186,7 +186,7 @@ def _record(designs, searched, table, parts, layouts, arrays, tolerances, box) -
     from ..io.design_words import buy_text
 
     design = searched["design"]
-    record = {"buy": buy_text(design, box)} if design is not None else {}
+    record: dict = {"buy": buy_text(design, box)} if design is not None else {}
     record.update({"rate_error_rad_s": float(designs.rate_error[0]),
                    "parts_considered": len(parts), "layouts": ",".join([*layouts, *arrays]),
                    "candidates_searched": searched["candidates_searched"],

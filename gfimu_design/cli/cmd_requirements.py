@@ -209,7 +209,9 @@ def _sweep(args):
     else:
         check_in_memory(grid.count)
     settings = {"layout": grid.layout_name,
-                **{name: grid.settings[name] for name in ("convention", "bound", "combination")}}
+                **{name: grid.settings[name] for name in ("convention", "bound", "combination")},
+                "grade": GRADES[grid.settings["bound"]].label,
+                **({"grade_reason": grid.grade_reason} if grid.grade_reason else {})}
     with executor(args) as pool:
         local_workers = _local_workers(pool)
         runner = Progress(pool, "sweep")

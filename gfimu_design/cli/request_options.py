@@ -336,7 +336,7 @@ def request(args, axes_allowed: bool):
                                     "a design variable)", design["housing"],
                          origins.get("housing"))
     try:
-        grid = design_input.grid(design, axes_allowed, bool(lever_range) or axes_allowed)
+        grid = design_input.grid(design, axes_allowed, bool(lever_range), sweep=axes_allowed)
         tolerances = design_input.tolerance_overrides(entries)
         lever_arm = design_input.lever_arm_range(lever_range) if lever_range else None
     except InputError as err:

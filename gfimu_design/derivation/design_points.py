@@ -138,6 +138,7 @@ class DesignGrid:
     axes: dict
     settings: dict
     layout_name: str = "six"  # the built-in layout's name, or the array file's path
+    grade_reason: str = ""  # why a sweep's grade is not the default one ("" where it is)
 
     def __post_init__(self):
         """Check every point at once, before any work: each cross-field condition (ω max ≥ ω*,

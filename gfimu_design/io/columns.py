@@ -174,6 +174,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "needs_text": ("what the part must give (not in its datasheet)", None),
     "assumptions": ("assumed by every design", None),
     "packages": ("packages of the part", None),
+    "grade_reason": ("why this grade", None),
     "buy": ("the buy", None), "buildable": ("buildable as it stands", None),
     "buildable_reason": ("why (buildable or not)", None),
     "closest": ("the closest design", None),

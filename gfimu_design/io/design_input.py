@@ -67,7 +67,7 @@ from ..errors import InputError
 from ..physics.array import SIX_UNIT_LAYOUT, is_six_unit
 from ..physics.builtin_layouts import LAYOUTS, layout
 from ..physics.checks import positive
-from ..physics.grades import YIELD_BOUND, default_bound
+from ..physics.grades import YIELD_BOUND, default_bound, sweep_bound
 from ..physics.observability import rate_estimator
 from ..physics.sensor import NoiseModel
 from .array_files import load_array
@@ -134,12 +134,14 @@ def lever_arm_range(fields: dict) -> LeverArmDesign:
     return LeverArmDesign(**values).checked()
 
 
-def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False) -> DesignGrid:
+def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False,
+         sweep: bool = False) -> DesignGrid:
     """The grid of design points from raw design fields over DEFAULT_DESIGN; with
     ``axes_allowed`` the quantities may be sweep axes ``START:STOP:N[:lin|log]``; the grade,
     where none is given, is :func:`~gfimu_design.physics.grades.default_bound` (of the
     combination, and of whether the request wants a ``closed_form`` grade: a lever-arm
-    range, a sweep)."""
+    range), or for a ``sweep`` :func:`~gfimu_design.physics.grades.sweep_bound` (of its
+    count of points: the grid's ``grade_reason`` says why where it falls back)."""
     if not isinstance(values, Mapping):
         raise InputError("values", "a mapping of design fields to values as typed "
                                    "({\"lever_arm\": \"25 mm\", …})", type(values).__name__)
@@ -163,6 +165,10 @@ def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False) ->
     axes = {name: axis(merged[name], name) if axes_allowed else
             np.array([quantity(merged[name], name)]) for name in DESIGN_AXES}
     _check_size(axes, merged["lever_arm"])
+    reason = ""
+    if sweep and "bound" not in given and not closed_form:
+        merged["bound"], reason = sweep_bound(merged["combination"], int(np.prod(
+            [values_of.size for values_of in axes.values()])))
     noise = NoiseModel(quantity(merged["noise_bandwidth"], "noise_bandwidth"),
                        quantity(merged["noise_sigmas"], "noise_sigmas"))
     settings = {"convention": choice(merged["convention"], "convention"),
@@ -172,7 +178,7 @@ def grid(values: dict, axes_allowed: bool = False, closed_form: bool = False) ->
                 **({"layout": array.layout()} if array is not None else {})}
     try:
         return DesignGrid(axes, settings,  # every point checked, whatever the grid's size
-                          str(given.get("array", given.get("layout", "six"))))
+                          str(given.get("array", given.get("layout", "six"))), reason)
     except InputError as err:
         raise _blamed(err, given) from None
 

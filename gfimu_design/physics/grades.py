@@ -83,10 +83,35 @@ the paper's relations (``budget``, ``installation``)."""
 def default_bound(combination: str, closed_form: bool = False) -> str:
     """The grade of a request that names none: DEFAULT_BOUND, or PAPER_BOUND with a
     root-sum-square ``combination`` or where the request wants a ``closed_form`` grade (the
-    lever arm as a design variable, a sweep's grid)."""
+    lever arm as a design variable)."""
     if combination != "worst" or closed_form:
         return PAPER_BOUND
     return DEFAULT_BOUND
+
+
+JOINT_SWEEP_SECONDS = 60.0
+JOINT_SWEEP_POINT_SECONDS = 2.0
+"""The longest a sweep of the default grade is let take (s), at JOINT_SWEEP_POINT_SECONDS a
+point: ten times the built-in design's JOINT_DEFAULT_SECONDS, since a sweep's grid reaches
+small lever arms and low rates, near the edge of feasibility, where the exchange iterates
+(points of 1 to 5 s measured there; up to 87 s at large angular accelerations). A grid
+whose joint sheets would take longer falls back to PAPER_BOUND, and says so."""
+
+
+def sweep_bound(combination: str, points: int) -> tuple[str, str]:
+    """The grade of a sweep that names none, and why where it is not DEFAULT_BOUND: the
+    joint grade where its grid's points would take at most JOINT_SWEEP_SECONDS at
+    JOINT_SWEEP_POINT_SECONDS a point (30 points), else the paper grade (as with a
+    root-sum-square ``combination``, which has no worst case to certify)."""
+    if combination != "worst":
+        return PAPER_BOUND, ""
+    seconds = points * JOINT_SWEEP_POINT_SECONDS
+    if seconds <= JOINT_SWEEP_SECONDS:
+        return DEFAULT_BOUND, ""
+    return PAPER_BOUND, (f"the joint grade (the default) would take about {seconds:,.0f} s for "
+                         f"these {points:,} points (about {JOINT_SWEEP_POINT_SECONDS:g} s a "
+                         "point, more at large angular accelerations): the paper grade "
+                         "instead (--bound joint to insist)")
 
 
 YIELD_DEFAULT_SECONDS = 4.5

@@ -87,7 +87,7 @@ def _tolerances(tolerances: Tolerances | None) -> dict[str, Tolerance]:
 def _points(points, fields: dict, axes_allowed: bool) -> Designs | DesignGrid:
     """``points`` as given (Designs or DesignGrid), else the design of ``fields``."""
     if points is None:
-        return design_input.grid(fields, axes_allowed, closed_form=axes_allowed)  # a sweep
+        return design_input.grid(fields, axes_allowed, sweep=axes_allowed)  # a sweep
     if not isinstance(points, (Designs, DesignGrid)):
         raise InputError("points", "design points from gfimu_design.design_points (Designs "
                                    "or DesignGrid)", type(points).__name__)
@@ -228,9 +228,13 @@ def choose(*, omega_min: Quantity | None = None, rate_error: Quantity | None = N
     lever arm (that fits ``housing``, else up to ``lever_arm``) × calibration route, and
     the ``array`` file of yours beside the built-in layouts —
     certified to meet Δω*, ranked, with a ``pareto`` column: one row per design
-    (:func:`gfimu_design.buying.design_choice.choose`); empty where none is."""
+    (:func:`gfimu_design.buying.design_choice.choose`); empty where none is. Where one is,
+    ``table.attrs["design"]`` is the first's whole record, its sheet included
+    (:func:`gfimu_design.buying.design.design_record`, as ``choose --format json`` gives it
+    under ``design``), and ``table.attrs["buy"]`` its buy in one sentence."""
     from ..buying.design_choice import LAYOUTS
     from ..buying.design_choice import choose as choose_designs
+    from ..io.design_words import buy_text
     from ..io.fields import housing as housing_of
 
     named = {**locals(), "layout": None, "convention": None, "bound": None,
@@ -240,10 +244,12 @@ def choose(*, omega_min: Quantity | None = None, rate_error: Quantity | None = N
     arrays = {str(array): designs.layout} if array is not None else {}
     parts = load_catalogues(_paths(catalogues, "catalogues"),
                             builtin=_flag(builtin_catalogue, "builtin_catalogue"))
-    table, _ = choose_designs(designs, _tolerances(tolerances), terms, parts,
-                              load_routes(_paths(routes, "routes")),
-                              None if housing is None else housing_of(housing),
-                              tuple(layouts) if layouts is not None else LAYOUTS, arrays)
+    box = None if housing is None else housing_of(housing)
+    table, searched = choose_designs(designs, _tolerances(tolerances), terms, parts,
+                                     load_routes(_paths(routes, "routes")), box,
+                                     tuple(layouts) if layouts is not None else LAYOUTS, arrays)
+    if searched["design"] is not None:
+        table.attrs.update(design=searched["design"], buy=buy_text(searched["design"], box))
     return table
 
 

@@ -143,3 +143,26 @@ def test_a_root_sum_square_verification_leaves_the_joint_grade_out():
 
     table = gfimu_design.verify(combination="rss", units=2, states=10, adversarial=0)
     assert "joint" not in set(table.bound) and set(table.bound) == {"paper", "tight", "search"}
+
+
+def test_a_small_sweep_is_in_the_joint_grade_and_its_row_is_the_requirements_sheet(capsys):
+    """Issue 38, item 6: a sweep of 3 lever arms names no grade and gets the joint one; its
+    row at 40 mm is the sheet requirements gives there (every line to 1 %, the exchange's
+    TARGET_MARGIN: the sweep starts each point's search from the boxes of the one before, so
+    its exchange may end elsewhere within that margin — 6e-6 apart measured); a grid of 400
+    points falls back to the paper grade and says why, with the time the joint grade would
+    take."""
+    assert main(["sweep", "--lever-arm", "20 mm:60 mm:3", "--format", "json"]) == 0
+    sweep = json.loads(capsys.readouterr().out)
+    assert sweep["bound"] == "joint" and "grade_reason" not in sweep
+    row = next(r for r in sweep["points"] if abs(r["lever_arm_m"] - 0.04) < 1e-12)
+    assert main(["requirements", "--lever-arm", "40 mm", "--format", "json"]) == 0
+    sheet = json.loads(capsys.readouterr().out)
+    for key in ("bias_m_s2", "scale_factor", "cross_axis", "noise_density_m_s2_per_rthz",
+                "misalignment_tol_rad", "position_tol_m"):
+        assert row[key] == pytest.approx(sheet[key], rel=1e-2), key
+    assert main(["sweep", "--lever-arm", "20 mm:100 mm:400", "--format", "json"]) == 0
+    large = json.loads(capsys.readouterr().out)
+    assert large["bound"] == "paper"
+    assert large["grade_reason"].startswith("the joint grade (the default) would take about "
+                                            "800 s for these 400 points")

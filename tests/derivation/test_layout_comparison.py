@@ -73,8 +73,9 @@ def test_requirements_and_sweep_name_the_layout_and_take_a_housing(capsys):
                             "--units", "2", "--states", "5", "--adversarial", "10")
     assert status == 0 and data["layout"] == "nine"
     status, data, _ = _json(capsys, "parts", "--layout", "tetrahedron", "--housing",
-                            "60 mm cube")
-    assert status == 0 and data["layout"] == "tetrahedron"
+                            "60 mm cube")  # exit 3 where no part is usable there
+    assert status == (0 if any(p["usable"] for p in data["parts"]) else 3)
+    assert data["layout"] == "tetrahedron"
     status, _, err = _json(capsys, "requirements", "--housing", "60 mm cube",
                            "--lever-arm", "0.1")
     assert status == 2 and "--housing: expected either lever_arm or housing" in err

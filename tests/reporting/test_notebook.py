@@ -111,3 +111,20 @@ def test_render_html_says_what_it_takes(tables):
     with pytest.raises(InputError) as caught:
         g.render_html("t", tables)
     assert caught.value.field == "tables" and "DataFrame" in str(caught.value)
+
+
+def test_choose_in_a_notebook_carries_the_chosen_designs_record(tmp_path):
+    """``g.choose`` gives the commands' record: ``attrs["design"]`` is the first row's design
+    (part, layout, lever arm, route, certified bound), its sheet with pass/fail, and
+    ``attrs["buy"]`` its sentence."""
+    from tests.catalogue_files import good_catalogue
+
+    table = g.choose(omega_min="2 rev/s", rate_error="10 deg/s", specific_force="2 g",
+                     housing="100 mm cube", layouts=["six"], builtin_catalogue=False,
+                     catalogues=good_catalogue(tmp_path))
+    design, first = table.attrs["design"], table.iloc[0]
+    assert all(design[key] == first[key] for key in ("part", "layout", "lever_arm_m",
+                                                     "calibration_route",
+                                                     "certified_upper_rad_s"))
+    assert table.attrs["buy"].startswith(f"buy {first.packages} × {first.part} (")
+    assert all(line["passes"] is not False for line in design["requirement"]["sheet"])
