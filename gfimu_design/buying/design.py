@@ -160,7 +160,7 @@ def worst_upper(point: Designs, tolerances: dict[str, Tolerance]) -> float:
                         max_nodes=JOINT_NODES).upper)
 
 
-def _given(line: dict, checked: dict, route: Route, point: Designs) -> dict:
+def _given(line: dict, checked: dict, route: Route) -> dict:
     """What the design gives for one line of its sheet: value, by whom, spec, pass."""
     key, required = line["key"], line["value_si"]
     by_line = {entry["line"]: entry for entry in checked["lines"]}
@@ -193,7 +193,7 @@ def _sheet(record: dict, checked: dict, route: Route, point: Designs) -> list[di
     lines = [*record["sheet"][:1], bandwidth, *record["sheet"][1:]]
     fixed = {TOLERANCE_KEYS[name]: value for name, value in checked["fixed"].items()}
     return [{**line, **({"value_si": fixed[line["key"]]} if line["key"] in fixed else {}),
-             **_given(line, checked, route, point)} for line in lines]
+             **_given(line, checked, route)} for line in lines]
 
 
 def design_record(row: dict, part: Part, route: Route, designs: Designs,

@@ -265,6 +265,11 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
                     "needing_figures": apart.drop(columns="missing").assign(pareto=False)}
 
 
+BUY_MARGIN = 1.1
+"""The margin (Δω* over the certified bound) a design needs to rank before the thinner ones of
+the front: a design certified at Δω* itself (margin 1) is correct, but leaves nothing for
+what the model does not hold (a part that ages, an assembly a little off its sheet); the
+first-ranked design is the buy."""
 CLOSEST_TRIED = 3
 """Where no design meets Δω*, the candidates that reached the smallest rate errors (a search
 stopped at the first state above Δω* gives a value it reached, not a bound) whose worst
@@ -298,12 +303,12 @@ def non_dominated(objectives: np.ndarray) -> np.ndarray:
 
 
 def _ranked(table: pd.DataFrame) -> pd.DataFrame:
-    """The designs ranked: those on the Pareto front first, then the least calibration
-    demand (the coarsest route), the smallest housing that holds it, the fewest packages,
-    the largest margin; ``pareto`` over housing volume, packages, calibration demand, margin
-    (the larger the better) and, where every design has a price in one currency, parts
-    cost — so a design that fits the same housing with fewer packages and more margin
-    dominates."""
+    """The designs ranked: those on the Pareto front first, and among them those with a
+    margin of at least BUY_MARGIN; then the least calibration demand (the coarsest route),
+    the smallest housing that holds it, the fewest packages, the largest margin; ``pareto``
+    over housing volume, packages, calibration demand, margin (the larger the better) and,
+    where every design has a price in one currency, parts cost — so a design that fits the
+    same housing with fewer packages and more margin dominates."""
     if table.empty:
         return table.assign(pareto=pd.Series(dtype=bool)).drop(columns="route_rank")
     demand = table["route_rank"].max() - table["route_rank"]  # finer route, more demand
@@ -312,7 +317,9 @@ def _ranked(table: pd.DataFrame) -> pd.DataFrame:
                   -table["margin"].to_numpy(float)]
     if table["parts_cost"].notna().all() and table["currency"].nunique() == 1:
         objectives.append(table["parts_cost"].to_numpy(float))
-    table = table.assign(pareto=non_dominated(np.stack(objectives, axis=1)), demand=demand)
-    table = table.sort_values(["pareto", "demand", "housing_volume_m3", "packages", "margin"],
-                              ascending=[False, True, True, True, False], kind="stable")
-    return table.drop(columns=["route_rank", "demand"]).reset_index(drop=True)
+    table = table.assign(pareto=non_dominated(np.stack(objectives, axis=1)), demand=demand,
+                         thin=table["margin"] < BUY_MARGIN)
+    table = table.sort_values(["pareto", "thin", "demand", "housing_volume_m3", "packages",
+                               "margin"], ascending=[False, True, True, True, True, False],
+                              kind="stable")
+    return table.drop(columns=["route_rank", "demand", "thin"]).reset_index(drop=True)

@@ -321,3 +321,18 @@ def test_prices_in_different_currencies_are_not_compared():
     assert set(table.currency) == {"JPY", "EUR"}
     for name in ("yen part", "euro part"):
         assert list(table[table.part == name].pareto) == list(unpriced.pareto)
+
+
+def test_a_design_certified_at_its_limit_is_not_the_buy_where_one_has_margin():
+    """A design of the front certified at Δω* itself (margin 1.0, in a smaller housing) ranks
+    after one of margin 1.4 (BUY_MARGIN 1.1): the first-ranked design is the buy; it is still
+    listed, and still on the front."""
+    from gfimu_design.buying.design_choice import BUY_MARGIN, _ranked
+
+    table = pd.DataFrame([{"part": "p", "layout": "tetrahedron", "packages": 4,
+                           "parts_cost": np.nan, "currency": "", "lever_arm_m": v,
+                           "housing_volume_m3": edge ** 3, "route_rank": 1, "margin": margin}
+                          for v, edge, margin in ((0.0433, 0.05, 1.0), (0.065, 0.075, 1.4))])
+    ranked = _ranked(table)
+    assert BUY_MARGIN == 1.1 and ranked.margin.tolist() == [1.4, 1.0]
+    assert ranked.pareto.all()
