@@ -38,7 +38,7 @@ from ..derivation.design_points import Designs
 from ..derivation.joint_allocation import TARGET_MARGIN, model_of, smallest_feasible_rate_error
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES, Tolerance, best_achievable, resolve
 from ..physics.grades import GRADES
-from ..physics.worst_state_search import search
+from ..physics.worst_state_search import MAX_NODES, search
 
 LEVER_ARM_REACH = 1000.0
 GRID = (48, 2)
@@ -57,8 +57,9 @@ grade's allocations are slow) or JOINT_GRID (to 1.7 %)."""
 def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
     """Whether each point is feasible with the best achievable (and fixed) tolerances; in the
     certified grade, proved so: no state found above (1 − TARGET_MARGIN)·Δω* and every box
-    left bounded within 1 % of that, so within Δω* (a search cut at JOINT_NODES boxes
-    proves nothing: not feasible)."""
+    left bounded within 1 % of that, so within Δω* (a search cut at JOINT_NODES boxes is
+    run again with the allocation's MAX_NODES; one cut there proves nothing: not
+    feasible)."""
     if not GRADES[designs.bound].certified:
         return allocate(designs, tolerances).status.to_numpy() != "infeasible"
     best = np.array([best_achievable(tolerances)[name] for name in TOLERANCES])
@@ -68,6 +69,9 @@ def _feasible(designs: Designs, tolerances: dict[str, Tolerance]) -> np.ndarray:
         aim = rate_error * (1.0 - TARGET_MARGIN)
         worst = search(model_of(designs, row), best, rtol=1e-2, stop_above=aim,
                        certify_at=aim, max_nodes=JOINT_NODES)  # decided, not maximised
+        if not worst.stopped_early and worst.upper > rate_error:  # cut: the allocation's budget
+            worst = search(model_of(designs, row), best, rtol=1e-2, stop_above=aim,
+                           certify_at=aim, max_nodes=MAX_NODES)
         found.append(worst.value <= aim and worst.upper <= rate_error)  # a proof: not cut
     return np.array(found)
 

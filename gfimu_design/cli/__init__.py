@@ -162,7 +162,8 @@ def _watched(args):
     """The command's Output, its certified searches shown on a terminal (SearchProgress)."""
     from ..physics.search_watch import watched
 
-    shown = SearchProgress(getattr(args, "format", "table"), args.command)
+    shown = SearchProgress(getattr(args, "format", "table"), args.command,
+                           getattr(args, "quiet", False))
     try:
         with watched(shown):
             return args.action(args)

@@ -69,10 +69,12 @@ class SearchProgress:
     status line on stderr: ``gfimu-design parts: 12 s, 1,234,567 boxes bounded by certified
     searches``, from SEARCH_DELAY_S on, redrawn every TICK_S by a thread (so a search whose
     rounds are slow, a yield's units or a layout search never leave the terminal silent), and
-    cleared when the command ends — on a terminal, and not while JSON or CSV goes to a pipe."""
+    cleared when the command ends — on a terminal, and not while JSON or CSV goes to a pipe,
+    nor under ``--quiet``."""
 
-    def __init__(self, fmt: str, command: str = ""):
-        self.quiet = not sys.stderr.isatty() or (fmt != "table" and not sys.stdout.isatty())
+    def __init__(self, fmt: str, command: str = "", quiet: bool = False):
+        self.quiet = quiet or not sys.stderr.isatty() or (
+            fmt != "table" and not sys.stdout.isatty())
         self.label = f"{PROG} {command}".strip()
         self.boxes = 0
         self._start = time.monotonic()
