@@ -68,9 +68,9 @@ def test_readme_test_command_is_what_ci_runs():
 @pytest.mark.slow
 def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
     """The commands of "What to order": choose ranks nothing on the datasheets alone and
-    lists the IIS3DWB six-unit at 37.5 mm on the precision stage apart with what it needs
-    (bias ≤ 2.23 mg, scale factor ≤ 386 ppm, to 2 %: the bisection's 1 % and the search's
-    own), and the closest backed design's single changes; with the README's example values
+    lists the IIS3DWB six-unit at 25 mm on the rate table apart with what it needs (bias ≤
+    2.59 mg, scale factor ≤ 574 ppm, to 2 %: the bisection's 1 % and the search's own), and
+    the closest backed design's single changes; with the README's example values
     stated, the buy is the IIS3DWB tetrahedron at 64.95 mm on the stage (certified 7.15
     °/s, to 1 %), its workbook passes every line the design gives; and parts at that layout
     and lever arm gives the same design field by field: route, verdict, certified bound,
@@ -97,9 +97,9 @@ def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
     apart = {(r["part"], r["layout"]): r for r in record["designs_needing_figures"]}
     six = apart["ST IIS3DWB", "six"]
     assert (six["lever_arm_m"], six["calibration_route"]) == (
-        pytest.approx(0.0375, rel=1e-12), "precision two-axis stage")
-    assert six["needs"]["bias"] / 9.80665e-3 == pytest.approx(2.23, rel=0.02)
-    assert six["needs"]["scale_factor"] == pytest.approx(386e-6, rel=0.02)
+        pytest.approx(0.025, rel=1e-12), "rate table, centripetal terms")
+    assert six["needs"]["bias"] / 9.80665e-3 == pytest.approx(2.59, rel=0.02)
+    assert six["needs"]["scale_factor"] == pytest.approx(574e-6, rel=0.02)
     assert "what would work, each alone: a looser Δω*" in captured.err
     out, book = tmp_path / "order", tmp_path / "buy.xlsx"
     assert main([*base, *assumed, "--out", str(book), "--report", str(out),

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gfimu_design.buying.design_choice import CHOICE_KEYS, choose, distinct_routes
+from gfimu_design.buying.design_choice import BUY_MARGIN, CHOICE_KEYS, choose, distinct_routes
 from gfimu_design.buying.parts import Figure, Part, fixed_tolerances
 from gfimu_design.buying.purchase import PurchaseTerms
 from gfimu_design.cli import main
@@ -70,8 +70,9 @@ def test_every_design_is_certified_and_feasible_when_allocated_afresh(chosen):
 
 
 def test_designs_fit_the_housing_and_are_ranked_front_first_least_calibration_next(chosen):
-    """The Pareto front first; within the front and the rest, the least calibration demand
-    first; each design's housing is the smallest cube that holds it (edge 2·v·max|p|)."""
+    """The Pareto front first (of it and of the rest, those of margin ≥ BUY_MARGIN first);
+    within each group the least calibration demand first; each design's housing is the
+    smallest cube that holds it (edge 2·v·max|p|)."""
     _, table, searched = chosen
     largest = {name: housing("100 mm cube").lever_arm(layout(name, 1.0))
                for name in ("six", "tetrahedron")}
@@ -81,7 +82,9 @@ def test_designs_fit_the_housing_and_are_ranked_front_first_least_calibration_ne
         ["as assembled", "precision two-axis stage", "rate table, centripetal terms"])}
     front = list(table.pareto)
     assert any(front) and front == sorted(front, reverse=True)
-    for group in (table[table.pareto], table[~table.pareto]):
+    thin = table.margin < BUY_MARGIN
+    for group in (table[front_ & thin_] for front_ in (table.pareto, ~table.pareto)
+                  for thin_ in (~thin, thin)):
         demand = [order[name] for name in group.calibration_route]
         assert demand == sorted(demand)
     for row in table.itertuples():  # the six's points at ±v, the tetrahedron's at ±v/√3
