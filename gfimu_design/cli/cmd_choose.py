@@ -156,8 +156,8 @@ def _choose(args):
         record.update(_what_to_change(args, searched, designs, tolerances, terms, parts,
                                       routes, box, shapes_of(layouts, arrays)))
         ending = {"exit_status": EXIT_INFEASIBLE, "message": _infeasible(searched, record)}
-    written = _written(args, record, {"designs": table, "designs_needing_figures":
-                                      searched["needing_figures"]},
+    tables = {"designs": table, "designs_needing_figures": searched["needing_figures"]}
+    written = _written(args, {**record, "lead": ending.get("message", "")}, tables,
                        (grid, tolerances, terms, parts, routes, box, layouts, arrays))
     if written:
         ending["message"] = "; ".join(filter(None, [ending.get("message"), written]))
@@ -218,9 +218,11 @@ def _written(args, record: dict, tables: dict, params: tuple) -> str:
 
 def _report(out, tables, record, grid, tolerances, terms, parts, routes, box, layouts,
             arrays):
-    """The report folder of a choice: the chosen design's sheet (where one is ranked), its
-    designs, as a study's table would be, and those listed apart (where any is) that need a
-    figure no datasheet gives."""
+    """The report folder of a choice, led by the buy (or, where nothing is ranked, the
+    closest design and what would change that: ``record["lead"]``): the chosen design's
+    sheet (where one is ranked) or the changes (where none is), its designs, as a study's
+    table would be, and those listed apart (where any is) that need a figure no datasheet
+    gives."""
     import pandas as pd
 
     from ..io.design_words import sheet_rows
@@ -233,11 +235,13 @@ def _report(out, tables, record, grid, tolerances, terms, parts, routes, box, la
     shown = {}
     if "design" in record:
         shown["design_sheet"] = pd.DataFrame(sheet_rows(record["design"]))
+    if record.get("changes"):
+        shown["changes"] = pd.DataFrame(record["changes"])[["change", "text", "within_limits"]]
     shown.update({name: flat_designs(table) for name, table in tables.items()
                   if name == "designs" or len(table)})
     specs = [TableSpec(name, "choose", params) for name in shown]
     return write_point_report("choose", "Designs to order", specs, out, shown,
-                              notes=record.get("buy", ""))
+                              notes=record.get("buy") or record.get("lead", ""))
 
 
 def _setup_choose(p):

@@ -115,3 +115,27 @@ def test_requirements_says_when_its_sheet_is_not_buildable(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["buildable"] is False and "no calibration route reaches" in \
         data["buildable_reason"] and list(data)[:4] == ["bound", "grade", "status", "sheet"]
+
+
+def test_a_report_where_nothing_fits_leads_with_the_closest_and_what_would_change(tmp_path,
+                                                                                  capsys):
+    """choose --report where no design is ranked: the page leads with the message the
+    terminal printed (the closest design, what would work), and changes.csv holds each
+    change; --out writes no sheet then, and says so."""
+    import pandas as pd
+
+    from tests.catalogue_files import good_catalogue
+
+    out, book = tmp_path / "report", tmp_path / "buy.xlsx"
+    argv = ["choose", "--no-builtin-catalogue", "--catalogue", str(good_catalogue(tmp_path)),
+            "--layouts", "six", "--housing", "100 mm cube", "--specific-force", "2 g",
+            "--omega-min", "2 rev/s", "--rate-error", "0.1 deg/s", "--report", str(out),
+            "--out", str(book)]
+    assert main(argv) == 3
+    err = capsys.readouterr().err
+    assert "the closest, good part on six" in err and "no design is ranked: no sheet" in err
+    assert not book.exists()
+    changes = pd.read_csv(out / "changes.csv")
+    assert "rate_error" in set(changes.change)
+    page = (out / "report.html").read_text("utf-8")
+    assert "the closest, good part on six" in page
