@@ -42,7 +42,13 @@ from ..physics.constants import STANDARD_GRAVITY_M_S2
 from ..physics.housing import Housing
 from .calibration import Routes
 from .design import SEARCH_RTOL, design_point, housing_fit, part_checked, route_tolerances
-from .design_choice import ERROR_LINES, certified_within, lever_arms, needed_figures
+from .design_choice import (
+    ERROR_LINES,
+    LEVER_ARM_SHARES,
+    certified_within,
+    lever_arms,
+    needed_figures,
+)
 from .parts import Part, fixed_tolerances, residuals
 from .purchase import PurchaseTerms, measurement_range
 from .remedies import LEVER_ARM_REACH, smallest_value
@@ -152,12 +158,13 @@ def changes(closest: dict, part: Part, route, designs: Designs, array,
 
 
 def least_range_needed(designs: Designs, shapes: dict, housing: Housing | None,
-                       terms: PurchaseTerms) -> float:
+                       terms: PurchaseTerms, shares: tuple = LEVER_ARM_SHARES) -> float:
     """The least measurement range any layout of ``shapes`` needs at the lever arms tried
-    (:func:`~.design_choice.lever_arms`): F∥ plus headroom (m/s²)."""
+    (:func:`~.design_choice.lever_arms`, ``shares`` of the largest): F∥ plus headroom
+    (m/s²)."""
     needed = []
     for name, array in shapes.items():
-        for lever_arm in lever_arms(designs, housing, array):
+        for lever_arm in lever_arms(designs, housing, array, shares):
             point = replace(design_point(designs, name, array, lever_arm), bound="paper")
             force = float(allocate(point).iloc[0]["force_parallel_m_s2"])
             needed.append(float(measurement_range(force, terms.range_headroom)))

@@ -80,11 +80,12 @@ part's lines not backed by its datasheet, empty when none). A design listed apar
 SI by line."""
 
 
-def lever_arms(designs: Designs, housing: Housing | None, array) -> list[float]:
+def lever_arms(designs: Designs, housing: Housing | None, array,
+               shares: tuple = LEVER_ARM_SHARES) -> list[float]:
     """The lever arms tried for a layout, from the largest down: the largest that fits the
-    housing (or the given one) and LEVER_ARM_SHARES of it."""
+    housing (or the given one) and ``shares`` of it."""
     largest = housing.lever_arm(array) if housing else float(designs.lever_arm[0])
-    return [largest * share for share in LEVER_ARM_SHARES]
+    return [largest * share for share in shares]
 
 
 def shapes_of(layouts, arrays: dict | None) -> dict:
@@ -197,10 +198,12 @@ def needed_figures(point: Designs, tolerances: dict[str, Tolerance], missing: li
 
 def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: PurchaseTerms,
            parts: list[Part], routes: Routes, housing: Housing | None = None,
-           layouts=LAYOUTS, arrays: dict | None = None) -> tuple[pd.DataFrame, dict]:
+           layouts=LAYOUTS, arrays: dict | None = None,
+           shares: tuple = LEVER_ARM_SHARES) -> tuple[pd.DataFrame, dict]:
     """The certified feasible designs for the one point ``designs`` (its envelope, ω* and
     Δω*) over the built-in ``layouts`` and the user's ``arrays`` (name -> an
-    AccelerometerArray: its shape, sized as the lever arms are), ranked (:func:`_ranked`)
+    AccelerometerArray: its shape, sized as the lever arms are) at the lever arms ``shares``
+    of the largest (:func:`lever_arms`), ranked (:func:`_ranked`)
     with a ``pareto`` column — only designs whose every line is backed by the part's
     datasheet or a value the user states (``assumed`` names the latter); and what the search
     did: ``candidates_searched``, ``needing_figures`` (the designs that would meet Δω* if
@@ -219,7 +222,7 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
         given = residuals(part, 1.0, max(part.ranges), terms)  # F∥ scales, never blanks
         missing = [line for line in ("bandwidth", *ERROR_LINES) if given[line] is None]
         for name, array in shapes.items():
-            for lever_arm in lever_arms(designs, housing, array):
+            for lever_arm in lever_arms(designs, housing, array, shares):
                 point = design_point(designs, name, array, lever_arm)
                 met = _routes_met(part, point, tolerances, terms, ordered,
                                   bool(set(missing) & set(ERROR_LINES)))

@@ -64,7 +64,7 @@ def _assumptions(tolerances) -> str:
             "each part's other lines are its datasheet's unless listed under assumed")
 
 
-def _infeasible(searched: dict, record: dict) -> str:
+def infeasible_text(searched: dict, record: dict) -> str:
     """Why no design is ranked: none meets Δω*, or none backed by its datasheet does; the
     closest and what would change that, each alone."""
     apart = len(searched["needing_figures"])
@@ -81,12 +81,12 @@ def _infeasible(searched: dict, record: dict) -> str:
     return text
 
 
-def _what_to_change(args, searched, designs, tolerances, terms, parts, routes, box,
-                    shapes) -> dict:
+def what_to_change(args, searched, designs, tolerances, terms, parts, routes, box,
+                   shapes, shares=None) -> dict:
     """Where no design is ranked: the certified bound of the closest real design and each
     single change that would make it work, in the units the user typed
     (:mod:`gfimu_design.buying.changes`); where no part's range covers the force, the
-    range needed."""
+    range needed (at the lever arms ``shares`` of the largest: choose's by default)."""
     from ..buying.changes import changes, least_range_needed, range_change
     from ..buying.design import distinct_routes
     from ..derivation.tolerances import resolve
@@ -100,7 +100,8 @@ def _what_to_change(args, searched, designs, tolerances, terms, parts, routes, b
         found = changes(closest, part, route, designs, shapes[closest["layout"]],
                         resolve(tolerances), terms, routes, box)
     else:
-        found = [range_change(least_range_needed(designs, shapes, box, terms), parts, terms)]
+        needed = least_range_needed(designs, shapes, box, terms, *([shares] if shares else []))
+        found = [range_change(needed, parts, terms)]
     return {"closest": plain(closest), "changes": in_typed_units(change_words(found), args)}
 
 
@@ -153,9 +154,9 @@ def _choose(args):
             for row in table.to_dict("records")]
     ending = {}
     if not len(table):
-        record.update(_what_to_change(args, searched, designs, tolerances, terms, parts,
+        record.update(what_to_change(args, searched, designs, tolerances, terms, parts,
                                       routes, box, shapes_of(layouts, arrays)))
-        ending = {"exit_status": EXIT_INFEASIBLE, "message": _infeasible(searched, record)}
+        ending = {"exit_status": EXIT_INFEASIBLE, "message": infeasible_text(searched, record)}
     tables = {"designs": table, "designs_needing_figures": searched["needing_figures"]}
     written = _written(args, {**record, "lead": ending.get("message", "")}, tables,
                        (grid, tolerances, terms, parts, routes, box, layouts, arrays))
@@ -164,10 +165,10 @@ def _choose(args):
     apart = ("designs_needing_figures", APART_TITLE, _apart_rows(searched["needing_figures"]),
              APART_TABLE_KEYS)
     return Output(record, rows, "designs", row_keys=CHOICE_TABLE_KEYS, apart=apart,
-                  detail=_detail(record), **ending)
+                  detail=detail_of(record), **ending)
 
 
-def _detail(record: dict):
+def detail_of(record: dict):
     """The chosen design's sheet for people; where none is ranked, what would change that
     (None where neither is)."""
     from ..io.design_words import sheet_rows

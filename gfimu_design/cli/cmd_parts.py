@@ -53,14 +53,41 @@ def _ending(sheet, checked: list[dict]) -> dict:
         closest = min(reached, key=lambda c: c["best_rate_error_rad_s"])
         text += (f"; the closest, {closest['part']}, reaches "
                  f"{datasheet(closest['best_rate_error_rad_s'], ANGULAR_RATE, 3)} here")
-    return {"exit_status": EXIT_INFEASIBLE,
-            "message": f"{text}; choose names the closest design and what would change that"}
+    return {"exit_status": EXIT_INFEASIBLE, "message": text}
+
+
+def _what_to_change(args, grid, tolerances, terms, parts, routes) -> dict:
+    """Where no part is usable: choose's closest real design at this layout and lever arm
+    and each single change that would make it work (``closest``, ``changes``; as choose
+    says it), or the designs choose certifies here all the same (``designs_here``)."""
+    from ..buying.design_choice import LAYOUTS, choose, shapes_of
+    from .cmd_choose import what_to_change
+
+    designs, name = grid.designs(), grid.layout_name
+    layouts, arrays = ((name,), {}) if name in LAYOUTS else ((), {name: designs.layout})
+    table, searched = choose(designs, tolerances, terms, parts, routes, None, layouts, arrays,
+                             shares=(1.0,))
+    if len(table):
+        return {"designs_here": len(table)}
+    return what_to_change(args, searched, designs, tolerances, terms, parts, routes, None,
+                          shapes_of(layouts, arrays), shares=(1.0,))
+
+
+def _with_changes(message: str, record: dict) -> str:
+    """The infeasible message of parts with what would change it, as choose says it."""
+    if record.get("designs_here"):
+        return (f"{message}; yet choose certifies {record['designs_here']} design(s) at this "
+                "layout and lever arm, each with its own route: run choose")
+    works = [change["text"] for change in record.get("changes", ())
+             if change["value_si"] is not None]
+    return message + ("; what would work, each alone: " + "; ".join(works) if works else "")
 
 
 def _parts(args):
     from ..buying.parts import flat_row
     from ..buying.purchase import purchase_record
     from ..io.part_verdicts import judge_parts
+    from .cmd_choose import detail_of
 
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
@@ -75,13 +102,16 @@ def _parts(args):
     record.update(parts_checked=len(checked), parts_meeting=sum(c["meets"] for c in checked),
                   parts_usable=sum(c["usable"] for c in checked))
     ending = _ending(sheet, checked)
+    if ending.get("exit_status") == EXIT_INFEASIBLE:
+        record.update(_what_to_change(args, grid, tolerances, terms, parts, routes))
+        ending["message"] = _with_changes(ending["message"], record)
     if args.report is not None:
         written = _report(args.report, grid, tolerances, terms, parts, routes,
                           [flat_row(c) for c in checked])
         ending["message"] = "; ".join(filter(None, [ending.get("message"),
                                                     f"the report is in {written}"]))
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
-                  flat_rows=[flat_row(c) for c in checked], **ending)
+                  flat_rows=[flat_row(c) for c in checked], detail=detail_of(record), **ending)
 
 
 def _report(out, grid, tolerances, terms, parts, routes, rows: list[dict]):

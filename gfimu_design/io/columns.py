@@ -178,6 +178,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "buy": ("the buy", None), "buildable": ("buildable as it stands", None),
     "buildable_reason": ("why (buildable or not)", None),
     "closest": ("the closest design", None),
+    "designs_here": ("designs choose certifies here", None),
     "changes": ("what would work, each alone", None), "change": ("change", None),
     "text": ("what", None), "within_limits": ("within the limits stated", None),
     "maker": ("maker", None),

@@ -139,3 +139,21 @@ def test_a_report_where_nothing_fits_leads_with_the_closest_and_what_would_chang
     assert "rate_error" in set(changes.change)
     page = (out / "report.html").read_text("utf-8")
     assert "the closest, good part on six" in page
+
+
+def test_parts_where_no_part_is_usable_says_what_would_change_that_as_choose_does(tmp_path,
+                                                                                  capsys):
+    """parts with no usable part: exit 3, and the closest real design at its layout and
+    lever arm with each single change — the same record choose gives (``closest``,
+    ``changes``), the looser Δω* among them."""
+    from tests.catalogue_files import good_catalogue
+
+    argv = ["parts", "--no-builtin-catalogue", "--catalogue", str(good_catalogue(tmp_path)),
+            "--specific-force", "2 g", "--omega-min", "2 rev/s", "--rate-error", "0.1 deg/s",
+            "--lever-arm", "50 mm", "--format", "json"]
+    assert main(argv) == 3
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["closest"]["part"] == "good part" and data["closest"]["lever_arm_m"] == 0.05
+    rate = next(c for c in data["changes"] if c["change"] == "rate_error")
+    assert rate["value_si"] > 0.1 * np.pi / 180 and "a looser Δω*" in captured.err

@@ -115,14 +115,18 @@ def test_what_a_part_reaches_is_certified_and_near_the_limit(judged):
 
 def test_the_parts_command_leads_with_the_verdict(capsys):
     """On the built-in design no part is usable: exit 3 (as requirements and choose end
-    when nothing works), the rows written, the closest part named, choose pointed to."""
+    when nothing works), the rows written, and, as choose says it, the closest real design
+    at this layout and lever arm with what would change that."""
     assert main(["parts", "--format", "json"]) == 3
     captured = capsys.readouterr()
     rows = json.loads(captured.out)["parts"]
     assert all(set(CONTRACT) <= set(row) for row in rows) and not any(
         row["usable"] for row in rows)
     assert captured.err.startswith("gfimu-design: infeasible: no part meets the sheet here")
-    assert "choose names the closest design and what would change that" in captured.err
+    data = json.loads(captured.out)  # no part that gives its error lines has 13.8 g of range
+    assert data["closest"] is None and [c["change"] for c in data["changes"]] == ["range"]
+    assert "a part with more range (the least any layout and lever arm tried needs): ≥ " \
+        "13.83 g — but it breaks the catalogue" in captured.err
     assert main(["parts"]) == 3
     table = capsys.readouterr().out
     assert "verdict" in table and "cannot: range 13.8 g needed, part has 8 g" in table
