@@ -4,8 +4,7 @@ certified against, and what every command that speaks of that design reads.
 A design's rate error is the certified upper bound of the joint grade's search at the
 part's figures (its datasheet's, or a value the user states: ``assumed``) and the ε and η
 its route reaches, the cross-axis residual at its technology limit
-(:func:`~.design_choice.certified_rate_error`, to its SEARCH_RTOL); its ``margin`` is Δω*
-over that.
+(:func:`certified_rate_error`, to SEARCH_RTOL); its ``margin`` is Δω* over that.
 
 Its sheet (:func:`design_record`) is the joint grade's allocation re-solved around it: the
 noise density, bias and scale factor fixed at the part's figures, ε and η at least what the
@@ -42,6 +41,11 @@ from .requirement import derive
 SEARCH_RTOL = 0.05
 """Each candidate's rate error is certified to 5 % (a 1 % search took 1.8 s a candidate,
 this one a tenth of that: boxes grow as the gap closes)."""
+BUY_MARGIN = 1.1
+"""The margin (Δω* over the certified bound) a design needs to rank before the thinner ones of
+the front, and a part's design in ``parts`` to take the coarser route: a design certified at
+Δω* itself (margin 1) is correct, but leaves nothing for what the model does not hold (a part
+that ages, an assembly a little off its sheet); the first-ranked design is the buy."""
 SOLVER_RTOL = 1e-9
 """A sheet's ε or η allocated at the route's figure (its lower limit) may come back that much
 below it (the solver's tolerance): the route still passes it."""
@@ -228,9 +232,10 @@ def design_record(row: dict, part: Part, route: Route, designs: Designs,
 def part_design(checked: dict, designs: Designs, tolerances: dict[str, Tolerance],
                 routes: Routes) -> dict:
     """The design of a checked part at the one point ``designs`` (its layout and lever arm),
-    as ``choose`` makes it: the least demanding route (the coarsest of
+    as ``choose`` ranks it: the least demanding route (the coarsest of
     :func:`distinct_routes`) with which its figures are certified within Δω*
-    (:func:`certified_rate_error`), its sheet's ε and η (:func:`sheet_tolerances`,
+    (:func:`certified_rate_error`) with a margin of BUY_MARGIN, else the least demanding
+    that certifies them at all; its sheet's ε and η (:func:`sheet_tolerances`,
     re-allocated) and the certified bound and margin; {} where no route certifies it (or
     its range or bandwidth fails, or a line of the rate error is not given)."""
     unknown = set(checked["not_given"]) - {"bandwidth"}
@@ -238,12 +243,17 @@ def part_design(checked: dict, designs: Designs, tolerances: dict[str, Tolerance
         return {}
     point = replace(designs, bound="joint")
     rate_error = float(designs.rate_error[0])
+    certified = []
     for route in reversed(distinct_routes(routes)):
         upper = certified_rate_error(point, route_tolerances(checked, route, tolerances))
         if upper <= rate_error:
+            certified.append((route, upper))
+        if upper * BUY_MARGIN <= rate_error:
             break
-    else:
+    if not certified:
         return {}
+    route, upper = next(((route, upper) for route, upper in certified
+                         if upper * BUY_MARGIN <= rate_error), certified[0])
     sheet = allocate(point, sheet_tolerances(checked, route, tolerances)).iloc[0]
     if sheet["status"] not in ACCEPTED:  # certified within the search's tolerance of Δω*
         sheet = {TOLERANCE_KEYS[name]: value for name, value in route_figures(route).items()}

@@ -47,6 +47,7 @@ from ..physics.housing import Housing
 from ..physics.worst_state_search import search
 from .calibration import Routes
 from .design import (
+    BUY_MARGIN,
     SEARCH_RTOL,
     certified_rate_error,
     design_point,
@@ -268,11 +269,6 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
                     "needing_figures": apart.drop(columns="missing").assign(pareto=False)}
 
 
-BUY_MARGIN = 1.1
-"""The margin (Δω* over the certified bound) a design needs to rank before the thinner ones of
-the front: a design certified at Δω* itself (margin 1) is correct, but leaves nothing for
-what the model does not hold (a part that ages, an assembly a little off its sheet); the
-first-ranked design is the buy."""
 CLOSEST_TRIED = 3
 """Where no design meets Δω*, the candidates that reached the smallest rate errors (a search
 stopped at the first state above Δω* gives a value it reached, not a bound) whose worst
