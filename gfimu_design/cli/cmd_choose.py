@@ -105,6 +105,38 @@ def what_to_change(args, searched, designs, tolerances, terms, parts, routes, bo
     return {"closest": plain(closest), "changes": in_typed_units(change_words(found), args)}
 
 
+def changes_here(args, grid, tolerances, terms, parts, routes) -> dict:
+    """At the one point of ``grid`` (its layout and lever arm): where no design is
+    certified there, the closest real design and each single change that would make it
+    work (``closest``, ``changes``; as choose says it), else how many designs choose
+    certifies there (``designs_here``) — what parts and requirements say where no part, or
+    no catalogue part as bought, meets their sheet."""
+    from ..buying.design_choice import LAYOUTS, choose, shapes_of
+
+    designs, name = grid.designs(), grid.layout_name
+    layouts, arrays = ((name,), {}) if name in LAYOUTS else ((), {name: designs.layout})
+    table, searched = choose(designs, tolerances, terms, parts, routes, None, layouts, arrays,
+                             shares=(1.0,))
+    if len(table):
+        return {"designs_here": len(table)}
+    return what_to_change(args, searched, designs, tolerances, terms, parts, routes, None,
+                          shapes_of(layouts, arrays), shares=(1.0,))
+
+
+def changes_text(record: dict) -> str:
+    """What :func:`changes_here` found, in words: that choose certifies designs here all the
+    same, or the closest real design and each change that would work ("" where neither)."""
+    if record.get("designs_here"):
+        return (f"yet choose certifies {record['designs_here']} design(s) at this layout and "
+                "lever arm, each with its own route: run choose")
+    said = [_closest_text(record["closest"])] if record.get("closest") else []
+    works = [change["text"] for change in record.get("changes", ())
+             if change["value_si"] is not None]
+    if works:
+        said.append("what would work, each alone: " + "; ".join(works))
+    return "; ".join(said)
+
+
 def _layouts(args) -> tuple:
     """The built-in layouts --layouts names (all that observe the rate by default)."""
     from ..buying.design_choice import LAYOUTS

@@ -30,11 +30,10 @@ SHEET_KEYS = ("status", "reason", "convention", "bound", "lever_arm_m", "rate_er
 
 
 def _ending(sheet, checked: list[dict]) -> dict:
-    """As requirements and choose end: 3 infeasible (no sheet, or no part usable with it:
-    the closest part and, where the range rules out every part, that), 4 the solver
-    failed."""
+    """As requirements and choose end: 3 infeasible (no sheet, or no part usable with it;
+    where the range rules out every part, that), 4 the solver failed."""
     from ..derivation.choices import ACCEPTED
-    from ..io.units import ACCELERATION, ANGULAR_RATE, datasheet
+    from ..io.units import ACCELERATION, datasheet
 
     if sheet["status"] == "infeasible":
         return {"exit_status": EXIT_INFEASIBLE, "message": f"infeasible: {sheet['reason']} "
@@ -48,46 +47,14 @@ def _ending(sheet, checked: list[dict]) -> dict:
     if checked and all(c["verdict"].startswith("cannot: range") for c in checked):
         needed = datasheet(checked[0]["lines"][0]["required_si"], ACCELERATION, 3)
         text += f"; the range this envelope needs ({needed}) rules out every part"
-    reached = [c for c in checked if c.get("best_rate_error_rad_s") is not None]
-    if reached:
-        closest = min(reached, key=lambda c: c["best_rate_error_rad_s"])
-        text += (f"; the closest, {closest['part']}, reaches "
-                 f"{datasheet(closest['best_rate_error_rad_s'], ANGULAR_RATE, 3)} here")
     return {"exit_status": EXIT_INFEASIBLE, "message": text}
-
-
-def _what_to_change(args, grid, tolerances, terms, parts, routes) -> dict:
-    """Where no part is usable: choose's closest real design at this layout and lever arm
-    and each single change that would make it work (``closest``, ``changes``; as choose
-    says it), or the designs choose certifies here all the same (``designs_here``)."""
-    from ..buying.design_choice import LAYOUTS, choose, shapes_of
-    from .cmd_choose import what_to_change
-
-    designs, name = grid.designs(), grid.layout_name
-    layouts, arrays = ((name,), {}) if name in LAYOUTS else ((), {name: designs.layout})
-    table, searched = choose(designs, tolerances, terms, parts, routes, None, layouts, arrays,
-                             shares=(1.0,))
-    if len(table):
-        return {"designs_here": len(table)}
-    return what_to_change(args, searched, designs, tolerances, terms, parts, routes, None,
-                          shapes_of(layouts, arrays), shares=(1.0,))
-
-
-def _with_changes(message: str, record: dict) -> str:
-    """The infeasible message of parts with what would change it, as choose says it."""
-    if record.get("designs_here"):
-        return (f"{message}; yet choose certifies {record['designs_here']} design(s) at this "
-                "layout and lever arm, each with its own route: run choose")
-    works = [change["text"] for change in record.get("changes", ())
-             if change["value_si"] is not None]
-    return message + ("; what would work, each alone: " + "; ".join(works) if works else "")
 
 
 def _parts(args):
     from ..buying.parts import flat_row
     from ..buying.purchase import purchase_record
     from ..io.part_verdicts import judge_parts
-    from .cmd_choose import detail_of
+    from .cmd_choose import changes_here, changes_text, detail_of
 
     grid, tolerances, lever_arm = request(args, False)
     if lever_arm is not None:
@@ -103,8 +70,8 @@ def _parts(args):
                   parts_usable=sum(c["usable"] for c in checked))
     ending = _ending(sheet, checked)
     if ending.get("exit_status") == EXIT_INFEASIBLE:
-        record.update(_what_to_change(args, grid, tolerances, terms, parts, routes))
-        ending["message"] = _with_changes(ending["message"], record)
+        record.update(changes_here(args, grid, tolerances, terms, parts, routes))
+        ending["message"] = "; ".join(filter(None, [ending["message"], changes_text(record)]))
     if args.report is not None:
         written = _report(args.report, grid, tolerances, terms, parts, routes,
                           [flat_row(c) for c in checked])

@@ -78,7 +78,7 @@ def _requirements(args):
         table = _lever_arm_table(grid, tolerances, lever_arm).drop(columns="pareto")
         record, witness = complete(table.iloc[0], grid.designs(), resolve(tolerances), terms,
                                    with_remedies=False, routes=calibration_routes(args)), None
-    row = _row(record, witness, grid, terms, args)
+    row = _row(record, witness, grid, tolerances, terms, args, lever_arm is None)
     report = None
     if args.report is not None:
         from ..reporting.report_folder import write_point_report
@@ -90,15 +90,25 @@ def _requirements(args):
     return _answer(row, args.out, report)
 
 
-def _row(record: dict, witness, grid, terms, args) -> dict:
+def _row(record: dict, witness, grid, tolerances, terms, args, at_lever_arm: bool) -> dict:
     """The record as ``requirements`` answers it: the grade, status and sheet first (the
     JSON contract), then whether it is buildable and why (against the built-in catalogue
-    and the routes: the first line for people); the witness; the ways out in the units the
-    user typed."""
+    and the routes: the first line for people) and, where it is not, at a given lever arm,
+    what real parts do there (choose's closest design and each change that would make it
+    work: ``closest``, ``changes``); the witness; the ways out in the units the user
+    typed."""
     from ..buying.requirement import buildable
     from ..io.parts_catalogue import load_catalogues
+    from .cmd_choose import changes_here, changes_text
 
-    record = {**buildable(record, grid.designs(), terms, load_catalogues()), **record}
+    parts = load_catalogues()
+    record = {**buildable(record, grid.designs(), terms, parts), **record}
+    if record.get("buildable") is False and at_lever_arm and grid.settings[
+            "combination"] == "worst":
+        record.update(changes_here(args, grid, tolerances, terms, parts,
+                                   calibration_routes(args)))
+        record["buildable_reason"] += "; with real parts here: " + (
+            changes_text(record) or "no part fits this layout")
     first = ("bound", "grade", "status", "sheet", "buildable", "buildable_reason")
     row = {key: plain(record[key]) for key in first if key in record}
     row.update({"layout": grid.layout_name, **{key: plain(value) for key, value in

@@ -101,11 +101,12 @@ def test_each_change_offered_where_nothing_fits_makes_choose_rank_a_design(capsy
         assert json.loads(capsys.readouterr().out)["designs"], name
 
 
+@pytest.mark.slow
 def test_requirements_says_when_its_sheet_is_not_buildable(capsys):
     """A small drone's sheet (0.5–3 rev/s, 4 g, 2 °/s at 20 mm) is solved, but no catalogue
     part meets it as bought and no route reaches its ε: the first line says so, and JSON
-    has ``buildable`` false with the reason; the README's order at 37.5 mm has no part that
-    meets it as bought either."""
+    has ``buildable`` false with the reason, and what real parts do there: choose's closest
+    design at that layout and lever arm with each change that would make it work."""
     argv = ["requirements", "--omega-min", "0.5 rev/s", "--omega-max", "3 rev/s",
             "--specific-force", "4 g", "--rate-error", "2 deg/s", "--lever-arm", "20 mm"]
     assert main(argv) == 0
@@ -115,6 +116,9 @@ def test_requirements_says_when_its_sheet_is_not_buildable(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["buildable"] is False and "no calibration route reaches" in \
         data["buildable_reason"] and list(data)[:4] == ["bound", "grade", "status", "sheet"]
+    assert data["closest"]["lever_arm_m"] == pytest.approx(0.02, rel=1e-12)
+    assert "with real parts here: the closest, " in data["buildable_reason"]
+    assert any(change["change"] == "rate_error" for change in data["changes"])
 
 
 def test_a_report_where_nothing_fits_leads_with_the_closest_and_what_would_change(tmp_path,
