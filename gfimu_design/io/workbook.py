@@ -7,7 +7,8 @@ reader and a tool read the same numbers:
 ``Requirement``
     The buy sheet: for a chosen design (``choose --out``), the buy sentence and the design
     first (keys ``design.<key>``) and, on every line, what the design gives, by whom, and
-    pass or fail; then the design point and the quantities an order needs (how many
+    pass or fail; then whether the sheet is buildable as it stands and why; then the design
+    point and the quantities an order needs (how many
     accelerometers, at how many points, the noise bandwidth and k, the temperature span),
     then one row per line a purchase order carries (measurement range, the six tolerances):
     the value, what it means, the datasheet figure to read it against, and the value again
@@ -134,7 +135,8 @@ def _requirement(book, record: dict) -> None:
     if design:
         _design(sheet, design)
     lines = {line["key"] for line in record.get("sheet") or ()}
-    for key in ("status", "reason", *SHEET_DESIGN_KEYS, *ORDER_KEYS):
+    for key in ("status", "reason", "buildable", "buildable_reason", *SHEET_DESIGN_KEYS,
+                *ORDER_KEYS):
         if _shown(record, key) and key not in lines:
             _append(sheet, (*_cells(key, record[key]), "", "", *_number(key, record[key])))
     for line in record.get("sheet") or ():

@@ -266,3 +266,15 @@ def test_a_control_character_a_user_typed_reaches_the_workbook_as_text(tmp_path)
              for cell in row if isinstance(cell.value, str)]
     assert any("our\ufffdtracker" in text for text in cells)
     assert not any("\x01" in text for text in cells)
+
+
+def test_a_sheet_no_part_builds_says_so_in_its_workbook(tmp_path, capsys):
+    """The built-in design's sheet is not buildable as it stands: its workbook's first tab
+    says so, read back with openpyxl, beside the status."""
+    book = tmp_path / "order.xlsx"
+    assert main(["requirements", "--out", str(book)]) == 0
+    capsys.readouterr()
+    rows = {row[3]: row[1] for row in openpyxl.load_workbook(book)["Requirement"]
+            .iter_rows(min_row=2, values_only=True)}
+    assert rows["buildable"] == "False"
+    assert rows["buildable_reason"].startswith("no catalogue part meets every line of it")
