@@ -96,13 +96,12 @@ def _lever_arm(point, fixed, part: Part, array, housing: Housing | None, terms) 
                       f"{_g(max(part.ranges))}")
     return _change("lever_arm", "lever_arm_m", value,
                    f"a longer lever arm (the smallest, to within {beyond:.1%}; it needs a "
-                   f"{fitted})",
-                   breaks)
+                   f"{fitted})", breaks)
 
 
 def _omega_min(point, fixed) -> dict:
     value, beyond = smallest_value(point, fixed, "omega_min", float(point.omega_min[0]),
-                              float(point.omega_max[0]))
+                                   float(point.omega_max[0]))
     if value is None:
         return _change("omega_min", "omega_min_rad_s", None,
                        "none: not an ω* up to the envelope's largest rate")
