@@ -48,8 +48,9 @@ from .design_choice import (
     certified_within,
     lever_arms,
     needed_figures,
+    unbacked_lines,
 )
-from .parts import Part, fixed_tolerances, residuals
+from .parts import Part, fixed_tolerances
 from .purchase import PurchaseTerms, measurement_range
 from .remedies import LEVER_ARM_REACH, smallest_value
 
@@ -174,9 +175,8 @@ def range_change(needed_m_s2: float, parts: list[Part], terms: PurchaseTerms) ->
     """Where no part's range covers the force: the range a part must have (the least any
     layout and lever arm tried needs), against the largest of the catalogue's parts whose
     datasheet (or the user) gives its noise, bias and scale factor."""
-    backed = [max(part.ranges) for part in parts if all(
-        residuals(part, 1.0, max(part.ranges), terms)[line] is not None
-        for line in ERROR_LINES)]
+    backed = [max(part.ranges) for part in parts
+              if not set(unbacked_lines(part, terms)) & set(ERROR_LINES)]
     largest = max(backed, default=0.0)
     breaks = [] if needed_m_s2 <= largest else [
         "the catalogue: " + (f"its largest range of a part that gives its noise, bias and "

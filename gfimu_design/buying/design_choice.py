@@ -98,6 +98,15 @@ def shapes_of(layouts, arrays: dict | None) -> dict:
 
 ERROR_LINES = ("noise_density", "bias", "scale_factor")
 """The lines of a part that enter the rate error (its bandwidth does not: it passes or not)."""
+
+
+def unbacked_lines(part: Part, terms: PurchaseTerms) -> list[str]:
+    """The lines of the bandwidth and of the rate error (ERROR_LINES) that neither the part's
+    datasheet nor the user gives (F∥ only scales a figure: it never blanks one)."""
+    given = residuals(part, 1.0, max(part.ranges), terms)
+    return [line for line in ("bandwidth", *ERROR_LINES) if given[line] is None]
+
+
 NEEDS_STEPS = 10
 """Bisection steps for what a part must give on the lines its datasheet does not: the
 figures found are within about 1 % (in log) of the loosest that the search certifies."""
@@ -220,8 +229,7 @@ def choose(designs: Designs, tolerances: dict[str, Tolerance] | None, terms: Pur
     covers = {name: rate_directions(array, unknown) for name, array in shapes.items()}
     tried = []
     for part in parts:
-        given = residuals(part, 1.0, max(part.ranges), terms)  # F∥ scales, never blanks
-        missing = [line for line in ("bandwidth", *ERROR_LINES) if given[line] is None]
+        missing = unbacked_lines(part, terms)
         for name, array in shapes.items():
             for lever_arm in lever_arms(designs, housing, array, shares):
                 point = design_point(designs, name, array, lever_arm)

@@ -33,6 +33,7 @@ from pathlib import Path
 
 from ..version import __version__
 from .columns import COLUMNS, DESIGN_SECTION, REQUIREMENT_SECTIONS, redundant
+from .design_words import PASSES
 from .output_paths import (
     WORKBOOK_CREATOR,
     WORKBOOK_FINGERPRINT,
@@ -40,6 +41,7 @@ from .output_paths import (
     check_workbook_file,
     workbook_fingerprint,
 )
+from .part_verdicts import LINE_LABELS
 from .spreadsheet_safety import as_text_cells, printable
 from .units import datasheet, datasheet_unit
 
@@ -112,8 +114,8 @@ def _design(sheet, design: dict) -> None:
     _append(sheet, ("buy", design["buy"], None, "buy"))
     for key in DESIGN_LINES:
         value = design.get(key)
-        if isinstance(value, list):
-            value = ", ".join(value)
+        if isinstance(value, list):  # the lines assumed
+            value = ", ".join(LINE_LABELS[line] for line in value)
         if value not in (None, "", []):
             label, shown, number, _ = _cells(key, value)
             _append(sheet, (label, shown, number, f"design.{key}"))
@@ -124,8 +126,7 @@ def _given(line: dict) -> tuple:
     if "given_si" not in line:
         return ()
     given = "" if line["given_si"] is None else _cells(line["key"], line["given_si"])[1]
-    verdict = {True: "pass", False: "FAIL", None: "nobody gives it"}[line["passes"]]
-    return (given, line["given_by"], verdict)
+    return (given, line["given_by"], PASSES[line["passes"]])
 
 
 def _requirement(book, record: dict) -> None:

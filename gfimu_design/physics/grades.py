@@ -94,7 +94,8 @@ JOINT_SWEEP_POINT_SECONDS = 2.0
 """The longest a sweep of the default grade is let take (s), at JOINT_SWEEP_POINT_SECONDS a
 point: ten times the built-in design's JOINT_DEFAULT_SECONDS, since a sweep's grid reaches
 small lever arms and low rates, near the edge of feasibility, where the exchange iterates
-(points of 1 to 5 s measured there; up to 87 s at large angular accelerations). A grid
+(a 111-point grid of 5–200 mm and 1–3 rev/s had not finished after 4 min on 2 workers:
+more than 4 s a point; up to 87 s a point at large angular accelerations). A grid
 whose joint sheets would take longer falls back to PAPER_BOUND, and says so."""
 
 
