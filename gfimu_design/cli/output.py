@@ -123,7 +123,7 @@ def _columns_table(rows: list[dict], keys: list[str] | None = None) -> str:
 
 
 LISTS = ("sheet", "witness", "remedies", "yield_model", "yield_contributors", "yield_curve",
-         "design", "changes", "closest")
+         "tolerance_shares", "design", "changes", "closest")
 """Keys whose values are lists or objects: in JSON, not in a CSV row."""
 
 def _sheet_lines(lines: list[dict]) -> str:
@@ -148,11 +148,19 @@ def _remedy_lines(ways: list[dict]) -> str:
     return "\n".join(text)
 
 
-def _contributor_lines(shares: list[dict]) -> str:
-    """Each tolerance's share of the failures (or of the worst units), ranked."""
-    text = [f"\nWhat the failures come from (each tolerance's share of the change of ω_j² at "
-            f"the failing units' worst states; where fewer than {CONTRIBUTOR_UNITS} fail, the "
-            f"{CONTRIBUTOR_UNITS} worst units')"]
+CONTRIBUTOR_TITLES = {
+    "yield_contributors": (f"What the failures come from (each tolerance's share of the change "
+                           f"of ω_j² at the failing units' worst states; where fewer than "
+                           f"{CONTRIBUTOR_UNITS} fail, the {CONTRIBUTOR_UNITS} worst units')"),
+    "tolerance_shares": ("What the worst error comes from (each tolerance's share of the "
+                         "change of ω_j² at the worst state the joint search found; they "
+                         "add up to 100 %)")}
+
+
+def _contributor_lines(key: str, shares: list[dict]) -> str:
+    """Each tolerance's share of the failures (``yield_contributors``) or of the joint
+    worst state's error (``tolerance_shares``), ranked."""
+    text = [f"\n{CONTRIBUTOR_TITLES[key]}"]
     for share in shares:
         label = COLUMNS[TOLERANCE_KEYS[share["tolerance"]]][0]
         text.append(f"  {label:<38} {100.0 * share['share']:>6.1f} %")
@@ -172,7 +180,9 @@ def _requirements_table(record: dict) -> str:
         if title == "What it stands on" and record.get("sheet"):
             parts.append(_sheet_lines(record["sheet"]))
         if title.startswith("Yield") and record.get("yield_contributors"):
-            parts.append(_contributor_lines(record["yield_contributors"]))
+            parts.append(_contributor_lines("yield_contributors", record["yield_contributors"]))
+        if title.startswith("Joint worst case") and record.get("tolerance_shares"):
+            parts.append(_contributor_lines("tolerance_shares", record["tolerance_shares"]))
         if title == "Optimum" and record.get("remedies"):
             parts.append(_remedy_lines(record["remedies"]))
     return "\n".join(parts)

@@ -31,11 +31,12 @@ ALLOCATION_COLUMNS = (
 """Columns of an allocation table (one row per design point), in order."""
 
 JOINT_COLUMNS = ("witness_rate_error_rad_s", "certified_upper_rad_s", "certificate_gap",
-                 "exchange_iterations", "search_nodes")
+                 "tolerance_shares", "exchange_iterations", "search_nodes")
 """Columns a ``joint`` allocation adds: the rate error its witness attains, the certified
 upper bound over every state, their ratio (``certificate_gap``: the exact worst case lies
 between them, so the sheet is at most that much stricter, in rate error, than the physics
-needs), and the work of the exchange method."""
+needs), each tolerance's share of the worst state's error (``tolerance_shares``, JSON text:
+:mod:`gfimu_design.derivation.tolerance_shares`), and the work of the exchange method."""
 
 FEASIBILITY_RTOL = 1e-12
 BINDING_RTOL = 1e-6

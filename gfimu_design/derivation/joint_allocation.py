@@ -26,6 +26,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import functools
+import json
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -48,6 +49,7 @@ from .allocation_table import binding, result_table, tolerance_table
 from .choices import ACCEPTED
 from .conic_gp import posynomial_value, solve_posynomial
 from .design_points import Designs
+from .tolerance_shares import worst_state_shares
 from .tolerances import TOLERANCE_KEYS, Tolerance, resolve
 
 TARGET_MARGIN = 1e-2
@@ -323,6 +325,10 @@ def allocate_joint(designs: Designs, tolerances: dict[str, Tolerance],
                                       for r in results]
     frame["certificate_gap"] = frame["certified_upper_rad_s"] / frame[
         "witness_rate_error_rad_s"]
+    frame["tolerance_shares"] = [
+        json.dumps(worst_state_shares(model_of(designs, row), r.t, r.worst.state,
+                                      r.worst.component)) if r.witness and r.worst else None
+        for row, r in enumerate(results)]
     frame["exchange_iterations"] = [r.exchanges for r in results]
     frame["search_nodes"] = [r.nodes for r in results]
     _refuse_contradictions(frame)

@@ -350,9 +350,10 @@ def _figures(check: UnitsCheck, rate_error: float, drawn: int, failing: int,
             "worst_unit_rate_error_rad_s": float(np.max(check.worst.value))}
 
 
-YIELD_STRUCTURES = ("yield_model", "yield_contributors", "yield_curve")
+STRUCTURES = ("yield_model", "yield_contributors", "yield_curve", "tolerance_shares")
 """Columns that hold a structure (an object or a list), as JSON text in a table (one flat
-cell a CSV or Parquet file keeps) and as the structure in a record (:func:`decoded`)."""
+cell a CSV or Parquet file keeps) and as the structure in a record (:func:`decoded`): the
+yield grade's, and the joint grade's tolerance shares."""
 YIELD_COLUMNS = ("yield_asked", "screened_fraction", "yield_estimate", "yield_lower_bound",
                  "units_drawn",
                  "units_failing", "units_undecided", "ppm_out_of_spec", "ppm_upper_bound",
@@ -364,14 +365,14 @@ the yield's units are drawn without)."""
 
 
 def decoded(record: dict) -> dict:
-    """``record`` (an allocation row as a dict) with its YIELD_STRUCTURES as structures."""
-    return {key: json.loads(value) if key in YIELD_STRUCTURES and isinstance(value, str)
+    """``record`` (an allocation row as a dict) with its STRUCTURES as structures."""
+    return {key: json.loads(value) if key in STRUCTURES and isinstance(value, str)
             else value for key, value in record.items()}
 
 
 def encoded(record: dict) -> dict:
-    """``record`` with its YIELD_STRUCTURES as JSON text again (a table's flat cells)."""
-    return {key: json.dumps(value) if key in YIELD_STRUCTURES and isinstance(value, (dict, list))
+    """``record`` with its STRUCTURES as JSON text again (a table's flat cells)."""
+    return {key: json.dumps(value) if key in STRUCTURES and isinstance(value, (dict, list))
             else value for key, value in record.items()}
 
 

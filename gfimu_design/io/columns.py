@@ -140,6 +140,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
                                     ANGULAR_RATE),
     "yield_model": ("production model", None),
     "yield_contributors": ("contributions to the failures", None),
+    "tolerance_shares": ("each tolerance's share of the worst state's rate error", None),
     "yield_curve": ("yield against Δω*", None),
     "replayed_rate_error_rad_s": ("rate error replayed", ANGULAR_RATE),
     "claimed_rate_error_rad_s": ("rate error the witness claims", ANGULAR_RATE),

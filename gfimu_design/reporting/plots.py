@@ -295,11 +295,16 @@ def yield_curve_plot(curve: dict, rate_error: float, fraction: float) -> str:
 
 
 @_styled
-def contributors_plot(shares: list[dict]) -> str:
-    """Each tolerance's share of the failures, ranked (a tolerance analyst's Pareto chart)."""
+def contributors_plot(shares: list[dict], xlabel: str = "share of the change of ω_j² at the "
+                      "failing units' worst states, %",
+                      title: str = "What the failures come from") -> str:
+    """Each tolerance's share, ranked, with its percentage (a tolerance analyst's Pareto
+    chart): of the failures by default."""
     fig, ax = _figure()
     labels = [COLUMNS[TOLERANCE_KEYS[entry["tolerance"]]][0] for entry in shares][::-1]
-    ax.barh(labels, [100.0 * entry["share"] for entry in shares][::-1], color="C0")
-    ax.set(xlabel="share of the change of ω_j² at the failing units' worst states, %",
-           title="What the failures come from")
+    values = [100.0 * entry["share"] for entry in shares][::-1]
+    bars = ax.barh(labels, values, color="C0")
+    ax.bar_label(bars, labels=[f"{value:.1f} %" for value in values], padding=3)
+    ax.set_xlim(0, max(values + [1.0]) * 1.18)
+    ax.set(xlabel=xlabel, title=title)
     return _svg(fig)

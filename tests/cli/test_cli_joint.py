@@ -28,6 +28,12 @@ def test_requirements_joint_gives_the_witness_contract(capsys, tmp_path):
     rate_error = data["rate_error_rad_s"]
     assert data["certified_upper_rad_s"] <= rate_error
     assert data["witness_rate_error_rad_s"] >= 0.98 * rate_error
+    shares = data["tolerance_shares"]  # issue 39 item 4: ranked, adding up to 100 %
+    assert sum(s["share"] for s in shares) == pytest.approx(1.0, rel=1e-12)
+    status, text, _ = _run(capsys, "requirements", "--bound", "joint", *POINT)
+    listed = text[text.index("What the worst error comes from"):].splitlines()[1:7]
+    assert [float(line.split()[-2]) for line in listed] == pytest.approx(
+        [100 * s["share"] for s in shares], abs=0.05)  # printed to 0.1 %
     witness = data["witness"]
     assert set(WITNESS_KEYS) <= set(witness)
     n = len(witness["positions_m"])
