@@ -205,9 +205,11 @@ def _parsed(argv: list[str]):
 
 def main(argv=None) -> int:
     """Run the CLI; returns the exit status (see the module docstring)."""
-    args = _parsed(sys.argv[1:] if argv is None else list(argv))
+    typed = sys.argv[1:] if argv is None else list(argv)
+    args = _parsed(typed)
     if isinstance(args, int):
         return args
+    args.typed = typed  # the command line as the user typed it, for reports' inputs
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
     try:

@@ -19,6 +19,7 @@ from .request_options import (
     in_typed_units,
     purchase_terms,
     request,
+    typed_inputs,
 )
 
 CHOICE_TABLE_KEYS = ["part", "layout", "accelerometers", "packages", "parts_cost", "lever_arm_m",
@@ -245,11 +246,11 @@ def _written(args, record: dict, tables: dict, params: tuple) -> str:
     elif args.out is not None:
         said.append("no design is ranked: no sheet written")
     if args.report is not None:
-        said.append(f"the report is in {_report(args.report, tables, record, *params)}")
+        said.append(f"the report is in {_report(args, tables, record, *params)}")
     return "; ".join(said)
 
 
-def _report(out, tables, record, grid, tolerances, terms, parts, routes, box, layouts,
+def _report(args, tables, record, grid, tolerances, terms, parts, routes, box, layouts,
             arrays):
     """The report folder of a choice, led by the buy (or, where nothing is ranked, the
     closest design and what would change that: ``record["lead"]``): the chosen design's
@@ -273,8 +274,9 @@ def _report(out, tables, record, grid, tolerances, terms, parts, routes, box, la
     shown.update({name: flat_designs(table) for name, table in tables.items()
                   if name == "designs" or len(table)})
     specs = [TableSpec(name, "choose", params) for name in shown]
-    return write_point_report("choose", "Designs to order", specs, out, shown,
-                              notes=record.get("buy") or record.get("lead", ""))
+    return write_point_report("choose", "Designs to order", specs, args.report, shown,
+                              lead=record.get("buy") or record.get("lead", ""),
+                              typed=typed_inputs(args))
 
 
 def _setup_choose(p):

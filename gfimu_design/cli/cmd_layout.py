@@ -9,7 +9,14 @@ from ..derivation.choices import LAYOUT_AXES, LAYOUT_CRITERIA, LAYOUT_MOUNTS
 from ..errors import EXIT_INFEASIBLE, InputError
 from .options import Command, refuse_unused, whole_number
 from .output import Output, plain, plain_rows
-from .request_options import add_report, add_request, check_report, housing_of, request
+from .request_options import (
+    add_report,
+    add_request,
+    check_report,
+    housing_of,
+    request,
+    typed_inputs,
+)
 
 DEFAULT_HOUSING = "60 mm cube"
 LAYOUT_TABLE_KEYS = ["layout", "accelerometers", "lever_arm_m", "status", "cost", "cost_ratio",
@@ -71,20 +78,21 @@ def _optimise_layout(args):
         target = write_array(array_text(array, OPTIMISED, notes), args.out)
         written.append(f"the array is in {target}")
     if args.report is not None:
-        written.append(f"the report is in {_report(args.report, problem, table)}")
+        written.append(f"the report is in {_report(args, problem, table)}")
     if written:
         ending["message"] = "; ".join(filter(None, [ending.get("message"), *written]))
     return Output(record, plain_rows(table), "layouts", row_keys=LAYOUT_TABLE_KEYS, **ending)
 
 
-def _report(out, problem, table):
+def _report(args, problem, table):
     """The report folder of an optimisation: its table, as a study's would be."""
     from ..io.study_files import TableSpec
     from ..reporting.report_folder import write_point_report
 
     specs = [TableSpec("layout_optimisation", "layout_optimisation", {"problem": problem})]
     return write_point_report("optimise-layout", "An optimised accelerometer layout", specs,
-                              out, {"layout_optimisation": table})
+                              args.report, {"layout_optimisation": table},
+                              typed=typed_inputs(args))
 
 
 def _setup(p):

@@ -18,6 +18,7 @@ from .request_options import (
     point_tables,
     purchase_terms,
     request,
+    typed_inputs,
 )
 
 PARTS_TABLE_KEYS = ["part", "verdict", "best_rate_error_rad_s", "lever_arm_min_m",
@@ -73,17 +74,24 @@ def _parts(args):
         record.update(changes_here(args, grid, tolerances, terms, parts, routes))
         ending["message"] = "; ".join(filter(None, [ending["message"], changes_text(record)]))
     if args.report is not None:
-        written = _report(args.report, grid, tolerances, terms, parts, routes,
-                          [flat_row(c) for c in checked])
+        written = _report(args, grid, tolerances, terms, parts, routes,
+                          [flat_row(c) for c in checked], _lead(checked, ending))
         ending["message"] = "; ".join(filter(None, [ending.get("message"),
                                                     f"the report is in {written}"]))
     return Output(record, checked, "parts", row_keys=PARTS_TABLE_KEYS,
                   flat_rows=[flat_row(c) for c in checked], detail=detail_of(record), **ending)
 
 
-def _report(out, grid, tolerances, terms, parts, routes, rows: list[dict]):
-    """The report folder of a parts check: the point's requirement and the parts ``rows``
-    this run made, as a study's tables would be."""
+def _lead(checked: list[dict], ending: dict) -> str:
+    """The decision a parts report leads with: each usable part's verdict, or why none is
+    usable and what would change that."""
+    usable = [f"{c['part']}: {c['verdict']}" for c in checked if c["usable"]]
+    return "; ".join(usable) if usable else ending.get("message", "")
+
+
+def _report(args, grid, tolerances, terms, parts, routes, rows: list[dict], lead: str):
+    """The report folder of a parts check, led by ``lead``: the point's requirement and the
+    parts ``rows`` this run made, as a study's tables would be."""
     import pandas as pd
 
     from ..io.study_files import TableSpec
@@ -94,8 +102,8 @@ def _report(out, grid, tolerances, terms, parts, routes, rows: list[dict]):
         "grid": grid, "tolerances": tolerances, "terms": terms, "parts": parts,
         "routes": routes})]
     tables = {"requirements": run_table(specs[0]), "parts": pd.DataFrame(rows)}
-    return write_point_report("parts", "Parts against the requirement sheet", specs, out,
-                              tables)
+    return write_point_report("parts", "Parts against the requirement sheet", specs,
+                              args.report, tables, lead=lead, typed=typed_inputs(args))
 
 
 def _setup_parts(p):

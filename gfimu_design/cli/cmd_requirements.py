@@ -23,6 +23,7 @@ from .request_options import (
     purchase_terms,
     remedy_limits,
     request,
+    typed_inputs,
 )
 
 LEVER_ARM_SOLVED = "with --lever-arm-range (the lever-arm GP is solved by cvxpy in this process)"
@@ -86,7 +87,8 @@ def _requirements(args):
 
         report = write_point_report("requirements", "Requirement sheet", point_tables(
             grid, tolerances, terms, args.method or "auto", lever_arm), args.report,
-            {"requirements": record_row(record)})  # the record computed, not again
+            {"requirements": record_row(record)},  # the record computed, not again
+            lead=_first_line(row), typed=typed_inputs(args))
     return _answer(row, args.out, report)
 
 
@@ -118,6 +120,15 @@ def _row(record: dict, witness, grid, tolerances, terms, args, at_lever_arm: boo
     if row.get("remedies"):
         row["remedies"] = in_typed_units(row["remedies"], args)
     return row
+
+
+def _first_line(row: dict) -> str:
+    """The decision a requirements report leads with: whether the sheet is buildable with
+    real parts, and why."""
+    if "buildable" not in row:
+        return ""
+    return (("buildable: " if row["buildable"] else "not buildable as it stands: ")
+            + str(row.get("buildable_reason", "")))
 
 
 def _answer(row: dict, out: str | None, report=None) -> Output:

@@ -109,7 +109,7 @@ def _verify(args):
 
     if args.witness is not None:
         given = [name for name, value in vars(args).items() if value not in (None, False)
-                 and name not in ("command", "action", "format", "witness")]
+                 and name not in ("command", "action", "format", "witness", "typed")]
         refuse_unused(args, given, "with --witness (the witness is replayed as it is)")
         return _replay(args.witness)
     for name, default in SAMPLING_DEFAULTS.items():

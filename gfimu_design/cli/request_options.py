@@ -13,6 +13,7 @@ from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES
+from ..io.toml_files import read_bytes
 from .options import add_array, add_bound, add_convention, add_housing, field_option, option_name
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
@@ -98,6 +99,17 @@ def check_report(args) -> None:
             raise InputError("report", "a folder other than --out's path", args.report,
                              "--report", note="both would be written there")
         check_report_folder(args.report, "--report")
+
+
+def typed_inputs(args) -> tuple[tuple[str, str], ...]:
+    """The inputs as the user typed them, for a report: the command line and the text of
+    its ``--config`` file."""
+    import shlex
+
+    typed = [("command", shlex.join(["gfimu-design", *getattr(args, "typed", [])]))]
+    if getattr(args, "config", None):
+        typed.append((args.config, read_bytes(args.config).decode("utf-8", "replace").strip()))
+    return tuple(typed)
 
 
 def point_tables(grid, tolerances, terms, method: str = "auto", lever_arm=None) -> list:

@@ -80,6 +80,7 @@ gfimu_design.derivation.layout_optimisation)
 from __future__ import annotations
 
 import hashlib
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -125,6 +126,11 @@ class Study:
     workers: int | None = None
     inputs: tuple[dict, ...] = ()
     """Every file the study read besides itself: ``{table, path, sha256}`` (absolute path)."""
+    typed: tuple[tuple[str, str], ...] = ()
+    """The inputs as the user typed them, units included: (what, text) pairs (a command line
+    and its config file, or each table of a study file), for the report's inputs block."""
+    lead: str = ""
+    """The decision the report leads with (``choose``'s buy), "" where its verdicts are."""
 
     def resolved(self) -> dict:
         """The study with every default filled in, JSON-ready (for the manifest)."""
@@ -389,7 +395,28 @@ def load_study(path: str | Path) -> Study:
     return Study(name=head.get("name", path.stem), title=head["title"],
                  notes=head.get("notes", ""), tables=specs, source=str(path),
                  executor=head.get("executor", "local"), scheduler=head.get("scheduler"),
-                 workers=head.get("workers"), inputs=inputs)
+                 workers=head.get("workers"), inputs=inputs, typed=typed_tables(tables))
+
+
+def typed_tables(tables: list[dict]) -> tuple[tuple[str, str], ...]:
+    """Each table of a study file as typed, ``key = value`` by dotted key; tables typed
+    alike are one entry, named by all of them."""
+    texts: dict[str, list[str]] = {}
+    for table in tables:
+        entries = {k: v for k, v in table.items() if k != "name"}
+        texts.setdefault("; ".join(_typed_entries(entries)), []).append(str(table.get("name")))
+    return tuple((", ".join(names), text) for text, names in texts.items())
+
+
+def _typed_entries(entries: dict, prefix: str = "") -> list[str]:
+    """``key = value`` for every leaf of ``entries`` (values as written in TOML)."""
+    lines = []
+    for key, value in entries.items():
+        if isinstance(value, dict):
+            lines += _typed_entries(value, f"{prefix}{key}.")
+        else:
+            lines.append(f"{prefix}{key} = {json.dumps(value, ensure_ascii=False)}")
+    return lines
 
 
 def _located(path: Path, err: InputError, headers: list[str], prefix: str) -> InputError:

@@ -14,6 +14,7 @@ import pandas as pd
 
 from ..buying.purchase import PurchaseTerms, meanings, read_against
 from ..derivation.choices import ACCEPTED
+from ..derivation.tolerance_shares import sheet_shares
 from ..derivation.tolerances import TOLERANCE_KEYS, TOLERANCES
 from ..derivation.yield_allocation import decoded, production_of
 from ..errors import InputError
@@ -33,11 +34,11 @@ ALLOCATION_SHOWN = ("status", "lever_arm_m", "omega_min_rad_s", "rate_error_rad_
                     "yield_lower_bound", "units_drawn", "units_failing", "ppm_out_of_spec",
                     "cpk", "joint_cost_ratio")
 SHOWN = {"allocation": ALLOCATION_SHOWN,
-         "parts": ("part", "meets", "failing", "not_given", "range_m_s2",
+         "parts": ("part", "verdict", "best_rate_error_rad_s", "lever_arm_min_m",
+                   "calibration_route", "misalignment_tol_rad", "position_tol_m",
+                   "certified_upper_rad_s", "margin", "range_m_s2", "failing", "not_given",
                    "noise_density_margin", "bias_margin", "scale_factor_margin",
-                   "reallocation_status", "reallocation_misalignment_tol_rad",
-                   "reallocation_position_tol_m", "reallocation_cross_axis",
-                   "reallocation_reason"),
+                   "reallocation_status", "reallocation_reason"),
          "verification": ("bound", "draws", "samples", "rate_error_rad_s",
                           "max_rate_error_rad_s", "p999_rate_error_rad_s", "fraction_above",
                           "margin", "verdict"),
@@ -62,6 +63,18 @@ def in_datasheet_units(text: str) -> str:
                             or m.group(0), text)
 
 
+NAMED_LINES = ("failing", "not_given", "assumed")
+"""Columns that list sheet lines by name ("noise_density; bias"): shown by their labels."""
+
+
+def _worded(key: str, value):
+    """A cell of a NAMED_LINES column with each line's label, not its name."""
+    if key not in NAMED_LINES or not isinstance(value, str):
+        return value
+    return "; ".join(COLUMNS[TOLERANCE_KEYS[name]][0] if name in TOLERANCE_KEYS else name
+                     for name in value.split("; ") if name)
+
+
 def _cell(value, kind: Kind | None) -> dict:
     if isinstance(value, (bool, np.bool_)):
         return {"value": "yes" if value else "", "text": True}
@@ -71,34 +84,94 @@ def _cell(value, kind: Kind | None) -> dict:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return {"value": "", "text": False}
     if kind is None:
-        return {"value": f"{value:.6g}", "text": False}
+        return {"value": f"{value:.4g}", "text": False}
     return {"value": datasheet(float(value), kind) or f"{value:.6g} {kind.si_unit}",
             "text": False}
 
 
+FOR_TOOLS = ("key", "sheet_si", "given_si")
+"""Columns kept for tools (a line's key and SI values): in the CSV beside the page, not on it."""
+LONG_TEXT = 50
+"""A text column of longer values, and of few distinct ones, is shown by footnote letters."""
+MAX_COLUMNS = 8
+"""A table of more columns is shown in parts of at most this many, its first column (what
+names a row) repeated in each, so that no table is cut at 1280 px or on an A4 page."""
+
+
 def _table_view(name: str, kind: str, table: pd.DataFrame) -> dict:
-    keys = [k for k in SHOWN.get(kind, table.columns) if k in table.columns]
-    keys += [k for k in table.columns if k not in COLUMNS and k not in keys]  # a user's own
+    keys = [k for k in SHOWN.get(kind, table.columns) if k in table.columns
+            and k not in FOR_TOOLS]
+    keys += [k for k in table.columns if k not in COLUMNS and k not in keys  # a user's own
+             and k not in FOR_TOOLS]
     shown = table.head(MAX_ROWS_SHOWN)
     view = {"name": name, "kind": kind, "rows": len(table), "verdict": verdict(kind, table),
-            "truncated": len(table) > MAX_ROWS_SHOWN, "figures": figures(kind, table)}
+            "truncated": len(table) > MAX_ROWS_SHOWN, "figures": figures(kind, table),
+            "same": [], "empty": [], "footnotes": [], "parts": []}
+    if not len(table):  # the verdict says there is none: no empty table of headers
+        return view
     if len(table) == 1 and len(keys) > TRANSPOSE_COLUMNS:  # a line per column
         row = _readable(table.iloc[0])
         view["lines"] = [(_label(k), _cell(row[k], _kind(k))) for k in keys
                          if k in row and _cell(row[k], _kind(k))["value"] != ""]
         return view
-    view["header"] = [_label(k) for k in keys]
-    view["cells"] = [[_cell(row[k], _kind(k)) for k in keys] for _, row in shown.iterrows()]
+    if len(shown) > 1:
+        keys = _collapsed(view, shown, keys)
+    cells = {k: [_cell(_worded(k, value), _kind(k)) for value in shown[k]] for k in keys}
+    for key in keys:
+        _footnoted(view, _label(key), cells[key])
+    view["parts"] = [{"header": [_label(k) for k in part],
+                      "cells": [[cells[k][i] for k in part] for i in range(len(shown))]}
+                     for part in _column_parts(keys)]
     return view
 
 
+def _collapsed(view: dict, shown: pd.DataFrame, keys: list[str]) -> list[str]:
+    """``keys`` less the columns empty in every row (named in ``view["empty"]``) and those
+    of one value in every row (``view["same"]``: label and value, said once above the
+    table, not in each row)."""
+    kept = []
+    for key in keys:
+        values = {_cell(value, _kind(key))["value"] for value in shown[key]}
+        if values == {""}:
+            view["empty"].append(_label(key))
+        elif len(values) == 1:
+            view["same"].append((_label(key), values.pop()))
+        else:
+            kept.append(key)
+    return kept or keys[:1]
+
+
+def _footnoted(view: dict, label: str, cells: list[dict]) -> None:
+    """A column of long text repeated in its rows, of at most four distinct values, shown as
+    footnote letters: each value said once under the table (``view["footnotes"]``), not in
+    every row."""
+    given = [cell["value"] for cell in cells if cell["value"]]
+    values = list(dict.fromkeys(given))
+    if (len(values) == len(given) or len(values) > 4
+            or max(len(v) for v in values) <= LONG_TEXT):
+        return
+    letters = {value: f"{label} ({chr(ord('a') + i + len(view['footnotes']))})"
+               for i, value in enumerate(values)}
+    for cell in cells:
+        if cell["value"]:
+            cell["value"] = letters[cell["value"]].rsplit(" ", 1)[1]
+    view["footnotes"] += [(letter, value) for value, letter in letters.items()]
+
+
+def _column_parts(keys: list[str]) -> list[list[str]]:
+    """``keys`` in parts of at most MAX_COLUMNS, each led by the first key."""
+    first, rest = keys[0], keys[1:]
+    step = MAX_COLUMNS - 1
+    return [[first, *rest[i:i + step]] for i in range(0, len(rest), step)] or [[first]]
+
+
 def _readable(row: pd.Series) -> pd.Series:
-    """A row as people read it: a yield sheet's production model in its words, its curve and
-    contributors left to their plots."""
-    if not isinstance(row.get("yield_model"), str):
-        return row
-    row = row.drop(["yield_curve", "yield_contributors"])
-    row["yield_model"] = json.loads(row["yield_model"])["text"]
+    """A row as people read it: a yield sheet's production model in its words, the shares,
+    curve and contributors left to their plots."""
+    row = row.drop([key for key in ("yield_curve", "yield_contributors", "tolerance_shares")
+                    if key in row])
+    if isinstance(row.get("yield_model"), str):
+        row["yield_model"] = json.loads(row["yield_model"])["text"]
     return row
 
 
@@ -121,12 +194,9 @@ def verdict(kind: str, table: pd.DataFrame) -> str:
         return "; ".join(f"{r.bound}: {r.verdict}" for r in table.itertuples()
                          if r.draws in ("all", "none"))
     if kind == "parts":
-        meets = list(table.part[table.meets])
-        around = list(table.part[table.reallocation_status.isin(ACCEPTED)])
-        return (f"{len(meets)} of {len(table)} parts meet the sheet"
-                + (f": {', '.join(meets)}" if meets else "")
-                + (f"; the allocation re-solved around {', '.join(around)} is feasible"
-                   if around else "; no part's re-allocation is feasible"))
+        return _parts_verdict(table)
+    if kind == "choose":
+        return _choose_verdict(table)
     if kind == "layout_optimisation":
         first = table.iloc[0]
         return (f"{first.layout}: {first.status}, cost {first.cost:.4g}, "
@@ -139,6 +209,34 @@ def verdict(kind: str, table: pd.DataFrame) -> str:
                           for r in observed.itertuples())
                 + (f"; least cost: {cheapest.layout}" if cheapest is not None else ""))
     return f"{len(table)} rows"
+
+
+def _parts_verdict(table: pd.DataFrame) -> str:
+    """How many parts can be used here and which, and how many meet the sheet as bought."""
+    usable = list(table.part[table.usable]) if "usable" in table else []
+    meets = list(table.part[table.meets])
+    return (f"{len(usable)} of {len(table)} parts usable here"
+            + (f" ({', '.join(usable)})" if usable else "")
+            + f"; {len(meets)} meet the sheet as bought, without re-allocating"
+            + (f" ({', '.join(meets)})" if meets else ""))
+
+
+def _choose_verdict(table: pd.DataFrame) -> str:
+    """A choice's tables in a line: the chosen design's sheet (how many lines pass), the
+    changes that would work, or the designs found (how many, how many on the front)."""
+    if "pass/fail" in table:
+        counts = table["pass/fail"].value_counts()
+        return f"{len(table)} lines: " + ", ".join(f"{n} {word}" for word, n in counts.items())
+    if "change" in table:
+        return f"{len(table)} change(s) that would work, each alone"
+    if not len(table):
+        return "none"
+    if "needs" in table:
+        return (f"{len(table)} designs that would meet Δω* if the part gives what its "
+                "datasheet does not (ask the vendor, or state a value with --assume)")
+    front = f"; {int(table.pareto.sum())} on the size–cost Pareto front" if (
+        "pareto" in table) else ""
+    return f"{len(table)} designs certified to meet Δω*{front}"
 
 
 def _allocation_verdict(table: pd.DataFrame) -> str:
@@ -207,12 +305,43 @@ def _shown(row: pd.Series, key: str) -> str:
     return datasheet(float(row[key]), COLUMNS[key][1])
 
 
-def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
+SHARES_TEXT = {"tolerance_shares": ("share of the worst state's change of ω_j², %",
+                                    "Contributors to the worst state's rate error"),
+               "yield_contributors": ("share of the change of ω_j² at the failing units' "
+                                      "worst states, %", "What the failures come from"),
+               None: ("share of the worst-case accelerometer error, %",
+                      "Contributors to the worst-case error")}
+"""The chart of a sheet's tolerance shares, by where the shares come from (axis, title)."""
+
+
+def _sheet_summary(row: pd.Series) -> str:
+    """What a single point's sheet is and what certifies it, in one paragraph."""
     summary = (f"Budget ΔA^maxmax = {_shown(row, 'accel_error_budget_m_s2')} at lever arm "
                f"{_shown(row, 'lever_arm_m')}, ω* = {_shown(row, 'omega_min_rad_s')}, Δω* = "
                f"{_shown(row, 'rate_error_rad_s')}; "
                f"{row.convention} convention, {row.bound} installation bound, "
                f"{row.combination} combination; status {row.status}.")
+    if row.status not in ACCEPTED:
+        return summary
+    if isinstance(row.get("yield_model"), str):
+        return summary + _yield_summary(row)
+    if isinstance(row.get("tolerance_shares"), str):
+        upper = float(row.certified_upper_rad_s)
+        return summary + (
+            f" Certified by the joint worst case in the exact model: the rate error is at most "
+            f"{datasheet(upper, ANGULAR_RATE)} at every state of the envelope (margin "
+            f"×{float(row.rate_error_rad_s) / upper:.3g} to Δω*). Each term's own worst case, "
+            f"summed as if they all met at one state, would be "
+            f"{float(row.total_error_m_s2) / float(row.accel_error_budget_m_s2):.3g}× the "
+            "budget of (7): they do not meet at one state, which is why the budget shares "
+            "below may add up to more than 100 %.")
+    return summary + (f" Total error {_shown(row, 'total_error_m_s2')}: "
+                      f"{float(row.total_error_m_s2) / float(row.accel_error_budget_m_s2):.1%} "
+                      "of the budget.")
+
+
+def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
+    summary = _sheet_summary(row)
     if row.status not in ACCEPTED:
         ways = row.get("remedies")
         return {"name": name, "summary": summary, "reason": in_datasheet_units(str(row.reason)),
@@ -222,15 +351,13 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
     items = [{"item": r.item, "datasheet": r.requirement,
               "si": f"{r.requirement_si:.4g} {r.si_unit}",
               "share": datasheet(r.share_of_budget, RATIO),
+              "worst": f"{r.share_of_worst_error:.1%}",
               "best": datasheet(r.best_achievable_si, COLUMNS[r.key][1]),
               "margin": f"×{r.margin_to_best:.3g}",
               "joint": datasheet(float(row[f"joint_{r.key}"]), COLUMNS[r.key][1]) if joint
               else "",
               "looser": f"×{row[f'joint_looser_{name}']:.3g}" if joint else ""}
              for name, r in zip(TOLERANCES, sheet.itertuples())]
-    summary += _yield_summary(row) if isinstance(row.get("yield_model"), str) else (
-        f" Total error {_shown(row, 'total_error_m_s2')}: budget margin "
-        f"×{row.accel_error_budget_m_s2 / row.total_error_m_s2:.4g}.")
     stands_on, readings = _purchase_view(row)
     for item, tolerance in zip(items, TOLERANCES):
         item.update(readings.get(tolerance, {}))
@@ -238,8 +365,11 @@ def _sheet_view(name: str, row: pd.Series, tolerances) -> dict:
         summary += (f" Beside it, the joint grade's sheet (certified against the joint worst "
                     f"case: the one to procure against) costs ×{1 / row.joint_cost_ratio:.3g} "
                     "as much.")
+    source = next((key for key in ("tolerance_shares", "yield_contributors")
+                   if isinstance(row.get(key), str)), None)
+    chart = plots.contributors_plot(sheet_shares(row), *SHARES_TEXT[source])
     return {"name": name, "summary": summary, "reason": "", "entries": items, "joint": joint,
-            "stands_on": stands_on}
+            "stands_on": stands_on, "chart": chart}
 
 
 PURCHASE_SHOWN = ("accelerometers", "accelerometer_sites", "measurement_range_m_s2",
@@ -304,27 +434,48 @@ def _check_tables(tables) -> None:
 
 def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: str = "",
                 name: str = "report", params: dict[str, dict] | None = None,
-                tolerances: dict[str, dict] | None = None, created: str | None = None) -> str:
+                tolerances: dict[str, dict] | None = None, created: str | None = None,
+                lead: str = "", typed: tuple[tuple[str, str], ...] = ()) -> str:
     """The report page for ``tables`` (name -> (kind, DataFrame)); user text is escaped.
 
-    ``params`` (name -> resolved inputs) fills "Inputs and assumptions"; ``tolerances`` (name
-    -> technology limits) the requirement sheets of single-point allocations.
+    The page leads with the decision (``lead``, e.g. ``choose``'s buy, and each table's
+    verdict), then the requirement sheets of single-point allocations (``tolerances``: name
+    -> technology limits), the study's ``notes``, the inputs as ``typed`` ((what, text)
+    pairs), the tables, and last every input resolved (``params``: name -> resolved inputs;
+    tables of the same inputs listed once).
     """
     _check_tables(tables)
     env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
                              autoescape=True, keep_trailing_newline=True)
-    views = []
-    for table_name, (kind, frame) in tables.items():
-        view = _table_view(table_name, kind, frame)
-        view["params"] = [(k, _param_text(k, v))
-                          for k, v in (params or {}).get(table_name, {}).items()]
-        views.append(view)
+    views = [_table_view(table_name, kind, frame)
+             for table_name, (kind, frame) in tables.items()]
     sheets = [_sheet_view(table_name, frame.iloc[0], (tolerances or {}).get(table_name))
               for table_name, (kind, frame) in tables.items()
               if kind == "allocation" and len(frame) == 1]
     return env.get_template("report.html").render(
         title=title, name=name, notes=notes, version=__version__, tables=views, sheets=sheets,
+        lead=decision_sentence(lead), typed=typed,
+        resolved=_resolved_inputs(params or {}, list(tables)),
         created=created or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))
+
+
+def decision_sentence(lead: str) -> str:
+    """A command's decision as a page leads with it: "infeasible: why" as "Nothing fits as
+    it stands: why", and a sentence begun with a capital ("Buy 6 × …")."""
+    if lead.startswith("infeasible: "):
+        lead = "nothing fits as it stands: " + lead.removeprefix("infeasible: ")
+    return lead[:1].upper() + lead[1:]
+
+
+def _resolved_inputs(params: dict[str, dict], names: list[str]) -> list[dict]:
+    """Each table's inputs resolved (SI, defaults filled), as the report's last section
+    lists them: tables of the same inputs are one entry, named by all of them."""
+    found: dict[tuple, list[str]] = {}
+    for table_name in names:
+        lines = tuple((k, _param_text(k, v)) for k, v in params.get(table_name, {}).items())
+        found.setdefault(lines, []).append(table_name)
+    return [{"names": ", ".join(tables), "params": lines} for lines, tables in found.items()
+            if lines]
 
 
 def _problem_shown(problem) -> dict:

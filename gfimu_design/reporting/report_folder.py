@@ -59,7 +59,8 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
     html = render_html(study.title, {n: (kinds[n], f) for n, f in tables.items()},
                        study.notes, study.name,
                        {n: displayed_params(p) for n, p in specs.items()},
-                       {n: p.get("tolerances") for n, p in specs.items()})
+                       {n: p.get("tolerances") for n, p in specs.items()},
+                       lead=study.lead, typed=study.typed)
     (folder / "report.html").write_text(html, encoding="utf-8")
     manifest = {"package": PACKAGE, "version": __version__,
                 "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
@@ -74,13 +75,15 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
 
 
 def write_point_report(name: str, title: str, specs: list, out_dir: str | Path,
-                       tables: dict[str, pd.DataFrame] | None = None, notes: str = "") -> Path:
+                       tables: dict[str, pd.DataFrame] | None = None, lead: str = "",
+                       typed: tuple[tuple[str, str], ...] = ()) -> Path:
     """The report folder a study of the tables ``specs`` (io.study_files.TableSpec) would
     write, from one command (``requirements``, ``parts``, ``choose --report DIR``): the
-    ``tables`` the command computed (by name), else computed as a study computes them, and
-    ``notes`` (the page's lead: ``choose``'s buy); then :func:`write_report`."""
+    ``tables`` the command computed (by name), else computed as a study computes them, led
+    by ``lead`` (the decision: ``choose``'s buy), with the inputs as ``typed``; then
+    :func:`write_report`."""
     from ..io.study_files import Study
     from .studies import run_study
 
-    study = Study(name, title, tuple(specs), notes)
+    study = Study(name, title, tuple(specs), typed=typed, lead=lead)
     return write_report(study, tables if tables is not None else run_study(study), out_dir)

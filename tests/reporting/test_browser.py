@@ -93,8 +93,8 @@ def test_nothing_overflows_at_1280_px_or_on_a4(tmp_path, study):
     assert b"/MediaBox [0 0 594.9" in data and b" 841.9" in data  # A4: 210 × 297 mm in pt
 
 
-@pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 7), ("fig3_region", 1),
-                                          ("procurement_spinner", 1), ("layouts_compared", 2)])
+@pytest.mark.parametrize("study, plots", [("lever_arm_tradeoff", 8), ("fig3_region", 1),
+                                          ("procurement_spinner", 2), ("layouts_compared", 2)])
 @pytest.mark.slow
 def test_report_renders_in_chromium(tmp_path, study, plots):
     page = ROOT / "reports" / study / "report.html"

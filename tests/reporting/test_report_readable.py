@@ -71,7 +71,7 @@ def test_si_quantities_in_reasons_are_written_in_datasheet_units():
 @pytest.mark.slow
 def test_an_infeasible_point_shows_its_ways_out_in_datasheet_units(report):
     page = (report / "report.html").read_text(encoding="utf-8")
-    verdicts = page[page.index("<h2>Verdict</h2>"):page.index("<h2>Inputs")]
+    verdicts = page[page.index("<h2>Decision</h2>"):page.index("<h2>Inputs")]
     assert "small</a>: infeasible: the best achievable tolerances need" in verdicts
     assert "m/s^2" not in verdicts  # in µg, not SI
     assert "Ways out, each alone" in verdicts

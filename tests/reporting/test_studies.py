@@ -147,7 +147,7 @@ def test_table_1_study_is_the_papers_table_1():
 
 def test_html_is_self_contained(tmp_path):
     html = (ROOT / "reports" / "lever_arm_tradeoff" / "report.html").read_text("utf-8")
-    assert html.count("<svg") == 7 and "<style>" in html
+    assert html.count("<svg") == 8 and "<style>" in html  # 7 plots and the sheet's contributors
     for forbidden in ("<script", "<link", "<img", "@import", "<iframe"):
         assert forbidden not in html
     assert re.findall(r"url\((?!#)", html) == []  # only in-page references (SVG clip paths)
