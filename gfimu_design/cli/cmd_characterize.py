@@ -10,7 +10,8 @@ from .output import Output, plain
 
 AXIS_TABLE_KEYS = ["axis", "noise_density_m_s2_per_rthz", "bias_instability_m_s2",
                    "bias_instability_tau_s", "bias_instability_status",
-                   "record_length_s", "record_length_needed_s"]
+                   "bias_random_walk_m_s2_per_rts", "record_length_s", "record_length_needed_s"]
+CURVE_KEYS = ("taus_s", "allan_deviation", "allan_low", "allan_high")
 
 
 def _uncertainty(args) -> float:
@@ -54,7 +55,7 @@ def _characterize(args):
             for name, values in log.axes.items()}
     worst = max(axes, key=lambda name: axes[name]["noise_density_m_s2_per_rthz"])
     rows = [{"axis": name, **{key: plain(value) for key, value in figures.items()
-                              if key not in ("taus_s", "allan_deviation")}}
+                              if key not in CURVE_KEYS}}
             for name, figures in axes.items()]
     entry = None if args.range is None else catalogue_entry(
         args.name, args.range, log.path, axes, worst, log.samples, log.rate_hz)
@@ -64,9 +65,7 @@ def _characterize(args):
               "catalogue_entry": entry}
     message = "" if entry else "no catalogue entry: give the part's range (--range) for one"
     if args.out is not None:
-        curves = {name: (figures["taus_s"], figures["allan_deviation"])
-                  for name, figures in axes.items()}
-        written = write_characterization(args.out, {**record, "axes": rows}, curves, entry)
+        written = write_characterization(args.out, {**record, "axes": rows}, axes, entry)
         message = "; ".join(filter(None, [message, f"the report is in {written}"]))
     return Output(record, rows, "axes", row_keys=AXIS_TABLE_KEYS, message=message)
 

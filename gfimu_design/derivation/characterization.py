@@ -21,6 +21,13 @@ about 99.9 %). Where no τ is known that well, nothing is claimed: the instabili
 resolved by this record" (None), with the record that would know twice its longest τ within
 ``uncertainty`` (``bias_instability_status`` says which). The Allan deviations are
 allantools' ``oadev`` at octave τ.
+
+Each deviation carries its 68.3 % confidence interval (allantools' chi-squared interval on
+Greenhall's equivalent degrees of freedom for the overlapping deviation, with the noise
+type read off the curve's local slope: white, flicker or random-walk frequency noise for
+slopes −½, 0, +½). Where the curve rises with slope +½ (to within RISING_SLOPE) where the
+record knows it, a bias random walk K is read there: ``σ_A(τ) = K·√(τ/3)`` (IEEE Std 952),
+the median of ``σ_A·√(3/τ)`` over those τ; None where it does not rise so.
 """
 
 from __future__ import annotations
@@ -32,6 +39,10 @@ import numpy as np
 WHITE_SLOPE = 0.15
 """The white-noise part of the curve: local slopes of log σ_A against log τ within this of
 −½ (bias random walk, +½, and flicker, 0, bend the curve away from it)."""
+RISING_SLOPE = 0.25
+"""The bias-random-walk part: local slopes within this of +½. Wider than WHITE_SLOPE: the
+curve rises only at the longest τ, each known to 10-25 %, so its slopes scatter (with 0.15,
+3 of 20 records of a clear walk showed none)."""
 FLICKER_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)  # 0.664
 DEFAULT_UNCERTAINTY = 0.1
 MIN_CLUSTERS = 2
@@ -65,6 +76,42 @@ def noise_density(taus: np.ndarray, deviations: np.ndarray) -> float:
     return float(np.median(deviations[points] * np.sqrt(2.0 * taus[points])))
 
 
+CONFIDENCE = math.erf(1.0 / math.sqrt(2.0))
+"""The confidence of the deviations' intervals: 1σ of a normal (68.3 %)."""
+
+
+def confidence_interval(taus: np.ndarray, deviations: np.ndarray, samples: int,
+                        rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """The CONFIDENCE interval (low, high) of each overlapping deviation of a record of
+    ``samples`` at ``rate_hz`` (module docstring: Greenhall's EDF, noise by local slope)."""
+    import allantools
+
+    slopes = np.gradient(np.log(deviations), np.log(taus)) if len(taus) > 1 else [-0.5]
+    alphas = np.clip(np.rint(-2.0 * np.asarray(slopes) - 1.0), -2, 0)
+    bounds = [allantools.confidence_interval(
+        deviation, allantools.edf_greenhall(alpha=int(alpha), d=2, m=int(round(tau * rate_hz)),
+                                            N=samples + 1, overlapping=True), ci=CONFIDENCE)
+        for tau, deviation, alpha in zip(taus, deviations, alphas)]
+    low, high = (np.array([bound[i] for bound in bounds], dtype=float) for i in (0, 1))
+    return low, high
+
+
+def bias_random_walk(taus: np.ndarray, deviations: np.ndarray, known: np.ndarray):
+    """The bias random walk K (m/s²/√s) where the curve rises with slope +½ among the τ the
+    record ``known``s, None where it does not (module docstring)."""
+    if len(taus) < 2:
+        return None
+    slopes = np.diff(np.log(deviations)) / np.diff(np.log(taus))
+    rising = np.abs(slopes - 0.5) <= RISING_SLOPE
+    points = np.zeros(len(taus), dtype=bool)
+    points[1:] |= rising
+    points[:-1] |= rising
+    points &= known
+    if not points.any() or not rising.any():
+        return None
+    return float(np.median(deviations[points] * np.sqrt(3.0 / taus[points])))
+
+
 def relative_sd(record_s: float, tau_s: float) -> float:
     """The relative 1σ of an overlapping Allan deviation at ``tau_s`` from a record of
     ``record_s`` (IEEE Std 952, annex C)."""
@@ -74,9 +121,11 @@ def relative_sd(record_s: float, tau_s: float) -> float:
 def characterize(values: np.ndarray, rate_hz: float,
                  uncertainty: float = DEFAULT_UNCERTAINTY) -> dict:
     """One axis of a bench log (samples in SI at ``rate_hz``): its Allan curve (``taus_s``,
-    ``allan_deviation``), ``noise_density_m_s2_per_rthz``, ``bias_instability_m_s2`` at
-    ``bias_instability_tau_s`` with ``bias_instability_status`` (the curve's minimum, an upper
-    bound, or not resolved: None; ``bias_instability_is_upper_bound``), ``record_length_s``
+    ``allan_deviation``, and its CONFIDENCE interval ``allan_low``, ``allan_high``),
+    ``noise_density_m_s2_per_rthz``, ``bias_random_walk_m_s2_per_rts`` (or None),
+    ``bias_instability_m_s2`` at ``bias_instability_tau_s`` with ``bias_instability_status``
+    (the curve's minimum, an upper bound, or not resolved: None;
+    ``bias_instability_is_upper_bound``), ``record_length_s``
     and ``record_length_needed_s`` for the relative ``uncertainty`` at that τ, or at the next
     octave's where the record does not resolve it (module docstring)."""
     taus, deviations = allan_deviation(values, rate_hz)
@@ -91,8 +140,10 @@ def characterize(values: np.ndarray, rate_hz: float,
         status = BOUND if lowest == last else RESOLVED
         if status == BOUND:  # still falling where the record knows the curve
             value *= 1.0 + BOUND_SIGMAS * relative_sd(record, tau)
-    return {"taus_s": taus, "allan_deviation": deviations,
-            "noise_density_m_s2_per_rthz": noise_density(taus, deviations),
+    low, high = confidence_interval(taus, deviations, len(values), rate_hz)
+    return {"taus_s": taus, "allan_deviation": deviations, "allan_low": low,
+            "allan_high": high, "noise_density_m_s2_per_rthz": noise_density(taus, deviations),
+            "bias_random_walk_m_s2_per_rts": bias_random_walk(taus, deviations, known),
             "bias_instability_m_s2": value, "bias_instability_tau_s": tau,
             "bias_instability_status": status,
             "bias_instability_is_upper_bound": status == BOUND,

@@ -201,6 +201,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "bias_instability_status": ("bias instability read as", None),
     "record_length_s": ("record length (s)", None),
     "record_length_needed_s": ("record needed for that uncertainty (s)", None),
+    "bias_random_walk_m_s2_per_rts": ("bias random walk K (m/s²/√s)", None),
     "catalogue_entry": ("catalogue entry", None),
     # arrays
     "layout": ("layout", None),

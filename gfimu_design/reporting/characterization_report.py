@@ -5,7 +5,6 @@ written atomically, where the folder is new, empty or a previous report of the t
 
 from __future__ import annotations
 
-import html
 import json
 from datetime import UTC, datetime
 from pathlib import Path
@@ -18,10 +17,6 @@ from ..io.strict_json import dumps
 from ..io.units import ACCELERATION, NOISE_DENSITY, datasheet
 from ..version import __version__
 from .plots import allan_plot
-
-AXIS_KEYS = ("noise_density_m_s2_per_rthz", "bias_instability_m_s2", "bias_instability_tau_s",
-             "bias_instability_status", "bias_instability_is_upper_bound", "record_length_s",
-             "record_length_needed_s")
 
 
 def _text(text: str) -> str:
@@ -55,22 +50,30 @@ def catalogue_entry(name: str, range_text: str, log: str, axes: dict, worst: str
     return "\n".join(lines) + "\n"
 
 
-def write_characterization(out_dir: str | Path, record: dict, curves: dict,
+def allan_table(axes: dict) -> pd.DataFrame:
+    """allan.csv: each axis's deviations at each τ with their 68.3 % confidence interval."""
+    return pd.DataFrame([
+        {"axis": name, "tau_s": tau, "allan_deviation_m_s2": deviation,
+         "allan_deviation_low_m_s2": low, "allan_deviation_high_m_s2": high}
+        for name, f in axes.items()
+        for tau, deviation, low, high in zip(f["taus_s"], f["allan_deviation"],
+                                             f["allan_low"], f["allan_high"])])
+
+
+def write_characterization(out_dir: str | Path, record: dict, axes: dict,
                            entry: str | None) -> Path:
     """Write the report folder ``out_dir`` (module docstring) of a characterization
-    ``record`` (its ``axes`` rows), the Allan ``curves`` (axis -> (τ, σ_A)) and the
+    ``record`` (its ``axes`` rows), every axis's figures ``axes`` (axis ->
+    :func:`~gfimu_design.derivation.characterization.characterize`'s record) and the
     catalogue ``entry`` (None: not written)."""
     out_dir = check_report_folder(out_dir)
-    table = pd.DataFrame([{"axis": name, "tau_s": tau, "allan_deviation_m_s2": deviation}
-                          for name, (taus, deviations) in curves.items()
-                          for tau, deviation in zip(taus, deviations)])
     with atomic_output(out_dir, folder=True) as folder:
-        neutralised_frame(table).to_csv(folder / "allan.csv", index=False)  # a header's text
+        neutralised_frame(allan_table(axes)).to_csv(folder / "allan.csv", index=False)
         files = ["allan.csv"]
         if entry is not None:
             (folder / "part.toml").write_text(entry, encoding="utf-8")
             files.append("part.toml")
-        (folder / "report.html").write_text(_page(record, curves, entry), encoding="utf-8")
+        (folder / "report.html").write_text(_page(record, axes, entry), encoding="utf-8")
         manifest = {"package": PACKAGE, "version": __version__,
                     "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
                     "characterization": {key: value for key, value in record.items()
@@ -81,18 +84,42 @@ def write_characterization(out_dir: str | Path, record: dict, curves: dict,
     return out_dir
 
 
-def _page(record: dict, curves: dict, entry: str | None) -> str:
-    """report.html: self-contained (inline SVG, no scripts)."""
-    rows = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(row.get(key, '')))}</td>"
-                         for key in ("axis", *AXIS_KEYS)) + "</tr>" for row in record["axes"])
-    head = "".join(f"<th>{html.escape(key)}</th>" for key in ("axis", *AXIS_KEYS))
-    toml = (f"<h2>Catalogue entry</h2><pre>{html.escape(entry)}</pre>" if entry else
-            "<p>No catalogue entry: give the part's range (--range) to write one.</p>")
-    title = html.escape(f"Characterization of {Path(record['log']).name}")
-    return (f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}"
-            f"</title></head><body><h1>{title}</h1><p>{record['samples']} samples at "
-            f"{record['rate_hz']:.6g} Hz; worst axis {html.escape(record['worst_axis'])}: "
-            f"noise density {datasheet(record['noise_density_m_s2_per_rthz'], NOISE_DENSITY)}"
-            f".</p>{allan_plot(curves)}<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody>"
-            f"</table>{toml}</body></html>\n")
+def _figure_text(value, kind, digits: int = 3) -> str:
+    """A read-out in its datasheet unit, to ``digits`` significant digits ("" for None)."""
+    return "" if value is None else datasheet(float(value), kind, digits)
+
+
+def axis_lines(row: dict) -> list[tuple[str, str]]:
+    """One axis's read-outs as a datasheet prints them (3 significant digits)."""
+    tau = row["bias_instability_tau_s"]
+    walk = row["bias_random_walk_m_s2_per_rts"]
+    return [
+        ("noise density N (white, slope −½)",
+         _figure_text(row["noise_density_m_s2_per_rthz"], NOISE_DENSITY)),
+        ("bias instability B (flat, Allan minimum / 0.664)",
+         (_figure_text(row["bias_instability_m_s2"], ACCELERATION) or "not resolved")
+         + f" at τ = {tau:.3g} s ({row['bias_instability_status']})"),
+        ("bias random walk K (slope +½)",
+         f"{walk / G_UNIT:.3g} µg/√s" if walk is not None else "not seen in this record"),
+        ("record length", f"{row['record_length_s']:.4g} s"),
+        ("record needed for that uncertainty", f"{row['record_length_needed_s']:.3g} s")]
+
+
+G_UNIT = 9.80665e-6
+"""One µg in m/s², the unit K is printed in (µg/√s)."""
+
+
+def _page(record: dict, axes: dict, entry: str | None) -> str:
+    """report.html: self-contained (inline SVG, no scripts), styled as every report."""
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
+                             autoescape=True)
+    worst = next(row for row in record["axes"] if row["axis"] == record["worst_axis"])
+    lead = (f"Worst axis {record['worst_axis']}: "
+            + "; ".join(f"{label} {value}" for label, value in axis_lines(worst)[:3]))
+    return env.get_template("characterization.html").render(
+        title=f"Characterization of {Path(record['log']).name}", record=record, lead=lead,
+        version=__version__, plot=allan_plot(axes), entry=entry,
+        axes=[(row["axis"], axis_lines(row)) for row in record["axes"]],
+        created=datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))

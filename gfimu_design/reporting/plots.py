@@ -59,11 +59,33 @@ def _figure():
     return plt.subplots(figsize=(6.4, 3.8))
 
 
+def _plain_log_ticks(fig) -> None:
+    """Log axes labelled in plain numbers ("0.1", "1000"): matplotlib's log labels are
+    mathtext ("$\\mathdefault{10^{3}}$"), which STYLE does not parse (it would print so)."""
+    from matplotlib.ticker import FuncFormatter
+
+    for ax in fig.axes:
+        for axis, scale in ((ax.xaxis, ax.get_xscale()), (ax.yaxis, ax.get_yscale())):
+            if scale == "log":
+                axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+                axis.set_minor_formatter(FuncFormatter(functools.partial(_minor_label, axis)))
+
+
+def _minor_label(axis, value: float, _position) -> str:
+    """A log axis's minor tick labelled (2 and 5 of each decade) only where the axis spans
+    less than two decades (else its decades say enough)."""
+    low, high = sorted(axis.get_view_interval())
+    narrow = low > 0 and np.log10(high / low) < 2.0
+    leading = round(value / 10.0 ** np.floor(np.log10(value)), 6) if value > 0 else 0
+    return f"{value:g}" if narrow and leading in (2.0, 5.0) else ""
+
+
 def _svg(fig) -> str:
     """The figure as an SVG element (prolog, doctype and RDF metadata removed), its ids
-    unique in the page."""
+    unique in the page, its log axes in plain numbers."""
     import matplotlib.pyplot as plt
 
+    _plain_log_ticks(fig)
     out = io.StringIO()
     with plt.rc_context({"svg.hashsalt": f"gfimu-{next(_salt)}"}):
         fig.savefig(out, format="svg", bbox_inches="tight", metadata={"Date": None})
@@ -80,16 +102,38 @@ def _unit(values, kind: Kind) -> tuple[str, float]:
 
 
 @_styled
-def allan_plot(curves: dict) -> str:
-    """The overlapping Allan deviation of each axis of a bench log (axis name -> (τ in s,
-    σ_A in m/s²)), log-log, in the datasheet unit the values ask for."""
+def allan_plot(axes: dict) -> str:
+    """The overlapping Allan deviation of each axis of a bench log (axis name -> its
+    :func:`~gfimu_design.derivation.characterization.characterize` figures, SI), log-log in
+    the datasheet unit the values ask for: each deviation with its 68.3 % confidence bar,
+    and the lines fitted to it — white noise N/√(2τ) (slope −½), the bias-instability floor
+    0.664·B (flat; dotted where B is an upper bound) and the bias random walk K·√(τ/3)
+    (slope +½) where the curve shows one."""
+    from ..derivation.characterization import BOUND, FLICKER_FACTOR
+
     fig, ax = _figure()
-    unit, per = _unit(np.concatenate([deviation for _, deviation in curves.values()]),
+    unit, per = _unit(np.concatenate([f["allan_deviation"] for f in axes.values()]),
                       ACCELERATION)
-    for name, (taus, deviations) in curves.items():
-        ax.loglog(taus, np.asarray(deviations) / per, marker="o", markersize=3, label=name)
+    for name, f in axes.items():
+        taus, dev = np.asarray(f["taus_s"]), np.asarray(f["allan_deviation"])
+        bars = np.vstack([dev - f["allan_low"], f["allan_high"] - dev]) / per
+        drawn = ax.errorbar(taus, dev / per, yerr=bars, marker="o", markersize=3, capsize=2,
+                            linestyle="none", label=f"{name}")
+        colour = drawn[0].get_color()
+        ax.loglog(taus, f["noise_density_m_s2_per_rthz"] / np.sqrt(2 * taus) / per,
+                  color=colour, linewidth=0.8, linestyle="--")
+        if f["bias_instability_m_s2"] is not None:
+            ax.axhline(FLICKER_FACTOR * f["bias_instability_m_s2"] / per, color=colour,
+                       linewidth=0.8,
+                       linestyle=":" if f["bias_instability_status"] == BOUND else "-.")
+        if f["bias_random_walk_m_s2_per_rts"] is not None:
+            ax.loglog(taus, f["bias_random_walk_m_s2_per_rts"] * np.sqrt(taus / 3) / per,
+                      color=colour, linewidth=0.8, linestyle=(0, (5, 2, 1, 2)))
+    ax.set_ylim(0.5 * min(np.min(f["allan_low"]) for f in axes.values()) / per,
+                2.0 * max(np.max(f["allan_high"]) for f in axes.values()) / per)
     ax.set(xlabel="averaging time τ, s", ylabel=f"Allan deviation, {unit}",
-           title="Allan deviation of the bench log")
+           title="Allan deviation (68 % bars); fitted: − − N/√(2τ), −· 0.664·B, "
+                 "−·· K·√(τ/3)")
     ax.legend()
     return _svg(fig)
 

@@ -6,6 +6,7 @@ synthetic logs of known white noise and bias random walk."""
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -14,10 +15,13 @@ import pytest
 from gfimu_design.cli import main
 from gfimu_design.derivation.characterization import (
     BOUND,
+    CONFIDENCE,
     FLICKER_FACTOR,
     RESOLVED,
     UNRESOLVED,
+    allan_deviation,
     characterize,
+    confidence_interval,
 )
 from gfimu_design.io.parts_catalogue import load_catalogue
 
@@ -61,6 +65,34 @@ def test_the_bias_instability_is_the_curves_minimum_and_white_noise_has_none_in_
     assert walked["record_length_needed_s"] == pytest.approx(tau * (1 + 1 / (2 * 0.1**2)))
 
 
+@pytest.mark.parametrize("walk, seed", [(20 * UG, 1), (20 * UG, 2), (20 * UG, 3), (20 * UG, 4)])
+def test_a_bias_random_walk_is_read_where_the_curve_rises_within_25_percent(walk, seed):
+    """White noise of 25 µg/√Hz and a walk K = 20 µg/√s (σ_A = K·√(τ/3)), 10 minutes: K
+    within ±25 % (the curve rises over the record's last octaves, each known to 10-25 %:
+    seen within 0.86-1.21 of K over 30 seeds; a walk of 5 µg/√s, which rises only past
+    10 s, within 0.6-1.3 in 29 of 30); none read from white noise alone (30 of 30)."""
+    found = characterize(_log(600.0, 25 * UG, walk, seed), RATE)
+    assert found["bias_random_walk_m_s2_per_rts"] == pytest.approx(walk, rel=0.25)
+    assert characterize(_log(600.0, 25 * UG, 0.0, seed), RATE)[
+        "bias_random_walk_m_s2_per_rts"] is None
+
+
+@pytest.mark.slow
+def test_the_confidence_intervals_cover_the_true_deviation_as_often_as_they_say():
+    """200 records of white noise (60 s at 200 Hz), whose true deviation is N/√(2τ): at each
+    τ of at least 9 clusters, the 68.3 % interval holds it in 68.3 % ± 10 % of the records
+    (3 binomial σ of 200 draws)."""
+    density, coverage = 25 * UG, []
+    for seed in range(200):
+        values = _log(60.0, density, 0.0, 1000 + seed)
+        taus, deviations = allan_deviation(values, RATE)
+        low, high = confidence_interval(taus, deviations, len(values), RATE)
+        truth = density / np.sqrt(2 * taus)
+        coverage.append(((low <= truth) & (truth <= high))[taus <= 60.0 / 10])
+    held = np.mean(coverage, axis=0)
+    assert np.all(np.abs(held - CONFIDENCE) <= 0.10), held
+
+
 def _write(path, columns: dict):
     pd.DataFrame(columns).to_csv(path, index=False)
     return path
@@ -87,6 +119,13 @@ def test_characterize_writes_a_report_and_a_catalogue_entry_parts_reads(tmp_path
         record["noise_density_m_s2_per_rthz"], rel=1e-3)
     page = (out / "report.html").read_text("utf-8")
     assert "<svg" in page and "[[part]]" in page
+    assert "p.lead" in page and '<p class="lead">Worst axis x: noise density' in page  # styled
+    assert "mathdefault" not in page  # log ticks in plain numbers, not raw mathtext
+    shown = re.sub(r"<svg.*?</svg>|<pre.*?</pre>|<style>.*?</style>", "", page, flags=re.S)
+    assert not re.search(r"\d\.\d{5,}", shown)  # read-outs rounded as datasheets print
+    curve = pd.read_csv(out / "allan.csv")
+    assert (curve.allan_deviation_low_m_s2 < curve.allan_deviation_m_s2).all()
+    assert (curve.allan_deviation_m_s2 < curve.allan_deviation_high_m_s2).all()
     assert {"allan.csv", "part.toml", "report.html", "manifest.json"} <= {
         p.name for p in out.iterdir()}
     assert main(["characterize", str(log), "--out", str(out)]) == 0  # its own: replaced

@@ -9,10 +9,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
 from gfimu_design.reporting.html_page import MAX_COLUMNS
+from tests.io.test_characterize import RATE, UG, G, _log
 from tests.reporting.test_browser import (
     A4_PRINTABLE_PX,
     CHROMIUM,
@@ -30,6 +33,8 @@ COMMANDS = {
     "parts": (["parts", "--config", str(EXAMPLES / "unit.toml"), "--lever-arm", "100 mm"], 3,
               "Nothing fits as it stands: no part meets the sheet here"),
     "requirements": (["requirements"], 0, "Not buildable as it stands: no catalogue part"),
+    "characterize": (["characterize", "BENCH", "--range", "8 g"], 0,
+                     "Worst axis y: noise density N"),
 }
 pytestmark = pytest.mark.slow  # each report is a command's whole run (7-15 s)
 
@@ -37,9 +42,16 @@ pytestmark = pytest.mark.slow  # each report is a command's whole run (7-15 s)
 @pytest.fixture(scope="module")
 def pages(tmp_path_factory) -> dict[str, Path]:
     folder = tmp_path_factory.mktemp("command_reports")
+    bench = folder / "bench.csv"  # two axes of 10 minutes, one with a bias random walk
+    pd.DataFrame({"time [s]": np.arange(int(600 * RATE)) / RATE,
+                  "x [g]": _log(600.0, 25 * UG, 20 * UG, 1) / G,
+                  "y [mg]": _log(600.0, 60 * UG, 0.0, 2) / (1e-3 * G)}).to_csv(bench,
+                                                                             index=False)
     written = {}
     for name, (argv, status, _) in COMMANDS.items():
-        assert main([*argv, "--report", str(folder / name)]) == status, name
+        flag = "--out" if argv[0] == "characterize" else "--report"
+        argv = [str(bench) if arg == "BENCH" else arg for arg in argv]
+        assert main([*argv, flag, str(folder / name)]) == status, name
         written[name] = folder / name / "report.html"
     return written
 
@@ -49,6 +61,10 @@ def test_each_report_leads_with_its_decision_then_the_inputs_as_typed(pages, nam
     page = pages[name].read_text(encoding="utf-8")
     lead = re.search(r'<p class="lead">(.*?)</p>', page, re.S)
     assert lead and lead.group(1).startswith(COMMANDS[name][2]), lead
+    if name == "characterize":  # what the log says, then the read-outs, the entry last
+        assert (page.index('<p class="lead">') < page.index("<h2>Read-outs, by axis</h2>")
+                < page.index("<h2>Catalogue entry</h2>"))
+        return
     assert (page.index('<p class="lead">') < page.index("<h2>Inputs, as typed</h2>")
             < page.index("<h2>Results</h2>") < page.index("<h2>Detail: every input resolved"))
     typed = page[page.index("<h2>Inputs, as typed</h2>"):page.index("<h2>Results</h2>")]
@@ -63,7 +79,7 @@ def test_each_report_leads_with_its_decision_then_the_inputs_as_typed(pages, nam
 @pytest.mark.parametrize("name", COMMANDS)
 def test_no_results_table_is_wider_than_max_columns(pages, name):
     page = pages[name].read_text(encoding="utf-8")
-    results = page[page.index("<h2>Results</h2>"):]
+    results = page[page.find("<h2>Results</h2>"):]  # characterize's: the whole page
     for table in re.findall(r'<div class="scroll"><table>(.*?)</table>', results, re.S):
         header = table.split("</tr>")[0]
         assert header.count("<th>") <= MAX_COLUMNS, header

@@ -338,3 +338,12 @@ def test_a_studys_array_file_is_read_beside_the_study_and_recorded(tmp_path, mon
     manifest = json.loads((out / "manifest.json").read_text("utf-8"))
     assert manifest["study"]["inputs"][0]["path"] == str(expected)
     assert manifest["study"]["inputs"][0]["sha256"] == study.inputs[0]["sha256"]
+
+
+@pytest.mark.parametrize("study", STUDIES, ids=lambda path: path.stem)
+def test_no_committed_plot_prints_raw_mathtext(study):
+    """Log axes are labelled in plain numbers: the reports do not parse mathtext (a user's
+    '$' is drawn as typed), so matplotlib's '$\\mathdefault{10^{3}}$' labels would show as
+    such (they did, in three committed reports, before plots._plain_log_ticks)."""
+    page = (ROOT / "reports" / load_study(study).name / "report.html").read_text("utf-8")
+    assert "mathdefault" not in page
