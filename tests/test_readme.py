@@ -80,6 +80,7 @@ def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
     import openpyxl
 
     from gfimu_design.cli import main
+    from tests.io.test_workbook import assert_purchase_lines_hold
 
     monkeypatch.chdir(README.parent)
     text = README.read_text("utf-8")
@@ -120,6 +121,9 @@ def test_the_buyers_path_runs_as_the_readme_says(tmp_path, capsys, monkeypatch):
     rows = list(openpyxl.load_workbook(book)["Requirement"].iter_rows(values_only=True))
     verdicts = [row[10] for row in rows[1:] if row[10] is not None]
     assert verdicts and set(verdicts) <= {"pass", "nobody gives it"} and "pass" in verdicts
+    purchase = assert_purchase_lines_hold(openpyxl.load_workbook(book),
+                                          design["requirement"]["sheet"])
+    assert {row["pass/fail"] for row in purchase.values()} == set(verdicts)
     assert (out / "report.html").is_file() and (out / "design_sheet.csv").is_file()
     lever_arm = f"{design['lever_arm_m']!r} m"  # the design's own, to every digit
     assert main(["parts", "--config", "examples/order.toml", "--layout", "tetrahedron",

@@ -241,7 +241,7 @@ def _written(args, record: dict, tables: dict, params: tuple) -> str:
         from ..io.workbook import design_workbook_record, write_workbook
 
         path = write_workbook(design_workbook_record(record["design"], record["buy"]),
-                              args.out)
+                              args.out, typed_inputs(args))
         said.append(f"the chosen design's sheet is in {path}")
     elif args.out is not None:
         said.append("no design is ranked: no sheet written")

@@ -89,7 +89,7 @@ def _requirements(args):
             grid, tolerances, terms, args.method or "auto", lever_arm), args.report,
             {"requirements": record_row(record)},  # the record computed, not again
             lead=_first_line(row), typed=typed_inputs(args))
-    return _answer(row, args.out, report)
+    return _answer(row, args.out, report, typed_inputs(args))
 
 
 def _row(record: dict, witness, grid, tolerances, terms, args, at_lever_arm: bool) -> dict:
@@ -131,15 +131,15 @@ def _first_line(row: dict) -> str:
             + str(row.get("buildable_reason", "")))
 
 
-def _answer(row: dict, out: str | None, report=None) -> Output:
-    """The Output of a requirement record, its workbook written to ``out`` (if given) unless
-    the solver failed (values not to be trusted are not forwarded); ``report``, the report
-    folder written."""
+def _answer(row: dict, out: str | None, report=None, typed=()) -> Output:
+    """The Output of a requirement record, its workbook written to ``out`` (if given, with
+    the inputs as ``typed``) unless the solver failed (values not to be trusted are not
+    forwarded); ``report``, the report folder written."""
     status, wrote = row["status"], ""
     if out is not None and status in (*ACCEPTED, "infeasible"):
         from ..io.workbook import write_workbook
 
-        wrote = f"; the sheet is in {write_workbook(row, out)}"
+        wrote = f"; the sheet is in {write_workbook(row, out, typed)}"
     if report is not None:
         wrote += f"; the report is in {report}"
     if status == "infeasible":

@@ -1,9 +1,19 @@
 """The requirement sheet as an ``.xlsx`` workbook a buyer can forward (openpyxl).
 
-Three worksheets, each value in its datasheet unit beside its SI value (to 16 significant
-digits, as openpyxl writes numbers) and key (:mod:`gfimu_design.io.columns`), so that a
-reader and a tool read the same numbers:
+Four worksheets. The first is for purchasing; the others hold each value in its datasheet
+unit beside its SI value (to 16 significant digits, as openpyxl writes numbers) and key
+(:mod:`gfimu_design.io.columns`), so that a reader and a tool read the same numbers:
 
+``Purchase specification``
+    A header block to fill (project, revision, author, approval; the date and the tool
+    filled), the decision (the buy, or whether the sheet is buildable and why), then one row
+    per line a purchase order carries: the quantity asked, the limit as a number in the
+    datasheet's unit rounded as a datasheet prints it (3 significant digits, rounded the
+    strict way: a limit at most down, one at least up, so the rounded figure is never looser
+    than the sheet), the chosen part's figure in the same unit and pass/fail (for a chosen
+    design), what to read it against and what it means; then the calibration route, the
+    rates covered, and the inputs as the user typed them. Numbers stay numbers; A4
+    landscape, one page wide.
 ``Requirement``
     The buy sheet: for a chosen design (``choose --out``), the buy sentence and the design
     first (keys ``design.<key>``) and, on every line, what the design gives, by whom, and
@@ -28,6 +38,7 @@ buyer edited (a sheet of quotes added, a cell changed) is never lost
 
 from __future__ import annotations
 
+import math
 from datetime import date
 from pathlib import Path
 
@@ -179,6 +190,120 @@ def _ways_out(book, record: dict) -> None:
         _append(sheet, (*_cells(way["key"], way["value_si"]), way["text"]))
 
 
+PURCHASE_HEADER = ("item", "quantity", "requirement", "limit", "unit", "chosen part's figure",
+                   "pass/fail", "read it against", "what it means")
+PURCHASE_WIDTHS = {"A": 36, "B": 10, "C": 18, "D": 12, "E": 10, "F": 14, "G": 12, "H": 48,
+                   "I": 70}
+HEADER_FIELDS = ("Project", "Revision", "Date", "Author", "Approved by")
+AT_LEAST = ("measurement_range_m_s2", "noise_bandwidth_hz")
+"""Lines that are lower limits (≥); every other line of a sheet is an upper limit (≤)."""
+PRINTED_DIGITS = 3
+
+
+def strict_round(value: float, at_least: bool, digits: int = PRINTED_DIGITS) -> float:
+    """``value`` to ``digits`` significant digits, rounded so that it stays sufficient: up
+    for a lower limit (``at_least``), down for an upper one."""
+    if value == 0.0 or not math.isfinite(value):
+        return value
+    step = 10.0 ** (math.floor(math.log10(abs(value))) - digits + 1)
+    rounded = (math.ceil if at_least else math.floor)(value / step * (1 - 1e-12 if at_least
+                                                                          else 1 + 1e-12))
+    shown = float(f"{rounded * step:.{digits}g}")
+    if (shown < value) if at_least else (shown > value):  # the product's last bit
+        shown = float(f"{(rounded + (1 if at_least else -1)) * step:.{digits}g}")
+    return shown
+
+
+def _limit(key: str, value: float, given: float | None) -> tuple:
+    """(requirement text, limit, unit, SI value of one unit) of a sheet line: to
+    PRINTED_DIGITS, or as many more as keep a figure ``given`` that meets the limit on the
+    right side of it (a sheet re-solved around a part sits at the part's figure)."""
+    at_least = key in AT_LEAST
+    if key == "noise_bandwidth_hz":
+        unit, per = "Hz", 1.0
+    else:
+        kind = COLUMNS[key][1]
+        assert kind is not None, f"sheet line {key} has a unit"
+        unit, per = datasheet_unit(float(value), kind)
+    for digits in range(PRINTED_DIGITS, 16):
+        limit = strict_round(float(value) / per, at_least, digits)
+        if given is None or ((given < value) if at_least else (given > value)):
+            break  # no figure, or one that fails: the limit as a datasheet prints it
+        if (given / per >= limit) if at_least else (given / per <= limit):
+            break
+    return (f"{'≥' if at_least else '≤'} {limit:g} {unit}", limit, unit, per)
+
+
+def _purchase_header(sheet, record: dict, made: str) -> None:
+    """The block a purchasing office fills (project, revision, author, approval), the date,
+    the tool, and the decision this sheet carries."""
+    from openpyxl.styles import Alignment, Font
+
+    _append(sheet, ("Purchase specification: accelerometers of a gyro-free IMU",))
+    sheet["A1"].font = Font(bold=True, size=14)
+    filled = {"Date": date.today().isoformat()}
+    for field in HEADER_FIELDS:
+        _append(sheet, (field, filled.get(field, "")))
+        sheet.cell(sheet.max_row, 1).font = Font(bold=True)
+    design = record.get("design")
+    decision = design["buy"] if design else (
+        ("buildable: " if record.get("buildable") else "not buildable as it stands: ")
+        + str(record.get("buildable_reason", "")) if "buildable" in record
+        else f"{record.get('status', '')}: {record.get('reason') or ''}")
+    for label, text in (("Decision", decision), ("Made by", made)):
+        _append(sheet, (label, text))
+        sheet.cell(sheet.max_row, 1).font = Font(bold=True)
+        sheet.merge_cells(start_row=sheet.max_row, start_column=2, end_row=sheet.max_row,
+                          end_column=len(PURCHASE_HEADER))
+        sheet.cell(sheet.max_row, 2).alignment = Alignment(wrap_text=True, vertical="top")
+    sheet.row_dimensions[sheet.max_row - 1].height = 15 * (1 + len(decision) // 180)
+    _append(sheet, ())
+
+
+def _purchase_lines(sheet, record: dict) -> None:
+    """One row per sheet line: quantity, limit, the chosen part's figure and pass/fail."""
+    from openpyxl.styles import Alignment, Font
+
+    _append(sheet, PURCHASE_HEADER)
+    for cell in sheet[sheet.max_row]:
+        cell.font = Font(bold=True)
+    sheet.freeze_panes = f"A{sheet.max_row + 1}"
+    sheet.print_title_rows = f"{sheet.max_row}:{sheet.max_row}"
+    quantity = record.get("accelerometers")
+    for line in record.get("sheet") or ():
+        given = line.get("given_si")
+        text, limit, unit, per = _limit(line["key"], line["value_si"], given)
+        figure = "" if given is None else float(f"{given / per:.6g}")
+        verdict = PASSES[line["passes"]] if "passes" in line else ""
+        _append(sheet, (COLUMNS.get(line["key"], (line["key"],))[0], quantity, text, limit,
+                        unit, figure, verdict, line["read_against"], line["meaning"]))
+        for cell in sheet[sheet.max_row]:
+            cell.alignment = Alignment(wrap_text=True, vertical="top")
+
+
+def _purchase(book, record: dict, typed: tuple) -> None:
+    """The first worksheet: the purchase specification (module docstring)."""
+    sheet = book.create_sheet("Purchase specification")
+    for column, width in PURCHASE_WIDTHS.items():
+        sheet.column_dimensions[column].width = width
+    made = f"gfimu-design {__version__}, {date.today().isoformat()}"
+    _purchase_header(sheet, record, made)
+    _purchase_lines(sheet, record)
+    _append(sheet, ())
+    design = record.get("design") or {}
+    for label, value in (("calibration route", design.get("calibration_route")
+                          or record.get("calibration_route")),
+                         ("rates the sheet covers", record.get("rate_directions")),
+                         *((f"input, as typed: {what}", text) for what, text in typed)):
+        if value:
+            _append(sheet, (label, value))
+            sheet.merge_cells(start_row=sheet.max_row, start_column=2, end_row=sheet.max_row,
+                              end_column=len(PURCHASE_HEADER))
+            sheet.row_dimensions[sheet.max_row].height = 15 * (
+                str(value).count("\n") + 1 + len(str(value)) // 180)
+    _print_setup(sheet, made)
+
+
 def design_workbook_record(design: dict, buy: str) -> dict:
     """The record a chosen design's workbook is written from: its sheet's requirement
     record, with the design (and its buy sentence) under ``design``."""
@@ -186,9 +311,9 @@ def design_workbook_record(design: dict, buy: str) -> dict:
         **{key: value for key, value in design.items() if key != "requirement"}, "buy": buy}}
 
 
-def requirement_workbook(record: dict):
+def requirement_workbook(record: dict, typed: tuple[tuple[str, str], ...] = ()):
     """The workbook (openpyxl) of one requirement record (the JSON of ``requirements``; for
-    a chosen design, :func:`design_workbook_record`)."""
+    a chosen design, :func:`design_workbook_record`), with the inputs as ``typed``."""
     from openpyxl import Workbook
     from openpyxl.packaging.custom import StringProperty
 
@@ -197,17 +322,20 @@ def requirement_workbook(record: dict):
     book.properties.creator = WORKBOOK_CREATOR
     book.properties.title = "gfimu-design requirement sheet"
     book.custom_doc_props.append(StringProperty(name=WORKBOOK_FINGERPRINT, value=_PLACEHOLDER))
+    _purchase(book, record, typed)
     _requirement(book, record)
     _all_values(book, record)
     _ways_out(book, record)
     return book
 
 
-def write_workbook(record: dict, path: str | Path) -> Path:
-    """Write the workbook of ``record`` to ``path`` atomically, where the rules allow."""
+def write_workbook(record: dict, path: str | Path,
+                   typed: tuple[tuple[str, str], ...] = ()) -> Path:
+    """Write the workbook of ``record`` (the inputs as ``typed``) to ``path`` atomically,
+    where the rules allow."""
     target = check_workbook_file(path)
     with atomic_output(target, folder=False, recheck=check_workbook_file) as temporary:
-        requirement_workbook(record).save(temporary)
+        requirement_workbook(record, typed).save(temporary)
         _record_fingerprint(temporary)
     return target
 

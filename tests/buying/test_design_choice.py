@@ -311,6 +311,7 @@ def test_the_issue_example_is_no_longer_a_recommendation(capsys):
     assert not any(row["part"] == "ST IIS3DWB" for row in record["designs"])
 
 
+@pytest.mark.slow  # a whole command run or more (9-15 s): the full suite's
 def test_prices_in_different_currencies_are_not_compared():
     """Issue 37: a 600 JPY design was marked dominated by a 300 EUR one. With two currencies
     the cost is no Pareto axis (no exchange rate is invented), so a design is dominated only

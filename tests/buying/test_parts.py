@@ -163,6 +163,7 @@ def test_duplicate_part_name_refused(tmp_path):
     assert err.value.field == "part.name"
 
 
+@pytest.mark.slow  # a whole command run or more (9-15 s): the full suite's
 def test_parts_json_contract_and_own_catalogue(capsys, tmp_path):
     mine = tmp_path / "mine.toml"
     mine.write_text('[[part]]\nname = "My part"\naxes = 1\nranges = ["50 g"]\nsource = "mine"\n'

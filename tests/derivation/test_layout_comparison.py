@@ -58,6 +58,7 @@ def test_layouts_command(capsys):
     assert status == 2 and "--housing: expected either" in err
 
 
+@pytest.mark.slow  # a whole command run or more (9-15 s): the full suite's
 def test_requirements_and_sweep_name_the_layout_and_take_a_housing(capsys):
     status, data, _ = _json(capsys, "requirements", "--layout", "tetrahedron", "--housing",
                             "60 mm cube", "--bound", "paper", "--no-joint-sheet")

@@ -36,7 +36,7 @@ def _rows(sheet) -> dict[str, tuple]:
 def test_workbook_holds_the_json_values_with_meanings(capsys, tmp_path):
     status, record, book, err = _written(capsys, tmp_path)
     assert status == 0 and "the sheet is in" in err
-    assert book.sheetnames == ["Requirement", "All values"]
+    assert book.sheetnames == ["Purchase specification", "Requirement", "All values"]
     requirement = _rows(book["Requirement"])
     for line in record["sheet"]:
         row = requirement[line["key"]]
@@ -52,6 +52,73 @@ def test_workbook_holds_the_json_values_with_meanings(capsys, tmp_path):
     assert "budget_used" not in everything  # always 100 % where the budget binds: not shown
     assert requirement["bias_m_s2"][1].endswith("µg")  # datasheet units beside SI
     assert book.properties.creator == "gfimu-design"
+
+
+def purchase_lines(book) -> tuple[dict, dict]:
+    """The purchase tab's header block (field -> value) and its lines (item -> row dict)."""
+    rows = list(book["Purchase specification"].iter_rows(values_only=True))
+    at = next(i for i, row in enumerate(rows) if row[0] == "item")
+    header = {row[0]: row[1] for row in rows[1:at] if row[0]}
+    lines = {}
+    for row in rows[at + 1:]:
+        if row[0] is None:
+            break
+        lines[row[0]] = dict(zip(rows[at], row))
+    return header, lines
+
+
+def assert_purchase_lines_hold(book, sheet: list[dict]) -> dict:
+    """Every line of ``sheet`` on the purchase tab: its limit a number in its unit, never
+    looser than the sheet's SI value and within 1 % of it (3 significant digits), or to
+    more digits only where a passing part's figure sits between; a part's figure that
+    passes lies on the right side of the printed limit. Returns the lines."""
+    from gfimu_design.io.columns import COLUMNS
+    from gfimu_design.io.units import datasheet_unit
+
+    _, lines = purchase_lines(book)
+    assert len(lines) == len(sheet)
+    for entry in sheet:
+        row = lines[COLUMNS[entry["key"]][0]]
+        at_least = row["requirement"].startswith("≥")
+        per = 1.0 if row["unit"] == "Hz" else datasheet_unit(entry["value_si"],
+                                                            COLUMNS[entry["key"]][1])[1]
+        limit = row["limit"] * per
+        assert isinstance(row["limit"], (int, float)) and isinstance(row["quantity"], int)
+        assert (limit >= entry["value_si"]) if at_least else (limit <= entry["value_si"])
+        assert limit == pytest.approx(entry["value_si"], rel=1e-2)  # a unit of the 3rd digit
+        if row["pass/fail"] == "pass":
+            figure = row["chosen part's figure"]
+            assert (figure >= row["limit"]) if at_least else (figure <= row["limit"])
+    return lines
+
+
+def test_the_first_tab_is_a_purchase_specification(capsys, tmp_path):
+    """Issue 39 item 2: the header block to fill, the decision, one line per requirement
+    with its quantity and its limit rounded the strict way, in datasheet units, as numbers;
+    the tools' keys and SI values on the next tab, not here."""
+    status, record, book, _ = _written(capsys, tmp_path)
+    header, lines = purchase_lines(book)
+    assert list(header) == ["Project", "Revision", "Date", "Author", "Approved by",
+                            "Decision", "Made by"]
+    assert header["Project"] is None and header["Date"] is not None
+    assert header["Decision"].startswith(("buildable: ", "not buildable as it stands: "))
+    assert_purchase_lines_hold(book, record["sheet"])
+    assert {row["quantity"] for row in lines.values()} == {record["accelerometers"]}
+    text = " ".join(str(cell) for row in book["Purchase specification"].iter_rows(
+        values_only=True) for cell in row if cell is not None)
+    for key in ("bias_m_s2", "misalignment_tol_rad", "paper", "worst"):
+        assert key not in text  # for tools and developers: the next tab
+    assert "input, as typed: command" in text and "gfimu-design requirements" in text
+
+
+@pytest.mark.parametrize("value, at_least, printed", [
+    (195.13, False, 195.0), (195.13, True, 196.0), (6.818, False, 6.81), (13.83, True, 13.9),
+    (100.0, True, 100.0), (0.0009132, False, 0.000913), (84.13, False, 84.1),
+    (1.0, False, 1.0), (999.99, True, 1000.0)])
+def test_a_limit_is_rounded_the_strict_way(value, at_least, printed):
+    from gfimu_design.io.workbook import strict_round
+
+    assert strict_round(value, at_least) == printed
 
 
 @pytest.mark.slow

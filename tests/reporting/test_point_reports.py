@@ -9,6 +9,7 @@ import shutil
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from gfimu_design.cli import main
 from gfimu_design.io.study_files import load_study
@@ -61,6 +62,7 @@ def test_a_studys_parts_table_takes_the_users_catalogue_beside_the_study(tmp_pat
     assert table.verdict.notna().all()
 
 
+@pytest.mark.slow  # a whole command run or more (9-15 s): the full suite's
 def test_choose_writes_its_report_and_is_a_study_table_kind(tmp_path, capsys):
     """choose --report writes the designs table it printed; a study's ``choose`` table takes
     the same inputs (a catalogue beside the study, layouts, a housing)."""
