@@ -22,7 +22,7 @@ Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare 
 ``--format json`` prints one JSON object of SI values whose keys carry their unit (see
 :mod:`gfimu_design.io.columns`); ``csv`` the same as rows; ``table`` (default) is for people.
 
-One module per command group (``cmd_run``, ``cmd_verify``, ``cmd_array``,
+One module per command group (``cmd_init``, ``cmd_run``, ``cmd_verify``, ``cmd_array``,
 ``cmd_requirements``, ``cmd_parts``, ``cmd_choose``, ``cmd_layout``, ``cmd_characterize``,
 ``cmd_relations``), each a tuple ``COMMANDS`` of :class:`~.options.Command`; options shared
 by several in :mod:`.options` and :mod:`.request_options`; all rendering in
@@ -51,6 +51,7 @@ from . import (
     cmd_array,
     cmd_characterize,
     cmd_choose,
+    cmd_init,
     cmd_layout,
     cmd_parts,
     cmd_relations,
@@ -58,11 +59,11 @@ from . import (
     cmd_run,
     cmd_verify,
 )
-from .options import option_name
+from .options import GroupedParser, option_name
 from .output import PROG, render
 from .progress import SearchProgress
 
-COMMANDS = (*cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
+COMMANDS = (*cmd_init.COMMANDS, *cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
             *cmd_requirements.COMMANDS, *cmd_parts.COMMANDS, *cmd_choose.COMMANDS,
             *cmd_layout.COMMANDS,
             *cmd_characterize.COMMANDS,
@@ -136,9 +137,11 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
                            allow_abbrev=False, formatter_class=_HelpFormatter,
                            epilog=f"example:\n  {PROG} {command.example}")
         if only in (None, command.name):
-            command.setup(p)
-            p.add_argument("--format", choices=("table", "json", "csv"), default="table",
-                           help="output: table for people (default), json or csv for tools")
+            grouped = GroupedParser(p)
+            command.setup(grouped)
+            grouped.add_argument("--format", choices=("table", "json", "csv"), default="table",
+                                 help="output: table for people (default), json or csv for "
+                                      "tools")
         p.set_defaults(action=command.action)
     return parser
 

@@ -38,6 +38,53 @@ class Command:
     example: str  # one command line, shown under --help and parsed by the tests
 
 
+OPTION_GROUPS = {
+    "envelope (the motion and the accuracy asked; write them once: gfimu-design init FILE, "
+    "then --config FILE)": (
+        "--config", "--omega-min", "--rate-error", "--specific-force", "--omega-max",
+        "--angular-accel", "--noise-bandwidth", "--noise-sigmas"),
+    "design (the array and its size)": (
+        "--lever-arm", "--layout", "--array", "--housing", "--lever-arm-range", "--size-cost",
+        "--layouts"),
+    "grade (how the sheet is derived)": (
+        "--bound", "--bounds", "--yield-fraction", "--yield-model", "--convention",
+        "--combination", "--fix", "--limit", "--cost", "--method", "--no-joint-sheet",
+        "--smallest-feasible"),
+    "parts and calibration": (
+        "--range-headroom", "--temperature", "--routes", "--catalogue",
+        "--no-builtin-catalogue", "--assume"),
+    "where the work runs": ("--executor", "--scheduler", "--workers"),
+    "output": ("--out", "--report", "--format", "--quiet"),
+}
+"""The titled groups ``--help`` shows each command's options in (issue 39 item 6); an option
+in none is the command's own, listed first under "options"."""
+_GROUP_OF = {option: title for title, options in OPTION_GROUPS.items() for option in options}
+
+
+class GroupedParser:
+    """A command's parser as its setup sees it: each option added goes to its titled group
+    (OPTION_GROUPS), groups made in that order as options first need them."""
+
+    def __init__(self, parser):
+        self.parser = parser
+        self.groups: dict[str, object] = {}
+
+    def _group(self, option: str):
+        title = _GROUP_OF.get(option)
+        if title is None:
+            return self.parser
+        if title not in self.groups:
+            self.groups[title] = self.parser.add_argument_group(title)
+        return self.groups[title]
+
+    def add_argument(self, *names, **settings):
+        return self._group(names[0]).add_argument(*names, **settings)
+
+    def add_mutually_exclusive_group(self, first: str, **settings):
+        """A group of options of which one may be given, shown under ``first``'s title."""
+        return self._group(first).add_mutually_exclusive_group(**settings)
+
+
 def option_name(name: str) -> str:
     """The option of a field: ``lever_arm`` -> ``--lever-arm``."""
     return "--" + name.replace("_", "-")
@@ -107,7 +154,7 @@ def add_bound(parser, default=None):
 
 def add_array(parser):
     """``--layout NAME`` or ``--array FILE``."""
-    group = parser.add_mutually_exclusive_group()
+    group = parser.add_mutually_exclusive_group("--layout")
     group.add_argument("--layout", choices=tuple(LAYOUTS), default=None,
                        help="a built-in accelerometer layout (default six, Fig. 2)")
     group.add_argument("--array", metavar="FILE", default=None,

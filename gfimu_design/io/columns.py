@@ -203,6 +203,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "record_length_needed_s": ("record needed for that uncertainty (s)", None),
     "bias_random_walk_m_s2_per_rts": ("bias random walk K (m/s²/√s)", None),
     "catalogue_entry": ("catalogue entry", None),
+    "config_written": ("config file written", None),
     # arrays
     "layout": ("layout", None),
     "housing": ("housing the layout fits", None),

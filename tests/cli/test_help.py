@@ -4,6 +4,7 @@ that parses (issue 12, item 6)."""
 from __future__ import annotations
 
 import argparse
+import re
 import shlex
 
 import pytest
@@ -78,3 +79,46 @@ def test_bound_help_says_what_each_grade_is_and_how_long_joint_takes(capsys):
     for name, grade in GRADES.items():
         assert f"{name}: {grade.label}" in text
     assert re.search(rf"joint takes about {JOINT_DEFAULT_SECONDS} s", text)
+
+
+@pytest.mark.parametrize("name", ["requirements", "choose", "parts", "optimise-layout",
+                                  "sweep", "verify"])
+def test_options_are_grouped_envelope_design_grade_output(name, capsys):
+    """Issue 39 item 6: each option of OPTION_GROUPS under its group's title; what is left
+    under "options" is the command's own (at most 8 of them)."""
+    from gfimu_design.cli.options import OPTION_GROUPS
+
+    assert main([name, "--help"]) == 0
+    printed = capsys.readouterr().out
+    sections = {}
+    for block in printed.split("\n\n"):
+        title, _, body = block.partition(":\n")
+        sections[title.strip().splitlines()[-1]] = re.findall(r"^  (--[a-z-]+)", body, re.M)
+    for title, options in OPTION_GROUPS.items():
+        listed = [o for o in _subparser(name)._option_string_actions if o in options]
+        if listed:
+            assert set(listed) == set(sections[title]), title
+    assert len(sections["options"]) <= 8, sections["options"]
+
+
+def test_init_writes_the_envelope_once_and_every_command_reads_it(tmp_path, capsys):
+    """``init`` writes what was typed (and the defaults) to a config file that requirements
+    reads to the same sheet as the options themselves; it never replaces a file, and a bad
+    value writes nothing."""
+    import json
+
+    config = tmp_path / "unit.toml"
+    envelope = ["--omega-min", "2 rev/s", "--rate-error", "10 deg/s", "--specific-force", "2 g"]
+    assert main(["init", str(config), *envelope]) == 0
+    assert 'rate_error = "10 deg/s"' in config.read_text("utf-8")
+    capsys.readouterr()
+    sheets = []
+    for argv in (["--config", str(config)], envelope):
+        assert main(["requirements", "--bound", "paper", *argv, "--format", "json"]) == 0
+        sheets.append(json.loads(capsys.readouterr().out)["sheet"])
+    assert sheets[0] == sheets[1]
+    config.write_text("# mine\n", encoding="utf-8")
+    assert main(["init", str(config)]) == 2
+    assert config.read_text("utf-8") == "# mine\n"  # a file there is the user's: left whole
+    assert main(["init", str(tmp_path / "new.toml"), "--omega-min", "2 kg"]) == 2
+    assert "--omega-min" in capsys.readouterr().err and not (tmp_path / "new.toml").exists()
