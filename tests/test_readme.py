@@ -1,4 +1,4 @@
-"""README.md's Python example runs as written."""
+"""README.md's commands, and docs/python.md's Python example, run as written."""
 
 import math
 import re
@@ -11,11 +11,12 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 @pytest.mark.slow
 def test_readme_python_example_runs():
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text("utf-8"), re.DOTALL)
-    assert blocks, "README.md has no Python example"
+    python = README.parent / "docs" / "python.md"
+    blocks = re.findall(r"```python\n(.*?)```", python.read_text("utf-8"), re.DOTALL)
+    assert blocks, "docs/python.md has no Python example"
     namespace = {}
     for block in blocks:
-        exec(compile(block, str(README), "exec"), namespace)  # noqa: S102
+        exec(compile(block, str(python), "exec"), namespace)  # noqa: S102
     table = namespace["table"]
     assert len(table) == 40 and (table.status == "optimal").any() and set(table.bound) == {"tight"}
     sheet, ways = namespace["sheet"], namespace["ways_out"]

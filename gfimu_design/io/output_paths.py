@@ -1,7 +1,7 @@
 """Output paths: the rules that keep what a user owns, and atomic replacement of a report
 folder or a table file.
 
-The rules (README, "Output safety"):
+The rules (docs/outputs.md, "Output safety"):
 
 - A **report folder** (``run --out DIR``, default ``reports/NAME``) is written where the path
   is new, an empty folder, or a previous report of this tool: a folder whose

@@ -2,8 +2,8 @@
 :class:`~gfimu_design.buying.parts.Part` (SI).
 
 The built-in catalogue, ``gfimu_design/io/catalogue/accelerometers.toml`` (shipped with this
-module), holds the figures of each part as read in its datasheet (README.md gives the count,
-which its test checks); a user adds their own files in the same schema::
+module), holds the figures of each part as read in its datasheet; a user adds their own
+files in the same schema::
 
     [[part]]
     name = "ADI ADXL355"                  # required, unique across the catalogues
