@@ -58,6 +58,7 @@ if TYPE_CHECKING:  # what an IDE and a type checker see; at run time each loads 
     from .reporting.notebook import requirements as requirements
     from .reporting.notebook import sweep as sweep
     from .reporting.notebook import verify as verify
+    from .reporting.notebook_display import tradeoff_plot as tradeoff_plot
     from .reporting.report_folder import write_report as write_report
     from .reporting.studies import run_study as run_study
 
@@ -77,7 +78,7 @@ _API = {
     "choose": "reporting.notebook", "optimise_layout": "reporting.notebook",
     "DesignGrid": "derivation.design_points", "LeverArmDesign": "derivation.tolerances",
     "Executor": "execution.executors", "LocalExecutor": "execution.executors",
-    "DaskExecutor": "execution.executors",
+    "DaskExecutor": "execution.executors", "tradeoff_plot": "reporting.notebook_display",
 }
 """Public name -> the module (below this package) that defines it."""
 

@@ -211,12 +211,12 @@ def _local_workers(runner) -> bool:
     return described["executor"] == "local" and described["workers"] > 1
 
 
-def _sweep(args):
-    import pandas as pd
-
+def _checked_sweep(args):
+    """The sweep's request, refused where an option does nothing with it, and its outputs
+    checked before any work: (grid, tolerances, lever-arm range, file format or None)."""
     from ..derivation.sweep import check_in_memory
     from ..io.output_paths import check_table_file
-    from ..io.table_files import chunk_folder, table_format, write_table
+    from ..io.table_files import table_format
 
     grid, tolerances, lever_arm = request(args, True)
     purchase_terms(args)  # a config file's [purchase]: checked, though a sweep has no sheet
@@ -224,32 +224,75 @@ def _sweep(args):
         refuse_unused(args, ["method", "executor", "scheduler", "workers"], LEVER_ARM_SOLVED)
     if GRADES[grid.settings["bound"]].certified:
         refuse_unused(args, ["method"], "with --bound joint (solved by the exchange method)")
+    if args.out is not None and args.report is not None:
+        raise InputError("report", "no --out with it (a report holds the table in memory: "
+                                   "a sweep for a file is too big to report)", args.report,
+                         "--report")
+    check_report(args)
+    fmt = None
     if args.out is not None:  # before any work
         fmt = table_format(args.out)
         check_table_file(args.out, SWEEP_HEADER_START)
     else:
         check_in_memory(grid.count)
-    settings = {"layout": grid.layout_name,
-                **{name: grid.settings[name] for name in ("convention", "bound", "combination")},
-                "grade": GRADES[grid.settings["bound"]].label,
-                **({"grade_reason": grid.grade_reason} if grid.grade_reason else {})}
+    return grid, tolerances, lever_arm, fmt
+
+
+def _settings(grid) -> dict:
+    """What a sweep's record says of its grade and layout."""
+    return {"layout": grid.layout_name,
+            **{name: grid.settings[name] for name in ("convention", "bound", "combination")},
+            "grade": GRADES[grid.settings["bound"]].label,
+            **({"grade_reason": grid.grade_reason} if grid.grade_reason else {})}
+
+
+def _sweep_to_file(args, grid, tolerances, lever_arm, runner, fmt, local_workers, close):
+    """The sweep written to ``--out`` chunk by chunk, as they come: its counts."""
+    from ..io.table_files import chunk_folder, write_table
+
+    counts = dict.fromkeys(("points", "feasible_points", "infeasible_points",
+                            "pareto_points"), 0)
+    with chunk_folder(args.out, local_workers, close) as folder:
+        pairs = _tables(args, grid, tolerances, lever_arm, runner,
+                        functools.partial(_encoded, fmt=fmt, folder=folder))
+        write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)
+    return counts
+
+
+def _sweep_report(args, grid, tolerances, lever_arm, table) -> str:
+    """``--report DIR``: the sweep's report folder, with its page to explore; in words."""
+    from ..io.study_files import TableSpec
+    from ..reporting.report_folder import write_point_report
+
+    spec = TableSpec("sweep", "allocation", {
+        "grid": grid, "tolerances": tolerances, "lever_arm_range": lever_arm,
+        "method": args.method or "auto", "joint_beside": False, "terms": purchase_terms(args)})
+    written = write_point_report("sweep", "Sweep", [spec], args.report, {"sweep": table},
+                                 typed=typed_inputs(args))
+    return f"the report is in {written}"
+
+
+def _sweep(args):
+    import pandas as pd
+
+    grid, tolerances, lever_arm, fmt = _checked_sweep(args)
+    settings = _settings(grid)
     with executor(args) as pool:
-        local_workers = _local_workers(pool)
         runner = Progress(pool, "sweep")
         if args.out is not None:
-            counts = dict.fromkeys(("points", "feasible_points", "infeasible_points",
-                                    "pareto_points"), 0)
-            with chunk_folder(args.out, local_workers, pool.close) as folder:
-                pairs = _tables(args, grid, tolerances, lever_arm, runner,
-                                functools.partial(_encoded, fmt=fmt, folder=folder))
-                write_table(_summed(pairs, counts), args.out, SWEEP_HEADER_START)
+            counts = _sweep_to_file(args, grid, tolerances, lever_arm, runner, fmt,
+                                    _local_workers(pool), pool.close)
             return Output({**counts, **settings, "out": args.out},
                           **_infeasible_points(counts, f"points (the table is in {args.out})"))
         table = pd.concat(list(_tables(args, grid, tolerances, lever_arm, runner)),
                           ignore_index=True)
     rows, counts = plain_rows(table), _counts(table)
+    ending = _infeasible_points(counts, "points")
+    if args.report is not None:
+        said = _sweep_report(args, grid, tolerances, lever_arm, table)
+        ending["message"] = "; ".join(filter(None, [ending.get("message"), said]))
     return Output({**counts, **settings, "path": rows[0]["path"]}, rows, "points",
-                  row_keys=SWEEP_TABLE_KEYS, **_infeasible_points(counts, "points"))
+                  row_keys=SWEEP_TABLE_KEYS, **ending)
 
 
 def _setup_sweep(p):
@@ -258,6 +301,7 @@ def _setup_sweep(p):
                    help="write the table to this CSV or Parquet file (new, empty, or a table "
                         "this tool wrote: nothing else is replaced), chunks as they come, and "
                         "print only the counts")
+    add_report(p)
     add_executor(p)
 
 

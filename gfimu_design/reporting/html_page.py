@@ -435,20 +435,24 @@ def _check_tables(tables) -> None:
 def render_html(title: str, tables: dict[str, tuple[str, pd.DataFrame]], notes: str = "",
                 name: str = "report", params: dict[str, dict] | None = None,
                 tolerances: dict[str, dict] | None = None, created: str | None = None,
-                lead: str = "", typed: tuple[tuple[str, str], ...] = ()) -> str:
+                lead: str = "", typed: tuple[tuple[str, str], ...] = (),
+                explorers: dict[str, str] | None = None) -> str:
     """The report page for ``tables`` (name -> (kind, DataFrame)); user text is escaped.
 
     The page leads with the decision (``lead``, e.g. ``choose``'s buy, and each table's
     verdict), then the requirement sheets of single-point allocations (``tolerances``: name
     -> technology limits), the study's ``notes``, the inputs as ``typed`` ((what, text)
-    pairs), the tables, and last every input resolved (``params``: name -> resolved inputs;
-    tables of the same inputs listed once).
+    pairs), the tables (each linked to its page to explore, where ``explorers`` names one),
+    and last every input resolved (``params``: name -> resolved inputs; tables of the same
+    inputs listed once).
     """
     _check_tables(tables)
     env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
                              autoescape=True, keep_trailing_newline=True)
     views = [_table_view(table_name, kind, frame)
              for table_name, (kind, frame) in tables.items()]
+    for view in views:
+        view["explorer"] = (explorers or {}).get(view["name"])
     sheets = [_sheet_view(table_name, frame.iloc[0], (tolerances or {}).get(table_name))
               for table_name, (kind, frame) in tables.items()
               if kind == "allocation" and len(frame) == 1]

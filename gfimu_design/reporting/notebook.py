@@ -42,6 +42,7 @@ from ..io.parts_catalogue import load_catalogues
 from ..physics.grades import verified_bounds
 from ..simulation.defaults import DEFAULT_ADVERSARIAL, DEFAULT_SEED, DEFAULT_STATES, DEFAULT_UNITS
 from ..simulation.verification import verify_point
+from .notebook_display import DesignFrame, RequirementFrame
 
 Quantity = float | str
 """A quantity as an SI float, or as typed with its unit (``"25 mm"``, ``"2 dps"``)."""
@@ -186,7 +187,7 @@ def requirements(*, lever_arm: Quantity | None = None, omega_min: Quantity | Non
     designs, terms = _point(locals())
     record, witness = derive(designs, _tolerances(tolerances), terms,
                              joint_sheet=_flag(joint_sheet, "joint_sheet"))
-    return pd.DataFrame([{**record, "witness": witness}])
+    return RequirementFrame([{**record, "witness": witness}])
 
 
 def parts(*, lever_arm: Quantity | None = None, omega_min: Quantity | None = None,
@@ -248,6 +249,7 @@ def choose(*, omega_min: Quantity | None = None, rate_error: Quantity | None = N
     table, searched = choose_designs(designs, _tolerances(tolerances), terms, parts,
                                      load_routes(_paths(routes, "routes")), box,
                                      tuple(layouts) if layouts is not None else LAYOUTS, arrays)
+    table = DesignFrame(table)
     if searched["design"] is not None:
         table.attrs.update(design=searched["design"], buy=buy_text(searched["design"], box))
     return table

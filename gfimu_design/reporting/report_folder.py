@@ -33,6 +33,28 @@ def write_report(study, tables: dict[str, pd.DataFrame], out_dir: str | Path,
     return out_dir
 
 
+def _write_explorers(folder: Path, study, tables: dict[str, pd.DataFrame]) -> dict[str, str]:
+    """explore_NAME.html beside the report for each allocation table that is a trade-off to
+    explore (:mod:`.explorer`), its parts the built-in catalogue's; the files by table."""
+    from ..buying.purchase import PurchaseTerms
+    from ..io.parts_catalogue import load_catalogues
+    from .explorer import explorable, explorer_data, explorer_html
+
+    written: dict[str, str] = {}
+    for spec in study.tables:
+        frame = tables.get(spec.name)
+        if spec.kind != "allocation" or frame is None or "grid" not in spec.params \
+                or not explorable(frame):
+            continue
+        parts = load_catalogues()
+        data = explorer_data(frame, spec.params["grid"].designs(),
+                             spec.params.get("terms") or PurchaseTerms(), parts)
+        written[spec.name] = f"explore_{spec.name}.html"
+        (folder / written[spec.name]).write_text(
+            explorer_html(f"{study.title}: {spec.name}, to explore", data), encoding="utf-8")
+    return written
+
+
 def _seeds(study) -> dict[str, int]:
     """Every seed a run of ``study`` used: the installation search's (the ``search`` grade),
     the joint worst case's (the local search that starts each branch-and-bound of the
@@ -56,11 +78,14 @@ def _write_files(folder: Path, study, tables: dict[str, pd.DataFrame], executor)
             neutralised_frame(requirement_sheet(frame.iloc[0], specs[name]["tolerances"])).to_csv(
                 folder / f"{name}_sheet.csv", index=False)
             manifest_tables[name]["sheet_csv"] = f"{name}_sheet.csv"
+    explorers = _write_explorers(folder, study, tables)
+    for name, file in explorers.items():
+        manifest_tables[name]["explorer"] = file
     html = render_html(study.title, {n: (kinds[n], f) for n, f in tables.items()},
                        study.notes, study.name,
                        {n: displayed_params(p) for n, p in specs.items()},
                        {n: p.get("tolerances") for n, p in specs.items()},
-                       lead=study.lead, typed=study.typed)
+                       lead=study.lead, typed=study.typed, explorers=explorers)
     (folder / "report.html").write_text(html, encoding="utf-8")
     manifest = {"package": PACKAGE, "version": __version__,
                 "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),

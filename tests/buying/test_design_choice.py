@@ -137,6 +137,7 @@ def test_the_front_is_every_design_no_other_beats_on_every_objective():
     assert non_dominated(objectives).tolist() == [True, True, True, False, True]
 
 
+@pytest.mark.slow  # whole searches (5-8 s): the full suite's
 def test_priced_parts_put_cost_on_the_front(tmp_path):
     """Two parts that both meet 10 °/s, one ten times dearer and quieter (20 against 150
     µg/√Hz): with prices, the parts cost (packages × price) is a third objective; the dear

@@ -109,6 +109,7 @@ def test_reallocation_fixes_the_parts_figures_and_holds_the_budget():
     assert again["misalignment_tol_rad"] < sheet.misalignment_tol_rad  # noise is worse
 
 
+@pytest.mark.slow  # whole searches (5-8 s): the full suite's
 def test_infeasible_reallocation_says_why_and_ranking():
     designs = make_designs({"lever_arm": "0.05 m", "bound": "paper"})
     row = allocate(designs).iloc[0]

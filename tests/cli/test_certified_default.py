@@ -145,6 +145,7 @@ def test_a_root_sum_square_verification_leaves_the_joint_grade_out():
     assert "joint" not in set(table.bound) and set(table.bound) == {"paper", "tight", "search"}
 
 
+@pytest.mark.slow  # whole searches (5-8 s): the full suite's
 def test_a_small_sweep_is_in_the_joint_grade_and_its_row_is_the_requirements_sheet(capsys):
     """Issue 38, item 6: a sweep of 3 lever arms names no grade and gets the joint one; its
     row at 40 mm is the sheet requirements gives there (every line to 1 %, the exchange's

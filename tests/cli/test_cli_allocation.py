@@ -41,6 +41,7 @@ def test_requirements_defaults_json_contract(capsys):
 @pytest.mark.parametrize("layout, lost", [("six", "cannot resolve the rate where ω_x = 0, "
                                                    "ω_y = 0, ω_z = 0"),
                                           ("tetrahedron", "resolve the rate in every direction")])
+@pytest.mark.slow  # whole searches (5-8 s): the full suite's
 def test_every_sheet_states_the_rates_it_covers(capsys, layout, lost):
     """Issue 27, item 3: the effective region (|ω_j| ≥ ω*, paper §2) and the directions the
     array's readings cannot resolve (the six-unit's det J ∝ ω_xω_yω_z), in the JSON and

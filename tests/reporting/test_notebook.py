@@ -6,9 +6,11 @@ import ast
 import inspect
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 import gfimu_design as g
+from gfimu_design.io.units import ACCELERATION
 from gfimu_design.reporting import notebook
 
 INIT = Path(g.__file__)
@@ -113,6 +115,7 @@ def test_render_html_says_what_it_takes(tables):
     assert caught.value.field == "tables" and "DataFrame" in str(caught.value)
 
 
+@pytest.mark.slow  # whole searches (5-8 s): the full suite's
 def test_choose_in_a_notebook_carries_the_chosen_designs_record(tmp_path):
     """``g.choose`` gives the commands' record: ``attrs["design"]`` is the first row's design
     (part, layout, lever arm, route, certified bound), its sheet with pass/fail, and
@@ -128,3 +131,32 @@ def test_choose_in_a_notebook_carries_the_chosen_designs_record(tmp_path):
                                                      "certified_upper_rad_s"))
     assert table.attrs["buy"].startswith(f"buy {first.packages} × {first.part} (")
     assert all(line["passes"] is not False for line in design["requirement"]["sheet"])
+    shown = table._repr_html_()  # issue 39 item 3: led by the buy, then the sheet
+    assert shown.startswith(f"<p><b>Buy {first.packages} × {first.part} (")
+    assert shown.index("pass/fail") < shown.index(f"{len(table)} designs ranked")
+    assert isinstance(table.head(2), pd.DataFrame) and len(table.head(2)) == 2
+
+
+def test_a_requirement_shows_as_its_sheet_and_stays_a_dataframe():
+    """Issue 39 item 3: a notebook shows the requirement's sheet — each line in its
+    datasheet unit with its share of the worst error, the shares adding to 100 % — not
+    "[1 rows x 55 columns]"; every column is still there."""
+    import re
+
+    from gfimu_design.io.units import datasheet
+
+    sheet = g.requirements(lever_arm="40 mm", joint_sheet=False)
+    shown = sheet._repr_html_()
+    record = sheet.iloc[0]
+    assert len(sheet.columns) > 50 and record.status == "optimal"
+    assert f"<td>{datasheet(record.bias_m_s2, ACCELERATION, 4)}</td>" in shown
+    shares = [float(x) for x in re.findall(r"<td>([\d.]+) %</td>", shown)]
+    assert len(shares) == 6 and sum(shares) == pytest.approx(100.0, abs=0.3)  # 0.1 % each
+    assert type(sheet[["status"]]) is pd.DataFrame  # a slice is a plain frame
+
+
+def test_the_tradeoff_plot_draws_a_sweeps_front_and_budget_split():
+    table = g.sweep(lever_arm="5 mm:300 mm:10:log", bound="tight")
+    plot = g.tradeoff_plot(table)
+    assert len(plot.svgs) == 2 and all(svg.startswith("<svg") for svg in plot.svgs)
+    assert plot._repr_html_().count("<figure><svg") == 2
