@@ -45,9 +45,15 @@ SHOWN = {"allocation": ALLOCATION_SHOWN,
          "layouts": ("layout", "accelerometers", "lever_arm_m", "convention",
                      "rate_error_coefficient", "omega_minmin_rad_s", "accel_error_budget_m_s2",
                      "misalignment_coeff_m_s2_per_rad", "position_coeff_per_s2", "status",
-                     "cost_per_accelerometer", "cost")}
+                     "cost_per_accelerometer", "cost"),
+         "layout_optimisation": ("layout", "start", "accelerometers", "housing", "lever_arm_m",
+                                 "criterion", "criterion_value", "status", "reason", "cost",
+                                 "cost_ratio", *(TOLERANCE_KEYS[n] for n in TOLERANCES),
+                                 "crb_worst_component", "crb_largest", "crb_isotropic",
+                                 "rate_directions")}
 """The columns a report shows of a table of each kind (every column for other kinds; the CSV
-beside the report has them all)."""
+beside the report has them all: a layout's positions and axes are in its plot and its CSV,
+not written out in metres on the page)."""
 
 TRANSPOSE_COLUMNS = 6
 """A one-row table of more columns than this is shown transposed: a line per column."""
@@ -199,7 +205,8 @@ def verdict(kind: str, table: pd.DataFrame) -> str:
         return _choose_verdict(table)
     if kind == "layout_optimisation":
         first = table.iloc[0]
-        return (f"{first.layout}: {first.status}, cost {first.cost:.4g}, "
+        return (f"{first.layout}: {first.status}, tolerance cost {first.cost:.4g} (Σ weight·"
+                f"(reference/t)^exponent over the sheet's lines: relative, lower is cheaper), "
                 f"{first.cost_ratio:.3g}× the best built-in layout's; worst-direction "
                 f"Cramér–Rao bound {first.crb_worst_component:.3g} σ/(v·|ω|)")
     if kind == "layouts":

@@ -60,3 +60,15 @@ def test_the_contract_and_the_array_file(tmp_path, capsys):
     assert main([*argv[:-1], str(mine)]) == 2
     assert "did not write" in capsys.readouterr().err
     assert mine.read_text() == "[array]\n# mine\n"
+
+
+def test_the_report_says_what_the_cost_is_and_leaves_positions_to_the_plot(tmp_path):
+    """Issue 39: the report names what its cost is, and writes no positions in metres, nor
+    the witness, into its table (they are in the plot and the CSV)."""
+    out = tmp_path / "report"
+    assert main(["optimise-layout", "--accelerometers", "6", "--starts", "0", "--evaluations",
+                 "50", "--report", str(out)]) == 0
+    page = (out / "report.html").read_text("utf-8")
+    assert "tolerance cost" in page and "lower is cheaper" in page
+    results = page[page.index("<h2>Results</h2>"):page.index("<h2>Detail")]
+    assert "positions" not in results and "witness" not in results and "<svg" in results
