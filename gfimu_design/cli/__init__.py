@@ -24,9 +24,10 @@ Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare 
 
 One module per command group (``cmd_init``, ``cmd_run``, ``cmd_verify``, ``cmd_array``,
 ``cmd_requirements``, ``cmd_parts``, ``cmd_choose``, ``cmd_layout``, ``cmd_characterize``,
-``cmd_relations``), each a tuple ``COMMANDS`` of :class:`~.options.Command`; options shared
-by several in :mod:`.options` and :mod:`.request_options`; all rendering in
-:mod:`.output`. Heavy modules (pandas, cvxpy) load only in the commands that need them.
+``cmd_calibrate``, ``cmd_relations``), each a tuple ``COMMANDS`` of
+:class:`~.options.Command`; options shared by several in :mod:`.options` and
+:mod:`.request_options`; all rendering in :mod:`.output`. Heavy modules (pandas, cvxpy)
+load only in the commands that need them.
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ from ..errors import (
 from ..version import __version__
 from . import (
     cmd_array,
+    cmd_calibrate,
     cmd_characterize,
     cmd_choose,
     cmd_init,
@@ -66,7 +68,7 @@ from .progress import SearchProgress
 COMMANDS = (*cmd_init.COMMANDS, *cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
             *cmd_requirements.COMMANDS, *cmd_parts.COMMANDS, *cmd_choose.COMMANDS,
             *cmd_layout.COMMANDS,
-            *cmd_characterize.COMMANDS,
+            *cmd_characterize.COMMANDS, *cmd_calibrate.COMMANDS,
             *cmd_relations.COMMANDS)
 TRACEBACK_VARIABLE = "GFIMU_TRACEBACK"
 

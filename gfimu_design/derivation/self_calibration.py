@@ -1,0 +1,273 @@
+"""A built unit calibrated from its own recording (issue 40 item 1): each accelerometer's
+bias, scale factor, real sensing axis and real position, each with its standard deviation.
+
+**Static poses** (the unit at rest in K orientations). A reading is ``y_ik = m_i·g_k + b_i +
+noise``: m_i = s_i·a_i the accelerometer's scale factor times its real axis, b_i its bias,
+g_k gravity in the unit's frame at pose k, of known magnitude and unknown direction (the
+multi-position method). Alternating least squares: each pose's g_k from every accelerometer
+(then set to the known magnitude), each accelerometer's (m_i, b_i) from every pose, until
+nothing moves by more than STATIC_TOL. The frame is fixed as the rotation that best maps the
+estimated axes onto the nominal ones (Kabsch): a real unit's axes are known only to it.
+Each accelerometer's covariance is its least-squares one, σ_i²·(XᵀX)⁻¹ with σ_i from its own
+residuals over the poses (X = [g_kᵀ 1]); the poses' directions are taken as known (every
+accelerometer determines them together, 24 at a time).
+
+**Positions** (a rotating phase with a reference rate ω(t) from gyroscopes, not saturated).
+A rigid body's specific force at p is ``f(0) + ω×(ω×p) + ω̇×p = f(0) + K(t)·p``, so
+``y_i − b_i = m_iᵀ f(0) + m_iᵀ K(t) p_i``. With M the stacked m_iᵀ, the projector
+``P = I − M M⁺`` removes f(0) at every sample alike, leaving a linear least squares in the
+positions: ``P (y_t − b) = P D_t p``, D_t the block rows m_iᵀK(t). A common translation of
+every position is not observable (it is absorbed in f(0)): the minimum-norm solution keeps
+the nominal centroid. ω̇ is the central difference of ω (samples where it exceeds
+ALPHA_MAX_RAD_S2 are left out). The covariance is the least squares' σ²·(AᵀA)⁺ with σ from
+the residuals, inflated by their correlation time (CORRELATION_LAGS: neighbouring samples
+of a hand-rotated phase are not independent). Positions are taken only where the phase fits
+a rigid body (RIGID_RESIDUAL_M_S2); the gyroscopes' frame is taken as the accelerometers'
+(the rotation between them is not estimated: in simulation, where the real axes turn about
+2 mrad from nominal as a whole, the positions' errors are 1.4 times their stated σ).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+STATIC_TOL = 1e-10
+MAX_ITERATIONS = 500
+STILL_RATE_RAD_S = 0.05
+"""A sample is still where the reference rate is below this (3 °/s, the recordings' static
+phase) — or, without gyroscopes, where the readings' 1 s spread is below STILL_SPREAD."""
+STILL_SPREAD_M_S2 = 0.2
+STILL_WINDOW_S = 1.0
+MIN_POSE_S = 4.0
+"""The shortest still run taken as a pose (trimmed by POSE_TRIM_S at each end)."""
+POSE_TRIM_S = 1.0
+MIN_POSES = 9
+MIN_ROTATING_S = 5.0
+ROTATING_RATE_RAD_S = 1.0
+"""A sample is rotating where the reference rate exceeds this (and no gyroscope saturates)."""
+ALPHA_MAX_RAD_S2 = 200.0
+"""Rotating samples whose |ω̇| (the central difference of the reference rate) exceeds this
+are left out: at 62.5 Hz a hand's 1000 rad/s² changes ω by 16 rad/s between samples, and
+the difference quotient no longer gives the ω̇ the accelerometers felt."""
+CORRELATION_LAGS = 50
+RIGID_RESIDUAL_M_S2 = 0.2
+"""The largest rms residual of the rotating phase at which its positions are taken (about
+five times the shared recordings' noise): above it the phase does not fit a rigid body at
+the recording's rate, and its positions would be the fit's artefacts."""
+
+
+@dataclass
+class StaticFit:
+    """The static poses' solution: m (n, 3), b (n,), gravity per pose (K, 3), covariances
+    (n, 4, 4) of (m_i, b_i), and the residuals (K, n)."""
+
+    m: np.ndarray
+    b: np.ndarray
+    gravity: np.ndarray
+    covariance: np.ndarray
+    residuals: np.ndarray
+
+
+def still_runs(t: np.ndarray, readings: np.ndarray, rate: np.ndarray | None) -> list[slice]:
+    """The poses of a recording: runs of still samples of at least MIN_POSE_S, each trimmed
+    by POSE_TRIM_S at both ends (module constants)."""
+    dt = float(np.median(np.diff(t)))
+    window = max(int(round(STILL_WINDOW_S / dt)), 2)
+    if rate is not None:
+        still = np.linalg.norm(rate, axis=1) < STILL_RATE_RAD_S
+    else:
+        kernel = np.ones(window) / window
+        mean = np.apply_along_axis(np.convolve, 0, readings, kernel, "same")
+        square = np.apply_along_axis(np.convolve, 0, readings**2, kernel, "same")
+        still = np.sqrt(np.maximum(square - mean**2, 0)).max(axis=1) < STILL_SPREAD_M_S2
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], still.astype(int), [0]])))
+    trim = int(round(POSE_TRIM_S / dt))
+    return [slice(start + trim, stop - trim) for start, stop in zip(edges[::2], edges[1::2])
+            if (stop - start) * dt >= MIN_POSE_S]
+
+
+def _kabsch(estimated: np.ndarray, nominal: np.ndarray) -> np.ndarray:
+    """The rotation R minimising Σ |R·e_i − n_i|² over unit rows e_i, n_i."""
+    u, _, vt = np.linalg.svd(nominal.T @ estimated)
+    d = np.sign(np.linalg.det(u @ vt))
+    return u @ np.diag([1.0, 1.0, d]) @ vt
+
+
+def static_fit(means: np.ndarray, nominal_axes: np.ndarray, gravity_m_s2: float) -> StaticFit:
+    """The multi-position solution of the pose means (K, n) (module docstring)."""
+    poses, n = means.shape
+    m, b = nominal_axes.astype(float).copy(), np.zeros(n)
+    for _ in range(MAX_ITERATIONS):
+        g = np.linalg.lstsq(m, (means - b).T, rcond=None)[0].T
+        g *= gravity_m_s2 / np.linalg.norm(g, axis=1, keepdims=True)
+        x = np.column_stack([g, np.ones(poses)])
+        solution = np.linalg.lstsq(x, means, rcond=None)[0]  # (4, n)
+        moved = max(np.abs(solution[:3].T - m).max(), np.abs(solution[3] - b).max())
+        m, b = solution[:3].T, solution[3]
+        if moved < STATIC_TOL:
+            break
+    rotation = _kabsch(m / np.linalg.norm(m, axis=1, keepdims=True), nominal_axes)
+    m, g = m @ rotation.T, g @ rotation.T
+    residuals = means - g @ m.T - b
+    return StaticFit(m, b, g, static_covariance(m, g, residuals), residuals)
+
+
+def static_covariance(m: np.ndarray, g: np.ndarray, residuals: np.ndarray) -> np.ndarray:
+    """The covariance (n, 4, 4) of each (m_i, b_i) from the joint least squares of every
+    accelerometer's m_i, b_i and every pose's direction (two angles each): σ_i² from each
+    accelerometer's residuals (the degrees of freedom shared), (JᵀWJ)⁺ (the frame's three
+    rotations, not observable, left out as the minimum-norm solution leaves them)."""
+    poses, n = residuals.shape
+    dof = poses * n - 4 * n - 2 * poses + 3
+    variance = np.sum(residuals**2, axis=0) / max(dof, 1) * n
+    jacobian = np.zeros((poses, n, 4 * n + 2 * poses))
+    for i in range(n):
+        jacobian[:, i, 4 * i:4 * i + 3] = g
+        jacobian[:, i, 4 * i + 3] = 1.0
+    for k in range(poses):
+        tangent = np.linalg.svd(g[k][None, :])[2][1:]  # two directions across g_k
+        jacobian[k, :, 4 * n + 2 * k:4 * n + 2 * k + 2] = m @ tangent.T * np.linalg.norm(g[k])
+    weighted = (jacobian / np.sqrt(variance)[None, :, None]).reshape(poses * n, -1)
+    full = np.linalg.pinv(weighted.T @ weighted, rcond=1e-12, hermitian=True)
+    return np.array([full[4 * i:4 * i + 4, 4 * i:4 * i + 4] for i in range(n)])
+
+
+
+
+def _cross(v: np.ndarray) -> np.ndarray:
+    """[v]× for each row of v (T, 3) -> (T, 3, 3)."""
+    zero = np.zeros(len(v))
+    return np.stack([np.stack([zero, -v[:, 2], v[:, 1]], -1),
+                     np.stack([v[:, 2], zero, -v[:, 0]], -1),
+                     np.stack([-v[:, 1], v[:, 0], zero], -1)], 1)
+
+
+def _inflation(residuals: np.ndarray) -> float:
+    """How much correlated residuals (T, n) widen a least-squares σ: √(1 + 2 Σ ρ_k) over
+    the first CORRELATION_LAGS lags of their mean autocorrelation (at least 1)."""
+    centred = residuals - residuals.mean(axis=0)
+    denominator = np.sum(centred**2)
+    if denominator == 0:
+        return 1.0
+    rho = [np.sum(centred[k:] * centred[:-k]) / denominator
+           for k in range(1, min(CORRELATION_LAGS, len(centred) - 1))]
+    return float(np.sqrt(max(1.0 + 2.0 * np.sum(rho), 1.0)))
+
+
+def position_fit(readings: np.ndarray, rate: np.ndarray, alpha: np.ndarray, m: np.ndarray,
+                 b: np.ndarray, nominal: np.ndarray):
+    """The positions (n, 3) and their covariance (3n, 3n) from rotating samples ``readings``
+    (T, n) with the reference ``rate`` and its derivative ``alpha`` (T, 3 each), given the
+    static fit's m, b (module docstring); also the residuals' rms (m/s²)."""
+    samples = len(readings)
+    w = _cross(rate)
+    k = w @ w + _cross(alpha)  # (T, 3, 3)
+    n = len(m)
+    projector = np.eye(n) - m @ np.linalg.pinv(m)
+    rows = np.einsum("ic,tcd->tid", m, k)  # m_iᵀ K(t): (T, n, 3)
+    design = np.zeros((samples, n, 3 * n))
+    for i in range(n):
+        design[:, i, 3 * i:3 * i + 3] = rows[:, i]
+    projected = np.einsum("ij,tjk->tik", projector, design).reshape(-1, 3 * n)
+    target = ((readings - b) @ projector.T).reshape(-1)
+    normal = projected.T @ projected
+    offset = target - projected @ nominal.reshape(-1)
+    delta = np.linalg.lstsq(projected, offset, rcond=1e-10)[0]
+    null = np.kron(np.ones((n, 1)), np.eye(3)) / np.sqrt(n)  # the common translation
+    delta -= null @ (null.T @ delta)
+    residuals = (offset - projected @ delta).reshape(samples, n)
+    dof = max(samples * (n - 3) - (3 * n - 3), 1)
+    variance = np.sum(residuals**2) / dof * _inflation(residuals) ** 2
+    covariance = variance * np.linalg.pinv(normal, rcond=1e-10)
+    return nominal + delta.reshape(n, 3), covariance, float(np.sqrt(np.mean(residuals**2)))
+
+
+def reference_rate(gyro: np.ndarray, axes: np.ndarray, top: float):
+    """The rate (T, 3) in the unit's frame from gyroscope readings (T, m) about ``axes``, by
+    least squares; and which samples have a gyroscope at 99.9 % of its range ``top``."""
+    rate = np.linalg.lstsq(axes, gyro.T, rcond=None)[0].T
+    saturated = np.any(np.abs(gyro) >= 0.999 * top, axis=1)
+    return rate, saturated
+
+
+def _accelerometer(i: int, fit: StaticFit, nominal_axis: np.ndarray) -> dict:
+    """One accelerometer's bias, scale factor, axis and misalignment, each with its 1σ."""
+    m, cov = fit.m[i], fit.covariance[i]
+    scale = float(np.linalg.norm(m))
+    axis = m / scale
+    across = np.eye(3) - np.outer(axis, axis)
+    spread = np.linalg.eigvalsh(across @ cov[:3, :3] @ across).max()
+    return {"bias_m_s2": float(fit.b[i]), "bias_m_s2_sd": float(np.sqrt(cov[3, 3])),
+            "scale_factor": scale, "scale_factor_sd": float(np.sqrt(axis @ cov[:3, :3] @ axis)),
+            "axis": axis.tolist(),
+            "misalignment_rad": float(np.arccos(np.clip(axis @ nominal_axis, -1.0, 1.0))),
+            "misalignment_rad_sd": float(np.sqrt(max(spread, 0.0)) / scale)}
+
+
+def _position(i: int, positions, covariance, nominal) -> dict:
+    """One accelerometer's position and its distance from nominal, each with its 1σ."""
+    if positions is None:
+        return {"position_m": nominal[i].tolist(), "position_m_sd": None,
+                "position_error_m": None, "position_error_m_sd": None}
+    cov = covariance[3 * i:3 * i + 3, 3 * i:3 * i + 3]
+    error = positions[i] - nominal[i]
+    distance = float(np.linalg.norm(error))
+    direction = error / distance if distance > 0 else np.array([1.0, 0.0, 0.0])
+    return {"position_m": positions[i].tolist(),
+            "position_m_sd": np.sqrt(np.maximum(np.diag(cov), 0.0)).tolist(),
+            "position_error_m": distance,
+            "position_error_m_sd": float(np.sqrt(max(direction @ cov @ direction, 0.0)))}
+
+
+def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None,
+              gravity_m_s2: float) -> dict:
+    """The calibration of ``unit`` (io.unit_files.Unit) from a recording: times ``t`` (T,),
+    accelerometer readings (T, n) and gyroscope readings (T, m) or None (module docstring):
+    ``accelerometers`` (one record each), ``gravity_m_s2``, ``residual_rms_m_s2`` (the
+    static poses' after calibration), ``poses``, ``rotating_s``, and the positions' fit
+    residual; InputError where the recording cannot give them."""
+    from ..errors import InputError
+
+    nominal = unit.array
+    rate = saturated = None
+    if gyro is not None:
+        rate, saturated = reference_rate(gyro, unit.gyro_axes, unit.gyro_range_rad_s)
+    runs = still_runs(t, readings, rate)
+    if len(runs) < MIN_POSES:
+        raise InputError("recording", f"at least {MIN_POSES} static poses of {MIN_POSE_S:g} s or "
+                                      f"more (still: rate below {STILL_RATE_RAD_S} rad/s)",
+                         f"{len(runs)} poses")
+    fit = static_fit(np.array([readings[run].mean(axis=0) for run in runs]), nominal.axes,
+                     gravity_m_s2)
+    positions = covariance = None
+    rotating_s, residual = 0.0, None
+    why = "" if rate is not None else ("no reference rate in the recording (no gyroscopes "
+                                       "in the unit file): positions kept nominal")
+    if rate is not None:
+        alpha = np.gradient(rate, t, axis=0)
+        rotating = ((np.linalg.norm(rate, axis=1) > ROTATING_RATE_RAD_S) & ~np.asarray(saturated)
+                    & (np.linalg.norm(alpha, axis=1) < ALPHA_MAX_RAD_S2))
+        rotating_s = float(np.sum(rotating) * np.median(np.diff(t)))
+        if rotating_s < MIN_ROTATING_S:
+            raise InputError("recording", f"at least {MIN_ROTATING_S:g} s of rotation above "
+                                          f"{ROTATING_RATE_RAD_S} rad/s with no gyroscope "
+                                          "saturated (the positions need it)",
+                             f"{rotating_s:.3g} s")
+        positions, covariance, residual = position_fit(
+            readings[rotating], rate[rotating], alpha[rotating], fit.m, fit.b,
+            nominal.positions)
+        if residual > RIGID_RESIDUAL_M_S2:
+            why = (f"the rotating phase does not fit a rigid body: residual {residual:.3g} m/s² "
+                   f"rms (at most {RIGID_RESIDUAL_M_S2} taken); positions kept nominal")
+            positions = covariance = None
+    return {"accelerometers": [
+        {"column": unit.columns[i], **_accelerometer(i, fit, nominal.axes[i]),
+         **_position(i, positions, covariance, nominal.positions)}
+        for i in range(nominal.size)],
+        "gravity_m_s2": gravity_m_s2,
+        "residual_rms_m_s2": float(np.sqrt(np.mean(fit.residuals**2))),
+        "poses": len(runs), "rotating_s": rotating_s,
+        "rotating_residual_rms_m_s2": residual,
+        "positions_estimated": positions is not None, "positions_note": why}
