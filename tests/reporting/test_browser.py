@@ -109,3 +109,23 @@ def test_report_renders_in_chromium(tmp_path, study, plots):
     assert result.returncode == 0 and console_messages(result.stderr) == []
     data = shot.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000  # a page, not a blank
+
+
+EXPLORERS = sorted(str(path.relative_to(ROOT / "reports"))
+                   for path in (ROOT / "reports").glob("*/explore_*.html"))
+
+
+@pytest.mark.parametrize("explorer", EXPLORERS)
+@pytest.mark.slow
+def test_committed_explorers_fit_1280_px_and_run_quietly(tmp_path, explorer):
+    """Each committed page to explore: nothing overflows at 1280 px, its script runs with no
+    console message, and it has shown a point (its status filled in)."""
+    page = ROOT / "reports" / explorer
+    assert overflowing(page, tmp_path, 1280, print_layout=False) == "none"
+    dom = chromium(page, tmp_path / "profile", "--dump-dom")
+    assert dom.returncode == 0 and console_messages(dom.stderr) == []
+    assert '<p class="lead" id="status"></p>' not in dom.stdout  # the script filled it
+
+
+def test_there_are_committed_explorers():
+    assert len(EXPLORERS) == 3  # the lever-arm study's three sweeps
