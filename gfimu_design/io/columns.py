@@ -216,6 +216,13 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "rotating_residual_rms_m_s2": ("rotating phase's residual (rms)", ACCELERATION),
     "positions_estimated": ("positions estimated", None),
     "positions_note": ("positions", None),
+    "compared_samples": ("rotating samples compared (no gyroscope saturated)", None),
+    "error_median_rad_s": ("median error of |ω_j| against the gyroscopes", ANGULAR_RATE),
+    "error_p95_rad_s": ("95th percentile of that error", ANGULAR_RATE),
+    "inside_band_fraction": ("samples inside the predicted 3σ band", RATIO),
+    "saturated_samples": ("samples where a gyroscope saturates", None),
+    "median_rate_while_saturated_rad_s": ("median |ω| from the accelerometers there",
+                                           ANGULAR_RATE),
     # arrays
     "layout": ("layout", None),
     "housing": ("housing the layout fits", None),

@@ -41,6 +41,9 @@ class Unit:
     gyro_columns: tuple[str, ...] = ()
     gyro_axes: np.ndarray | None = None
     gyro_range_rad_s: float = np.inf
+    calibration: dict | None = None
+    """What ``calibrate --out`` wrote under ``[array.calibration]`` (key -> a value per
+    accelerometer; None for a unit never calibrated)."""
 
 
 def _names(raw, field: str, count: int | None) -> tuple[str, ...]:
@@ -49,6 +52,29 @@ def _names(raw, field: str, count: int | None) -> tuple[str, ...]:
         expected = f"{count} distinct column names" if count else "distinct column names"
         raise InputError(field, f"a list of {expected}", raw)
     return tuple(raw)
+
+
+CORRECTIONS = ("bias_m_s2", "scale_factor")
+"""The calibration lines that correct a reading, ``(y − bias)/scale``: each a list of one
+finite number per accelerometer (a positive one for the scale factor)."""
+
+
+def _calibration(raw, count: int) -> dict | None:
+    """``[array.calibration]`` checked where it corrects readings; None where absent."""
+    if raw is None:
+        return None
+    if not isinstance(raw, dict):
+        raise InputError("array.calibration", "a table of lists, one value per accelerometer",
+                         raw)
+    for key in CORRECTIONS:
+        values = raw.get(key)
+        ok = (isinstance(values, list) and len(values) == count
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                      and np.isfinite(v) for v in values))
+        if not ok or (key == "scale_factor" and min(values or [0.0]) <= 0):
+            raise InputError(f"array.calibration.{key}", f"{count} finite numbers"
+                             + (", each positive" if key == "scale_factor" else ""), values)
+    return raw
 
 
 def load_unit(path: str | Path) -> Unit:
@@ -60,9 +86,10 @@ def load_unit(path: str | Path) -> Unit:
             raise InputError("array.columns", "the recording's column of each accelerometer "
                                               "(a list, one per position)")
         columns = _names(config["columns"], "array.columns", array.size)
+        calibration = _calibration(config.get("calibration"), array.size)
         gyros = config.get("gyroscopes")
         if gyros is None:
-            return Unit(array, columns)
+            return Unit(array, columns, calibration=calibration)
         if not isinstance(gyros, dict):
             raise InputError("array.gyroscopes", "a table with columns and axes", gyros)
         gyro_columns = _names(gyros.get("columns"), "array.gyroscopes.columns", None)
@@ -75,7 +102,7 @@ def load_unit(path: str | Path) -> Unit:
         top = gyros.get("range")
         top = parse_quantity(top, ANGULAR_RATE, "array.gyroscopes.range") if top else np.inf
         return Unit(array, columns, gyro_columns,
-                    axes / np.linalg.norm(axes, axis=1, keepdims=True), top)
+                    axes / np.linalg.norm(axes, axis=1, keepdims=True), top, calibration)
     except InputError as err:
         raise err.at(f"{path}: {err.field}") from None
 

@@ -352,3 +352,32 @@ def contributors_plot(shares: list[dict], xlabel: str = "share of the change of 
     ax.set_xlim(0, max(values + [1.0]) * 1.18)
     ax.set(xlabel=xlabel, title=title)
     return _svg(fig)
+
+
+@_styled
+def rates_plot(t, omega, reference, sigma, saturated) -> str:
+    """A recording's rate from its accelerometers beside its gyroscopes' (|ω|, °/s, over
+    time; where a gyroscope saturates, shaded), and below, the error of each |ω_j| against
+    the gyroscopes with the predicted 3σ band."""
+    import matplotlib.pyplot as plt
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True)
+    top.plot(t, np.linalg.norm(omega, axis=1) / DEG_TO_RAD, linewidth=0.6,
+             label="accelerometers alone")
+    if reference is not None:
+        top.plot(t, np.linalg.norm(reference, axis=1) / DEG_TO_RAD, linewidth=0.6,
+                 label="gyroscopes")
+        top.fill_between(t, 0, 1, where=saturated, transform=top.get_xaxis_transform(),
+                         color="0.85", label="a gyroscope saturated")
+        error = np.abs(omega) - np.abs(reference)
+        for j, name in enumerate("xyz"):
+            bottom.plot(t, error[:, j] / DEG_TO_RAD, linewidth=0.4, label=f"|ω_{name}| error")
+        band = 3 * np.max(sigma, axis=1) / DEG_TO_RAD
+        bottom.fill_between(t, -band, band, color="0.8", alpha=0.6, label="predicted ±3σ")
+        bottom.set_ylim(-np.percentile(np.abs(error), 99) / DEG_TO_RAD * 1.5,
+                        np.percentile(np.abs(error), 99) / DEG_TO_RAD * 1.5)
+        bottom.legend(fontsize=7, ncol=2)
+    top.set(ylabel="|ω|, °/s", title="The rate from the accelerometers alone")
+    bottom.set(xlabel="time, s", ylabel="error, °/s")
+    top.legend(fontsize=7)
+    return _svg(fig)
