@@ -31,7 +31,8 @@ def _written(args, unit, record: dict) -> str:
     rows = record["accelerometers"]
     calibration = {key: [row[key] for row in rows] for key in (
         "bias_m_s2", "bias_m_s2_sd", "scale_factor", "scale_factor_sd", "misalignment_rad",
-        "misalignment_rad_sd", "position_error_m", "position_error_m_sd")}
+        "misalignment_rad_sd", "position_error_m", "position_error_m_sd",
+        "noise_density_m_s2_per_rthz")}
     text = unit_text(unit, f"{unit.array.size} accelerometers calibrated from "
                            f"{args.recording}", np.array([r["position_m"] for r in rows]),
                      np.array([r["axis"] for r in rows]), calibration)

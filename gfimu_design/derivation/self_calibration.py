@@ -227,7 +227,8 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
     accelerometer readings (T, n) and gyroscope readings (T, m) or None (module docstring):
     ``accelerometers`` (one record each), ``gravity_m_s2``, ``residual_rms_m_s2`` (the
     static poses' after calibration), ``poses``, ``rotating_s``, and the positions' fit
-    residual; InputError where the recording cannot give them."""
+    residual; each accelerometer's noise density at rest too (its median spread over the
+    poses, one-sided: σ = N·√(f/2)); InputError where the recording cannot give them."""
     from ..errors import InputError
 
     nominal = unit.array
@@ -262,9 +263,12 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
             why = (f"the rotating phase does not fit a rigid body: residual {residual:.3g} m/s² "
                    f"rms (at most {RIGID_RESIDUAL_M_S2} taken); positions kept nominal")
             positions = covariance = None
+    rate_hz = 1.0 / float(np.median(np.diff(t)))
+    spread = np.median([readings[run].std(axis=0) for run in runs], axis=0)
     return {"accelerometers": [
         {"column": unit.columns[i], **_accelerometer(i, fit, nominal.axes[i]),
-         **_position(i, positions, covariance, nominal.positions)}
+         **_position(i, positions, covariance, nominal.positions),
+         "noise_density_m_s2_per_rthz": float(spread[i] / np.sqrt(rate_hz / 2.0))}
         for i in range(nominal.size)],
         "gravity_m_s2": gravity_m_s2,
         "residual_rms_m_s2": float(np.sqrt(np.mean(fit.residuals**2))),

@@ -1,0 +1,111 @@
+"""The ``accept`` command: a built unit, as calibrated (``calibrate --out``), against the sheet
+it was bought against (``requirements --format json``): each line meets, fails or cannot
+tell at a stated confidence, and the unit's own certified worst case over the sheet's
+envelope (:mod:`gfimu_design.derivation.acceptance`)."""
+
+from __future__ import annotations
+
+from ..errors import EXIT_INFEASIBLE, InputError
+from .options import Command
+from .output import Output
+
+LINE_KEYS = ["key", "verdict", "limit_si", "estimate_si", "how"]
+ENVELOPE_KEYS = {"omega_min_rad_s": "omega_min", "rate_error_rad_s": "rate_error",
+                 "specific_force_m_s2": "specific_force", "omega_max_rad_s": "omega_max",
+                 "angular_accel_rad_s2": "angular_accel", "noise_bandwidth_hz":
+                 "noise_bandwidth", "noise_sigmas": "noise_sigmas"}
+"""The sheet's envelope (its JSON keys) as the design fields the unit is certified over."""
+
+
+def _sheet(path: str) -> dict:
+    """The sheet record (``requirements --format json``), with its lines and envelope."""
+    import json
+    from pathlib import Path
+
+    from ..io.toml_files import read_text
+
+    try:
+        record = json.loads(read_text(Path(path), "sheet"))
+    except ValueError as err:
+        raise InputError("sheet", "the JSON requirements --format json writes", path,
+                         note=str(err)[:120]) from None
+    if not (isinstance(record, dict) and isinstance(record.get("sheet"), list)
+            and all(isinstance(record.get(key), (int, float)) for key in ENVELOPE_KEYS)):
+        raise InputError("sheet", "a requirement record with its sheet and envelope ("
+                                  + ", ".join(ENVELOPE_KEYS) + ")", path)
+    lines = {line.get("key"): line.get("value_si") for line in record["sheet"]
+             if isinstance(line, dict)}
+    if not all(isinstance(v, (int, float)) for v in lines.values()):
+        raise InputError("sheet", "a sheet whose lines have numbers (value_si)", path)
+    return {"lines": lines, "envelope": {field: record[key]
+                                         for key, field in ENVELOPE_KEYS.items()}}
+
+
+def _confidence(args) -> float:
+    from ..io.fields import quantity
+    from ..io.units import RATIO
+
+    value = quantity(args.confidence, "confidence", RATIO)
+    if not 0.5 < value < 1.0:
+        raise InputError("confidence", "a fraction between 50 % and 100 % (e.g. '95 %')",
+                         args.confidence, "--confidence")
+    return value
+
+
+def _accept(args):
+    import numpy as np
+
+    from ..derivation.acceptance import certified, line_verdicts, verdict
+    from ..io import design_input
+    from ..io.unit_files import load_unit
+
+    confidence = _confidence(args)
+    unit = load_unit(args.unit)
+    if not unit.calibration or "misalignment_rad_sd" not in unit.calibration:
+        raise InputError("unit", "a unit calibrate --out wrote (with [array.calibration])",
+                         args.unit)
+    sheet = _sheet(args.sheet)
+    noise = float(np.max(unit.calibration.get("noise_density_m_s2_per_rthz", [np.nan])))
+    lines = line_verdicts(unit.calibration, sheet["lines"], noise, confidence)
+    designs = design_input.designs({"array": str(args.unit), "bound": "joint",
+                                    **{k: str(v) for k, v in sheet["envelope"].items()}})
+    found, witness = certified(designs, sheet["lines"], lines)
+    rate_error = float(sheet["envelope"]["rate_error"])
+    said = verdict(lines, found.upper, witness["rate_error_rad_s"], rate_error)
+    record = {"verdict": said, "confidence": confidence, "certified_upper_rad_s": found.upper,
+              "witness_rate_error_rad_s": witness["rate_error_rad_s"],
+              "rate_error_rad_s": rate_error}
+    return Output(record, lines, "lines", row_keys=LINE_KEYS, flat_rows=_shown(lines),
+                  exit_status=EXIT_INFEASIBLE if said == "rejected" else 0,
+                  message=f"{said} at {100 * confidence:g} % confidence")
+
+
+def _shown(lines: list[dict]) -> list[dict]:
+    """The lines as people read them: the line's label, its limit and the unit's figure in
+    the datasheet unit."""
+    from ..io.columns import COLUMNS
+    from ..io.units import datasheet
+
+    def text(key, value):
+        kind = COLUMNS.get(key, (key, None))[1]
+        return "" if value is None else (datasheet(value, kind, 3) if kind else f"{value:.3g}")
+
+    return [{**line, "key": COLUMNS.get(line["key"], (line["key"],))[0],
+             "limit_si": text(line["key"], line["limit_si"]),
+             "estimate_si": text(line["key"], line["estimate_si"])} for line in lines]
+
+
+def _setup_accept(p):
+    p.add_argument("unit", metavar="UNIT.toml", help="the unit as calibrate --out wrote it")
+    p.add_argument("--sheet", required=True, metavar="SHEET.json",
+                   help="the sheet it was bought against: requirements --format json "
+                        "(required)")
+    p.add_argument("--confidence", default="95 %", metavar="FRACTION",
+                   help="the confidence of each verdict")
+
+
+COMMANDS = (
+    Command("accept", "a built, calibrated unit against the sheet it was bought against: "
+                      "each line meets, fails or cannot tell, and its certified rate error",
+            _setup_accept, _accept, "accept unit.toml --sheet sheet.json --confidence '95 %'"),
+)
