@@ -24,7 +24,8 @@ Every quantity accepts units (``"10 mm"``, ``"5 rev/s"``, ``"0.1 mg"``); a bare 
 
 One module per command group (``cmd_init``, ``cmd_run``, ``cmd_verify``, ``cmd_array``,
 ``cmd_requirements``, ``cmd_parts``, ``cmd_choose``, ``cmd_layout``, ``cmd_characterize``,
-``cmd_calibrate``, ``cmd_rates``, ``cmd_accept``, ``cmd_relations``), each a tuple ``COMMANDS`` of
+``cmd_calibrate``, ``cmd_rates``, ``cmd_accept``, ``cmd_plan``,
+``cmd_relations``), each a tuple ``COMMANDS`` of
 :class:`~.options.Command`; options shared by several in :mod:`.options` and
 :mod:`.request_options`; all rendering in :mod:`.output`. Heavy modules (pandas, cvxpy)
 load only in the commands that need them.
@@ -57,6 +58,7 @@ from . import (
     cmd_init,
     cmd_layout,
     cmd_parts,
+    cmd_plan,
     cmd_rates,
     cmd_relations,
     cmd_requirements,
@@ -71,7 +73,7 @@ COMMANDS = (*cmd_init.COMMANDS, *cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_ar
             *cmd_requirements.COMMANDS, *cmd_parts.COMMANDS, *cmd_choose.COMMANDS,
             *cmd_layout.COMMANDS,
             *cmd_characterize.COMMANDS, *cmd_calibrate.COMMANDS, *cmd_rates.COMMANDS,
-            *cmd_accept.COMMANDS,
+            *cmd_accept.COMMANDS, *cmd_plan.COMMANDS,
             *cmd_relations.COMMANDS)
 TRACEBACK_VARIABLE = "GFIMU_TRACEBACK"
 

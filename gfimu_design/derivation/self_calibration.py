@@ -114,14 +114,18 @@ def static_fit(means: np.ndarray, nominal_axes: np.ndarray, gravity_m_s2: float)
     return StaticFit(m, b, g, static_covariance(m, g, residuals), residuals)
 
 
-def static_covariance(m: np.ndarray, g: np.ndarray, residuals: np.ndarray) -> np.ndarray:
+def static_covariance(m: np.ndarray, g: np.ndarray, residuals: np.ndarray | None = None,
+                      variance: np.ndarray | None = None) -> np.ndarray:
     """The covariance (n, 4, 4) of each (m_i, b_i) from the joint least squares of every
-    accelerometer's m_i, b_i and every pose's direction (two angles each): σ_i² from each
-    accelerometer's residuals (the degrees of freedom shared), (JᵀWJ)⁺ (the frame's three
-    rotations, not observable, left out as the minimum-norm solution leaves them)."""
-    poses, n = residuals.shape
-    dof = poses * n - 4 * n - 2 * poses + 3
-    variance = np.sum(residuals**2, axis=0) / max(dof, 1) * n
+    accelerometer's m_i, b_i and every pose's direction (two angles each): σ_i² of each pose
+    mean from each accelerometer's residuals (the degrees of freedom shared), or as given
+    (``variance``, (n,): a plan's), (JᵀWJ)⁺ (the frame's three rotations, not observable,
+    left out as the minimum-norm solution leaves them)."""
+    poses, n = len(g), len(m)
+    if variance is None:
+        assert residuals is not None, "residuals or a variance"
+        dof = poses * n - 4 * n - 2 * poses + 3
+        variance = np.sum(residuals**2, axis=0) / max(dof, 1) * n
     jacobian = np.zeros((poses, n, 4 * n + 2 * poses))
     for i in range(n):
         jacobian[:, i, 4 * i:4 * i + 3] = g
