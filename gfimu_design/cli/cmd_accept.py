@@ -6,41 +6,11 @@ envelope (:mod:`gfimu_design.derivation.acceptance`)."""
 from __future__ import annotations
 
 from ..errors import EXIT_INFEASIBLE, InputError
+from ..io.sheet_records import load_sheet
 from .options import Command
 from .output import Output
 
 LINE_KEYS = ["key", "verdict", "limit_si", "estimate_si", "how"]
-ENVELOPE_KEYS = {"omega_min_rad_s": "omega_min", "rate_error_rad_s": "rate_error",
-                 "specific_force_m_s2": "specific_force", "omega_max_rad_s": "omega_max",
-                 "angular_accel_rad_s2": "angular_accel", "noise_bandwidth_hz":
-                 "noise_bandwidth", "noise_sigmas": "noise_sigmas"}
-"""The sheet's envelope (its JSON keys) as the design fields the unit is certified over."""
-
-
-def _sheet(path: str) -> dict:
-    """The sheet record (``requirements --format json``), with its lines and envelope."""
-    import json
-    from pathlib import Path
-
-    from ..io.toml_files import read_text
-
-    try:
-        record = json.loads(read_text(Path(path), "sheet"))
-    except ValueError as err:
-        raise InputError("sheet", "the JSON requirements --format json writes", path,
-                         note=str(err)[:120]) from None
-    if not (isinstance(record, dict) and isinstance(record.get("sheet"), list)
-            and all(isinstance(record.get(key), (int, float)) for key in ENVELOPE_KEYS)):
-        raise InputError("sheet", "a requirement record with its sheet and envelope ("
-                                  + ", ".join(ENVELOPE_KEYS) + ")", path)
-    lines = {line.get("key"): line.get("value_si") for line in record["sheet"]
-             if isinstance(line, dict)}
-    if not all(isinstance(v, (int, float)) for v in lines.values()):
-        raise InputError("sheet", "a sheet whose lines have numbers (value_si)", path)
-    return {"lines": lines, "envelope": {field: record[key]
-                                         for key, field in ENVELOPE_KEYS.items()}}
-
-
 def _confidence(args) -> float:
     from ..io.fields import quantity
     from ..io.units import RATIO
@@ -64,7 +34,7 @@ def _accept(args):
     if not unit.calibration or "misalignment_rad_sd" not in unit.calibration:
         raise InputError("unit", "a unit calibrate --out wrote (with [array.calibration])",
                          args.unit)
-    sheet = _sheet(args.sheet)
+    sheet = load_sheet(args.sheet)
     noise = float(np.max(unit.calibration.get("noise_density_m_s2_per_rthz", [np.nan])))
     lines = line_verdicts(unit.calibration, sheet["lines"], noise, confidence)
     designs = design_input.designs({"array": str(args.unit), "bound": "joint",

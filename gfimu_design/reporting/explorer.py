@@ -4,7 +4,8 @@ the range needed, the cost and which catalogue parts remain feasible at that poi
 
 Self-contained: the sweep's rows, already in datasheet units, are embedded as JSON, and a
 page script of a few lines (no library: plotly, the one in the package lists, would put
-4.6 MB of script in every committed report for what a slider and a table do) shows the row
+4.8 MB of script — plotly 6.5.0's plotly.min.js, measured — in every committed report for
+what a slider and a table do) shows the row
 the sliders select. Each point's parts are checked as bought (:func:`gfimu_design.buying.
 parts.check`: range, bandwidth, noise, bias and scale factor against the sheet); a part
 whose range and bandwidth fit but not its other lines may still serve once the sheet is
