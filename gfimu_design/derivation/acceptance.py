@@ -70,6 +70,9 @@ def line_verdicts(calibration: dict, sheet: dict, noise_density: float,
                      {"verdict": UNKNOWN, "estimate_si": None,
                       "how": "positions not estimated: a rotating phase that fits a rigid "
                              "body (a rate table) would decide"})
+        elif key == "noise_density_m_s2_per_rthz" and not math.isfinite(noise_density):
+            found = {"verdict": UNKNOWN, "estimate_si": None,
+                     "how": "the unit file holds no noise density (calibrate it again)"}
         elif key == "noise_density_m_s2_per_rthz":
             found = {"verdict": MEETS if noise_density <= limit else FAILS,
                      "estimate_si": noise_density, "how": ""}

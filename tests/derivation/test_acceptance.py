@@ -54,6 +54,9 @@ def test_lines_a_recording_cannot_decide_are_said_so_and_the_verdict_follows():
     assert "positions not estimated" in lines["position_tol_m"]["how"]
     assert lines["bias_m_s2"]["verdict"] == UNKNOWN and "temperature" in lines["bias_m_s2"]["how"]
     assert lines["noise_density_m_s2_per_rthz"]["verdict"] == MEETS
+    unknown = {line["key"]: line for line in line_verdicts(calibration, sheet, float("nan"),
+                                                            0.95)}
+    assert unknown["noise_density_m_s2_per_rthz"]["verdict"] == UNKNOWN  # never invented
     assert verdict(list(lines.values()), 0.5, 0.4, 1.0) == "cannot tell"  # η undecided
     lines["position_tol_m"]["verdict"] = MEETS
     assert verdict(list(lines.values()), 0.5, 0.4, 1.0) == "accepted"
