@@ -66,15 +66,17 @@ def _plan(args):
                          "--confidence")
     if args.out is not None:
         check_table_file(args.out, ROUTE_HEADER)
-    found = plan(unit.array, _bench(args, unit, rate_hz), rate_hz, omega,
-                 sheet["misalignment_tol_rad"], sheet["position_tol_m"], confidence)
+    sigma_a = _bench(args, unit, rate_hz)
+    found = plan(unit.array, sigma_a, rate_hz, omega, sheet["misalignment_tol_rad"],
+                 sheet["position_tol_m"], confidence)
     said = ""
     if args.out is not None:
         with atomic_output(check_table_file(args.out, ROUTE_HEADER), folder=False) as file:
             file.write_text(route_text(found), encoding="utf-8")
         said = f"the route is in {args.out}: give it to parts or choose with --routes"
-    return Output({k: v for k, v in found.items()
-                   if k not in ("pose_directions", "rotation_axes")},
+    return Output({"rate_hz": rate_hz, "reading_noise_m_s2": sigma_a,  # what it assumed
+                   **{k: v for k, v in found.items()
+                      if k not in ("pose_directions", "rotation_axes")}},
                   message=said)
 
 
