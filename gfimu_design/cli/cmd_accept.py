@@ -11,6 +11,8 @@ from .options import Command
 from .output import Output
 
 LINE_KEYS = ["key", "verdict", "limit_si", "estimate_si", "how"]
+
+
 def _confidence(args) -> float:
     from ..io.fields import quantity
     from ..io.units import RATIO
@@ -27,9 +29,13 @@ def _accept(args):
 
     from ..derivation.acceptance import certified, line_verdicts, verdict
     from ..io import design_input
+    from ..io.output_paths import check_report_folder
     from ..io.unit_files import load_unit
+    from ..reporting.acceptance_report import reasons
 
     confidence = _confidence(args)
+    if args.report is not None:
+        check_report_folder(args.report, "--report")  # before any work
     unit = load_unit(args.unit)
     if not unit.calibration or "misalignment_rad_sd" not in unit.calibration:
         raise InputError("unit", "a unit calibrate --out wrote (with [array.calibration])",
@@ -45,9 +51,24 @@ def _accept(args):
     record = {"verdict": said, "confidence": confidence, "certified_upper_rad_s": found.upper,
               "witness_rate_error_rad_s": witness["rate_error_rad_s"],
               "rate_error_rad_s": rate_error}
-    return Output(record, lines, "lines", row_keys=LINE_KEYS, flat_rows=_shown(lines),
-                  exit_status=EXIT_INFEASIBLE if said == "rejected" else 0,
-                  message=f"{said} at {100 * confidence:g} % confidence")
+    shown = _shown(lines)
+    message = reasons(record, lines, {line["key"]: row["key"] for line, row in
+                                      zip(lines, shown, strict=True)})
+    if args.report is not None:
+        message += " " + _report(args, record, lines, shown)
+    return Output(record, lines, "lines", row_keys=LINE_KEYS, flat_rows=shown,
+                  exit_status=EXIT_INFEASIBLE if said == "rejected" else 0, message=message)
+
+
+def _report(args, record: dict, lines: list[dict], shown: list[dict]) -> str:
+    """``--report DIR``: the acceptance page and its lines, in words."""
+    from ..io.output_paths import atomic_output, check_report_folder
+    from ..reporting.acceptance_report import write_acceptance_report
+
+    folder = check_report_folder(args.report, "--report")
+    with atomic_output(folder, folder=True) as temporary:
+        write_acceptance_report(temporary, args.unit, args.sheet, record, lines, shown)
+    return f"The report is in {folder}."
 
 
 def _shown(lines: list[dict]) -> list[dict]:
@@ -72,10 +93,12 @@ def _setup_accept(p):
                         "(required)")
     p.add_argument("--confidence", default="95 %", metavar="FRACTION",
                    help="the confidence of each verdict")
+    p.add_argument("--report", metavar="DIR",
+                   help="also write a report folder: the verdict, every line, the bound")
 
 
 COMMANDS = (
     Command("accept", "a built, calibrated unit against the sheet it was bought against: "
                       "each line meets, fails or cannot tell, and its certified rate error",
-            _setup_accept, _accept, "accept unit.toml --sheet sheet.json --confidence '95 %'"),
+            _setup_accept, _accept, "accept unit.toml --sheet sheet.json --report reports/unit-1"),
 )

@@ -203,5 +203,12 @@ def datasheet(value: float, kind: Kind | None, digits: int = 4) -> str:
     if kind is None or kind.si_unit not in _DATASHEET or not math.isfinite(value):
         return ""
     label, unit = datasheet_unit(value, kind)
-    return f"0 {label}" if value == 0.0 else f"{value / unit:.{digits}g} {label}"
+    return f"0 {label}" if value == 0.0 else f"{significant(value / unit, digits)} {label}"
+
+
+def significant(value: float, digits: int) -> str:
+    """``value`` to ``digits`` significant digits as a datasheet prints it: never in
+    exponent form from 10^digits up (``3680``, not ``3.68e+03``)."""
+    text = f"{value:.{digits}g}"
+    return f"{float(text):.0f}" if "e+" in text else text
 

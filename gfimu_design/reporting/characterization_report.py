@@ -6,16 +6,15 @@ written atomically, where the folder is new, empty or a previous report of the t
 from __future__ import annotations
 
 import json
-from datetime import UTC, datetime
 from pathlib import Path
 
 import pandas as pd
 
-from ..io.output_paths import MANIFEST, PACKAGE, atomic_output, check_report_folder
+from ..io.output_paths import atomic_output, check_report_folder
 from ..io.spreadsheet_safety import neutralised_frame
-from ..io.strict_json import dumps
 from ..io.units import ACCELERATION, NOISE_DENSITY, datasheet
 from ..version import __version__
+from .page_files import render, write_manifest
 from .plots import allan_plot
 
 
@@ -74,13 +73,8 @@ def write_characterization(out_dir: str | Path, record: dict, axes: dict,
             (folder / "part.toml").write_text(entry, encoding="utf-8")
             files.append("part.toml")
         (folder / "report.html").write_text(_page(record, axes, entry), encoding="utf-8")
-        manifest = {"package": PACKAGE, "version": __version__,
-                    "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
-                    "characterization": {key: value for key, value in record.items()
-                                         if key != "axes"},
-                    "files": files}
-        (folder / MANIFEST).write_text(dumps(manifest, indent=2, default=str),
-                                       encoding="utf-8")
+        write_manifest(folder, {"characterization": {key: value for key, value in
+                                                     record.items() if key != "axes"}}, files)
     return out_dir
 
 
@@ -111,15 +105,10 @@ G_UNIT = 9.80665e-6
 
 def _page(record: dict, axes: dict, entry: str | None) -> str:
     """report.html: self-contained (inline SVG, no scripts), styled as every report."""
-    import jinja2
-
-    env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
-                             autoescape=True)
     worst = next(row for row in record["axes"] if row["axis"] == record["worst_axis"])
     lead = (f"Worst axis {record['worst_axis']}: "
             + "; ".join(f"{label} {value}" for label, value in axis_lines(worst)[:3]))
-    return env.get_template("characterization.html").render(
-        title=f"Characterization of {Path(record['log']).name}", record=record, lead=lead,
-        version=__version__, plot=allan_plot(axes), entry=entry,
-        axes=[(row["axis"], axis_lines(row)) for row in record["axes"]],
-        created=datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))
+    return render("characterization.html",
+                  title=f"Characterization of {Path(record['log']).name}", record=record,
+                  lead=lead, plot=allan_plot(axes), entry=entry,
+                  axes=[(row["axis"], axis_lines(row)) for row in record["axes"]])

@@ -4,14 +4,11 @@ datasheet units), rates.csv and a manifest, written into a folder the caller swa
 
 from __future__ import annotations
 
-from datetime import UTC, datetime
 from pathlib import Path
 
-from ..io.output_paths import MANIFEST, PACKAGE
 from ..io.spreadsheet_safety import neutralised_frame
-from ..io.strict_json import dumps
 from ..io.units import ACCELERATION, ANGULAR_RATE, datasheet
-from ..version import __version__
+from .page_files import render, write_manifest
 from .plots import rates_plot
 
 SUMMARY_LINES = (
@@ -39,20 +36,12 @@ def _lines(summary: dict) -> list[tuple[str, str]]:
 
 def write_rates_report(folder: Path, recording: str, t, found: dict, table) -> None:
     """report.html, rates.csv and manifest.json of the rates ``found`` into ``folder``."""
-    import jinja2
-
     neutralised_frame(table).to_csv(folder / "rates.csv", index=False)
-    env = jinja2.Environment(loader=jinja2.PackageLoader("gfimu_design.reporting", "templates"),
-                             autoescape=True)
-    page = env.get_template("rates.html").render(
-        title=f"Rates of {Path(recording).name} from its accelerometers alone",
-        lines=_lines(found["summary"]), version=__version__,
-        plot=rates_plot(t, found["omega"], found["reference"], found["sigma"],
-                        found["saturated"]),
-        created=datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"))
+    page = render("rates.html",
+                  title=f"Rates of {Path(recording).name} from its accelerometers alone",
+                  lines=_lines(found["summary"]),
+                  plot=rates_plot(t, found["omega"], found["reference"], found["sigma"],
+                                  found["saturated"]))
     (folder / "report.html").write_text(page, encoding="utf-8")
-    manifest = {"package": PACKAGE, "version": __version__,
-                "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
-                "recording": recording, "summary": found["summary"],
-                "files": ["rates.csv", "report.html"]}
-    (folder / MANIFEST).write_text(dumps(manifest, indent=2, default=str), encoding="utf-8")
+    write_manifest(folder, {"recording": recording, "summary": found["summary"]},
+                   ["rates.csv", "report.html"])

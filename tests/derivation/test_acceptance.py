@@ -8,6 +8,7 @@ import json
 import math
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from gfimu_design.cli import main
@@ -20,6 +21,7 @@ from gfimu_design.derivation.acceptance import (
     quantile,
     verdict,
 )
+from gfimu_design.reporting.acceptance_report import reasons
 
 ROOT = Path(__file__).resolve().parents[2]
 REAL = ROOT / "tests" / "data" / "mimu4444" / "exp1.csv.gz"
@@ -74,16 +76,20 @@ def unit_and_sheet(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_the_real_unit_against_a_sheet(unit_and_sheet, capsys):
+def test_the_real_unit_against_a_sheet(unit_and_sheet, capsys, tmp_path):
     """Experiment 1's unit against a sheet at its own size (13.4 mm, 60 °/s at 5 to 7 rev/s):
     its ε meets, its noise (IMU 4's noisy axis, 2.2 mg/√Hz) fails, η cannot be told (the
-    positions were not estimated): rejected, exit 3, with its certified bound."""
+    positions were not estimated): rejected, exit 3, with its certified bound; the report
+    leads with that verdict and its reasons, and fits the page in Chromium."""
     unit, sheet = unit_and_sheet
     assert main(["requirements", "--lever-arm", "13.4 mm",
                  "--rate-error", "60 deg/s", "--omega-min", "5 rev/s", "--omega-max",
                  "7 rev/s", "--format", "json"]) == 0
     sheet.write_text(capsys.readouterr().out, encoding="utf-8")
-    assert main(["accept", str(unit), "--sheet", str(sheet), "--format", "json"]) == 3
+    report = tmp_path / "report"
+    assert main(["accept", str(unit), "--sheet", str(sheet), "--format", "json",
+                 "--report", str(report)]) == 3
+    _check_report(report)
     record = json.loads(capsys.readouterr().out)
     lines = {line["key"]: line["verdict"] for line in record["lines"]}
     assert record["verdict"] == "rejected"
@@ -91,6 +97,48 @@ def test_the_real_unit_against_a_sheet(unit_and_sheet, capsys):
     assert lines["misalignment_tol_rad"] == MEETS and lines["position_tol_m"] == UNKNOWN
     assert lines["noise_density_m_s2_per_rthz"] == FAILS
     assert record["certified_upper_rad_s"] >= record["witness_rate_error_rad_s"] > 0
+
+
+def _check_report(report: Path) -> None:
+    """The accept report: the verdict and its reasons first, every line in lines.csv, and
+    nothing overflowing at 1280 px or on A4 in Chromium."""
+    from tests.reporting.test_browser import A4_PRINTABLE_PX, CHROMIUM, overflowing
+
+    assert sorted(path.name for path in report.iterdir()) == [
+        "lines.csv", "manifest.json", "report.html"]
+    page = (report / "report.html").read_text(encoding="utf-8")
+    lead = page[page.index('<p class="lead">'):page.index("</p>", page.index('class="lead"'))]
+    assert "Rejected at 95 % confidence: fails on noise density;" in lead
+    assert "the recording cannot tell residual position error η" in lead
+    assert page.index('class="lead"') < page.index("<h2>The sheet, line by line</h2>")
+    assert "e+0" not in page  # figures as a datasheet prints them
+    assert len(pd.read_csv(report / "lines.csv")) == 7
+    if CHROMIUM is not None:
+        for width, printed in ((1280, False), (A4_PRINTABLE_PX + 15, True)):
+            assert overflowing(report / "report.html", report.parent, width, printed) == "none"
+
+
+def test_the_verdict_sentence_names_what_fails_what_is_untold_and_the_bound():
+    record = {"verdict": "cannot tell", "confidence": 0.9, "certified_upper_rad_s": 0.01,
+              "witness_rate_error_rad_s": 0.005, "rate_error_rad_s": 0.02}
+    lines = [{"key": "position_tol_m", "verdict": UNKNOWN},
+             {"key": "misalignment_tol_rad", "verdict": MEETS},
+             {"key": "bias_m_s2", "verdict": UNKNOWN}]
+    said = reasons(record, lines, {"position_tol_m": "η", "misalignment_tol_rad": "ε",
+                                   "bias_m_s2": "bias"})
+    assert said == ("Cannot tell at 90 % confidence: the recording cannot tell η; certified "
+                    "worst rate error 0.573 °/s (a unit like it reaches 0.286 °/s) against "
+                    "Δω* 1.15 °/s. Left to the parts' datasheets: bias.")
+
+
+def test_a_report_folder_of_user_files_is_refused_before_any_work(unit_and_sheet, capsys,
+                                                                  tmp_path):
+    unit, sheet = unit_and_sheet
+    sheet.write_text(json.dumps({"sheet": []}), encoding="utf-8")
+    (tmp_path / "mine.txt").write_text("a user's file", encoding="utf-8")
+    assert main(["accept", str(unit), "--sheet", str(sheet), "--report", str(tmp_path)]) == 2
+    assert "--report" in capsys.readouterr().err  # refused before the sheet is even read
+    assert [path.name for path in tmp_path.iterdir()] == ["mine.txt"]
 
 
 @pytest.mark.parametrize("argv, says", [
