@@ -23,9 +23,13 @@ def _gravity(args) -> float:
 
 def _written(args, unit, record: dict) -> str:
     """The calibrated unit written to ``--out`` (its positions nominal where they were not
+    estimated; its gyroscopes' axes turned into the accelerometers' frame where that turn was
     estimated), in words."""
+    import dataclasses
+
     import numpy as np
 
+    from ..derivation.self_calibration import rotation_matrix
     from ..io.unit_files import unit_text, write_unit
 
     rows = record["accelerometers"]
@@ -33,6 +37,9 @@ def _written(args, unit, record: dict) -> str:
         "bias_m_s2", "bias_m_s2_sd", "scale_factor", "scale_factor_sd", "misalignment_rad",
         "misalignment_rad_sd", "position_error_m", "position_error_m_sd",
         "noise_density_m_s2_per_rthz")}
+    if record["gyro_frame_rad"] is not None:
+        turn = rotation_matrix(np.asarray(record["gyro_frame_rad"]))
+        unit = dataclasses.replace(unit, gyro_axes=unit.gyro_axes @ turn.T)
     text = unit_text(unit, f"{unit.array.size} accelerometers calibrated from "
                            f"{args.recording}", np.array([r["position_m"] for r in rows]),
                      np.array([r["axis"] for r in rows]), calibration)

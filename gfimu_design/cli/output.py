@@ -84,6 +84,9 @@ def _line(key: str, value, width: int) -> str:
         value = value["text"]
     if isinstance(value, float) and kind is None:
         return f"  {label:<{width}}  {value:.6g}"
+    if kind is not None and isinstance(value, list) and value and all(
+            isinstance(x, float) for x in value):  # a vector: each in its datasheet unit
+        return f"  {label:<{width}}  " + ", ".join(datasheet(x, kind, 3) for x in value)
     if kind is None or not isinstance(value, float):
         return f"  {label:<{width}}  {'' if value is None else value}"
     return f"  {label:<{width}}  {value:<14.6g} {kind.si_unit:<10} {datasheet(value, kind)}"

@@ -22,9 +22,16 @@ the nominal centroid. ω̇ is the central difference of ω (samples where it exc
 ALPHA_MAX_RAD_S2 are left out). The covariance is the least squares' σ²·(AᵀA)⁺ with σ from
 the residuals, inflated by their correlation time (CORRELATION_LAGS: neighbouring samples
 of a hand-rotated phase are not independent). Positions are taken only where the phase fits
-a rigid body (RIGID_RESIDUAL_M_S2); the gyroscopes' frame is taken as the accelerometers'
-(the rotation between them is not estimated: in simulation, where the real axes turn about
-2 mrad from nominal as a whole, the positions' errors are 1.4 times their stated σ).
+a rigid body (RIGID_RESIDUAL_M_S2).
+
+**The gyroscopes' frame.** The static fit fixes the accelerometers' frame; the gyroscopes'
+is their own, turned from it by a small rotation R (a board's IMUs are not aligned to the
+arcsecond, and the accelerometers' frame is only the best fit of their real axes to the
+nominal ones). The rate the accelerometers feel is ``R·ω_gyro``, so R's rotation vector is
+estimated with the positions, by Gauss–Newton (the model is linear in the positions; in the
+turn, ω → ω + δ×ω and ω̇ → ω̇ + δ×ω̇ for a small step δ), and the positions' covariance is
+their marginal one with R unknown. Without it, in simulation where the real axes turn about
+2 mrad from nominal as a whole, the positions' errors were 1.4 times their stated σ.
 """
 
 from __future__ import annotations
@@ -52,6 +59,11 @@ ALPHA_MAX_RAD_S2 = 200.0
 are left out: at 62.5 Hz a hand's 1000 rad/s² changes ω by 16 rad/s between samples, and
 the difference quotient no longer gives the ω̇ the accelerometers felt."""
 CORRELATION_LAGS = 50
+FRAME_ITERATIONS = 10
+FRAME_TOL_RAD = 1e-10
+POSITION_TOL_M = 1e-12
+"""Gauss–Newton on the positions and the reference frame's turn stops when its step is
+below these (it is linear in the positions: three or four steps)."""
 RIGID_RESIDUAL_M_S2 = 0.2
 """The largest rms residual of the rotating phase at which its positions are taken (about
 five times the shared recordings' noise): above it the phase does not fit a rigid body at
@@ -160,32 +172,86 @@ def _inflation(residuals: np.ndarray) -> float:
     return float(np.sqrt(max(1.0 + 2.0 * np.sum(rho), 1.0)))
 
 
+def rotation_matrix(theta: np.ndarray) -> np.ndarray:
+    """The rotation of rotation vector ``theta`` (rad), by Rodrigues' formula."""
+    angle = float(np.linalg.norm(theta))
+    if angle == 0.0:
+        return np.eye(3)
+    k = _cross((theta / angle)[None, :])[0]
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+
+def _frame_columns(rate, alpha, p, m, projector) -> np.ndarray:
+    """∂(P·[m_iᵀK(t)p_i])/∂δ_j of a small turn δ of the reference rate's frame (ω → ω + δ×ω,
+    ω̇ → ω̇ + δ×ω̇), j = x, y, z: (T, n, 3)."""
+    w = rate[:, None, :]
+    columns = []
+    for j in range(3):
+        e = np.eye(3)[j]
+        u, v = np.cross(e, rate)[:, None, :], np.cross(e, alpha)[:, None, :]
+        change = (np.cross(u, np.cross(w, p[None])) + np.cross(w, np.cross(u, p[None]))
+                  + np.cross(v, p[None]))
+        columns.append(np.einsum("ic,tic->ti", m, change) @ projector.T)
+    return np.stack(columns, axis=-1)
+
+
+def _rows(rate, alpha, m) -> np.ndarray:
+    """m_iᵀK(t), the row of each accelerometer's own position in its reading: (T, n, 3)."""
+    w = _cross(rate)
+    return np.einsum("ic,tcd->tid", m, w @ w + _cross(alpha))
+
+
+def _normal_equations(rows, frame, projector, residual):
+    """AᵀA and Aᵀr of the least squares in (positions, turn), A = [P·D, F], without
+    forming A: D is block-diagonal (row i of D_t is m_iᵀK(t) in block i), F and r are
+    projected already and P is a symmetric projector, so (P·D)ᵀ(P·D) has blocks
+    P_ik·Σ_t rows_tiᵀrows_tk and (P·D)ᵀF, (P·D)ᵀr are Σ_t rows_tiᵀ F_ti, Σ_t rows_tiᵀ r_ti."""
+    n = rows.shape[1]
+    positions = (projector[:, None, :, None] * np.einsum("tia,tkb->iakb", rows, rows))
+    cross = np.einsum("tia,tij->iaj", rows, frame).reshape(3 * n, 3)
+    normal = np.block([[positions.reshape(3 * n, 3 * n), cross],
+                       [cross.T, np.einsum("tij,tik->jk", frame, frame)]])
+    rhs = np.concatenate([np.einsum("tia,ti->ia", rows, residual).reshape(-1),
+                          np.einsum("tij,ti->j", frame, residual)])
+    return normal, rhs
+
+
 def position_fit(readings: np.ndarray, rate: np.ndarray, alpha: np.ndarray, m: np.ndarray,
                  b: np.ndarray, nominal: np.ndarray):
     """The positions (n, 3) and their covariance (3n, 3n) from rotating samples ``readings``
     (T, n) with the reference ``rate`` and its derivative ``alpha`` (T, 3 each), given the
-    static fit's m, b (module docstring); also the residuals' rms (m/s²)."""
-    samples = len(readings)
-    w = _cross(rate)
-    k = w @ w + _cross(alpha)  # (T, 3, 3)
-    n = len(m)
+    static fit's m, b (module docstring), with the rotation vector (3,) from the reference's
+    frame to the accelerometers' and its covariance (3, 3); also the residuals' rms (m/s²)."""
+    samples, n = readings.shape
     projector = np.eye(n) - m @ np.linalg.pinv(m)
-    rows = np.einsum("ic,tcd->tid", m, k)  # m_iᵀ K(t): (T, n, 3)
-    design = np.zeros((samples, n, 3 * n))
-    for i in range(n):
-        design[:, i, 3 * i:3 * i + 3] = rows[:, i]
-    projected = np.einsum("ij,tjk->tik", projector, design).reshape(-1, 3 * n)
-    target = ((readings - b) @ projector.T).reshape(-1)
-    normal = projected.T @ projected
-    offset = target - projected @ nominal.reshape(-1)
-    delta = np.linalg.lstsq(projected, offset, rcond=1e-10)[0]
+    target = (readings - b) @ projector.T
+    positions, turn = nominal.astype(float).copy(), np.eye(3)
     null = np.kron(np.ones((n, 1)), np.eye(3)) / np.sqrt(n)  # the common translation
-    delta -= null @ (null.T @ delta)
-    residuals = (offset - projected @ delta).reshape(samples, n)
-    dof = max(samples * (n - 3) - (3 * n - 3), 1)
-    variance = np.sum(residuals**2) / dof * _inflation(residuals) ** 2
-    covariance = variance * np.linalg.pinv(normal, rcond=1e-10)
-    return nominal + delta.reshape(n, 3), covariance, float(np.sqrt(np.mean(residuals**2)))
+    for _ in range(FRAME_ITERATIONS + 1):
+        w, a = rate @ turn.T, alpha @ turn.T
+        rows = _rows(w, a, m)
+        residual = target - np.einsum("tia,ia->ti", rows, positions) @ projector.T
+        normal, rhs = _normal_equations(rows, _frame_columns(w, a, positions, m, projector),
+                                        projector, residual)
+        inverse = np.linalg.pinv(normal, rcond=1e-12, hermitian=True)
+        step = inverse @ rhs
+        if np.abs(step[3 * n:]).max() < FRAME_TOL_RAD and \
+                np.abs(step[:3 * n]).max() < POSITION_TOL_M:
+            break  # the residuals, and the covariance, of the solution found
+        positions += (step[:3 * n] - null @ (null.T @ step[:3 * n])).reshape(n, 3)
+        turn = rotation_matrix(step[3 * n:]) @ turn
+    dof = max(samples * (n - 3) - (3 * n - 3) - 3, 1)
+    variance = np.sum(residual**2) / dof * _inflation(residual) ** 2
+    covariance = variance * inverse
+    return (positions, covariance[:3 * n, :3 * n], _rotation_vector(turn),
+            covariance[3 * n:, 3 * n:], float(np.sqrt(np.mean(residual**2))))
+
+
+def _rotation_vector(turn: np.ndarray) -> np.ndarray:
+    """The rotation vector of the rotation matrix ``turn`` (small angles: its skew part)."""
+    angle = np.arccos(np.clip((np.trace(turn) - 1.0) / 2.0, -1.0, 1.0))
+    axis = np.array([turn[2, 1] - turn[1, 2], turn[0, 2] - turn[2, 0], turn[1, 0] - turn[0, 1]])
+    return axis / 2.0 if angle < 1e-8 else axis * angle / (2.0 * np.sin(angle))
 
 
 def reference_rate(gyro: np.ndarray, axes: np.ndarray, top: float):
@@ -230,9 +296,11 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
     """The calibration of ``unit`` (io.unit_files.Unit) from a recording: times ``t`` (T,),
     accelerometer readings (T, n) and gyroscope readings (T, m) or None (module docstring):
     ``accelerometers`` (one record each), ``gravity_m_s2``, ``residual_rms_m_s2`` (the
-    static poses' after calibration), ``poses``, ``rotating_s``, and the positions' fit
-    residual; each accelerometer's noise density at rest too (its median spread over the
-    poses, one-sided: σ = N·√(f/2)); InputError where the recording cannot give them."""
+    static poses' after calibration), ``poses``, ``rotating_s``, the positions' fit
+    residual and ``gyro_frame_rad`` (the rotation vector from the gyroscopes' frame to the
+    accelerometers', with its 1σ per component; None where the positions were not taken);
+    each accelerometer's noise density at rest too (its median spread over the poses,
+    one-sided: σ = N·√(f/2)); InputError where the recording cannot give them."""
     from ..errors import InputError
 
     nominal = unit.array
@@ -246,7 +314,7 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
                          f"{len(runs)} poses")
     fit = static_fit(np.array([readings[run].mean(axis=0) for run in runs]), nominal.axes,
                      gravity_m_s2)
-    positions = covariance = None
+    positions = covariance = frame = frame_covariance = None
     rotating_s, residual = 0.0, None
     why = "" if rate is not None else ("no reference rate in the recording (no gyroscopes "
                                        "in the unit file): positions kept nominal")
@@ -260,13 +328,13 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
                                           f"{ROTATING_RATE_RAD_S} rad/s with no gyroscope "
                                           "saturated (the positions need it)",
                              f"{rotating_s:.3g} s")
-        positions, covariance, residual = position_fit(
+        positions, covariance, frame, frame_covariance, residual = position_fit(
             readings[rotating], rate[rotating], alpha[rotating], fit.m, fit.b,
             nominal.positions)
         if residual > RIGID_RESIDUAL_M_S2:
             why = (f"the rotating phase does not fit a rigid body: residual {residual:.3g} m/s² "
                    f"rms (at most {RIGID_RESIDUAL_M_S2} taken); positions kept nominal")
-            positions = covariance = None
+            positions = covariance = frame = frame_covariance = None
     rate_hz = 1.0 / float(np.median(np.diff(t)))
     spread = np.median([readings[run].std(axis=0) for run in runs], axis=0)
     return {"accelerometers": [
@@ -278,4 +346,7 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
         "residual_rms_m_s2": float(np.sqrt(np.mean(fit.residuals**2))),
         "poses": len(runs), "rotating_s": rotating_s,
         "rotating_residual_rms_m_s2": residual,
+        "gyro_frame_rad": None if frame is None else frame.tolist(),
+        "gyro_frame_rad_sd": None if frame_covariance is None else
+        np.sqrt(np.maximum(np.diag(frame_covariance), 0.0)).tolist(),
         "positions_estimated": positions is not None, "positions_note": why}

@@ -216,6 +216,8 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "reading_noise_m_s2": ("readings' noise σ per sample, N·√(f/2)", ACCELERATION),
     "rotating_s": ("rotating phase used (s)", None),
     "rotating_residual_rms_m_s2": ("rotating phase's residual (rms)", ACCELERATION),
+    "gyro_frame_rad": ("gyroscopes' frame to the accelerometers' (rotation vector)", ANGLE),
+    "gyro_frame_rad_sd": ("that rotation's σ, per component", ANGLE),
     "positions_estimated": ("positions estimated", None),
     "positions_note": ("positions", None),
     "confidence": ("confidence", RATIO),

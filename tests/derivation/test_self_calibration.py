@@ -5,7 +5,6 @@ poses are found and fit to their noise; what cannot be calibrated from is refuse
 
 from __future__ import annotations
 
-import dataclasses
 import gzip
 import json
 from pathlib import Path
@@ -13,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.spatial.transform import Rotation
 
 from gfimu_design.cli import main
 from gfimu_design.derivation.self_calibration import MIN_POSES, _kabsch, calibrate
@@ -25,28 +25,30 @@ EXAMPLE = ROOT / "examples" / "mimu4444.toml"
 G = 9.80665
 
 
-def _scores(seed: int, gyro_frame_is_truth: bool = False) -> dict[str, np.ndarray]:
+def _scores(seed: int) -> dict[str, np.ndarray]:
     """(estimate − truth)/σ of every parameter of a simulated unit, in the estimate's frame
     (the rotation that best maps the real axes onto the nominal ones; positions about their
-    centroid, which no recording fixes). With ``gyro_frame_is_truth``, the gyroscopes' axes
-    are given in that frame too."""
+    centroid, which no recording fixes), the gyroscopes' axes nominal in the unit's own frame
+    (so the turn between the frames, that rotation, is estimated too)."""
     t, readings, gyro, truth = recording(seed)
     rotation = _kabsch(truth["axes"], UNIT.array.axes)
-    unit = dataclasses.replace(UNIT, gyro_axes=UNIT.gyro_axes @ rotation.T) \
-        if gyro_frame_is_truth else UNIT
-    found = calibrate(t, readings, unit, gyro, G)["accelerometers"]
+    record = calibrate(t, readings, UNIT, gyro, G)
     axes = truth["axes"] @ rotation.T
     positions = truth["positions"] @ rotation.T
     positions += UNIT.array.positions.mean(axis=0) - positions.mean(axis=0)
-    scores: dict[str, list] = {"bias": [], "scale": [], "axis": [], "position": []}
-    for row, bias, scale, axis, position in zip(found, truth["bias"], truth["scale"], axes,
-                                                 positions):
+    scores: dict[str, list] = {"bias": [], "scale": [], "axis": [], "position": [],
+                               "frame": []}
+    for row, bias, scale, axis, position in zip(record["accelerometers"], truth["bias"],
+                                                 truth["scale"], axes, positions):
         scores["bias"].append((row["bias_m_s2"] - bias) / row["bias_m_s2_sd"])
         scores["scale"].append((row["scale_factor"] - scale) / row["scale_factor_sd"])
         across = np.asarray(row["axis"]) - axis  # the axis's error across it, per dof
         scores["axis"].append(np.linalg.norm(across) / row["misalignment_rad_sd"] / np.sqrt(2))
         scores["position"].extend((np.asarray(row["position_m"]) - position)
                                   / np.asarray(row["position_m_sd"]))
+    turn = Rotation.from_matrix(rotation).as_rotvec()  # gyroscopes' frame -> the estimate's
+    scores["frame"] = list((np.asarray(record["gyro_frame_rad"]) - turn)
+                           / np.asarray(record["gyro_frame_rad_sd"]))
     return {key: np.abs(values) for key, values in scores.items()}
 
 
@@ -60,19 +62,20 @@ def test_a_simulated_units_static_estimates_lie_within_3_sigma_of_the_truth():
 
 @pytest.mark.slow
 def test_the_stated_sigma_is_the_monte_carlo_spread():
-    """Six simulated units (each its own errors and noise): the rms of (estimate − truth)/σ
-    within 20 % of 1 for the bias, scale factor and axis, and ≥ 99 % of them within 3σ;
-    the positions too where the gyroscopes' frame is the accelerometers' (where it is not —
-    the real axes turned by about 2 mrad from nominal as a whole — the positions' rms score
-    is 1.4, measured: the rotation between the two frames is not yet estimated)."""
-    pooled: dict[str, list] = {"bias": [], "scale": [], "axis": [], "position": []}
+    """Six simulated units (each its own errors and noise, the real axes turned about 2 mrad
+    from nominal as a whole): the rms of (estimate − truth)/σ within 20 % of 1 for the bias,
+    scale factor, axis and position, and ≥ 99 % of them within 3σ; the turn between the
+    gyroscopes' frame and the accelerometers' within 3σ (18 components: rms within 40 %)."""
+    pooled: dict[str, list] = {"bias": [], "scale": [], "axis": [], "position": [],
+                               "frame": []}
     for seed in range(6):
-        for key, values in _scores(10 + seed, gyro_frame_is_truth=True).items():
+        for key, values in _scores(10 + seed).items():
             pooled[key].extend(values)
     for key, values in pooled.items():
         values = np.asarray(values)
-        assert np.mean(values <= 3) >= 0.99, key
-        assert np.sqrt(np.mean(values**2)) == pytest.approx(1.0, abs=0.2), key
+        assert np.mean(values <= 3) >= (0.99 if key != "frame" else 1.0), key
+        rms = np.sqrt(np.mean(values**2))
+        assert rms == pytest.approx(1.0, abs=0.2 if key != "frame" else 0.4), (key, rms)
 
 
 @pytest.fixture(scope="module")
