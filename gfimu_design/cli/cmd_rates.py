@@ -13,14 +13,17 @@ RATES_HEADER = "t_s,omega_x_rad_s"
 
 def _table(t, found):
     """The samples as a table: time, the rate from the accelerometers, the gyroscopes' and
-    the predicted 1σ (each per component), and whether a gyroscope saturates."""
+    the predicted 1σ, the rigid-body fit's rate and its own 1σ (each per component), the
+    fit's residual, and whether a gyroscope saturates."""
     import pandas as pd
 
     columns = {"t_s": t}
-    for name, key in (("omega", "omega"), ("reference", "reference"), ("sigma", "sigma")):
+    for name, key in (("omega", "omega"), ("reference", "reference"), ("sigma", "sigma"),
+                      ("rigid_omega", "rigid_omega"), ("rigid_sigma", "rigid_sigma")):
         if found[key] is not None:
             for j, axis in enumerate("xyz"):
                 columns[f"{name}_{axis}_rad_s"] = found[key][:, j]
+    columns["rigid_residual_m_s2"] = found["rigid_residual"]
     if found["saturated"] is not None:
         columns["saturated"] = found["saturated"]
     return pd.DataFrame(columns)
@@ -70,7 +73,7 @@ def _setup_rates(p):
                    help="the unit, calibrated (calibrate --out) or nominal (required)")
     p.add_argument("--out", metavar="FILE.csv",
                    help="also write every sample: time, the rate from the accelerometers, the "
-                        "gyroscopes', the predicted 1σ, saturated")
+                        "gyroscopes', the predicted 1σ, the rigid-body fit's, saturated")
     p.add_argument("--report", metavar="DIR",
                    help="also write a report folder: the plot and the summary")
 

@@ -236,6 +236,13 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "saturated_samples": ("samples where a gyroscope saturates", None),
     "median_rate_while_saturated_rad_s": ("median |ω| from the accelerometers there",
                                            ANGULAR_RATE),
+    "rigid_residual_median_m_s2": ("rigid-body fit: median residual of its samples",
+                                   ACCELERATION),
+    "rigid_error_median_rad_s": ("rigid-body fit: median error of |ω_j|", ANGULAR_RATE),
+    "rigid_error_p95_rad_s": ("rigid-body fit: 95th percentile of that error", ANGULAR_RATE),
+    "rigid_inside_band_fraction": ("rigid-body fit: samples inside its own 3σ band", RATIO),
+    "rigid_median_rate_while_saturated_rad_s": ("rigid-body fit: median |ω| where saturated",
+                                                 ANGULAR_RATE),
     # arrays
     "layout": ("layout", None),
     "housing": ("housing the layout fits", None),

@@ -355,27 +355,34 @@ def contributors_plot(shares: list[dict], xlabel: str = "share of the change of 
 
 
 @_styled
-def rates_plot(t, omega, reference, sigma, saturated) -> str:
-    """A recording's rate from its accelerometers beside its gyroscopes' (|ω|, °/s, over
-    time; where a gyroscope saturates, shaded), and below, the error of each |ω_j| against
-    the gyroscopes with the predicted 3σ band."""
+def rates_plot(t, found: dict) -> str:
+    """A recording's rate from its accelerometers (the estimator's and the rigid-body fit's)
+    beside its gyroscopes' (|ω|, °/s, over time; where a gyroscope saturates, shaded), and
+    below, the error of |ω| against the gyroscopes with the estimator's predicted 3σ band
+    and the fit's own (``found``: :func:`~gfimu_design.derivation.array_rates.array_rates`)."""
     import matplotlib.pyplot as plt
 
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True)
-    top.plot(t, np.linalg.norm(omega, axis=1) / DEG_TO_RAD, linewidth=0.6,
-             label="accelerometers alone")
+    reference = found["reference"]
+    for key, label in (("omega", "estimator (2), accelerometers alone"),
+                       ("rigid_omega", "rigid-body fit, accelerometers alone")):
+        top.plot(t, np.linalg.norm(found[key], axis=1) / DEG_TO_RAD, linewidth=0.6,
+                 label=label)
     if reference is not None:
         top.plot(t, np.linalg.norm(reference, axis=1) / DEG_TO_RAD, linewidth=0.6,
                  label="gyroscopes")
-        top.fill_between(t, 0, 1, where=saturated, transform=top.get_xaxis_transform(),
+        top.fill_between(t, 0, 1, where=found["saturated"], transform=top.get_xaxis_transform(),
                          color="0.85", label="a gyroscope saturated")
-        error = np.abs(omega) - np.abs(reference)
-        for j, name in enumerate("xyz"):
-            bottom.plot(t, error[:, j] / DEG_TO_RAD, linewidth=0.4, label=f"|ω_{name}| error")
-        band = 3 * np.max(sigma, axis=1) / DEG_TO_RAD
-        bottom.fill_between(t, -band, band, color="0.8", alpha=0.6, label="predicted ±3σ")
-        bottom.set_ylim(-np.percentile(np.abs(error), 99) / DEG_TO_RAD * 1.5,
-                        np.percentile(np.abs(error), 99) / DEG_TO_RAD * 1.5)
+        size = np.linalg.norm(reference, axis=1)
+        for key, band_key, label in (("omega", "sigma", "estimator (2)"),
+                                     ("rigid_omega", "rigid_sigma", "rigid-body fit")):
+            error = (np.linalg.norm(found[key], axis=1) - size) / DEG_TO_RAD
+            line, = bottom.plot(t, error, linewidth=0.4, label=f"{label}: |ω| error")
+            band = 3 * np.nan_to_num(np.max(found[band_key], axis=1)) / DEG_TO_RAD
+            bottom.fill_between(t, -band, band, color=line.get_color(), alpha=0.15,
+                                label=f"{label}: ±3σ")
+        spread = np.percentile(np.abs(np.linalg.norm(found["omega"], axis=1) - size), 99)
+        bottom.set_ylim(-1.5 * spread / DEG_TO_RAD, 1.5 * spread / DEG_TO_RAD)
         bottom.legend(fontsize=7, ncol=2)
     top.set(ylabel="|ω|, °/s", title="The rate from the accelerometers alone")
     bottom.set(xlabel="time, s", ylabel="error, °/s")

@@ -19,6 +19,13 @@ SUMMARY_LINES = (
     ("noise_sigma_m_s2", "readings' noise σ taken (their spread at rest)", ACCELERATION),
     ("saturated_samples", "samples where a gyroscope saturates", None),
     ("median_rate_while_saturated_rad_s", "median |ω| from the accelerometers there",
+     ANGULAR_RATE),
+    ("rigid_error_median_rad_s", "rigid-body fit: median error of |ω_j|", ANGULAR_RATE),
+    ("rigid_error_p95_rad_s", "rigid-body fit: 95th percentile of that error", ANGULAR_RATE),
+    ("rigid_inside_band_fraction", "rigid-body fit: samples inside its own 3σ band", None),
+    ("rigid_residual_median_m_s2", "rigid-body fit: median residual (readings' noise at rest "
+                                   "above)", ACCELERATION),
+    ("rigid_median_rate_while_saturated_rad_s", "rigid-body fit: median |ω| where saturated",
      ANGULAR_RATE))
 
 
@@ -29,7 +36,7 @@ def _lines(summary: dict) -> list[tuple[str, str]]:
         if value is None:
             continue
         text = (datasheet(value, kind, 3) if kind is not None else
-                f"{100 * value:.1f} %" if key == "inside_band_fraction" else f"{value:,}")
+                f"{100 * value:.1f} %" if key.endswith("inside_band_fraction") else f"{value:,}")
         shown.append((label, text))
     return shown
 
@@ -40,8 +47,7 @@ def write_rates_report(folder: Path, recording: str, t, found: dict, table) -> N
     page = render("rates.html",
                   title=f"Rates of {Path(recording).name} from its accelerometers alone",
                   lines=_lines(found["summary"]),
-                  plot=rates_plot(t, found["omega"], found["reference"], found["sigma"],
-                                  found["saturated"]))
+                  plot=rates_plot(t, found))
     (folder / "report.html").write_text(page, encoding="utf-8")
     write_manifest(folder, {"recording": recording, "summary": found["summary"]},
                    ["rates.csv", "report.html"])

@@ -26,7 +26,8 @@ REAL = ROOT / "tests" / "data" / "mimu4444" / "exp1.csv.gz"
 def test_a_calibrated_simulated_unit_stays_inside_its_predicted_band():
     """Seed 7 (16 poses, 40 s of rotation): calibrated, 97.9 % of the rotating samples inside
     the 3σ band (the noise carried through the estimator), against 84 % with its nominal
-    geometry and no correction; the goal is 95 %."""
+    geometry and no correction; the goal is 95 %. The rigid-body fit: 98.9 % inside its own
+    band, its median error 0.15 rad/s against the estimator's 0.67."""
     t, readings, gyro, _ = recording(7)
     rows = calibrate(t, readings, UNIT, gyro, 9.80665)["accelerometers"]
     array = AccelerometerArray(np.array([r["position_m"] for r in rows]),
@@ -38,6 +39,8 @@ def test_a_calibrated_simulated_unit_stays_inside_its_predicted_band():
     assert calibrated["inside_band_fraction"] >= 0.95
     assert calibrated["error_median_rad_s"] < nominal["error_median_rad_s"]
     assert calibrated["compared_samples"] > 3000 and calibrated["saturated_samples"] == 0
+    assert calibrated["rigid_inside_band_fraction"] >= 0.95
+    assert calibrated["rigid_error_median_rad_s"] < 0.5 * calibrated["error_median_rad_s"]
 
 
 @pytest.mark.slow
@@ -45,9 +48,9 @@ def test_on_the_real_recording_the_accelerometers_go_on_where_the_gyroscopes_sat
         tmp_path, capsys):
     """Experiment 1, calibrated from itself: about a thousand samples have a gyroscope at its
     ±2000 °/s rail, and there the accelerometers' rate goes on beyond it (median above
-    34.9 rad/s); the samples and the report are written. (Its agreement with the gyroscopes
-    below saturation is poor — median error about 5.5 rad/s, 29 % inside the band — because
-    the hand-rotated phase does not fit a rigid body at 62.5 Hz: calibrate says so.)"""
+    34.9 rad/s); the samples and the report are written. The estimator's agreement with the
+    gyroscopes below saturation is poor (median error 5.5 rad/s, 29 % inside its band); the
+    rigid-body fit's is 0.90 rad/s, 95.7 % inside its own band (the goal: 95 %)."""
     unit = tmp_path / "unit.toml"
     assert main(["calibrate", str(REAL), "--array", str(ROOT / "examples" / "mimu4444.toml"),
                  "--out", str(unit)]) == 0
@@ -59,6 +62,9 @@ def test_on_the_real_recording_the_accelerometers_go_on_where_the_gyroscopes_sat
     assert 500 < summary["saturated_samples"] < 5000
     assert summary["median_rate_while_saturated_rad_s"] > np.radians(2000)
     assert summary["compared_samples"] > 5000
+    assert summary["rigid_inside_band_fraction"] >= 0.95
+    assert summary["rigid_error_median_rad_s"] < 0.25 * summary["error_median_rad_s"]
+    assert summary["rigid_median_rate_while_saturated_rad_s"] > np.radians(2000)
     samples = pd.read_csv(out)
     assert len(samples) == summary["samples"] and samples.saturated.sum() == \
         summary["saturated_samples"]

@@ -1,0 +1,107 @@
+"""A rigid body's motion, sample by sample, from its accelerometers alone: the rate ω and
+its derivative ω̇ of every sample by nonlinear least squares on the reading model (1).
+
+A rigid body's reading at accelerometer i, less its bias, is ``m_iᵀ(f(t) + K(t)·p_i)`` with
+``K = ωωᵀ − |ω|²I + [ω̇]×`` (m_i its scale factor times its real axis, p_i its position, f
+the specific force at the origin). The projector ``P = I − M M⁺`` (M the stacked m_iᵀ)
+removes f at every sample alike, leaving six unknowns per sample, (ω, ω̇), in n − 3
+equations — where the tool's linear estimator (:mod:`gfimu_design.physics.estimator`)
+solves for the products ω_jω_k and ω̇ as if they were free (nine unknowns besides f).
+
+The start: the readings are linear in K (``m_iᵀ K p_i = (m_i ⊗ p_i)·vec K``), whose
+antisymmetric part is [ω̇]× and whose symmetric part less half its trace is ωωᵀ (ω up to its
+sign, which no reading shows); from there Levenberg–Marquardt, each sample its own damping
+(a step is taken only where it lowers that sample's residual). The covariance of each
+sample's (ω, ω̇) is σ_a²·(JᵀJ)⁻¹, σ_a the readings' noise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MOTION_ITERATIONS = 20
+"""Levenberg–Marquardt steps per sample: on the shared recordings the median error against
+the gyroscopes settles to 0.1 % by 15 (0.948, 0.908, 0.900, 0.899 rad/s at 5, 10, 15, 20)."""
+DAMPING_START = 1e-3
+
+
+def projector_of(m: np.ndarray) -> np.ndarray:
+    """P = I − M M⁺: what of the readings (n,) no specific force explains."""
+    return np.eye(len(m)) - m @ np.linalg.pinv(m)
+
+
+def initial_motion(target: np.ndarray, m: np.ndarray, p: np.ndarray,
+                   projector: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ω, ω̇) of every sample (T, 3 each) from the projected readings ``target`` (T, n) at
+    positions ``p`` (module docstring: K by linear least squares, then split)."""
+    features = np.einsum("ia,ib->iab", m, p).reshape(len(m), 9)  # (m_i ⊗ p_i)
+    k = np.linalg.lstsq(projector @ features, target.T, rcond=None)[0].T.reshape(-1, 3, 3)
+    skew = (k - k.transpose(0, 2, 1)) / 2.0
+    alpha = np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], axis=1)
+    symmetric = (k + k.transpose(0, 2, 1)) / 2.0
+    outer = symmetric - np.trace(symmetric, axis1=1, axis2=2)[:, None, None] / 2.0 * np.eye(3)
+    values, vectors = np.linalg.eigh(outer)
+    omega = vectors[:, :, -1] * np.sqrt(np.maximum(values[:, -1], 0.0))[:, None]
+    return omega, alpha
+
+
+def prediction(omega, alpha, m, p) -> np.ndarray:
+    """m_iᵀ K(t) p_i for every sample and accelerometer (T, n)."""
+    mw, pw = omega @ m.T, omega @ p.T  # (T, n): m_i·ω, p_i·ω
+    return (mw * pw - np.sum(omega**2, axis=1)[:, None] * np.sum(m * p, axis=1)
+            + alpha @ np.cross(p, m).T)  # (m_i·ω)(p_i·ω) − |ω|² m_i·p_i + ω̇·(p_i × m_i)
+
+
+def motion_jacobian(omega, alpha, m, p, projector) -> np.ndarray:
+    """The projected derivative of :func:`prediction` by each sample's (ω, ω̇): (T, n, 6)."""
+    mw, pw = m @ omega.T, p @ omega.T  # (n, T): m_i·ω, p_i·ω
+    mp = np.sum(m * p, axis=1)
+    d_omega = (mw.T[:, :, None] * p[None] + pw.T[:, :, None] * m[None]
+               - 2.0 * mp[None, :, None] * omega[:, None, :])
+    d_alpha = np.broadcast_to(np.cross(p, m)[None], d_omega.shape)
+    return np.matmul(projector, np.concatenate([d_omega, d_alpha], axis=2))
+
+
+def motion_fit(target: np.ndarray, m: np.ndarray, p: np.ndarray, projector: np.ndarray,
+               omega: np.ndarray, alpha: np.ndarray):
+    """(ω, ω̇) of every sample refined from (``omega``, ``alpha``) by Levenberg–Marquardt
+    on the projected readings ``target`` (T, n) (module docstring); also each sample's
+    residuals (T, n) and JᵀJ (T, 6, 6) at the solution."""
+    damping = np.full(len(target), DAMPING_START)
+    residual = target - prediction(omega, alpha, m, p) @ projector.T
+    cost = np.sum(residual**2, axis=1)
+    for _ in range(MOTION_ITERATIONS):
+        jacobian = motion_jacobian(omega, alpha, m, p, projector)
+        transposed = jacobian.transpose(0, 2, 1)
+        normal = transposed @ jacobian
+        damped = normal + damping[:, None, None] * (
+            np.diagonal(normal, axis1=1, axis2=2)[:, :, None] * np.eye(6))
+        step = np.linalg.solve(damped, transposed @ residual[..., None])
+        new_omega, new_alpha = omega + step[:, :3, 0], alpha + step[:, 3:, 0]
+        new_residual = target - prediction(new_omega, new_alpha, m, p) @ projector.T
+        new_cost = np.sum(new_residual**2, axis=1)
+        better = new_cost < cost
+        omega = np.where(better[:, None], new_omega, omega)
+        alpha = np.where(better[:, None], new_alpha, alpha)
+        residual = np.where(better[:, None], new_residual, residual)
+        cost = np.where(better, new_cost, cost)
+        damping = np.where(better, damping / 3.0, damping * 4.0)
+    jacobian = motion_jacobian(omega, alpha, m, p, projector)
+    return omega, alpha, residual, jacobian.transpose(0, 2, 1) @ jacobian
+
+
+def rigid_rates(readings: np.ndarray, m: np.ndarray, p: np.ndarray, sigma_a: float) -> dict:
+    """Every sample's ω (T, 3, up to its sign) and ω̇ from corrected ``readings`` (T, n) of
+    accelerometers ``m`` at ``p``, each ω's 1σ per component (T, 3; NaN where ω is not
+    determined, at rest) for readings of noise ``sigma_a``, and each sample's rms residual
+    (T,) over its n projected components."""
+    projector = projector_of(m)
+    target = readings @ projector.T
+    omega, alpha = initial_motion(target, m, p, projector)
+    omega, alpha, residual, normal = motion_fit(target, m, p, projector, omega, alpha)
+    determined = np.linalg.cond(normal) < 1e12  # at rest ω is not (its derivative is 0)
+    covariance = np.full_like(normal, np.nan)
+    covariance[determined] = sigma_a**2 * np.linalg.inv(normal[determined])
+    sigma = np.sqrt(np.maximum(np.diagonal(covariance, axis1=1, axis2=2)[:, :3], 0.0))
+    return {"omega": omega, "alpha": alpha, "sigma": sigma,
+            "residual_rms_m_s2": np.sqrt(np.mean(residual**2, axis=1))}
