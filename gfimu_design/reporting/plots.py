@@ -354,15 +354,36 @@ def contributors_plot(shares: list[dict], xlabel: str = "share of the change of 
     return _svg(fig)
 
 
+RATES_WINDOW_S = 10.0
+"""The stretch of a rotating phase the rates plot shows (a hand's turns are seen one by one)."""
+
+
+def _longest_run(mask: np.ndarray) -> slice:
+    """The longest run of True in ``mask`` (all of it where there is none)."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    if not len(edges):
+        return slice(None)
+    starts, stops = edges[::2], edges[1::2]
+    longest = int(np.argmax(stops - starts))
+    return slice(int(starts[longest]), int(stops[longest]))
+
+
 @_styled
 def rates_plot(t, found: dict) -> str:
     """A recording's rate from its accelerometers (the estimator's and the rigid-body fit's)
     beside its gyroscopes' (|ω|, °/s, over time; where a gyroscope saturates, shaded), and
     below, the error of |ω| against the gyroscopes with the estimator's predicted 3σ band
-    and the fit's own (``found``: :func:`~gfimu_design.derivation.array_rates.array_rates`)."""
+    and the fit's own (``found``: :func:`~gfimu_design.derivation.array_rates.array_rates`);
+    over the first RATES_WINDOW_S of the longest stretch with no still pose (the rotating
+    phase: every sample of it is in rates.csv)."""
     import matplotlib.pyplot as plt
 
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True)
+    phase = _longest_run(np.isfinite(found["rigid_omega"][:, 0]))  # the rotating phase
+    start = phase.start or 0
+    shown = slice(start, start + int(np.searchsorted(t[start:], t[start] + RATES_WINDOW_S)))
+    t, found = t[shown], {key: None if value is None or np.ndim(value) == 0 else value[shown]
+                          for key, value in found.items() if key != "summary"}
     reference = found["reference"]
     for key, label in (("omega", "estimator (2), accelerometers alone"),
                        ("rigid_omega", "rigid-body fit, accelerometers alone")):
