@@ -571,8 +571,41 @@ def profile_joint() -> list[str]:
     return lines
 
 
+CALIBRATE_SECONDS = 10.0
+"""The target of calibrating a 600 s recording (issue 40): a wait at the bench, per unit."""
+RECORDING = Path(__file__).resolve().parents[1] / "tests" / "data" / "mimu4444" / "exp1.csv.gz"
+
+
+def bench_calibration(rng, bandwidth):
+    """A built unit's recording: calibrating the shared 600 s recording (24 accelerometers
+    and their IMUs' gyroscopes, 62.5 Hz) beside reading it, and the rates' rigid-body fit of
+    its moving samples beside the estimator (2) of every sample."""
+    from gfimu_design.derivation.array_rates import rigid_fit
+    from gfimu_design.derivation.self_calibration import calibrate, reference_rate, still_runs
+    from gfimu_design.io.recordings import read_recording
+    from gfimu_design.io.unit_files import load_unit
+    from gfimu_design.physics.estimator import LeastSquaresEstimator
+
+    unit = load_unit(Path(__file__).resolve().parents[1] / "examples" / "mimu4444.toml")
+    read = best_of(lambda: read_recording(str(RECORDING), unit), 3)
+    t, readings, gyro = read_recording(str(RECORDING), unit)
+    took = best_of(lambda: calibrate(t, readings, unit, gyro, 9.80665), 3)
+    moving = np.ones(len(t), dtype=bool)
+    for run in still_runs(t, readings, reference_rate(gyro, unit.gyro_axes,
+                                                      unit.gyro_range_rad_s)[0]):
+        moving[run] = False
+    fit = best_of(lambda: rigid_fit(readings, unit.array, moving), 3)
+    estimator = LeastSquaresEstimator.for_array(unit.array)
+    linear = best_of(lambda: estimator.estimate(readings), 3)
+    return [(f"calibrate a 600 s recording ({len(t):,} samples × {readings.shape[1]})", took,
+             "reading it (gzip CSV, checked)", read, f"<= {CALIBRATE_SECONDS:g} s",
+             took <= CALIBRATE_SECONDS, None),
+            (f"rates: the rigid-body fit of its {int(moving.sum()):,} moving samples", fit,
+             f"estimator (2), all {len(t):,} samples", linear, "", True, None)]
+
+
 GROUPS = (bench_model, bench_allocation, bench_joint, bench_yield, bench_joint_commands,
-          bench_verification, bench_startup, bench_sweep_files)
+          bench_verification, bench_startup, bench_sweep_files, bench_calibration)
 """Each a function of (generator, memory bandwidth) giving speed rows: (what, time, compared
 with, its time, target, met, floor: None or (what it is, its time))."""
 
