@@ -281,6 +281,7 @@ def _report(args, tables, record, grid, tolerances, terms, parts, routes, box, l
 
 def _setup_choose(p):
     add_request(p, axes=False)
+    p.hide("--bound", "--yield-fraction", "--yield-model", "--combination", "--method")
     add_purchase(p)
     add_catalogue(p, "choose only among the parts of --catalogue files")
     p.add_argument("--layouts", metavar="NAMES",

@@ -68,6 +68,7 @@ class GroupedParser:
     def __init__(self, parser):
         self.parser = parser
         self.groups: dict[str, object] = {}
+        self.actions: dict[str, object] = {}
 
     def _group(self, option: str):
         title = _GROUP_OF.get(option)
@@ -78,7 +79,17 @@ class GroupedParser:
         return self.groups[title]
 
     def add_argument(self, *names, **settings):
-        return self._group(names[0]).add_argument(*names, **settings)
+        action = self._group(names[0]).add_argument(*names, **settings)
+        self.actions[names[0]] = action
+        return action
+
+    def hide(self, *options: str) -> None:
+        """Leave ``options`` out of ``--help``: parsed still, so that a command can refuse
+        them with a message saying what to do instead, but not offered."""
+        import argparse
+
+        for option in options:
+            self.actions[option].help = argparse.SUPPRESS
 
     def add_mutually_exclusive_group(self, first: str, **settings):
         """A group of options of which one may be given, shown under ``first``'s title."""

@@ -19,6 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
+ROTATING_FIT_RAD_S = 2.0
+"""Samples whose |ω| is below this at the start are left out of the positions' fit without a
+reference rate (ω's own derivative shrinks with it: at rest ω is not determined)."""
+POSITION_ITERATIONS = 30
+POSITION_TOL_M = 1e-9
+"""Variable projection stops when no position moves by more than this (1 nm) in a step."""
 MOTION_ITERATIONS = 20
 """Levenberg–Marquardt steps per sample: on the shared recordings the median error against
 the gyroscopes settles to 0.1 % by 15 (0.948, 0.908, 0.900, 0.899 rad/s at 5, 10, 15, 20)."""
@@ -105,3 +111,69 @@ def rigid_rates(readings: np.ndarray, m: np.ndarray, p: np.ndarray, sigma_a: flo
     sigma = np.sqrt(np.maximum(np.diagonal(covariance, axis1=1, axis2=2)[:, :3], 0.0))
     return {"omega": omega, "alpha": alpha, "sigma": sigma,
             "residual_rms_m_s2": np.sqrt(np.mean(residual**2, axis=1))}
+
+
+def _position_jacobian(omega, alpha, m) -> np.ndarray:
+    """The derivative of :func:`prediction` by each accelerometer's own position (T, n, 3):
+    Kᵀm_i = (m_i·ω)ω − |ω|²m_i + m_i×ω̇ (before the projection)."""
+    return ((omega @ m.T)[:, :, None] * omega[:, None, :]
+            - np.sum(omega**2, axis=1)[:, None, None] * m[None]
+            + np.cross(m[None], alpha[:, None, :]))
+
+
+def reduced_system(target, m, p, projector, omega, alpha):
+    """The positions' Gauss–Newton system with every sample's (ω, ω̇) eliminated (the Schur
+    complement ``S = C − Σ_t B_tᵀA_t⁻¹B_t``, 3n × 3n whatever the number of samples) and its
+    right-hand side, at a motion that fits each sample (so its own gradient is zero)."""
+    samples, n = target.shape
+    residual = target - prediction(omega, alpha, m, p) @ projector.T
+    motion = motion_jacobian(omega, alpha, m, p, projector)
+    position = _position_jacobian(omega, alpha, m)
+    coupling = np.einsum("tja,ji,tic->taic", motion, projector, position).reshape(
+        samples, 6, 3 * n)
+    normal = motion.transpose(0, 2, 1) @ motion
+    solved = np.linalg.solve(normal, coupling)
+    own = (projector[:, None, :, None]
+           * np.einsum("tia,tkb->iakb", position, position)).reshape(3 * n, 3 * n)
+    schur = own - np.einsum("tak,tal->kl", coupling, solved)
+    return schur, np.einsum("tia,ti->ia", position, residual).reshape(-1), residual
+
+
+def _nominal_size(p: np.ndarray, nominal: np.ndarray, omega, alpha):
+    """Positions, rates and their derivatives rescaled (about the positions' centroid) to the
+    nominal array's size — ``(p − nominal)·(nominal − centroid) = 0``; the readings do not
+    change (p·s, ω/√s, ω̇/s)."""
+    centred, nominal_centred = p - p.mean(axis=0), nominal - nominal.mean(axis=0)
+    s = np.sum(nominal_centred**2) / np.sum(centred * nominal_centred)
+    return centred * s + p.mean(axis=0), omega / np.sqrt(s), alpha / s
+
+
+def positions_without_rate(readings: np.ndarray, m: np.ndarray, b: np.ndarray,
+                           nominal: np.ndarray) -> dict:
+    """The positions (n, 3) and their covariance (3n, 3n) from rotating samples ``readings``
+    (T, n) with no reference rate, given the static fit's m, b: variable projection, each
+    sample's (ω, ω̇) fitted (:func:`motion_fit`) at every step of the positions' reduced
+    Gauss–Newton (:func:`reduced_system`), the common translation and the array's overall
+    size left as nominal (neither is in such a recording); the samples used (|ω| above
+    ROTATING_RATE_RAD_S at the start) and the residuals' rms (m/s²)."""
+    from .self_calibration import _inflation
+
+    n = len(m)
+    projector = projector_of(m)
+    target = (readings - b) @ projector.T
+    p = nominal.astype(float).copy()
+    omega, alpha = initial_motion(target, m, p, projector)
+    used = np.linalg.norm(omega, axis=1) > ROTATING_FIT_RAD_S
+    target, omega, alpha = target[used], omega[used], alpha[used]
+    for _ in range(POSITION_ITERATIONS):
+        omega, alpha, _, _ = motion_fit(target, m, p, projector, omega, alpha)
+        schur, rhs, residual = reduced_system(target, m, p, projector, omega, alpha)
+        gauge = np.linalg.pinv(schur, rcond=1e-10, hermitian=True)
+        step = (gauge @ rhs).reshape(n, 3)
+        p, omega, alpha = _nominal_size(p + step, nominal, omega, alpha)
+        if np.abs(step).max() < POSITION_TOL_M:
+            break
+    dof = max(len(target) * (n - 9) - (3 * n - 4), 1)
+    variance = np.sum(residual**2) / dof * _inflation(residual) ** 2
+    return {"positions": p, "covariance": variance * gauge, "used": used,
+            "residual_rms_m_s2": float(np.sqrt(np.mean(residual**2)))}

@@ -30,8 +30,8 @@ def test_help_names_defaults_units_and_an_example(name, capsys):
     command = next(c for c in COMMANDS if c.name == name)
     assert f"example:\n  gfimu-design {command.example}\n" in printed
     for action in _subparser(name)._actions:
-        if not action.option_strings or action.nargs == 0:
-            continue
+        if not action.option_strings or action.nargs == 0 or action.help == argparse.SUPPRESS:
+            continue  # a hidden option is refused, not offered
         help_text = action.help.replace("%%", "%")  # as argparse prints it
         assert "".join(help_text.split()) in text, (name, action.dest)
         field = FIELDS.get(action.dest)
@@ -94,8 +94,9 @@ def test_options_are_grouped_envelope_design_grade_output(name, capsys):
     for block in printed.split("\n\n"):
         title, _, body = block.partition(":\n")
         sections[title.strip().splitlines()[-1]] = re.findall(r"^  (--[a-z-]+)", body, re.M)
+    actions = _subparser(name)._option_string_actions
     for title, options in OPTION_GROUPS.items():
-        listed = [o for o in _subparser(name)._option_string_actions if o in options]
+        listed = [o for o in actions if o in options and actions[o].help != argparse.SUPPRESS]
         if listed:
             assert set(listed) == set(sections[title]), title
     assert len(sections["options"]) <= 8, sections["options"]
@@ -122,3 +123,13 @@ def test_init_writes_the_envelope_once_and_every_command_reads_it(tmp_path, caps
     assert config.read_text("utf-8") == "# mine\n"  # a file there is the user's: left whole
     assert main(["init", str(tmp_path / "new.toml"), "--omega-min", "2 kg"]) == 2
     assert "--omega-min" in capsys.readouterr().err and not (tmp_path / "new.toml").exists()
+
+
+def test_choose_offers_no_grade_it_does_not_certify_in(capsys):
+    """Issue 37: choose certifies every candidate in the joint grade, so --help offers no
+    --bound, yield or combination option (given, they are refused with what to do instead:
+    tests/cli/test_yield_cli.py)."""
+    assert main(["choose", "--help"]) == 0
+    printed = capsys.readouterr().out
+    for option in ("--bound", "--yield", "--yield-model", "--combination", "--method"):
+        assert not re.search(rf"{option}\b(?!-)", printed), option
