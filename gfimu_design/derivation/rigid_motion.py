@@ -13,6 +13,18 @@ antisymmetric part is [ω̇]× and whose symmetric part less half its trace is �
 sign, which no reading shows); from there Levenberg–Marquardt, each sample its own damping
 (a step is taken only where it lowers that sample's residual). The covariance of each
 sample's (ω, ω̇) is σ_a²·(JᵀJ)⁻¹, σ_a the readings' noise.
+
+**Positions without a reference rate** (calibrate, where the unit has no gyroscopes): the
+positions shared by every sample, with each sample's (ω, ω̇) fitted anew at every trial
+(variable projection); the positions' step is the reduced Gauss–Newton one, every sample's
+unknowns eliminated (the Schur complement, 3n × 3n whatever the number of samples), damped
+until the fitted residual falls (Levenberg–Marquardt). What no such recording shows: a
+common translation (absorbed in f) and the array's **overall size** — positions scaled by
+s, ω by 1/√s and ω̇ by 1/s give the same readings; both stay as the nominal array has them,
+and the covariance is σ²·S⁺ in the other directions (σ from the residuals, widened by their
+correlation time as with a reference rate). On six simulated MIMU4444 units (16 poses,
+40 s of rotation, 0.04 m/s² of noise) the stated σ is about 0.7 mm (0.4 mm with gyroscopes)
+and the rms of (estimate − truth)/σ is 0.95 over 432 components, 99.5 % within 3σ.
 """
 
 from __future__ import annotations
@@ -23,11 +35,14 @@ ROTATING_FIT_RAD_S = 2.0
 """Samples whose |ω| is below this at the start are left out of the positions' fit without a
 reference rate (ω's own derivative shrinks with it: at rest ω is not determined)."""
 POSITION_ITERATIONS = 30
-POSITION_TOL_M = 1e-9
-"""Variable projection stops when no position moves by more than this (1 nm) in a step."""
+POSITION_TOL_M = 1e-6
+"""Variable projection stops when no position moves by more than this (1 µm) in a step: a
+thousandth of the σ it states on the shared board's simulated units (about 0.75 mm)."""
 MOTION_ITERATIONS = 20
+MOTION_RTOL = 1e-10
 """Levenberg–Marquardt steps per sample: on the shared recordings the median error against
-the gyroscopes settles to 0.1 % by 15 (0.948, 0.908, 0.900, 0.899 rad/s at 5, 10, 15, 20)."""
+the gyroscopes settles to 0.1 % by 15 (0.948, 0.908, 0.900, 0.899 rad/s at 5, 10, 15, 20);
+they stop sooner where no sample's sum of squares falls by more than MOTION_RTOL of itself."""
 DAMPING_START = 1e-3
 
 
@@ -59,13 +74,18 @@ def prediction(omega, alpha, m, p) -> np.ndarray:
 
 
 def motion_jacobian(omega, alpha, m, p, projector) -> np.ndarray:
-    """The projected derivative of :func:`prediction` by each sample's (ω, ω̇): (T, n, 6)."""
-    mw, pw = m @ omega.T, p @ omega.T  # (n, T): m_i·ω, p_i·ω
+    """The projected derivative of :func:`prediction` by each sample's (ω, ω̇): (T, n, 6).
+
+    Accelerometer i's row by ω is ``(m_i·ω)p_i + (p_i·ω)m_i − 2(m_i·p_i)ω``, linear in ω, so
+    projected it is ``G_j ω`` with ``G_j = Σ_i P_ji (p_i m_iᵀ + m_i p_iᵀ − 2 m_i·p_i I)``, the
+    same for every sample; by ω̇ it is ``P·(p_i × m_i)``, constant."""
     mp = np.sum(m * p, axis=1)
-    d_omega = (mw.T[:, :, None] * p[None] + pw.T[:, :, None] * m[None]
-               - 2.0 * mp[None, :, None] * omega[:, None, :])
-    d_alpha = np.broadcast_to(np.cross(p, m)[None], d_omega.shape)
-    return np.matmul(projector, np.concatenate([d_omega, d_alpha], axis=2))
+    per_accelerometer = (np.einsum("ia,ib->iab", p, m) + np.einsum("ia,ib->iab", m, p)
+                         - 2.0 * mp[:, None, None] * np.eye(3))
+    g = np.tensordot(projector, per_accelerometer, axes=([1], [0]))  # (n, 3, 3)
+    d_omega = np.tensordot(omega, g, axes=([1], [2]))  # (T, n, 3)
+    d_alpha = np.broadcast_to(projector @ np.cross(p, m), d_omega.shape)
+    return np.concatenate([d_omega, d_alpha], axis=2)
 
 
 def motion_fit(target: np.ndarray, m: np.ndarray, p: np.ndarray, projector: np.ndarray,
@@ -87,6 +107,8 @@ def motion_fit(target: np.ndarray, m: np.ndarray, p: np.ndarray, projector: np.n
         new_residual = target - prediction(new_omega, new_alpha, m, p) @ projector.T
         new_cost = np.sum(new_residual**2, axis=1)
         better = new_cost < cost
+        if not np.any(cost - new_cost > MOTION_RTOL * cost):
+            break  # no sample's residual falls any more
         omega = np.where(better[:, None], new_omega, omega)
         alpha = np.where(better[:, None], new_alpha, alpha)
         residual = np.where(better[:, None], new_residual, residual)
@@ -129,13 +151,14 @@ def reduced_system(target, m, p, projector, omega, alpha):
     residual = target - prediction(omega, alpha, m, p) @ projector.T
     motion = motion_jacobian(omega, alpha, m, p, projector)
     position = _position_jacobian(omega, alpha, m)
-    coupling = np.einsum("tja,ji,tic->taic", motion, projector, position).reshape(
-        samples, 6, 3 * n)
+    through = np.tensordot(motion, projector, axes=([1], [0]))  # (T, 6, n): Jₓᵀ·P
+    coupling = (through[:, :, :, None] * position[:, None, :, :]).reshape(samples, 6, 3 * n)
     normal = motion.transpose(0, 2, 1) @ motion
     solved = np.linalg.solve(normal, coupling)
-    own = (projector[:, None, :, None]
-           * np.einsum("tia,tkb->iakb", position, position)).reshape(3 * n, 3 * n)
-    schur = own - np.einsum("tak,tal->kl", coupling, solved)
+    flat = position.reshape(samples, 3 * n)
+    own = (projector[:, None, :, None] * (flat.T @ flat).reshape(n, 3, n, 3)).reshape(3 * n,
+                                                                                   3 * n)
+    schur = own - coupling.reshape(-1, 3 * n).T @ solved.reshape(-1, 3 * n)
     return schur, np.einsum("tia,ti->ia", position, residual).reshape(-1), residual
 
 
@@ -152,10 +175,11 @@ def positions_without_rate(readings: np.ndarray, m: np.ndarray, b: np.ndarray,
                            nominal: np.ndarray) -> dict:
     """The positions (n, 3) and their covariance (3n, 3n) from rotating samples ``readings``
     (T, n) with no reference rate, given the static fit's m, b: variable projection, each
-    sample's (ω, ω̇) fitted (:func:`motion_fit`) at every step of the positions' reduced
-    Gauss–Newton (:func:`reduced_system`), the common translation and the array's overall
-    size left as nominal (neither is in such a recording); the samples used (|ω| above
-    ROTATING_RATE_RAD_S at the start) and the residuals' rms (m/s²)."""
+    sample's (ω, ω̇) fitted (:func:`motion_fit`) at every trial of the positions' reduced
+    Levenberg–Marquardt (:func:`reduced_system`, damped until a trial lowers the residual),
+    the common translation and the array's overall size left as nominal (neither is in such
+    a recording); the samples used (|ω| above ROTATING_FIT_RAD_S at the start) and the
+    residuals' rms (m/s²)."""
     from .self_calibration import _inflation
 
     n = len(m)
@@ -165,15 +189,25 @@ def positions_without_rate(readings: np.ndarray, m: np.ndarray, b: np.ndarray,
     omega, alpha = initial_motion(target, m, p, projector)
     used = np.linalg.norm(omega, axis=1) > ROTATING_FIT_RAD_S
     target, omega, alpha = target[used], omega[used], alpha[used]
+    omega, alpha, _, _ = motion_fit(target, m, p, projector, omega, alpha)
+    schur, rhs, residual = reduced_system(target, m, p, projector, omega, alpha)
+    damping = DAMPING_START
     for _ in range(POSITION_ITERATIONS):
-        omega, alpha, _, _ = motion_fit(target, m, p, projector, omega, alpha)
+        step = np.linalg.pinv(schur + damping * np.diag(np.diag(schur)), rcond=1e-10,
+                              hermitian=True) @ rhs
+        trial_p, trial_omega, trial_alpha = _nominal_size(p + step.reshape(n, 3), nominal,
+                                                          omega, alpha)
+        trial_omega, trial_alpha, trial_residual, _ = motion_fit(
+            target, m, trial_p, projector, trial_omega, trial_alpha)
+        if np.sum(trial_residual**2) >= np.sum(residual**2):
+            damping *= 4.0
+            continue
+        p, omega, alpha, damping = trial_p, trial_omega, trial_alpha, damping / 3.0
         schur, rhs, residual = reduced_system(target, m, p, projector, omega, alpha)
-        gauge = np.linalg.pinv(schur, rcond=1e-10, hermitian=True)
-        step = (gauge @ rhs).reshape(n, 3)
-        p, omega, alpha = _nominal_size(p + step, nominal, omega, alpha)
         if np.abs(step).max() < POSITION_TOL_M:
             break
     dof = max(len(target) * (n - 9) - (3 * n - 4), 1)
     variance = np.sum(residual**2) / dof * _inflation(residual) ** 2
-    return {"positions": p, "covariance": variance * gauge, "used": used,
+    return {"positions": p, "covariance": variance * np.linalg.pinv(
+                schur, rcond=1e-10, hermitian=True), "used": used,
             "residual_rms_m_s2": float(np.sqrt(np.mean(residual**2)))}

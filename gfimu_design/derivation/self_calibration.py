@@ -291,6 +291,58 @@ def _position(i: int, positions, covariance, nominal) -> dict:
             "position_error_m_sd": float(np.sqrt(max(direction @ cov @ direction, 0.0)))}
 
 
+def _rotation_checked(rotating_s: float, what: str) -> None:
+    """InputError where a recording's rotating phase is shorter than MIN_ROTATING_S."""
+    from ..errors import InputError
+
+    if rotating_s < MIN_ROTATING_S:
+        raise InputError("recording", f"at least {MIN_ROTATING_S:g} s of rotation {what} (the "
+                                      "positions need it)", f"{rotating_s:.3g} s")
+
+
+def _positions_with_rate(t, readings, rate, saturated, fit: StaticFit, nominal):
+    """(positions, covariance, turn, its covariance, rotating s, residual, note) from the
+    rotating samples against the reference rate (module docstring); positions None where the
+    phase does not fit a rigid body."""
+    alpha = np.gradient(rate, t, axis=0)
+    rotating = ((np.linalg.norm(rate, axis=1) > ROTATING_RATE_RAD_S) & ~np.asarray(saturated)
+                & (np.linalg.norm(alpha, axis=1) < ALPHA_MAX_RAD_S2))
+    rotating_s = float(np.sum(rotating) * np.median(np.diff(t)))
+    _rotation_checked(rotating_s, f"above {ROTATING_RATE_RAD_S} rad/s with no gyroscope "
+                                  "saturated")
+    positions, covariance, frame, frame_covariance, residual = position_fit(
+        readings[rotating], rate[rotating], alpha[rotating], fit.m, fit.b, nominal)
+    if residual > RIGID_RESIDUAL_M_S2:
+        return (None, None, None, None, rotating_s, residual, _not_rigid(residual))
+    return positions, covariance, frame, frame_covariance, rotating_s, residual, ""
+
+
+def _not_rigid(residual: float) -> str:
+    return (f"the rotating phase does not fit a rigid body: residual {residual:.3g} m/s² rms "
+            f"(at most {RIGID_RESIDUAL_M_S2} taken); positions kept nominal")
+
+
+def _positions_without_rate(t, readings, runs, fit: StaticFit, nominal):
+    """The same from the samples of no still pose, with no reference rate
+    (:func:`gfimu_design.derivation.rigid_motion.positions_without_rate`: the rates fitted
+    with the positions, the array's overall size kept nominal); no turn between frames."""
+    from .rigid_motion import positions_without_rate
+
+    moving = np.ones(len(t), dtype=bool)
+    for run in runs:
+        moving[run] = False
+    found = positions_without_rate(readings[moving], fit.m, fit.b, nominal)
+    rotating_s = float(np.sum(found["used"]) * np.median(np.diff(t)))
+    _rotation_checked(rotating_s, "(|ω| above 2 rad/s, seen by the accelerometers)")
+    residual = found["residual_rms_m_s2"]
+    if residual > RIGID_RESIDUAL_M_S2:
+        return (None, None, None, None, rotating_s, residual, _not_rigid(residual))
+    return (found["positions"], found["covariance"], None, None, rotating_s, residual,
+            "no reference rate (no gyroscopes in the unit file): positions from the "
+            "accelerometers alone, the array's overall size taken as nominal (no such "
+            "recording shows it)")
+
+
 def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None,
               gravity_m_s2: float) -> dict:
     """The calibration of ``unit`` (io.unit_files.Unit) from a recording: times ``t`` (T,),
@@ -314,27 +366,10 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
                          f"{len(runs)} poses")
     fit = static_fit(np.array([readings[run].mean(axis=0) for run in runs]), nominal.axes,
                      gravity_m_s2)
-    positions = covariance = frame = frame_covariance = None
-    rotating_s, residual = 0.0, None
-    why = "" if rate is not None else ("no reference rate in the recording (no gyroscopes "
-                                       "in the unit file): positions kept nominal")
-    if rate is not None:
-        alpha = np.gradient(rate, t, axis=0)
-        rotating = ((np.linalg.norm(rate, axis=1) > ROTATING_RATE_RAD_S) & ~np.asarray(saturated)
-                    & (np.linalg.norm(alpha, axis=1) < ALPHA_MAX_RAD_S2))
-        rotating_s = float(np.sum(rotating) * np.median(np.diff(t)))
-        if rotating_s < MIN_ROTATING_S:
-            raise InputError("recording", f"at least {MIN_ROTATING_S:g} s of rotation above "
-                                          f"{ROTATING_RATE_RAD_S} rad/s with no gyroscope "
-                                          "saturated (the positions need it)",
-                             f"{rotating_s:.3g} s")
-        positions, covariance, frame, frame_covariance, residual = position_fit(
-            readings[rotating], rate[rotating], alpha[rotating], fit.m, fit.b,
-            nominal.positions)
-        if residual > RIGID_RESIDUAL_M_S2:
-            why = (f"the rotating phase does not fit a rigid body: residual {residual:.3g} m/s² "
-                   f"rms (at most {RIGID_RESIDUAL_M_S2} taken); positions kept nominal")
-            positions = covariance = frame = frame_covariance = None
+    found = (_positions_with_rate(t, readings, rate, saturated, fit, nominal.positions)
+             if rate is not None else
+             _positions_without_rate(t, readings, runs, fit, nominal.positions))
+    positions, covariance, frame, frame_covariance, rotating_s, residual, why = found
     rate_hz = 1.0 / float(np.median(np.diff(t)))
     spread = np.median([readings[run].std(axis=0) for run in runs], axis=0)
     return {"accelerometers": [

@@ -78,6 +78,30 @@ def test_the_stated_sigma_is_the_monte_carlo_spread():
         assert rms == pytest.approx(1.0, abs=0.2 if key != "frame" else 0.4), (key, rms)
 
 
+@pytest.mark.slow
+def test_without_gyroscopes_the_positions_come_from_the_accelerometers_alone():
+    """Three simulated units calibrated with no reference rate: the positions estimated with
+    every sample's rate, their stated σ the spread of the estimates about the truth (rms
+    score within 20 % of 1 over 216 components, ≥ 99 % within 3σ), the truth taken at the
+    nominal array's overall size (which no such recording shows, and the output says so)."""
+    scores = []
+    nominal = UNIT.array.positions - UNIT.array.positions.mean(axis=0)
+    for seed in (10, 11, 12):
+        t, readings, _, truth = recording(seed)
+        record = calibrate(t, readings, UNIT, None, G)
+        assert record["positions_estimated"] and "overall size" in record["positions_note"]
+        rotation = _kabsch(truth["axes"], UNIT.array.axes)
+        real = truth["positions"] @ rotation.T
+        real -= real.mean(axis=0)
+        real = real * np.sum(nominal**2) / np.sum(real * nominal) + UNIT.array.positions.mean(0)
+        for row, position in zip(record["accelerometers"], real):
+            scores.extend((np.asarray(row["position_m"]) - position)
+                          / np.asarray(row["position_m_sd"]))
+    scores = np.abs(scores)
+    assert np.mean(scores <= 3) >= 0.99
+    assert np.sqrt(np.mean(scores**2)) == pytest.approx(1.0, abs=0.2)
+
+
 @pytest.fixture(scope="module")
 def real(tmp_path_factory):
     out = tmp_path_factory.mktemp("real") / "unit.toml"
