@@ -8,6 +8,7 @@ quantities with units (:mod:`gfimu_design.io.fields`).
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -68,7 +69,7 @@ class GroupedParser:
     def __init__(self, parser):
         self.parser = parser
         self.groups: dict[str, object] = {}
-        self.actions: dict[str, object] = {}
+        self.actions: dict[str, argparse.Action] = {}
 
     def _group(self, option: str):
         title = _GROUP_OF.get(option)
@@ -86,8 +87,6 @@ class GroupedParser:
     def hide(self, *options: str) -> None:
         """Leave ``options`` out of ``--help``: parsed still, so that a command can refuse
         them with a message saying what to do instead, but not offered."""
-        import argparse
-
         for option in options:
             self.actions[option].help = argparse.SUPPRESS
 
