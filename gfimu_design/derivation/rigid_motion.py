@@ -44,6 +44,19 @@ MOTION_RTOL = 1e-10
 the gyroscopes settles to 0.1 % by 15 (0.948, 0.908, 0.900, 0.899 rad/s at 5, 10, 15, 20);
 they stop sooner where no sample's sum of squares falls by more than MOTION_RTOL of itself."""
 DAMPING_START = 1e-3
+CORRELATION_LAGS = 50
+
+
+def inflation(residuals: np.ndarray) -> float:
+    """How much correlated residuals (T, n) widen a least-squares σ: √(1 + 2 Σ ρ_k) over
+    the first CORRELATION_LAGS lags of their mean autocorrelation (at least 1)."""
+    centred = residuals - residuals.mean(axis=0)
+    denominator = np.sum(centred**2)
+    if denominator == 0:
+        return 1.0
+    rho = [np.sum(centred[k:] * centred[:-k]) / denominator
+           for k in range(1, min(CORRELATION_LAGS, len(centred) - 1))]
+    return float(np.sqrt(max(1.0 + 2.0 * np.sum(rho), 1.0)))
 
 
 def projector_of(m: np.ndarray) -> np.ndarray:
@@ -180,8 +193,6 @@ def positions_without_rate(readings: np.ndarray, m: np.ndarray, b: np.ndarray,
     the common translation and the array's overall size left as nominal (neither is in such
     a recording); the samples used (|ω| above ROTATING_FIT_RAD_S at the start) and the
     residuals' rms (m/s²)."""
-    from .self_calibration import _inflation
-
     n = len(m)
     projector = projector_of(m)
     target = (readings - b) @ projector.T
@@ -207,7 +218,7 @@ def positions_without_rate(readings: np.ndarray, m: np.ndarray, b: np.ndarray,
         if np.abs(step).max() < POSITION_TOL_M:
             break
     dof = max(len(target) * (n - 9) - (3 * n - 4), 1)
-    variance = np.sum(residual**2) / dof * _inflation(residual) ** 2
+    variance = np.sum(residual**2) / dof * inflation(residual) ** 2
     return {"positions": p, "covariance": variance * np.linalg.pinv(
                 schur, rcond=1e-10, hermitian=True), "used": used,
             "residual_rms_m_s2": float(np.sqrt(np.mean(residual**2)))}

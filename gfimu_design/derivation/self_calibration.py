@@ -20,7 +20,7 @@ positions: ``P (y_t − b) = P D_t p``, D_t the block rows m_iᵀK(t). A common 
 every position is not observable (it is absorbed in f(0)): the minimum-norm solution keeps
 the nominal centroid. ω̇ is the central difference of ω (samples where it exceeds
 ALPHA_MAX_RAD_S2 are left out). The covariance is the least squares' σ²·(AᵀA)⁺ with σ from
-the residuals, inflated by their correlation time (CORRELATION_LAGS: neighbouring samples
+the residuals, inflated by their correlation time (rigid_motion.inflation: neighbouring samples
 of a hand-rotated phase are not independent). Positions are taken only where the phase fits
 a rigid body (RIGID_RESIDUAL_M_S2).
 
@@ -40,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .rigid_motion import inflation, positions_without_rate
+
 STATIC_TOL = 1e-10
 MAX_ITERATIONS = 500
 STILL_RATE_RAD_S = 0.05
@@ -58,7 +60,6 @@ ALPHA_MAX_RAD_S2 = 200.0
 """Rotating samples whose |ω̇| (the central difference of the reference rate) exceeds this
 are left out: at 62.5 Hz a hand's 1000 rad/s² changes ω by 16 rad/s between samples, and
 the difference quotient no longer gives the ω̇ the accelerometers felt."""
-CORRELATION_LAGS = 50
 FRAME_ITERATIONS = 10
 FRAME_TOL_RAD = 1e-10
 POSITION_TOL_M = 1e-12
@@ -160,18 +161,6 @@ def _cross(v: np.ndarray) -> np.ndarray:
                      np.stack([-v[:, 1], v[:, 0], zero], -1)], 1)
 
 
-def _inflation(residuals: np.ndarray) -> float:
-    """How much correlated residuals (T, n) widen a least-squares σ: √(1 + 2 Σ ρ_k) over
-    the first CORRELATION_LAGS lags of their mean autocorrelation (at least 1)."""
-    centred = residuals - residuals.mean(axis=0)
-    denominator = np.sum(centred**2)
-    if denominator == 0:
-        return 1.0
-    rho = [np.sum(centred[k:] * centred[:-k]) / denominator
-           for k in range(1, min(CORRELATION_LAGS, len(centred) - 1))]
-    return float(np.sqrt(max(1.0 + 2.0 * np.sum(rho), 1.0)))
-
-
 def rotation_matrix(theta: np.ndarray) -> np.ndarray:
     """The rotation of rotation vector ``theta`` (rad), by Rodrigues' formula."""
     angle = float(np.linalg.norm(theta))
@@ -241,7 +230,7 @@ def position_fit(readings: np.ndarray, rate: np.ndarray, alpha: np.ndarray, m: n
         positions += (step[:3 * n] - null @ (null.T @ step[:3 * n])).reshape(n, 3)
         turn = rotation_matrix(step[3 * n:]) @ turn
     dof = max(samples * (n - 3) - (3 * n - 3) - 3, 1)
-    variance = np.sum(residual**2) / dof * _inflation(residual) ** 2
+    variance = np.sum(residual**2) / dof * inflation(residual) ** 2
     covariance = variance * inverse
     return (positions, covariance[:3 * n, :3 * n], _rotation_vector(turn),
             covariance[3 * n:, 3 * n:], float(np.sqrt(np.mean(residual**2))))
@@ -326,8 +315,6 @@ def _positions_without_rate(t, readings, runs, fit: StaticFit, nominal):
     """The same from the samples of no still pose, with no reference rate
     (:func:`gfimu_design.derivation.rigid_motion.positions_without_rate`: the rates fitted
     with the positions, the array's overall size kept nominal); no turn between frames."""
-    from .rigid_motion import positions_without_rate
-
     moving = np.ones(len(t), dtype=bool)
     for run in runs:
         moving[run] = False
