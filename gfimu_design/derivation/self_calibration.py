@@ -32,6 +32,11 @@ estimated with the positions, by Gauss–Newton (the model is linear in the posi
 turn, ω → ω + δ×ω and ω̇ → ω̇ + δ×ω̇ for a small step δ), and the positions' covariance is
 their marginal one with R unknown. Without it, in simulation where the real axes turn about
 2 mrad from nominal as a whole, the positions' errors were 1.4 times their stated σ.
+
+**Without gyroscopes** the positions come from the samples of no still pose, every sample's
+rate fitted with them (:func:`gfimu_design.derivation.rigid_motion.positions_without_rate`);
+the array's overall size is then not in the recording and stays nominal (the output says
+so), and there is no turn between frames to estimate.
 """
 
 from __future__ import annotations
