@@ -37,6 +37,8 @@ def _written(args, unit, record: dict) -> str:
         "bias_m_s2", "bias_m_s2_sd", "scale_factor", "scale_factor_sd", "misalignment_rad",
         "misalignment_rad_sd", "position_error_m", "position_error_m_sd",
         "noise_density_m_s2_per_rthz")}
+    if record["position_size_from_recording"] is False:  # what accept must not take as known
+        calibration["position_size_from_recording"] = [0.0] * len(rows)
     if record["gyro_frame_rad"] is not None:
         turn = rotation_matrix(np.asarray(record["gyro_frame_rad"]))
         unit = dataclasses.replace(unit, gyro_axes=unit.gyro_axes @ turn.T)

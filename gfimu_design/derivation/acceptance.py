@@ -4,21 +4,22 @@ certified worst-case rate error over the sheet's envelope.
 
 What calibration leaves of an accelerometer's axis and position is the estimate's own error
 (the unit file carries the estimates): for the axis a two-dimensional normal of 1σ
-``misalignment_rad_sd`` per direction across it, whose length at confidence c is
-``σ·√(−2 ln(1 − c))`` (Rayleigh); for the position a three-dimensional one of 1σ
+``misalignment_rad_sd`` per direction across it, whose length at confidence c is ``σ·√(−2
+ln(1 − c))`` (Rayleigh); for the position a three-dimensional one of 1σ
 ``position_error_m_sd``, ``σ·√χ²₃(c)`` (Maxwell). A line **meets** where the largest such
-quantile over the accelerometers is within the sheet's limit, **fails** where even the
-(1 − c) quantile of some accelerometer exceeds it, and otherwise **cannot tell**: then the
-1σ must shrink by the quantile over the limit, which a static phase (for ε) or a rotating
-one (for η) that many times squared longer gives. Where the positions were not estimated,
-η cannot be told. The noise line is the recording's own (the readings' spread at rest, as a
-one-sided density). The bias and scale-factor lines hold over temperature and life, which one
-recording at one temperature does not show: they cannot be told from it (unless the
-calibration's own error alone already exceeds them: fails); the cross-axis error is in the
-estimated axes (the ε line). The certified bound is the joint grade's worst case
-(:func:`gfimu_design.derivation.joint_allocation.worst_case_of`) of the unit's calibrated
-array over the sheet's envelope, its ε and η the quantiles above (the sheet's η where none
-is known), its noise the measured one, its other lines the sheet's.
+quantile over the accelerometers is within the sheet's limit, **fails** where even the (1 −
+c) quantile of some accelerometer exceeds it, and otherwise **cannot tell**: then the 1σ
+must shrink by the quantile over the limit, which a static phase (for ε) or a rotating one
+(for η) that many times squared longer gives. Where the positions were not estimated, or
+were estimated with no reference rate (the array's overall size then taken as nominal,
+outside their σ), η cannot be told. The noise line is the recording's own (the readings'
+spread at rest, as a one-sided density). The bias and scale-factor lines hold over
+temperature and life, which one recording at one temperature does not show: they cannot be
+told from it (unless the calibration's own error alone already exceeds them: fails); the
+cross-axis error is in the estimated axes (the ε line). The certified bound is the joint
+grade's worst case (:func:`gfimu_design.derivation.joint_allocation.worst_case_of`) of the
+unit's calibrated array over the sheet's envelope, its ε and η the quantiles above (the
+sheet's η where none is known), its noise the measured one, its other lines the sheet's.
 """
 
 from __future__ import annotations
@@ -53,6 +54,22 @@ def _judged(sigmas, limit: float, dof: int, confidence: float, longer: str) -> d
                    f"{math.sqrt(factor):.2g}×)"}
 
 
+def _position_line(calibration: dict, limit: float, confidence: float) -> dict:
+    """The η line: judged from the positions' σ, or cannot tell where they were not
+    estimated or where the array's overall size was taken as nominal (no reference rate:
+    their σ leaves that size out)."""
+    sigmas = calibration.get("position_error_m_sd", [])
+    if not (sigmas and all(isinstance(s, (int, float)) for s in sigmas)):
+        return {"verdict": UNKNOWN, "estimate_si": None,
+                "how": "positions not estimated: a rotating phase that fits a rigid body (a "
+                       "rate table) would decide"}
+    if not all(calibration.get("position_size_from_recording", [1.0])):
+        return {"verdict": UNKNOWN, "estimate_si": None,
+                "how": "the array's overall size was not in the recording (no reference "
+                       "rate): a rotating phase with gyroscopes or a rate table would decide"}
+    return _judged(sigmas, limit, 3, confidence, "a rotating phase")
+
+
 def line_verdicts(calibration: dict, sheet: dict, noise_density: float,
                   confidence: float) -> list[dict]:
     """Every line of ``sheet`` (a requirement record's ``sheet``, key -> SI limit) judged
@@ -64,12 +81,7 @@ def line_verdicts(calibration: dict, sheet: dict, noise_density: float,
             found = _judged(calibration["misalignment_rad_sd"], limit, 2, confidence,
                             "a static phase")
         elif key == "position_tol_m":
-            sigmas = calibration.get("position_error_m_sd", [])
-            found = (_judged(sigmas, limit, 3, confidence, "a rotating phase")
-                     if sigmas and all(isinstance(s, (int, float)) for s in sigmas) else
-                     {"verdict": UNKNOWN, "estimate_si": None,
-                      "how": "positions not estimated: a rotating phase that fits a rigid "
-                             "body (a rate table) would decide"})
+            found = _position_line(calibration, limit, confidence)
         elif key == "noise_density_m_s2_per_rthz" and not math.isfinite(noise_density):
             found = {"verdict": UNKNOWN, "estimate_si": None,
                      "how": "the unit file holds no noise density (calibrate it again)"}

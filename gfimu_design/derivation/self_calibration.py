@@ -343,7 +343,9 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
     static poses' after calibration), ``poses``, ``rotating_s``, the positions' fit
     residual and ``gyro_frame_rad`` (the rotation vector from the gyroscopes' frame to the
     accelerometers', with its 1σ per component; None where the positions were not taken);
-    each accelerometer's noise density at rest too (its median spread over the poses,
+    ``position_size_from_recording`` (False where the array's overall size was taken as
+    nominal, with no reference rate; None where no positions were taken); each
+    accelerometer's noise density at rest too (its median spread over the poses,
     one-sided: σ = N·√(f/2)); InputError where the recording cannot give them."""
     from ..errors import InputError
 
@@ -376,4 +378,6 @@ def calibrate(t: np.ndarray, readings: np.ndarray, unit, gyro: np.ndarray | None
         "gyro_frame_rad": None if frame is None else frame.tolist(),
         "gyro_frame_rad_sd": None if frame_covariance is None else
         np.sqrt(np.maximum(np.diag(frame_covariance), 0.0)).tolist(),
-        "positions_estimated": positions is not None, "positions_note": why}
+        "positions_estimated": positions is not None,
+        "position_size_from_recording": None if positions is None else rate is not None,
+        "positions_note": why}

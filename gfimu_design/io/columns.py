@@ -219,6 +219,7 @@ COLUMNS: dict[str, tuple[str, Kind | None]] = {
     "gyro_frame_rad": ("gyroscopes' frame to the accelerometers' (rotation vector)", ANGLE),
     "gyro_frame_rad_sd": ("that rotation's σ, per component", ANGLE),
     "positions_estimated": ("positions estimated", None),
+    "position_size_from_recording": ("the array's overall size from the recording", None),
     "positions_note": ("positions", None),
     "confidence": ("confidence", RATIO),
     "key": ("line", None), "limit_si": ("limit", None),

@@ -66,6 +66,18 @@ def test_lines_a_recording_cannot_decide_are_said_so_and_the_verdict_follows():
     assert verdict(list(lines.values()), 1.2, 1.1, 1.0) == "rejected"  # a witness above it
 
 
+def test_positions_estimated_without_a_reference_rate_cannot_tell_eta():
+    """Their σ leaves out the array's overall size (taken as nominal): η is not judged from
+    it, however small it is."""
+    calibration = {"misalignment_rad_sd": [1e-6], "position_error_m_sd": [1e-9]}
+    sheet = {"position_tol_m": 1e-4}
+    told = line_verdicts(calibration, sheet, 1e-4, 0.95)[0]
+    assert told["verdict"] == MEETS
+    calibration["position_size_from_recording"] = [0.0]
+    untold = line_verdicts(calibration, sheet, 1e-4, 0.95)[0]
+    assert untold["verdict"] == UNKNOWN and "overall size" in untold["how"]
+
+
 @pytest.fixture(scope="module")
 def unit_and_sheet(tmp_path_factory):
     folder = tmp_path_factory.mktemp("accept")

@@ -90,6 +90,7 @@ def test_without_gyroscopes_the_positions_come_from_the_accelerometers_alone():
         t, readings, _, truth = recording(seed)
         record = calibrate(t, readings, UNIT, None, G)
         assert record["positions_estimated"] and "overall size" in record["positions_note"]
+        assert record["position_size_from_recording"] is False
         rotation = _kabsch(truth["axes"], UNIT.array.axes)
         real = truth["positions"] @ rotation.T
         real -= real.mean(axis=0)
