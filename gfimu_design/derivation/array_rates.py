@@ -39,10 +39,9 @@ def corrected(readings: np.ndarray, calibration: dict) -> np.ndarray:
     return (readings - bias) / scale
 
 
-def noise_sigma(t: np.ndarray, readings: np.ndarray, rate) -> float:
-    """The readings' per-sample noise: the median over accelerometers and still poses of
-    their standard deviation (m/s²)."""
-    runs = still_runs(t, readings, rate)
+def noise_sigma(readings: np.ndarray, runs: list[slice]) -> float:
+    """The readings' per-sample noise: the median over accelerometers and still poses
+    ``runs`` of their standard deviation (m/s²)."""
     if not runs:
         return float("nan")
     return float(np.median([readings[run].std(axis=0) for run in runs]))
@@ -81,11 +80,12 @@ def array_rates(t, readings, unit, gyro, calibration: dict) -> dict:
     rate = saturated = None
     if gyro is not None:
         rate, saturated = reference_rate(gyro, unit.gyro_axes, unit.gyro_range_rad_s)
-    sigma_a = noise_sigma(t, a, rate)
+    runs = still_runs(t, a, rate)
+    sigma_a = noise_sigma(a, runs)
     squares = sigma_a * np.linalg.norm(estimator.rows[SQUARES], axis=1)
     sigma = np.minimum(squares / (2 * np.maximum(np.abs(omega), 1e-12)), np.sqrt(squares))
     moving = np.ones(len(t), dtype=bool)
-    for run in still_runs(t, a, rate):
+    for run in runs:
         moving[run] = False
     rigid = rigid_fit(a, unit.array, moving)
     summary: dict = {"samples": len(t), "noise_sigma_m_s2": sigma_a,

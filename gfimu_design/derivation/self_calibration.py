@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .rigid_motion import inflation, positions_without_rate
+from .rigid_motion import ROTATING_FIT_RAD_S, inflation, positions_without_rate
 
 STATIC_TOL = 1e-10
 MAX_ITERATIONS = 500
@@ -325,7 +325,8 @@ def _positions_without_rate(t, readings, runs, fit: StaticFit, nominal):
         moving[run] = False
     found = positions_without_rate(readings[moving], fit.m, fit.b, nominal)
     rotating_s = float(np.sum(found["used"]) * np.median(np.diff(t)))
-    _rotation_checked(rotating_s, "(|ω| above 2 rad/s, seen by the accelerometers)")
+    _rotation_checked(rotating_s, f"(|ω| above {ROTATING_FIT_RAD_S:g} rad/s, seen by the "
+                                  "accelerometers)")
     residual = found["residual_rms_m_s2"]
     if residual > RIGID_RESIDUAL_M_S2:
         return (None, None, None, None, rotating_s, residual, _not_rigid(residual))

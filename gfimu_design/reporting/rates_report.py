@@ -6,38 +6,31 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..io.columns import COLUMNS
 from ..io.spreadsheet_safety import neutralised_frame
-from ..io.units import ACCELERATION, ANGULAR_RATE, datasheet
+from ..io.units import datasheet
 from .page_files import render, write_manifest
 from .plots import rates_plot
 
-SUMMARY_LINES = (
-    ("compared_samples", "rotating samples compared (no gyroscope saturated)", None),
-    ("error_median_rad_s", "median error of |ω_j| against the gyroscopes", ANGULAR_RATE),
-    ("error_p95_rad_s", "95th percentile of that error", ANGULAR_RATE),
-    ("inside_band_fraction", "samples inside the predicted 3σ band", None),
-    ("noise_sigma_m_s2", "readings' noise σ taken (their spread at rest)", ACCELERATION),
-    ("saturated_samples", "samples where a gyroscope saturates", None),
-    ("median_rate_while_saturated_rad_s", "median |ω| from the accelerometers there",
-     ANGULAR_RATE),
-    ("rigid_error_median_rad_s", "rigid-body fit: median error of |ω_j|", ANGULAR_RATE),
-    ("rigid_error_p95_rad_s", "rigid-body fit: 95th percentile of that error", ANGULAR_RATE),
-    ("rigid_inside_band_fraction", "rigid-body fit: samples inside its own 3σ band", None),
-    ("rigid_residual_median_m_s2", "rigid-body fit: median residual (readings' noise at rest "
-                                   "above)", ACCELERATION),
-    ("rigid_median_rate_while_saturated_rad_s", "rigid-body fit: median |ω| where saturated",
-     ANGULAR_RATE))
+SUMMARY_KEYS = ("compared_samples", "error_median_rad_s", "error_p95_rad_s",
+                "inside_band_fraction", "noise_sigma_m_s2", "saturated_samples",
+                "median_rate_while_saturated_rad_s", "rigid_error_median_rad_s",
+                "rigid_error_p95_rad_s", "rigid_inside_band_fraction",
+                "rigid_residual_median_m_s2", "rigid_median_rate_while_saturated_rad_s")
+"""The summary's lines on the page, each labelled as the terminal labels it (COLUMNS)."""
+LABELS = {"noise_sigma_m_s2": "readings' noise σ taken (their spread at rest)"}
+"""Where the page's words differ from COLUMNS' (whose noise σ is a sheet's, N·√B)."""
 
 
 def _lines(summary: dict) -> list[tuple[str, str]]:
     shown = []
-    for key, label, kind in SUMMARY_LINES:
+    for key in SUMMARY_KEYS:
         value = summary.get(key)
         if value is None:
             continue
-        text = (datasheet(value, kind, 3) if kind is not None else
-                f"{100 * value:.1f} %" if key.endswith("inside_band_fraction") else f"{value:,}")
-        shown.append((label, text))
+        label, kind = COLUMNS[key]
+        text = datasheet(value, kind, 3) if kind is not None else f"{value:,}"
+        shown.append((LABELS.get(key, label), text))
     return shown
 
 
