@@ -38,6 +38,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 from ..errors import (
     EXIT_BAD_INPUT,
@@ -66,7 +67,7 @@ from . import (
     cmd_verify,
 )
 from .options import GroupedParser, option_name
-from .output import PROG, render
+from .output import PROG, one_line, render, say
 from .progress import SearchProgress
 
 COMMANDS = (*cmd_init.COMMANDS, *cmd_run.COMMANDS, *cmd_verify.COMMANDS, *cmd_array.COMMANDS,
@@ -82,7 +83,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse, with usage errors as one line and exit status 2."""
 
     def error(self, message):
-        self.exit(2, f"{PROG}: error: {message}{_did_you_mean(self, message)}\n")
+        self.exit(2, one_line(f"{PROG}: error: {message}{_did_you_mean(self, message)}") + "\n")
 
 
 def _option_strings(parser: argparse.ArgumentParser) -> list[str]:
@@ -181,36 +182,60 @@ def _watched(args):
         shown.close()
 
 
-def _not_utf8(argv: list[str]) -> str | None:
+def _shown_names(parser: argparse.ArgumentParser) -> dict[str, str]:
+    """What the user typed for each destination of ``parser`` and of its subcommands: the
+    option (``--name``) or a positional's metavar (``LOG.csv``)."""
+    names: dict[str, str] = {}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                names.update(_shown_names(sub))
+        else:
+            names[action.dest] = (action.option_strings[-1] if action.option_strings
+                                  else str(action.metavar or action.dest))
+    return names
+
+
+def _not_utf8(parser: argparse.ArgumentParser, args) -> str | None:
     """The message for the first argument that is not UTF-8 text (the shell passed bytes
-    that Python could only keep as surrogates, ``--name $'caf\\xe9'``), naming its option;
-    None where every argument is text."""
-    for index, arg in enumerate(argv):
-        try:
-            arg.encode("utf-8")
-        except UnicodeEncodeError:
-            option, _, value = arg.partition("=") if arg.startswith("--") else ("", "", arg)
-            if not option and index and argv[index - 1].startswith("-"):
-                option = argv[index - 1]
-            shown = value.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
-            return (f"{PROG}: error: {option or f'argument {index + 1}'}: expected UTF-8 "
-                    f"text, got {shown!r} (its bytes are not UTF-8)")
+    that Python could only keep as surrogates: ``--name $'caf\\xe9'``, a file named on
+    another system), naming its option or positional; None where every argument is text.
+    Such a value is refused, not carried: a report, a workbook or a JSON could not hold it."""
+    names = _shown_names(parser)
+    for dest, value in vars(args).items():
+        for item in value if isinstance(value, list) else [value]:
+            if isinstance(item, str) and not _is_utf8(item):
+                shown = item.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+                return (f"{PROG}: error: {names.get(dest, dest)}: expected UTF-8 text, got "
+                        f"{shown!r} (its bytes are not UTF-8: rename the file, or type the "
+                        f"text again)")
     return None
 
 
-def _parsed(argv: list[str]):
-    """The parsed arguments, or the exit status where they end the run: not UTF-8 text,
-    a usage error, --help or --version, or Ctrl-C while they are read."""
-    if (refused := _not_utf8(argv)) is not None:
-        print(refused, file=sys.stderr)
-        return EXIT_BAD_INPUT
+def _is_utf8(text: str) -> bool:
     try:
-        return build_parser(_command_of(argv) or "").parse_args(argv)  # "": none built
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+def _parsed(argv: list[str]):
+    """The parsed arguments, or the exit status where they end the run: a usage error,
+    --help or --version, an argument that is not UTF-8 text, or Ctrl-C while they are
+    read."""
+    try:
+        parser = build_parser(_command_of(argv) or "")  # "": none built
+        args = parser.parse_args(argv)
     except SystemExit as done:  # usage error (2), or --help / --version (0)
         return done.code if isinstance(done.code, int) else EXIT_INTERNAL
     except KeyboardInterrupt:  # Ctrl-C while the command is being read: nothing begun
-        print(f"{PROG}: interrupted", file=sys.stderr)
+        say(f"{PROG}: interrupted")
         return EXIT_INTERRUPTED
+    if (refused := _not_utf8(parser, args)) is not None:
+        say(refused)
+        return EXIT_BAD_INPUT
+    return args
 
 
 def main(argv=None) -> int:
@@ -222,6 +247,20 @@ def main(argv=None) -> int:
     args.typed = typed  # the command line as the user typed it, for reports' inputs
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)  # clean up as for Ctrl-C
+    with warnings.catch_warnings(record=True) as held:
+        status = _run(args)
+    if os.environ.get(TRACEBACK_VARIABLE):
+        for warning in held:
+            print(warnings.formatwarning(warning.message, warning.category, warning.filename,
+                                         warning.lineno), end="", file=sys.stderr)
+    return status
+
+
+def _run(args) -> int:
+    """The command's exit status, its output printed and every message one line
+    (:func:`.output.say`). A library's warning is recorded (main), not printed: under
+    Python's default filters it is no news to the user, and where the filters make it an
+    error (``-W error``, the test suite) it still raises."""
     try:
         output = _watched(args)
         print(render(args.command, output, args.format))
@@ -229,24 +268,22 @@ def main(argv=None) -> int:
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps interpreter exit quiet
         return EXIT_OK
     except KeyboardInterrupt as stop:  # workers are ended, temporary files removed on the way
-        print(f"{PROG}: {'terminated' if stop.args == ('SIGTERM',) else 'interrupted'}",
-              file=sys.stderr)
+        say(f"{PROG}: {'terminated' if stop.args == ('SIGTERM',) else 'interrupted'}")
         return EXIT_TERMINATED if stop.args == ("SIGTERM",) else EXIT_INTERRUPTED
     except InputError as err:
-        print(f"{PROG}: error: {err.describe(err.where or option_name(err.field))}",
-              file=sys.stderr)
+        say(f"{PROG}: error: {err.describe(err.where or option_name(err.field))}")
         return err.exit_status
     except GfimuError as err:
-        print(f"{PROG}: error: {err}", file=sys.stderr)
+        say(f"{PROG}: error: {err}")
         return err.exit_status
     except Exception as err:  # a bug: one line, the traceback only when asked for
         if os.environ.get(TRACEBACK_VARIABLE):
             raise
-        print(f"{PROG}: internal error: {type(err).__name__}: {err} (a bug: please report "
-              f"it; {TRACEBACK_VARIABLE}=1 shows where)", file=sys.stderr)
+        say(f"{PROG}: internal error: {type(err).__name__}: {err} (a bug: please report it; "
+            f"{TRACEBACK_VARIABLE}=1 shows where)")
         return EXIT_INTERNAL
     if output.message:
-        print(f"{PROG}: {output.message}", file=sys.stderr)
+        say(f"{PROG}: {output.message}")
     return output.exit_status
 
 

@@ -5,7 +5,9 @@ for people (datasheet units beside SI), JSON or CSV (SI values, keys of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import re
+import sys
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -16,6 +18,22 @@ from ..io.columns import COLUMNS, REQUIREMENT_SECTIONS, redundant
 from ..io.units import datasheet
 
 PROG = "gfimu-design"
+_BREAK = re.compile(r"\s*[\n\r\v\f\x1c-\x1e\x85\u2028\u2029]+\s*")
+_UNSEEN = re.compile(r"[\x00-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def one_line(text: str) -> str:
+    """``text`` as one line of a terminal, whatever a file or a library put in it: each line
+    break (with the blanks around it) as one space, and every other control character (an
+    escape that would move the cursor or recolour the terminal, a bidirectional override that
+    would show a name backwards) as its escape, ``\\x1b``."""
+    text = _BREAK.sub(" ", text).replace("\t", " ")
+    return _UNSEEN.sub(lambda found: found.group().encode("unicode_escape").decode(), text)
+
+
+def say(text: str) -> None:
+    """Print ``text`` on stderr as :func:`one_line`: every message of the CLI is one line."""
+    print(one_line(text), file=sys.stderr)
 
 
 @dataclass
@@ -191,6 +209,21 @@ def _requirements_table(record: dict) -> str:
     return "\n".join(parts)
 
 
+def _on_one_line(value):
+    """``value`` for a table people read on a terminal: every text in it (a part's or a
+    route's name from a user's file) :func:`one_line`, through lists, tuples, dicts and an
+    :class:`Output`'s tables."""
+    if isinstance(value, str):
+        return one_line(value)
+    if isinstance(value, Output):
+        return replace(value, detail=_on_one_line(value.detail), apart=_on_one_line(value.apart))
+    if isinstance(value, (list, tuple)):
+        return type(value)(_on_one_line(item) for item in value)
+    if isinstance(value, dict):
+        return {key: _on_one_line(item) for key, item in value.items()}
+    return value
+
+
 def render(command: str, output: Output, fmt: str) -> str:
     """The text ``command`` prints for ``output`` in format ``fmt``."""
     record, rows = output.record, output.rows
@@ -210,6 +243,7 @@ def render(command: str, output: Output, fmt: str) -> str:
             return _csv(rows).rstrip("\n")
         record = {k: v for k, v in record.items() if k not in LISTS}
         return _csv([{**record, **row} for row in rows] if rows else [record]).rstrip("\n")
+    record, rows, output = _on_one_line(record), _on_one_line(rows), _on_one_line(output)
     if command == "requirements":
         return _requirements_table(record)
     text = _table(f"{PROG} {command}", {k: v for k, v in record.items()

@@ -183,9 +183,10 @@ def _quiet_here() -> contextlib.ExitStack:
     return stack
 
 
-QUIET_WORKERS = {"DASK_LOGGING__DISTRIBUTED": "critical"}
+QUIET_WORKERS = {"DASK_LOGGING__DISTRIBUTED": "critical", "PYTHONWARNINGS": "ignore"}
 """The environment the cluster's worker processes start with: Dask's own logging at critical
-only (read when a worker imports distributed, before any setting could reach it). A task's
+only (read when a worker imports distributed, before any setting could reach it), and no
+library's warning printed (the CLI holds them in its own process too, cli.main). A task's
 error reaches this process as its exception, and the run says it in one line; what a worker
 logs as an error when its scheduler goes away (a Ctrl-C on a loaded machine: pages of
 "Failed to communicate with scheduler during heartbeat") is no news to the user."""
