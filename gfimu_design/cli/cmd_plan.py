@@ -51,13 +51,13 @@ def _plan(args):
     from ..derivation.calibration_plan import plan
     from ..io.fields import quantity
     from ..io.output_paths import atomic_output, check_table_file
-    from ..io.sheet_records import load_sheet
+    from ..io.sheet_records import CALIBRATION_LINES, load_sheet
     from ..io.unit_files import load_unit
     from ..io.units import ANGULAR_RATE, RATIO
     from ..physics.checks import positive
 
     unit = load_unit(args.array)
-    sheet = load_sheet(args.sheet)["lines"]
+    sheet = load_sheet(args.sheet, CALIBRATION_LINES)["lines"]
     rate_hz = _frequency(args.sample_rate)
     omega = quantity(args.rotation, "rotation", ANGULAR_RATE, positive)
     confidence = quantity(args.confidence, "confidence", RATIO)

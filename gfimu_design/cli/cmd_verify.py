@@ -35,9 +35,9 @@ def _witness_of(path: str) -> tuple[dict, dict]:
     from ..physics.witness import contract_problems
 
     try:
-        data = json.loads(read_text(Path(path), "JSON"))
-    except InputError as err:
-        raise err.at("--witness") from None
+        data = json.loads(read_text(Path(path), "JSON"))  # an InputError names the file
+    except InputError:
+        raise
     except ValueError as err:
         raise InputError("witness", "a JSON file", f"{path}: {err}", "--witness") from None
     except RecursionError:

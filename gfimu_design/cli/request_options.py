@@ -13,7 +13,7 @@ from ..derivation.choices import COMBINATIONS, METHODS
 from ..derivation.tolerances import TOLERANCES
 from ..errors import InputError
 from ..io.fields import DEFAULT_DESIGN, DESIGN_AXES
-from ..io.toml_files import read_bytes
+from ..io.toml_files import load_toml, read_bytes
 from .options import add_array, add_bound, add_convention, add_housing, field_option, option_name
 
 CONFIG_SECTIONS = ("design", "tolerances", "lever_arm_range", "purchase")
@@ -178,14 +178,25 @@ def in_typed_units(remedies: list[dict], args) -> list[dict]:
     return shown
 
 
+def config_file(path: str) -> dict:
+    """The tables of a ``--config`` file, or InputError where it sets nothing: an empty
+    file is more often a copy that failed than a choice, and the defaults would run in its
+    name unseen."""
+    config = load_toml(path)
+    if not config:
+        raise InputError("config", f"a config file that sets something (a table among "
+                                   f"{', '.join(CONFIG_SECTIONS)})", where=str(path),
+                         note="this file sets nothing")
+    return config
+
+
 def housing_of(args):
     """The housing of ``--housing`` (or the config file's design), None where not given."""
     from ..io.fields import housing
-    from ..io.toml_files import load_toml
 
     raw = args.housing
     if raw is None and getattr(args, "config", None):
-        raw = (load_toml(args.config).get("design") or {}).get("housing")
+        raw = (config_file(args.config).get("design") or {}).get("housing")
     return None if raw is None else housing(raw, "housing")
 
 
@@ -231,9 +242,9 @@ def purchase_terms(args):
 
 def _purchase_section(path: str) -> dict:
     """The ``[purchase]`` keys of a config file: raw value and where it is, by key."""
-    from ..io.toml_files import key_line, load_toml
+    from ..io.toml_files import key_line
 
-    section = load_toml(path).get("purchase", {})
+    section = config_file(path).get("purchase", {})
     found = {}
     for key, raw in section.items():
         if key not in PURCHASE_FIELDS:
@@ -259,9 +270,9 @@ def _pairs(items, option: str) -> list[tuple[str, str]]:
 
 def _config(path: str) -> tuple[dict, dict]:
     """A requirements TOML file: its sections, and where each field came from."""
-    from ..io.toml_files import key_line, load_toml  # here: not when the options are built
+    from ..io.toml_files import key_line
 
-    config = load_toml(path)
+    config = config_file(path)
     design = config.get("design")
     if isinstance(design, dict) and isinstance(design.get("array"), str):
         design["array"] = os.path.join(os.path.dirname(path), design["array"])  # the file's

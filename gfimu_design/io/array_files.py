@@ -24,10 +24,16 @@ from ..errors import InputError
 from ..physics.array import AccelerometerArray, axes_from_angles
 from ..physics.observability import check_array
 from .output_paths import atomic_output, check_table_file
-from .toml_files import load_toml, read_text
+from .toml_files import key_line, load_toml, read_text
 from .units import ANGLE, LENGTH, RATIO, parse_quantity
 
 MAX_ACCELEROMETERS = 1000
+MAX_DISTANCE_M = 1e3
+"""The farthest an accelerometer may be from the array's centre (the lever arm's ceiling,
+io.fields): past it a position is a typing slip (a unit left out)."""
+KEYS = ("name", "positions", "axes", "lambda", "mu", "columns", "gyroscopes", "calibration")
+"""The keys of ``[array]``; the last three are a built unit's (:mod:`.unit_files`). Any other
+is refused, naming it: a misspelt ``gyroscope`` or ``lamda`` is never silently left out."""
 ARRAY_HEADER = "# gfimu-design array file"
 """The first line of an array file the tool writes (``optimise-layout --out``): a file that
 starts otherwise is the user's, and is never replaced."""
@@ -52,11 +58,16 @@ def load_array(path: str | Path) -> AccelerometerArray:
     """An array from a TOML or CSV file (module docstring), checked."""
     path = Path(path)
     if path.suffix.lower() == ".csv":
-        return check_array(_from_csv(path))
+        return _checked(_from_csv(path), f"{path}: positions")
     config = load_toml(path).get("array")
     where = f"{path}: array"
     if not isinstance(config, dict) or "positions" not in config:
         raise InputError("array", "an [array] table with positions", where=where)
+    for key in config:
+        if key not in KEYS:
+            line = key_line(path, f"array.{key}")
+            raise InputError(f"array.{key}", f"a key among {', '.join(KEYS)}", key,
+                             f"{path}:{line}: array.{key}" if line else f"{where}.{key}")
     try:
         positions = _vectors(config["positions"], LENGTH, "array.positions")
         if "axes" in config:
@@ -67,9 +78,20 @@ def load_array(path: str | Path) -> AccelerometerArray:
             axes = axes_from_angles(lam, mu)
         else:
             raise InputError("array", "axes, or lambda and mu")
-        return check_array(AccelerometerArray(positions, axes))
+        return _checked(AccelerometerArray(positions, axes), f"{path}: array.positions")
     except InputError as err:
         raise err.at(f"{path}: {err.field}") from None
+
+
+def _checked(array: AccelerometerArray, where: str) -> AccelerometerArray:
+    """``array`` checked: no coordinate beyond MAX_DISTANCE_M, and the rate observable
+    (physics.observability.check_array)."""
+    far = float(np.max(np.abs(array.positions)))  # a coordinate: its square may overflow
+    if far > MAX_DISTANCE_M:
+        raise InputError("array.positions", f"coordinates within {MAX_DISTANCE_M:g} m of the "
+                                            "centre (is their unit right?)", f"{far:.3g} m",
+                         where)
+    return check_array(array)
 
 
 def _angles(raw, field: str, count: int) -> np.ndarray:

@@ -6,8 +6,8 @@ The first column is the time in seconds (``t``, ``time``; a unit in its header, 
 STEP_RTOL of the median) and at least MIN_SAMPLES long. Refused, naming the file and the
 column: a log that is not a regular file (a folder, a pipe, a device), a bracket left open
 (``x [mg`` is not read as m/s²), two columns that name one axis (``x [g]``, ``x [mg]``),
-an axis that never changes (a stuck channel has no noise to read), and a log without a
-header row.
+an axis that never changes (a stuck channel has no noise to read) or reads beyond any
+accelerometer (MAX_READING_M_S2), and a log without a header row.
 """
 
 from __future__ import annotations
@@ -27,6 +27,12 @@ TIME = Kind("a time", (0, 1, 0), "s", "'s' or 'ms'")
 HEADER = re.compile(r"^\s*(?P<name>[^\[\(]*?)\s*(?:[\[\(](?P<unit>[^\]\)]*)[\]\)])?\s*$")
 STEP_RTOL = 0.01
 MIN_SAMPLES = 64
+MAX_READING_M_S2 = 1e6
+"""Largest |reading| taken (about 100,000 g, above any accelerometer's range): a larger one
+is a wrong unit or a corrupt log, and its square would overflow the Allan variance."""
+MIN_SPREAD_M_S2 = 1e-9
+"""Smallest spread of an axis's readings taken (0.1 ng, far below any part's resolution): a
+narrower one is a stuck channel, whose Allan deviation would underflow to nothing."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +72,20 @@ def _number(text: str) -> bool:
     return True
 
 
+def _readings(values: np.ndarray, at: str) -> np.ndarray:
+    """An axis's readings in m/s², or InputError where they are beyond any accelerometer
+    (MAX_READING_M_S2) or do not vary (MIN_SPREAD_M_S2)."""
+    top = int(np.argmax(np.abs(values)))
+    if abs(values[top]) > MAX_READING_M_S2:
+        raise InputError("log", f"readings of at most {MAX_READING_M_S2:g} m/s² (about "
+                                "100,000 g; is the unit in the header right?)",
+                         f"row {top + 2}: {values[top]:.6g} m/s²", at)
+    if np.ptp(values) < MIN_SPREAD_M_S2:
+        raise InputError("log", "an axis whose readings vary (a constant or stuck channel has "
+                                "no noise to read)", f"a spread of {np.ptp(values):.3g} m/s²", at)
+    return values
+
+
 def read_log(path: str | Path) -> BenchLog:
     """The bench log at ``path`` (module docstring), or InputError naming the file and the
     column or row that is wrong."""
@@ -76,10 +96,10 @@ def read_log(path: str | Path) -> BenchLog:
     try:
         frame = pd.read_csv(io.BytesIO(data))
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
-        raise InputError("log", "a CSV file (a header row, then numbers)", where,
-                         note=str(err)) from None
+        raise InputError("log", "a CSV file (a header row, then numbers)", where=where,
+                         note=" ".join(str(err).split())) from None
     if frame.shape[1] < 2:
-        raise InputError("log", "a time column and at least one axis column", where)
+        raise InputError("log", "a time column and at least one axis column", where=where)
     if all(_number(str(column)) for column in frame.columns):
         raise InputError("log", "a header row naming the columns (its first row holds only "
                                 "numbers)", ",".join(map(str, frame.columns)), where)
@@ -96,7 +116,7 @@ def read_log(path: str | Path) -> BenchLog:
         values[column] = numbers
     time = values.pop(columns[0]) * time_unit
     if len(time) < MIN_SAMPLES:
-        raise InputError("log", f"at least {MIN_SAMPLES} samples", where, note=str(len(time)))
+        raise InputError("log", f"at least {MIN_SAMPLES} samples", len(time), where)
     steps = np.diff(time)
     step = float(np.median(steps))
     if not step > 0 or np.any(np.abs(steps - step) > STEP_RTOL * step):
@@ -111,9 +131,5 @@ def read_log(path: str | Path) -> BenchLog:
         if name in axes:
             raise InputError("log", "one column per axis (another column names the same "
                                     "axis, in another unit)", name, at)
-        if np.ptp(numbers) == 0.0:
-            raise InputError("log", "an axis whose readings vary (a constant or stuck "
-                                    "channel has no noise to read)", f"every row {numbers[0]:g}",
-                             at)
-        axes[name] = numbers * unit
+        axes[name] = _readings(numbers * unit, at)
     return BenchLog(where, 1.0 / step, axes)

@@ -24,6 +24,7 @@ route (:meth:`gfimu_design.buying.calibration.Routes.route_for`).
 
 from __future__ import annotations
 
+import math
 from importlib import resources
 from pathlib import Path
 
@@ -35,6 +36,9 @@ from .toml_files import load_toml, read_entries
 from .units import ANGLE, LENGTH
 
 LINE_KINDS = {"misalignment": ANGLE, "position": LENGTH}
+MOST = {"misalignment": math.pi / 2, "position": 1.0}
+"""The largest ε (90°) and η (1 m) a route may be said to reach: past them a figure is a
+typing slip (a unit left out), not a calibration."""
 REQUIRED = ("name", "limit", "source")
 
 
@@ -51,8 +55,11 @@ def _reach(raw, field: str) -> Reach:
     if basis not in BASES:
         raise InputError(f"{field}.basis", "V (read in the source), D (derived) or U "
                                            "(secondary)", basis)
-    value = quantity(raw["value"], f"{field}.value", LINE_KINDS[field.rpartition(".")[2]],
-                     positive)
+    line = field.rpartition(".")[2]
+    value = quantity(raw["value"], f"{field}.value", LINE_KINDS[line], positive)
+    if value > MOST[line]:
+        raise InputError(f"{field}.value", f"at most {'90°' if line == 'misalignment' else '1 m'}"
+                                           " (is its unit right?)", raw["value"])
     return Reach(value, basis, str(raw.get("note", "")))
 
 
@@ -88,7 +95,9 @@ def load_route_file(path: str | Path, builtin: bool = False):
     allowed = {"route", "practice"} if builtin else {"route"}
     if set(data) - allowed or not isinstance(data.get("route"), list):
         raise InputError("route", "a table of [[route]] entries and nothing else",
-                         ", ".join(data) or "an empty file", str(path))
+                         ", ".join(data) or "an empty file", str(path),
+                         note="[practice] is the built-in table's: a file of your own may "
+                              "not set it" if "practice" in data else None)
     routes = read_entries(path, data["route"], "route", _route)
     return routes, _practice(data["practice"]) if builtin else None
 

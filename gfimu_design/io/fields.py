@@ -34,29 +34,34 @@ FREQUENCY = Kind("a frequency", (0, -1, 0), "Hz", "'100 Hz' or '1 kHz'")
 
 @dataclass(frozen=True)
 class Field:
-    """A quantity people type: its kind, the check of its SI value, and a help text."""
+    """A quantity people type: its kind, the check of its SI value, a help text, and the
+    largest SI value taken (``most``): far past any unit this tool designs, and below where
+    the relations' powers (ω⁴, ω²·v) would overflow a double."""
 
     kind: Kind
     check: object
     help: str
+    most: float = 1e6
 
 
 FIELDS: dict[str, Field] = {
-    "lever_arm": Field(LENGTH, positive, "lever arm v: distance of each accelerometer from O"),
-    "accel_error": Field(ACCELERATION, positive, "total accelerometer error ΔA^max"),
-    "relative_error": Field(RATIO, positive, "relative-error limit r of (5)"),
+    "lever_arm": Field(LENGTH, positive, "lever arm v: distance of each accelerometer from O",
+                       1e3),
+    "accel_error": Field(ACCELERATION, positive, "total accelerometer error ΔA^max", 1e8),
+    "relative_error": Field(RATIO, positive, "relative-error limit r of (5)", 1e3),
     "omega_min": Field(ANGULAR_RATE, positive,
                        "smallest rate ω* at which the accuracy must hold"),
     "rate_error": Field(ANGULAR_RATE, positive, "rate tolerance Δω* (Δω*^max)"),
     "specific_force": Field(ACCELERATION, non_negative,
-                            "largest specific force |W0| of the motion"),
+                            "largest specific force |W0| of the motion", 1e8),
     "omega_max": Field(ANGULAR_RATE, positive, "largest rate ω of the motion"),
     "angular_accel": Field(ANGULAR_ACCELERATION, non_negative,
-                           "largest angular acceleration |ω̇| of the motion"),
-    "noise_bandwidth": Field(FREQUENCY, positive, "noise bandwidth B of the rate estimate"),
-    "noise_sigmas": Field(RATIO, positive, "noise multiple k (k·σ)"),
+                           "largest angular acceleration |ω̇| of the motion", 1e10),
+    "noise_bandwidth": Field(FREQUENCY, positive, "noise bandwidth B of the rate estimate",
+                             1e9),
+    "noise_sigmas": Field(RATIO, positive, "noise multiple k (k·σ)", 1e3),
     "range_headroom": Field(RATIO, non_negative, "headroom of the measurement range above "
-                                                 "the largest F∥"),
+                                                 "the largest F∥", 1e3),
     "yield_fraction": Field(RATIO, positive, "with --bound yield: the fraction P of "
                                              "production units that must meet Δω* at every "
                                              "state"),
@@ -86,13 +91,18 @@ MAX_AXIS_POINTS = 10**7  # points of one sweep axis; a grid is bounded apart (de
 
 def quantity(raw, field: str, kind: Kind | None = None, check=None) -> float:
     """The SI value of ``raw`` for ``field`` (a name of FIELDS, or ``kind`` and ``check``)."""
+    most = np.inf
     if kind is None:
-        kind, check = FIELDS[field].kind, FIELDS[field].check
+        kind, check, most = FIELDS[field].kind, FIELDS[field].check, FIELDS[field].most
     try:
         value = parse_quantity(raw, kind, field)
-        return check(value, field) if check else value
+        value = check(value, field) if check else value
     except InputError as err:
         raise InputError(field, err.expected, raw) from None
+    if value > most:
+        raise InputError(field, f"at most {most:g} {kind.si_unit} (beyond any unit this tool "
+                                "designs)", raw)
+    return value
 
 
 def axis(raw, field: str) -> np.ndarray:

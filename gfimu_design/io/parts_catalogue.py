@@ -16,7 +16,7 @@ files in the same schema::
     package = "hermetic LCC"              # optional text
     blank = "scale-factor stability: not in the datasheet"  # which figures are left out, why
     price = 38.5                          # optional: one package, in your currency
-    currency = "EUR"                      # with a price: what it is in
+    currency = "EUR"                      # with a price: its ISO 4217 code
     kind = "3-axis MEMS accelerometer"    # optional text: what the part is
     maker = "Analog Devices"              # optional text: who makes it
     revision = "Rev B"                    # optional text: the datasheet revision read
@@ -37,6 +37,7 @@ temperature range, say), never for a datasheet figure: every output marks them a
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 from importlib import resources
 from pathlib import Path
@@ -46,7 +47,7 @@ from ..errors import InputError
 from ..physics.checks import positive
 from .fields import FREQUENCY, quantity
 from .toml_files import load_toml, read_entries
-from .units import ACCELERATION, NOISE_DENSITY, RATIO
+from .units import ACCELERATION, NOISE_DENSITY, RATIO, datasheet
 
 FIGURE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
                 "output_data_rate": FREQUENCY, "bias_stability": ACCELERATION,
@@ -54,6 +55,11 @@ FIGURE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
                 "scale_factor_stability": RATIO, "scale_factor_over_temperature": RATIO,
                 "scale_factor_tempco": RATIO, "scale_factor_nonlinearity": RATIO,
                 "cross_axis": RATIO}
+MOST = {NOISE_DENSITY: 1.0, FREQUENCY: 1e9, ACCELERATION: 1e6, RATIO: 1.0}
+"""The largest figure a datasheet may give, by kind (SI: 0.1 g/√Hz, 1 GHz, about 100,000 g,
+100 %): past it a figure is a typing slip (a unit left out), not a part."""
+MOST_RANGE = 1e7
+"""The largest full-scale range taken (m/s², about a million g)."""
 LINE_KINDS = {"noise_density": NOISE_DENSITY, "bandwidth": FREQUENCY,
               "bias": ACCELERATION, "scale_factor": RATIO}
 """The kind of each line a user may state a value for (``assumed``, ``--assume``)."""
@@ -74,7 +80,16 @@ def _figure(raw, field: str) -> Figure:
         raise InputError(f"{field}.spec", f"one of {', '.join(SPECS)}", spec)
     kind = FIGURE_KINDS[field.rpartition(".")[2]]
     value = quantity(raw["value"], f"{field}.value", kind, positive)
-    return Figure(value, spec, str(raw.get("note", "")))
+    return Figure(_at_most(value, MOST[kind], kind, raw["value"], f"{field}.value"),
+                  spec, str(raw.get("note", "")))
+
+
+def _at_most(value: float, most: float, kind, raw, field: str) -> float:
+    """``value``, or InputError where it is beyond ``most`` (no part gives such a figure)."""
+    if value > most:
+        shown = datasheet(most, kind) or f"{most:g} {kind.si_unit}"
+        raise InputError(field, f"at most {shown} (is its unit right?)", raw)
+    return value
 
 
 def _part(raw: dict, field: str) -> Part:
@@ -93,10 +108,11 @@ def _part(raw: dict, field: str) -> Part:
     if not (isinstance(ranges, list) and ranges):
         raise InputError(f"{field}.ranges", "a list of full-scale ranges, e.g. [\"2 g\"]",
                          ranges)
-    for key in ("name", "source", *TEXTS):
+    for key in ("name", "source", *(text for text in TEXTS if text != "currency")):
         if key in raw and not (isinstance(raw[key], str) and raw[key].strip()):
             raise InputError(f"{field}.{key}", "a non-empty text", raw[key])
-    full_scale = tuple(quantity(r, f"{field}.ranges", ACCELERATION, positive) for r in ranges)
+    full_scale = tuple(_at_most(quantity(r, f"{field}.ranges", ACCELERATION, positive),
+                                MOST_RANGE, ACCELERATION, r, f"{field}.ranges") for r in ranges)
     figures = {key: _figure(raw[key], f"{field}.{key}") for key in FIGURES if key in raw}
     stated = raw.get("assumed", {})
     if not isinstance(stated, dict):
@@ -149,9 +165,11 @@ def _price(raw: dict, field: str) -> tuple[float | None, str]:
             or price == float("inf"):
         raise InputError(f"{field}.price", "a positive number (one package, in the "
                                            "currency given)", price)
-    if "currency" not in raw:
-        raise InputError(f"{field}.currency", "a currency beside the price ('EUR')", None)
-    return float(price), raw["currency"]
+    currency = raw.get("currency")
+    if not (isinstance(currency, str) and re.fullmatch(r"\s*[A-Za-z]{3}\s*", currency)):
+        raise InputError(f"{field}.currency", "a currency beside the price, as its ISO 4217 "
+                                              "code ('EUR', 'USD', 'JPY')", currency)
+    return float(price), currency.strip().upper()  # 'eur' and 'EUR' are one currency
 
 
 def load_catalogue(path: str | Path) -> list[Part]:

@@ -22,12 +22,12 @@ def _table(path: Path):
     import pandas as pd
 
     if not path.is_file():
-        raise InputError("recording", "a CSV file (plain or .gz)", str(path))
+        raise InputError("recording", "a CSV file (plain or .gz)", where=str(path))
     try:
         return pd.read_csv(path, low_memory=False)
     except (OSError, ValueError, UnicodeDecodeError, EOFError) as err:
-        raise InputError("recording", "a CSV file (plain or .gz) with a header row", str(path),
-                         note=str(err).splitlines()[0][:120]) from None
+        raise InputError("recording", "a CSV file (plain or .gz) with a header row",
+                         where=str(path), note=str(err).splitlines()[0][:120]) from None
 
 
 def _numbers(table, columns, path) -> np.ndarray:
@@ -36,29 +36,29 @@ def _numbers(table, columns, path) -> np.ndarray:
     missing = [c for c in columns if c not in table.columns]
     if missing:
         raise InputError("recording", f"a column {missing[0]!r} (the unit file names it)",
-                         str(path), note=f"{len(missing)} named columns missing")
+                         where=str(path), note=f"{len(missing)} named columns missing")
     values = table[list(columns)].apply(pd.to_numeric, errors="coerce").to_numpy(float)
     bad = ~np.isfinite(values)
     if bad.any():
         row, col = np.argwhere(bad)[0]
-        raise InputError("recording", f"finite numbers in column {columns[col]!r}", str(path),
-                         note=f"data row {row + 1} is not")
+        raise InputError("recording", "finite numbers", f"data row {row + 1}: "
+                         f"{table[columns[col]].iloc[row]!r}", f"{path}: column {columns[col]!r}")
     return values
 
 
 def _check_time(t: np.ndarray, path) -> None:
     if len(t) < 100:
-        raise InputError("recording", "at least 100 samples", str(path), note=f"{len(t)}")
+        raise InputError("recording", "at least 100 samples", len(t), str(path))
     steps = np.diff(t)
     if not np.all(steps > 0):
-        raise InputError("recording", "a time column (first) that rises", str(path),
-                         note=f"at row {int(np.argmin(steps > 0)) + 2}")
+        raise InputError("recording", "a time column (first) that rises", where=str(path),
+                         note=f"it does not at data row {int(np.argmin(steps > 0)) + 2}")
     period = float(np.median(steps))
     gaps = np.flatnonzero(steps > GAP_FACTOR * period)
     if gaps.size:
         at = gaps[0]
         raise InputError("recording", f"no clock gap longer than {GAP_FACTOR:g} sampling "
-                                      "periods", str(path),
+                                      "periods", where=str(path),
                          note=f"{steps[at]:.3g} s without samples after t = {t[at]:.6g} s")
 
 
@@ -67,7 +67,8 @@ def _check_rails(values: np.ndarray, columns, path) -> None:
         top = np.max(np.abs(values[:, j]))
         count = int(np.sum(np.abs(values[:, j]) == top))
         if top > 0 and count >= 10 and count > RAIL_FRACTION * len(values):
-            raise InputError("recording", f"accelerometer {name!r} off its rail", str(path),
+            raise InputError("recording", f"accelerometer {name!r} off its rail",
+                             where=str(path),
                              note=f"{count} samples sit at ±{top:.6g} m/s² (saturated)")
 
 
@@ -78,7 +79,7 @@ def read_recording(path: str | Path, unit) -> tuple[np.ndarray, np.ndarray, np.n
     table = _table(path)
     if table.shape[1] < 2:
         raise InputError("recording", "a time column and one column per accelerometer",
-                         str(path))
+                         where=str(path))
     t = _numbers(table, [table.columns[0]], path)[:, 0]
     _check_time(t, path)
     readings = _numbers(table, unit.columns, path)

@@ -432,6 +432,9 @@ def _study_head(path: Path, head) -> dict:
     if not isinstance(head, dict) or not isinstance(head.get("title"), str):
         raise InputError("study.title", "a [study] section with a title",
                          where=f"{path}: study.title")
+    if not head["title"].strip():  # the report's heading
+        raise _located(path, InputError("title", "a title that is not blank", head["title"]),
+                       ["[study]"], "study.")
     for key, value in {"name": path.stem, **head}.items():
         expected = _study_key_expected(key, value)
         if expected:

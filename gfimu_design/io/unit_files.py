@@ -12,9 +12,11 @@ that ``calibrate --out`` writes back with the calibrated positions and axes. TOM
     axes = [[1, 0, 0], …]                # each gyroscope's axis, in the array's frame
     range = "2000 deg/s"                 # where they saturate: samples there are left out
 
-    [array.calibration]                  # written by calibrate --out: what remains
-    misalignment_sd_rad = […]            # per accelerometer, the estimates' 1σ
-    position_sd_m = […]
+    [array.calibration]                  # written by calibrate --out, per accelerometer:
+    bias_m_s2 = […]                      # the corrections, (reading − bias)/scale_factor,
+    scale_factor = […]
+    misalignment_rad_sd = […]            # and what remains of each line, its 1σ
+    position_error_m_sd = […]            # ("unknown" where the recording cannot tell)
 """
 
 from __future__ import annotations
@@ -90,8 +92,9 @@ def load_unit(path: str | Path) -> Unit:
         gyros = config.get("gyroscopes")
         if gyros is None:
             return Unit(array, columns, calibration=calibration)
-        if not isinstance(gyros, dict):
-            raise InputError("array.gyroscopes", "a table with columns and axes", gyros)
+        if not isinstance(gyros, dict) or set(gyros) - {"columns", "axes", "range"}:
+            raise InputError("array.gyroscopes", "a table of columns, axes and range",
+                             ", ".join(gyros) if isinstance(gyros, dict) else gyros)
         gyro_columns = _names(gyros.get("columns"), "array.gyroscopes.columns", None)
         axes = _vectors(gyros.get("axes"), RATIO, "array.gyroscopes.axes")
         if len(axes) != len(gyro_columns) or len(axes) < 3:

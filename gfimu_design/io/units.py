@@ -207,8 +207,12 @@ def datasheet(value: float, kind: Kind | None, digits: int = 4) -> str:
 
 
 def significant(value: float, digits: int) -> str:
-    """``value`` to ``digits`` significant digits as a datasheet prints it: never in
-    exponent form from 10^digits up (``3680``, not ``3.68e+03``)."""
+    """``value`` to ``digits`` significant digits as a datasheet prints it: not in exponent
+    form from 10^digits up to 10^PLAIN_DIGITS (``3680``, not ``3.68e+03``); past that, a
+    row of digits would be unreadable, and the exponent stays."""
     text = f"{value:.{digits}g}"
-    return f"{float(text):.0f}" if "e+" in text else text
+    return f"{float(text):.0f}" if "e+" in text and abs(value) < 10.0 ** PLAIN_DIGITS else text
+
+
+PLAIN_DIGITS = 9
 

@@ -136,10 +136,17 @@ WITNESS_TOLERANCE_KEYS = ("bias_m_s2", "scale_factor", "cross_axis", "noise_k_si
 """The keys of a witness's ``tolerances`` (the sheet's box, SI; the contract)."""
 
 
+MAX_MAGNITUDE = 1e100
+"""The largest |number| a witness may hold: the replay multiplies three of them (ω²·r), and
+a product past the doubles' range would be an overflow, not a rate error."""
+
+
 def _numbers(value, shape: tuple) -> bool:
-    """Whether ``value`` is finite numbers (no booleans) of ``shape`` (-1: any length ≥ 1)."""
+    """Whether ``value`` is finite numbers (no booleans, none beyond MAX_MAGNITUDE) of
+    ``shape`` (-1: any length ≥ 1)."""
     def scalar(x):
-        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) \
+            and abs(x) <= MAX_MAGNITUDE
     if not shape:
         return scalar(value)
     return (isinstance(value, list) and (shape[0] == -1 and len(value) >= 1
@@ -154,8 +161,8 @@ rounding); a zero or half-length axis is a malformed file (exit 2), not an illeg
 
 def contract_problems(witness) -> list[str]:
     """What makes ``witness`` not a witness of the contract (module docstring): a missing
-    key, or a value not of its shape (finite numbers; ``component`` 0, 1 or 2; axes of unit
-    length)."""
+    key, or a value not of its shape (finite numbers, at most MAX_MAGNITUDE; ``component``
+    0, 1 or 2; axes of unit length)."""
     if not isinstance(witness, dict):
         return ["a JSON object"]
     missing = [key for key in (*WITNESS_KEYS, "nominal_positions_m", "nominal_axes")
@@ -167,7 +174,8 @@ def contract_problems(witness) -> list[str]:
               "positions_m": (-1, 3), "axes": (n, 3), "nominal_positions_m": (n, 3),
               "nominal_axes": (n, 3), "reading_errors_m_s2": (n,), "rate_error_rad_s": ()}
     found = [f"{key} as {'×'.join('n' if d == -1 else str(d) for d in shape) or 'a'} finite "
-             f"number{'s' if shape else ''}" for key, shape in shapes.items()
+             f"number{'s' if shape else ''} (each at most {MAX_MAGNITUDE:g})"
+             for key, shape in shapes.items()
              if not _numbers(witness[key], shape)]
     if witness["component"] not in (0, 1, 2) or isinstance(witness["component"], bool) \
             or not isinstance(witness["component"], int):

@@ -7,10 +7,13 @@ axes, options, and malformed config, array (TOML, CSV) and study files.
 """
 
 import os
+from pathlib import Path
 
 import pytest
 
 from gfimu_design.cli import main
+
+EXAMPLE_UNIT = Path(__file__).resolve().parents[2] / "examples" / "mimu4444.toml"
 
 COMMAND_FIELDS = {
     # command -> (required options, the quantity fields it takes)
@@ -37,7 +40,8 @@ WRONG_KIND = {  # a unit of another dimension for each field
     "rate_error": "1 rad", "specific_force": "1 rad/s", "omega_max": "5 Hz",
     "angular_accel": "1 m/s^2", "noise_bandwidth": "1 m", "noise_sigmas": "1 s",
 }
-BAD_VALUES = ["-1", "nan", "inf", "1e999", "abc", "", "1 furlong", "1..2", "1 m m", "٣"]
+BAD_VALUES = ["-1", "nan", "inf", "1e999", "1e308", "abc", "", "1 furlong", "1..2", "1 m m",
+              "٣"]  # 1e308: finite, but past every field's ceiling (io.fields.Field.most)
 
 
 def _quantity_cases():
@@ -157,6 +161,8 @@ CONFIG_FILES = [  # requirements --config FILE
     ("[lever_arm_range]\nlower = '1 mm'\nupper = '1 s'\n", "lever_arm_range.upper"),
     ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested"),
     ("x = 1\n" * 2_000_000, "bytes"),
+    ("", "c.toml: expected a config file that sets something"),  # a copy that failed
+    ("# only a comment\n", "(this file sets nothing)"),
 ]
 SIX_POSITIONS = ("[array]\npositions = [[0.1,0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],"
                  "[0,0,-0.1]]\n")
@@ -179,6 +185,11 @@ ARRAY_FILES = [  # requirements --array FILE, name -> content
                "axes = [[1,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
      "--array: expected"),  # no lever arm: observes no rate (no warnings on the way)
     ("a.toml", "[array\n", "valid TOML"), ("a.toml", b"\xff\xfe[array]\n", "UTF-8"),
+    ("a.toml", SIX_POSITIONS + "axes = [[1,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n"
+               "lamda = 1\n", ":4: array.lamda: expected a key among"),  # never ignored
+    ("a.toml", "[array]\npositions = [['1e300 m',0,0],[0,0.1,0],[0,0,0.1],[-0.1,0,0],[0,-0.1,0],"
+               "[0,0,-0.1]]\naxes = [[1,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n",
+     "array.positions: expected coordinates within 1000 m"),
     ("a.csv", "", "a CSV header"), ("a.csv", "x_m,y_m,z_m,ex,ey,ez\n", "a CSV header"),
     ("a.csv", "x_m;y_m;z_m;ex;ey;ez\n0.1;0;0;1;0;0\n", "';'"),
     ("a.csv", b"x_m,y_m,z_m,ex,ey,ez\n0.1,0,0,1,0,\xff\n", "UTF-8"),
@@ -247,6 +258,7 @@ STUDY_FILES = [  # run FILE
      'specific_force = "1 g"\nomega_max = "5 rev/s"\nlever_arm = "0.1 m"\n',
      ":6: tables[0].bounds"),
     ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nested"), (b"[study]\ntitle = '\xff'\n", "UTF-8"),
+    (STUDY.replace('title = "t"', 'title = "  "'), ":2: study.title: expected a title that is"),
 ]
 
 
@@ -258,6 +270,7 @@ def _log(header: str, rows: int = 100, constant: bool = False) -> str:
                                    for _ in range(columns)) + "\n" for i in range(rows))
 
 
+PART = ('[[part]]\nname = "p"\naxes = 3\nranges = ["16 g"]\nsource = "a test"\n')
 BENCH_LOGS = [  # issue 37: bench logs answered like every other file
     ("t,x [g],x [mg]", "column 'x [mg]': expected one column per axis"),
     ("t,x [mg", "its brackets do not close"),
@@ -291,6 +304,76 @@ ISSUE_37_CASES = [  # (argv, files, source)
      "--method: expected no --method with --bound yield"),
     (["requirements", "--config", "c.toml"], {"c.toml": '[design]\narray = "a\\u0000b.toml"\n'},
      "NUL character"),
+    # found across the commands: a reading no accelerometer gives, or a spread too thin
+    # for an Allan deviation; a parser's message of two lines; bytes that are not UTF-8
+    # named by the positional they were given for; a misspelt key of a unit file
+    (["characterize", "b.csv"], {"b.csv": _log("t,x [g]").replace(",0.000\n", ",1e300\n", 1)},
+     "b.csv: column 'x [g]': expected readings of at most 1e+06 m/s²"),
+    (["characterize", "b.csv"], {"b.csv": "t,x\n" + "".join(f"{i / 100:.2f},{i % 2}e-300\n"
+                                                            for i in range(100))},
+     "column 'x': expected an axis whose readings vary"),
+    (["characterize", "b.csv"], {"b.csv": bytes(range(256)) * 16},
+     "b.csv: expected a CSV file (a header row, then numbers)"),
+    (["characterize", "caf\udce9.csv"], {}, "LOG.csv: expected UTF-8 text"),
+    (["calibrate", "--array", "u.toml", "log.csv"],
+     {"u.toml": SIX_POSITIONS + "axes = [[1,0,0],[0,1,0],[0,0,1],[-1,0,0],[0,-1,0],[0,0,-1]]\n"
+                                'columns = ["a", "b", "c", "d", "e", "f"]\n[array.gyroscopes]\n'
+                                'columns = ["g1", "g2", "g3"]\naxes = [[1,0,0],[0,1,0],[0,0,1]]\n'
+                                'rnage = "2000 deg/s"\n'},
+     "u.toml: array.gyroscopes: expected a table of columns, axes and range"),
+    (["parts", "--routes", "r.toml"],
+     {"r.toml": '[practice]\nmisalignment = "1 arcsec"\nposition = "1 um"\nnote = "n"\n'
+                '[[route]]\nname = "r"\nlimit = "l"\nsource = "s"\n'},
+     "a file of your own may not set it"),
+    *[(["parts", "--catalogue", "p.toml"], {"p.toml": PART + price}, source)
+      for price, source in [('price = 30\ncurrency = "euro"\n', ":7: part[0].currency: expected "
+                             "a currency beside the price, as its ISO 4217 code"),
+                            ('price = 30\ncurrency = ""\n', "part[0].currency"),
+                            ('price = 30\ncurrency = 978\n', "part[0].currency"),
+                            ('price = 30\n', "part[0].currency"),
+                            ('price = -30\ncurrency = "EUR"\n', "part[0].price"),
+                            ('currency = "EUR"\n', "part[0].price"),
+                            ('noise_density = { value = "1e300 ug/rtHz" }\n',
+                             ":6: part[0].noise_density.value: expected at most"),
+                            ('scale_factor_stability = { value = "200 %" }\n',
+                             "part[0].scale_factor_stability.value: expected at most 100 %")]],
+    (["parts", "--catalogue", "p.toml"], {"p.toml": PART.replace('"16 g"', '"1e300 g"')},
+     ":4: part[0].ranges: expected at most"),
+    (["parts", "--routes", "r.toml"],
+     {"r.toml": '[[route]]\nname = "r"\nlimit = "l"\nsource = "s"\n'
+                'misalignment = { value = "1e300 deg" }\n'},
+     ":5: route[0].misalignment.value: expected at most 90°"),
+]
+
+
+SHEET = {"omega_min_rad_s": 12.566, "rate_error_rad_s": 0.01745, "specific_force_m_s2": 9.81,
+         "omega_max_rad_s": 31.4, "angular_accel_rad_s2": 0.0, "noise_bandwidth_hz": 100.0,
+         "noise_sigmas": 3.0, "sheet": [{"key": key, "value_si": value} for key, value in [
+             ("bias_m_s2", 1e-3), ("scale_factor", 1e-4), ("cross_axis", 1e-3),
+             ("noise_density_m_s2_per_rthz", 1e-4), ("misalignment_tol_rad", 1e-3),
+             ("position_tol_m", 1e-4)]]}
+
+
+def _sheet(**change) -> str:
+    """SHEET as JSON with the top-level keys of ``change`` replaced (None: left out)."""
+    import json
+
+    edited = {**SHEET, **change}
+    return json.dumps({key: value for key, value in edited.items() if value is not None})
+
+
+SHEET_FILES = [  # plan --sheet FILE (accept reads it alike: io.sheet_records)
+    (_sheet(omega_max_rad_s=1e308), "s.json: omega_max_rad_s: expected at most 1e+06 rad/s"),
+    (_sheet(omega_min_rad_s=-3), "s.json: omega_min_rad_s: expected a positive finite value"),
+    (_sheet(noise_sigmas=True), "a requirement record with its sheet and envelope"),
+    (_sheet(rate_error_rad_s=None), "a requirement record with its sheet and envelope"),
+    (_sheet(sheet=SHEET["sheet"][:4] + SHEET["sheet"][5:]), "(misalignment_tol_rad missing)"),
+    (_sheet(sheet=[None, *SHEET["sheet"]]), "lines each have a key and a value_si"),
+    (_sheet(sheet=[{"key": None, "value_si": 1}, *SHEET["sheet"]]), "lines each have a key"),
+    (_sheet(sheet=[{"key": [], "value_si": 1}, *SHEET["sheet"]]), "lines each have a key"),
+    (_sheet(sheet=[{**line, "value_si": -1.0} for line in SHEET["sheet"]]), "a finite number >="),
+    (_sheet(sheet=SHEET["sheet"] + SHEET["sheet"][:1]), "a sheet with each line once"),
+    ("[1, 2]", "a requirement record"), ("{", "the JSON requirements --format json writes"),
 ]
 
 
@@ -316,6 +399,10 @@ def _corpus():
         for command in ("requirements", "array", "verify", "sweep"):
             yield pytest.param([command, "--array", name], {name: body}, source,
                                id=f"array-{index}-{command}")
+    for index, (body, source) in enumerate(SHEET_FILES):
+        yield pytest.param(["plan", "--sheet", "s.json", "--array", str(EXAMPLE_UNIT),
+                            "--noise-density", "25 ug/rtHz"], {"s.json": body}, source,
+                           id=f"sheet-{index}")
     for index, (body, source) in enumerate(STUDY_FILES):
         yield pytest.param(["run", "s.toml"], {"s.toml": body}, source, id=f"study-{index}")
 
@@ -349,6 +436,20 @@ def workspace(tmp_path, monkeypatch):
     (tmp_path / "user.csv").write_text("my,own,data\n1,2,3\n", "utf-8")
     (tmp_path / "link.csv").symlink_to(tmp_path / "user.csv")
     return tmp_path
+
+
+def test_accept_reads_a_sheet_only_with_every_tolerance_line(tmp_path):
+    """accept certifies the unit over all six tolerances (plan needs only ε and η): a sheet
+    without its bias line is refused, not a KeyError."""
+    from gfimu_design.errors import InputError
+    from gfimu_design.io.sheet_records import load_sheet
+
+    path = tmp_path / "s.json"
+    path.write_text(_sheet(sheet=SHEET["sheet"][1:]), "utf-8")
+    with pytest.raises(InputError, match="bias_m_s2 missing"):
+        load_sheet(str(path))
+    path.write_text(_sheet(), "utf-8")
+    assert set(load_sheet(str(path))["lines"]) == {line["key"] for line in SHEET["sheet"]}
 
 
 def test_the_corpus_is_large():

@@ -226,6 +226,10 @@ BAD_WITNESSES = [
     ("a zero axis", lambda w: {**w, "axes": [[0.0, 0.0, 0.0], *w["axes"][1:]]}),
     ("a half-length nominal axis", lambda w: {**w, "nominal_axes": [
         [0.5 * x for x in w["nominal_axes"][0]], *w["nominal_axes"][1:]]}),
+    # finite, but the replay's ω²·r would overflow: malformed, not "does not replay"
+    ("a rate of 1e308 rad/s", lambda w: {**w, "omega_rad_s": [1e308, 0.0, 0.0]}),
+    ("a position 1e200 m out", lambda w: {**w, "positions_m": [[1e200, 0, 0],
+                                                                *w["positions_m"][1:]]}),
 ]
 
 
@@ -245,7 +249,7 @@ def test_a_witness_file_too_deep_or_too_big_is_refused(capsys, tmp_path, body):
     path = tmp_path / "witness.json"
     path.write_bytes(body)
     status, out, err = _run(capsys, "verify", "--witness", str(path))
-    assert status == 2 and err.count("\n") == 1 and "--witness" in err, err
+    assert status == 2 and err.count("\n") == 1 and str(path) in err, err
 
 
 def test_a_fifo_is_refused_without_waiting_for_a_writer(capsys, tmp_path):
