@@ -56,6 +56,7 @@ SLOTS = {  # name -> (argv, with {F} the file under test, and the file as it is 
 SAME_FILE = {  # what an editor may do to a valid file that leaves it the same file
     "a byte-order mark": lambda data: b"\xef\xbb\xbf" + data,
     "Windows line endings": lambda data: data.replace(b"\n", b"\r\n"),
+    "both (Notepad's UTF-8)": lambda data: b"\xef\xbb\xbf" + data.replace(b"\n", b"\r\n"),
 }
 QUICK_SAME_FILE = ("verify --witness", "characterize LOG", "plan --array", "run STUDY")
 """The slots whose command ends in a second or two: the others' runs are slow tests."""
@@ -180,9 +181,10 @@ def test_a_bad_file_is_one_line_naming_it_and_nothing_written(valid, tmp_path, m
     assert _tree(tmp_path) == before, "something was written or removed"
 
 
-@pytest.mark.parametrize("change", SAME_FILE)
-@pytest.mark.parametrize("slot", [pytest.param(slot, marks=() if slot in QUICK_SAME_FILE
-                                               else pytest.mark.slow) for slot in SLOTS])
+@pytest.mark.parametrize("slot, change", [
+    *[(slot, change) for slot in QUICK_SAME_FILE for change in SAME_FILE],
+    *[pytest.param(slot, "both (Notepad's UTF-8)", marks=pytest.mark.slow)  # one run each
+      for slot in SLOTS if slot not in QUICK_SAME_FILE]])
 def test_a_byte_order_mark_or_windows_line_endings_change_nothing(valid, tmp_path, capsys,
                                                                   slot, change):
     name = SLOTS[slot][1]
