@@ -169,17 +169,24 @@ class DaskExecutor(Executor):
             self._quiet.close()
 
 
+QUIET_LOGGERS = ("distributed", "tornado", "asyncio")
+"""The loggers held at critical in this process while a Dask client runs: Dask's own, and
+those of the event loop it runs on. A Ctrl-C on a loaded machine can reach distributed's
+``sync`` before its future is set; the callback that cancels it then fails (a NameError in
+distributed 2026.11.0), and tornado logs that, traceback and all, as an application error."""
+
+
 def _quiet_here() -> contextlib.ExitStack:
-    """Dask's loggers of this process (the client's, and the LocalCluster's scheduler and
-    nannies, which run here) at critical only until the stack is closed, as the workers'
-    are (QUIET_WORKERS)."""
+    """QUIET_LOGGERS of this process (the client's, and the LocalCluster's scheduler and
+    nannies, which run here, and their event loop's) at critical only until the stack is
+    closed, as the workers' are (QUIET_WORKERS)."""
     import logging
 
     stack = contextlib.ExitStack()
-    logger = logging.getLogger("distributed")
-    level = logger.level
-    logger.setLevel(logging.CRITICAL)
-    stack.callback(logger.setLevel, level)
+    for name in QUIET_LOGGERS:
+        logger = logging.getLogger(name)
+        stack.callback(logger.setLevel, logger.level)
+        logger.setLevel(logging.CRITICAL)
     return stack
 
 

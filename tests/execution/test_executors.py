@@ -159,3 +159,18 @@ def test_a_local_cluster_serves_no_dashboard_on_8787():
     with _dask_cluster(1) as cluster:
         assert list(cluster.map(abs, [-1, -2])) == [1, 2]
         assert 8787 not in _listening_ports() or before
+
+
+def test_a_dask_run_holds_the_event_loops_loggers_too_and_gives_them_back():
+    """Under a Ctrl-C on a loaded machine, tornado logged distributed's failing cancel
+    callback (a traceback of an application error) over the one line 'interrupted': while a
+    client runs, tornado's and asyncio's loggers are held at critical, as Dask's are."""
+    import logging
+
+    names = ("distributed", "tornado.application", "asyncio")
+    before = [logging.getLogger(name).getEffectiveLevel() for name in names]
+    quiet = executors._quiet_here()
+    assert all(logging.getLogger(name).getEffectiveLevel() == logging.CRITICAL
+               for name in names)
+    quiet.close()
+    assert [logging.getLogger(name).getEffectiveLevel() for name in names] == before
