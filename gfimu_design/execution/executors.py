@@ -183,8 +183,10 @@ def _quiet_here() -> contextlib.ExitStack:
     import logging
 
     stack = contextlib.ExitStack()
-    for name in QUIET_LOGGERS:
-        logger = logging.getLogger(name)
+    known = list(logging.root.manager.loggerDict)
+    for name in {*QUIET_LOGGERS, *(child for child in known  # Dask's config sets some children
+                                   if child.startswith(tuple(f"{n}." for n in QUIET_LOGGERS)))}:
+        logger = logging.getLogger(name)  # (tornado.application: error) a level of their own
         stack.callback(logger.setLevel, logger.level)
         logger.setLevel(logging.CRITICAL)
     return stack

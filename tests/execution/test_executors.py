@@ -167,7 +167,8 @@ def test_a_dask_run_holds_the_event_loops_loggers_too_and_gives_them_back():
     client runs, tornado's and asyncio's loggers are held at critical, as Dask's are."""
     import logging
 
-    names = ("distributed", "tornado.application", "asyncio")
+    names = ("distributed", "distributed.client", "tornado.application", "asyncio")
+    logging.getLogger("tornado.application").setLevel(logging.ERROR)  # as Dask's config does
     before = [logging.getLogger(name).getEffectiveLevel() for name in names]
     quiet = executors._quiet_here()
     assert all(logging.getLogger(name).getEffectiveLevel() == logging.CRITICAL
