@@ -131,7 +131,7 @@ def test_a_real_recording_is_calibrated_from_its_static_poses(real, capsys):
 
 
 def _write(path: Path, table: pd.DataFrame) -> Path:
-    with gzip.open(path, "wt", encoding="utf-8") as out:
+    with gzip.open(path, "wt", encoding="utf-8", compresslevel=1) as out:  # fast: a test file
         table.to_csv(out, index=False)
     return path
 
