@@ -190,7 +190,12 @@ def test_config_array_path_is_relative_to_the_file(capsys, tmp_path, monkeypatch
 FORMULAS = ["=2+3*7", "+1+1", "-1+1", "@SUM(A1)", "\t=1", "\r=1", '=HYPERLINK("http://x","y")']
 
 
-@pytest.mark.parametrize("name", FORMULAS, ids=[repr(f) for f in FORMULAS])
+QUICK_FORMULAS = ("=2+3*7", "\r=1")  # one of each way in; the others in the whole suite
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(f, id=repr(f), marks=() if f in QUICK_FORMULAS else pytest.mark.slow)
+    for f in FORMULAS])
 def test_text_a_user_typed_never_reaches_a_spreadsheet_as_a_formula(capsys, tmp_path, name,
                                                                      monkeypatch):
     """An array file named like a formula: the workbook holds it as a text cell (its XML has
