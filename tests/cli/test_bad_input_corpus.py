@@ -3,7 +3,9 @@ one line on stderr that names the source the user typed (option, or file, line a
 no traceback, nothing on stdout, and nothing written or removed.
 
 The cases are tables: quantities with bad values for every field of every command, sweep
-axes, options, and malformed config, array (TOML, CSV) and study files.
+axes, options, and malformed config, array (TOML, CSV), study and sheet files, bench logs,
+catalogue and route entries (issue 37). The classes of bad file every slot meets alike
+(missing, a folder, a pipe, binary, …) are in test_file_classes.
 """
 
 import os
