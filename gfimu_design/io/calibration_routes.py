@@ -30,13 +30,13 @@ from pathlib import Path
 
 from ..buying.calibration import BASES, Practice, Reach, Route, Routes
 from ..errors import InputError
-from ..physics.checks import positive
+from ..physics.checks import at_most, positive
 from .fields import quantity
 from .toml_files import load_toml, read_entries
 from .units import ANGLE, LENGTH
 
 LINE_KINDS = {"misalignment": ANGLE, "position": LENGTH}
-MOST = {"misalignment": math.pi / 2, "position": 1.0}
+MOST = {"misalignment": (math.pi / 2, "90°"), "position": (1.0, "1 m")}
 """The largest ε (90°) and η (1 m) a route may be said to reach: past them a figure is a
 typing slip (a unit left out), not a calibration."""
 REQUIRED = ("name", "limit", "source")
@@ -56,10 +56,9 @@ def _reach(raw, field: str) -> Reach:
         raise InputError(f"{field}.basis", "V (read in the source), D (derived) or U "
                                            "(secondary)", basis)
     line = field.rpartition(".")[2]
-    value = quantity(raw["value"], f"{field}.value", LINE_KINDS[line], positive)
-    if value > MOST[line]:
-        raise InputError(f"{field}.value", f"at most {'90°' if line == 'misalignment' else '1 m'}"
-                                           " (is its unit right?)", raw["value"])
+    most, shown = MOST[line]
+    value = quantity(raw["value"], f"{field}.value", LINE_KINDS[line],
+                     lambda v, f: at_most(positive(v, f), f, most, shown))
     return Reach(value, basis, str(raw.get("note", "")))
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from ..derivation.choices import COMBINATIONS, DEFAULT_COMBINATION, DEFAULT_FRACTION
 from ..errors import InputError
 from ..physics.accuracy import CONVENTIONS, DEFAULT_CONVENTION
-from ..physics.checks import non_negative, positive
+from ..physics.checks import at_most, non_negative, positive
 from ..physics.grades import BOUNDS, DEFAULT_BOUND
 from ..physics.housing import SHAPES, Housing
 from ..physics.sensor import DEFAULT_NOISE_BANDWIDTH_HZ, DEFAULT_NOISE_SIGMAS
@@ -91,18 +91,15 @@ MAX_AXIS_POINTS = 10**7  # points of one sweep axis; a grid is bounded apart (de
 
 def quantity(raw, field: str, kind: Kind | None = None, check=None) -> float:
     """The SI value of ``raw`` for ``field`` (a name of FIELDS, or ``kind`` and ``check``)."""
-    most = np.inf
+    most = None
     if kind is None:
         kind, check, most = FIELDS[field].kind, FIELDS[field].check, FIELDS[field].most
     try:
         value = parse_quantity(raw, kind, field)
         value = check(value, field) if check else value
+        return value if most is None else at_most(value, field, most, f"{most:g} {kind.si_unit}")
     except InputError as err:
         raise InputError(field, err.expected, raw) from None
-    if value > most:
-        raise InputError(field, f"at most {most:g} {kind.si_unit} (beyond any unit this tool "
-                                "designs)", raw)
-    return value
 
 
 def axis(raw, field: str) -> np.ndarray:

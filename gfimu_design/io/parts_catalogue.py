@@ -44,7 +44,7 @@ from pathlib import Path
 
 from ..buying.parts import ASSUMABLE, ASSUMED, FIGURES, SPECS, Figure, Part
 from ..errors import InputError
-from ..physics.checks import positive
+from ..physics.checks import at_most, positive
 from .fields import FREQUENCY, quantity
 from .toml_files import load_toml, read_entries
 from .units import ACCELERATION, NOISE_DENSITY, RATIO, datasheet
@@ -79,17 +79,14 @@ def _figure(raw, field: str) -> Figure:
     if spec not in SPECS:
         raise InputError(f"{field}.spec", f"one of {', '.join(SPECS)}", spec)
     kind = FIGURE_KINDS[field.rpartition(".")[2]]
-    value = quantity(raw["value"], f"{field}.value", kind, positive)
-    return Figure(_at_most(value, MOST[kind], kind, raw["value"], f"{field}.value"),
-                  spec, str(raw.get("note", "")))
+    value = quantity(raw["value"], f"{field}.value", kind, _within(MOST[kind], kind))
+    return Figure(value, spec, str(raw.get("note", "")))
 
 
-def _at_most(value: float, most: float, kind, raw, field: str) -> float:
-    """``value``, or InputError where it is beyond ``most`` (no part gives such a figure)."""
-    if value > most:
-        shown = datasheet(most, kind) or f"{most:g} {kind.si_unit}"
-        raise InputError(field, f"at most {shown} (is its unit right?)", raw)
-    return value
+def _within(most: float, kind):
+    """The check of a figure: positive, and at most ``most`` (no part gives more)."""
+    shown = datasheet(most, kind) or f"{most:g} {kind.si_unit}"
+    return lambda value, field: at_most(positive(value, field), field, most, shown)
 
 
 def _part(raw: dict, field: str) -> Part:
@@ -111,8 +108,8 @@ def _part(raw: dict, field: str) -> Part:
     for key in ("name", "source", *(text for text in TEXTS if text != "currency")):
         if key in raw and not (isinstance(raw[key], str) and raw[key].strip()):
             raise InputError(f"{field}.{key}", "a non-empty text", raw[key])
-    full_scale = tuple(_at_most(quantity(r, f"{field}.ranges", ACCELERATION, positive),
-                                MOST_RANGE, ACCELERATION, r, f"{field}.ranges") for r in ranges)
+    full_scale = tuple(quantity(r, f"{field}.ranges", ACCELERATION,
+                                _within(MOST_RANGE, ACCELERATION)) for r in ranges)
     figures = {key: _figure(raw[key], f"{field}.{key}") for key in FIGURES if key in raw}
     stated = raw.get("assumed", {})
     if not isinstance(stated, dict):

@@ -28,6 +28,13 @@ def non_negative(value, field: str):
     return _checked(value, field, "a finite value >= 0", lambda a: np.isfinite(a) & (a >= 0.0))
 
 
+def at_most(value, field: str, ceiling: float, shown: str):
+    """``value`` checked to be <= ``ceiling``, a physical limit (``shown`` as people read it,
+    ``"90°"``): past it a figure is a typing slip, a unit left out, not a unit or a part."""
+    return _checked(value, field, f"at most {shown} (is its unit right?)",
+                    lambda a: a <= ceiling)
+
+
 def not_below(value, field: str, floor, floor_field: str):
     """``value`` checked to be >= ``floor`` (another input, named ``floor_field``)."""
     floor = np.asarray(floor, dtype=float)
