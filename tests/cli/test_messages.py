@@ -33,14 +33,19 @@ def _command_that(monkeypatch, act):
     monkeypatch.setattr(cli, "_watched", watched)
 
 
-@pytest.mark.filterwarnings("default")  # Python's own default, as a user's run has it
-def test_a_library_warning_is_held_off_stderr(monkeypatch, capsys):
+def _command_that_warns(monkeypatch, message: str, category) -> None:
+    """``requirements`` whose work warns ``message`` (a library's warning) and ends well."""
     def act():
-        warnings.warn("overflow encountered in multiply", RuntimeWarning, stacklevel=1)
+        warnings.warn(message, category, stacklevel=1)
         return Output({"part": "x"})
 
     _command_that(monkeypatch, act)
     monkeypatch.delenv(cli.TRACEBACK_VARIABLE, raising=False)
+
+
+@pytest.mark.filterwarnings("default")  # Python's own default, as a user's run has it
+def test_a_library_warning_is_held_off_stderr(monkeypatch, capsys):
+    _command_that_warns(monkeypatch, "overflow encountered in multiply", RuntimeWarning)
     assert main(["requirements"]) == 0
     assert capsys.readouterr().err == ""
     monkeypatch.setenv(cli.TRACEBACK_VARIABLE, "1")  # the developer's switch shows it
@@ -51,12 +56,7 @@ def test_a_library_warning_is_held_off_stderr(monkeypatch, capsys):
 def test_a_warning_the_filters_make_an_error_still_raises(monkeypatch, capsys):
     """The suite runs with warnings as errors (pyproject.toml): holding them in the CLI must
     not hide one from the tests."""
-    def act():
-        warnings.warn("a library's warning", UserWarning, stacklevel=1)
-        return Output({"part": "x"})
-
-    _command_that(monkeypatch, act)
-    monkeypatch.delenv(cli.TRACEBACK_VARIABLE, raising=False)
+    _command_that_warns(monkeypatch, "a library's warning", UserWarning)
     assert main(["requirements"]) == 1
     assert "UserWarning: a library's warning" in capsys.readouterr().err
 
